@@ -1,0 +1,92 @@
+// Explorers: which action to take in a state. Each is a small value type whose choose() takes
+// the table, the state, the number of completed training episodes and the caller's generator.
+// No virtual calls and at most the draws a choice needs.
+#pragma once
+
+#include "qrecover/error.hpp"
+#include "qrecover/random.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#include <concepts>
+#endif
+
+namespace qrecover {
+
+#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+template <class E, class Table, class G>
+concept Explorer = requires(const E& e, const Table& table, std::size_t state, std::size_t episode,
+                            G& rng) {
+  { e.choose(table, state, episode, rng) } -> std::convertible_to<std::size_t>;
+  e.validate();
+};
+#endif
+
+/// Every action equally likely (the seed's basic exploration).
+struct UniformRandomExplorer {
+  void validate() const {}
+  template <class Table, class G>
+  std::size_t choose(const Table& table, std::size_t /*state*/, std::size_t /*episode*/,
+                     G& rng) const noexcept {
+    return uniform_index(rng, static_cast<std::uint32_t>(table.actions()));
+  }
+};
+
+/// The action updated least often in this state, ties broken at random (the seed's optimised
+/// exploration): every action is tried once before any is tried twice.
+struct LeastVisitedExplorer {
+  void validate() const {}
+  template <class Table, class G>
+  std::size_t choose(const Table& table, std::size_t state, std::size_t /*episode*/, G& rng) const {
+    return table.least_visited_action(state, rng);
+  }
+};
+
+/// The best known action, ties broken at random (evaluation).
+struct GreedyExplorer {
+  void validate() const {}
+  template <class Table, class G>
+  std::size_t choose(const Table& table, std::size_t state, std::size_t /*episode*/, G& rng) const {
+    return table.greedy_action(state, rng);
+  }
+};
+
+/// epsilon(episode) = max(min, start * decay^episode).
+struct EpsilonSchedule {
+  double start = 0.3;
+  double decay = 0.85;
+  double min = 0.02;
+
+  void validate() const {
+    detail::require_parameter(std::isfinite(start) && start >= 0.0 && start <= 1.0,
+                              "EpsilonSchedule.start", start, "must be in [0, 1]");
+    detail::require_parameter(std::isfinite(decay) && decay > 0.0 && decay <= 1.0,
+                              "EpsilonSchedule.decay", decay, "must be in (0, 1]");
+    detail::require_parameter(std::isfinite(min) && min >= 0.0 && min <= start,
+                              "EpsilonSchedule.min", min,
+                              fmt::format("must be in [0, start = {}]", start));
+  }
+  double epsilon(std::size_t episode) const noexcept {
+    return std::max(min, start * std::pow(decay, static_cast<double>(episode)));
+  }
+};
+
+/// With probability epsilon(episode) a uniformly random action, otherwise the greedy one.
+struct EpsilonGreedyExplorer {
+  EpsilonSchedule schedule{};
+
+  void validate() const { schedule.validate(); }
+  template <class Table, class G>
+  std::size_t choose(const Table& table, std::size_t state, std::size_t episode, G& rng) const {
+    if (uniform01(rng) < schedule.epsilon(episode)) {
+      return uniform_index(rng, static_cast<std::uint32_t>(table.actions()));
+    }
+    return table.greedy_action(state, rng);
+  }
+};
+
+}  // namespace qrecover

@@ -1,0 +1,64 @@
+// The one-step Q-learning (Bellman) update.
+#pragma once
+
+#include "qrecover/error.hpp"
+#include "qrecover/learning/learning_rate.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <utility>
+
+namespace qrecover {
+
+struct QLearningParams {
+  double gamma = 0.0;  ///< discount in [0, 1]; 0 is the seed's basic setting
+
+  void validate() const {
+    detail::require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0,
+                              "QLearningParams.gamma", gamma, "must be in [0, 1]");
+  }
+};
+
+/// One transition. `terminated` means the goal was reached: the value beyond it is zero.
+/// A transition cut by a step cap (truncated) is NOT terminated and still bootstraps.
+struct Transition {
+  std::size_t state = 0;
+  std::size_t action = 0;
+  double reward = 0.0;
+  std::size_t next_state = 0;
+  bool terminated = false;
+};
+
+template <class Rate = VisitCountRate>
+class QLearner {
+public:
+  explicit QLearner(QLearningParams params = {}, Rate rate = {})
+      : params_(params), rate_(std::move(rate)) {
+    params_.validate();
+    rate_.validate();
+  }
+
+  /// Q(s,a) += alpha * (r + gamma * (terminated ? 0 : max_a' Q(s',a')) - Q(s,a)),
+  /// with alpha from the schedule; counts the visit. Returns the TD error.
+  template <class Table>
+  double update(Table& table, const Transition& t, std::size_t episode) const {
+    if (!std::isfinite(t.reward)) {
+      detail::throw_invalid_input("reward", t.reward, "must be finite");
+    }
+    const double bootstrap = t.terminated ? 0.0 : params_.gamma * table.max_value(t.next_state);
+    const double old_value = table.value(t.state, t.action);
+    const double td_error = t.reward + bootstrap - old_value;
+    const double alpha = rate_.alpha(episode, table.record_visit(t.state, t.action));
+    table.set_value(t.state, t.action, old_value + alpha * td_error);
+    return td_error;
+  }
+
+  const QLearningParams& params() const noexcept { return params_; }
+  const Rate& rate() const noexcept { return rate_; }
+
+private:
+  QLearningParams params_;
+  Rate rate_;
+};
+
+}  // namespace qrecover

@@ -1,0 +1,54 @@
+// Rewards: what a transition was worth. Any callable `double(const RewardInput&)` is a reward.
+#pragma once
+
+#include "qrecover/error.hpp"
+#include "qrecover/geometry/angles.hpp"
+#include "qrecover/state/observation.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <type_traits>
+
+#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#include <concepts>
+#endif
+
+namespace qrecover {
+
+/// Everything a reward may look at, about the step just taken.
+struct RewardInput {
+  Observation next;         ///< observation after the step
+  EncodedState next_state;  ///< its state and combined-angle bin
+  std::size_t angle_bin_count = 0;
+  std::size_t action = 0;  ///< the action that was taken
+};
+
+#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+template <class R>
+concept Reward = std::is_invocable_r_v<double, const R&, const RewardInput&>;
+#endif
+
+/// The seed's reward -|centre - new_bin| with centre (bins - 1) / 2 (4.5 for 10 bins): best
+/// when the combined angle lands in the two middle bins.
+struct CentredBinReward {
+  double operator()(const RewardInput& in) const noexcept {
+    const double centre = 0.5 * static_cast<double>(in.angle_bin_count - 1);
+    return -std::fabs(centre - static_cast<double>(in.next_state.angle_bin));
+  }
+};
+
+/// A continuous reward -|combined angle| / scale (scale in rad; default 5 deg, one seed bin).
+/// It breaks the tie between the two middle bins that makes the seed's tables "forget".
+struct CombinedAngleReward {
+  double scale_rad = deg_to_rad(5.0);
+
+  void validate() const {
+    detail::require_parameter(std::isfinite(scale_rad) && scale_rad > 0.0,
+                              "CombinedAngleReward.scale_rad", scale_rad, "must be > 0");
+  }
+  double operator()(const RewardInput& in) const noexcept {
+    return -std::fabs(in.next.combined_angle) / scale_rad;
+  }
+};
+
+}  // namespace qrecover

@@ -1,0 +1,38 @@
+// The one include a user needs.
+#pragma once
+
+#include "qrecover/version.hpp"
+
+#include "qrecover/dimension.hpp"
+#include "qrecover/error.hpp"
+#include "qrecover/random.hpp"
+
+#include "qrecover/geometry/angles.hpp"
+#include "qrecover/geometry/combined_angle.hpp"
+#include "qrecover/geometry/path.hpp"
+#include "qrecover/geometry/pose.hpp"
+
+#include "qrecover/state/edge_binner.hpp"
+#include "qrecover/state/observation.hpp"
+#include "qrecover/state/product_binner.hpp"
+#include "qrecover/state/state_encoder.hpp"
+#include "qrecover/state/uniform_binner.hpp"
+
+#include "qrecover/action/action_set.hpp"
+
+#include "qrecover/table/q_table.hpp"
+
+#include "qrecover/learning/learning_rate.hpp"
+#include "qrecover/learning/q_learner.hpp"
+#include "qrecover/learning/reward.hpp"
+
+#include "qrecover/explore/explorers.hpp"
+
+#include "qrecover/robot/recovery_guard.hpp"
+#include "qrecover/robot/robot_io.hpp"
+
+#include "qrecover/training/episode_record.hpp"
+#include "qrecover/training/session.hpp"
+#include "qrecover/training/trainer.hpp"
+
+#include "qrecover/seed.hpp"

@@ -1,0 +1,25 @@
+// What the trainer knows about the robot at one control tick.
+#pragma once
+
+#include "qrecover/geometry/path.hpp"
+#include "qrecover/geometry/pose.hpp"
+
+#include <cstddef>
+
+namespace qrecover {
+
+struct Observation {
+  Pose2D pose;                      ///< as reported by the robot (odometry frame)
+  PathError error;                  ///< pose relative to the path
+  double combined_angle = 0.0;      ///< rad, see CombinedAngle
+  std::size_t previous_action = 0;  ///< action commanded before this tick
+};
+
+/// A state index together with the bin of the combined angle it came from. The angle bin is
+/// what the recovery guard and the seed's reward look at, whatever else the state encodes.
+struct EncodedState {
+  std::size_t state = 0;
+  std::size_t angle_bin = 0;
+};
+
+}  // namespace qrecover

@@ -1,0 +1,168 @@
+// The Q table and its visit counts, on Eigen.
+//
+// With compile-time S and A the storage is a fixed-size Eigen::Matrix (no heap, unrolled row
+// reductions); with Dynamic it is sized at construction. Rows are states, stored contiguously,
+// so the max over a state's actions reads one cache line or two.
+#pragma once
+
+#include "qrecover/dimension.hpp"
+#include "qrecover/error.hpp"
+#include "qrecover/random.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace qrecover {
+
+template <int States = Dynamic, int Actions = Dynamic>
+class QTable {
+  static_assert(States == Dynamic || States >= 1, "QTable needs at least one state");
+  static_assert(Actions == Dynamic || Actions >= 1, "QTable needs at least one action");
+  // Eigen forbids a row-major matrix with a single compile-time column.
+  static constexpr int storage_order = Actions == 1 ? Eigen::ColMajor : Eigen::RowMajor;
+
+public:
+  static constexpr int static_states = States;
+  static constexpr int static_actions = Actions;
+  using Values = Eigen::Matrix<double, States, Actions, storage_order>;
+  using Visits = Eigen::Matrix<std::uint64_t, States, Actions, storage_order>;
+
+  /// Fixed-size tables need no arguments; dynamic ones need their sizes.
+  QTable() : QTable(States == Dynamic ? 0 : States, Actions == Dynamic ? 0 : Actions) {}
+
+  QTable(std::size_t states, std::size_t actions) {
+    detail::require_parameter(states >= 1, "QTable.states", states, "must be >= 1");
+    detail::require_parameter(actions >= 1, "QTable.actions", actions, "must be >= 1");
+    if constexpr (States != Dynamic) {
+      detail::require_parameter(states == static_cast<std::size_t>(States), "QTable.states", states,
+                                fmt::format("must equal the compile-time size {}", States));
+    }
+    if constexpr (Actions != Dynamic) {
+      detail::require_parameter(actions == static_cast<std::size_t>(Actions), "QTable.actions",
+                                actions,
+                                fmt::format("must equal the compile-time size {}", Actions));
+    }
+    values_.setZero(static_cast<Eigen::Index>(states), static_cast<Eigen::Index>(actions));
+    visits_.setZero(static_cast<Eigen::Index>(states), static_cast<Eigen::Index>(actions));
+  }
+
+  std::size_t states() const noexcept { return static_cast<std::size_t>(values_.rows()); }
+  std::size_t actions() const noexcept { return static_cast<std::size_t>(values_.cols()); }
+
+  double value(std::size_t s, std::size_t a) const {
+    check(s, a);
+    return values_(index(s), index(a));
+  }
+  /// Sets Q(s, a); non-finite values are refused so that no NaN ever enters a table.
+  void set_value(std::size_t s, std::size_t a, double v) {
+    check(s, a);
+    if (!std::isfinite(v)) {
+      detail::throw_invalid_input(fmt::format("Q({}, {})", s, a), v, "must be finite");
+    }
+    values_(index(s), index(a)) = v;
+  }
+  std::uint64_t visits(std::size_t s, std::size_t a) const {
+    check(s, a);
+    return visits_(index(s), index(a));
+  }
+  void set_visits(std::size_t s, std::size_t a, std::uint64_t n) {
+    check(s, a);
+    visits_(index(s), index(a)) = n;
+  }
+  /// Counts one more update of (s, a) and returns the count before it.
+  std::uint64_t record_visit(std::size_t s, std::size_t a) {
+    check(s, a);
+    return visits_(index(s), index(a))++;
+  }
+
+  /// max over actions of Q(s, .).
+  double max_value(std::size_t s) const {
+    check_state(s);
+    return values_.row(index(s)).maxCoeff();
+  }
+
+  /// An action with the largest Q(s, .); among exact ties one is drawn uniformly with `rng`
+  /// (reservoir sampling: a draw happens only when a tie is met).
+  template <class G>
+  std::size_t greedy_action(std::size_t s, G& rng) const {
+    check_state(s);
+    const auto row = values_.row(index(s));
+    std::size_t best = 0;
+    double best_value = row(0);
+    std::uint32_t ties = 1;
+    for (Eigen::Index a = 1; a < row.size(); ++a) {
+      const double v = row(a);
+      if (v > best_value) {
+        best_value = v;
+        best = static_cast<std::size_t>(a);
+        ties = 1;
+      } else if (v == best_value) {
+        ++ties;
+        if (uniform_index(rng, ties) == 0) {
+          best = static_cast<std::size_t>(a);
+        }
+      }
+    }
+    return best;
+  }
+
+  /// An action with the fewest visits in state s; ties drawn uniformly with `rng`.
+  template <class G>
+  std::size_t least_visited_action(std::size_t s, G& rng) const {
+    check_state(s);
+    const auto row = visits_.row(index(s));
+    std::size_t best = 0;
+    std::uint64_t fewest = row(0);
+    std::uint32_t ties = 1;
+    for (Eigen::Index a = 1; a < row.size(); ++a) {
+      const std::uint64_t n = row(a);
+      if (n < fewest) {
+        fewest = n;
+        best = static_cast<std::size_t>(a);
+        ties = 1;
+      } else if (n == fewest) {
+        ++ties;
+        if (uniform_index(rng, ties) == 0) {
+          best = static_cast<std::size_t>(a);
+        }
+      }
+    }
+    return best;
+  }
+
+  const Values& values() const noexcept { return values_; }
+  const Visits& visit_counts() const noexcept { return visits_; }
+
+  /// Total number of updates recorded in the table.
+  std::uint64_t total_visits() const noexcept { return visits_.sum(); }
+
+  void reset() noexcept {
+    values_.setZero();
+    visits_.setZero();
+  }
+
+private:
+  static Eigen::Index index(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
+  void check_state(std::size_t s) const {
+    if (s >= states()) {
+      detail::throw_invalid_input("state index", s, fmt::format("must be < {}", states()));
+    }
+  }
+  void check(std::size_t s, std::size_t a) const {
+    check_state(s);
+    if (a >= actions()) {
+      detail::throw_invalid_input("action index", a, fmt::format("must be < {}", actions()));
+    }
+  }
+
+  Values values_;
+  Visits visits_;
+};
+
+/// The seed report's 10 x 9 table.
+using SeedQTable = QTable<10, 9>;
+
+}  // namespace qrecover

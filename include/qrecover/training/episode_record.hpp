@@ -1,0 +1,123 @@
+// What one episode did: a summary computed on the fly and, optionally, every step.
+#pragma once
+
+#include "qrecover/error.hpp"
+#include "qrecover/geometry/pose.hpp"
+#include "qrecover/robot/robot_io.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace qrecover {
+
+/// How an episode ended (Gymnasium's convention plus "aborted").
+enum class EpisodeEnd {
+  terminated,  ///< reached the episode length: the goal; no bootstrap beyond it
+  truncated,   ///< hit the step cap: the last transition still bootstraps
+  aborted,     ///< shutdown, the robot refused to start, or its pose stayed stale too long
+};
+
+inline const char* to_string(EpisodeEnd end) noexcept {
+  switch (end) {
+    case EpisodeEnd::terminated:
+      return "terminated";
+    case EpisodeEnd::truncated:
+      return "truncated";
+    case EpisodeEnd::aborted:
+      return "aborted";
+  }
+  return "?";
+}
+
+/// When an evaluation counts as having driven the path: it reached the end, and over the last
+/// `window_m` metres the cross-track error never exceeded `tolerance_m`.
+struct PassCriterion {
+  double window_m = 3.0;
+  double tolerance_m = 0.05;
+
+  void validate() const {
+    detail::require_parameter(std::isfinite(window_m) && window_m > 0.0, "PassCriterion.window_m",
+                              window_m, "must be > 0");
+    detail::require_parameter(std::isfinite(tolerance_m) && tolerance_m > 0.0,
+                              "PassCriterion.tolerance_m", tolerance_m, "must be > 0");
+  }
+};
+
+/// One control step: the decision taken in `state` and what the robot reported after it.
+struct StepRecord {
+  std::size_t step = 0;
+  Pose2D pose;            ///< after the step
+  std::size_t state = 0;  ///< state the action was chosen in
+  std::size_t action = 0;
+  double reward = 0.0;
+  double cross_track = 0.0;     ///< m, after the step
+  double combined_angle = 0.0;  ///< rad, after the step
+  double progress = 0.0;        ///< m, after the step
+  bool guarded = false;         ///< forced by the recovery guard
+  bool learned = false;         ///< the table was updated from this step
+};
+
+struct EpisodeSummary {
+  std::size_t index = 0;  ///< episodes started by this trainer before this one
+  std::size_t training_episodes_before = 0;
+  EpisodeMode mode = EpisodeMode::train;
+  EpisodeEnd end = EpisodeEnd::aborted;
+  Pose2D start_pose;
+  std::size_t steps = 0;
+  std::size_t guarded_steps = 0;
+  std::size_t learned_steps = 0;
+  std::size_t stale_ticks = 0;  ///< ticks without a usable pose (robot stopped)
+  double progress_m = 0.0;
+  double total_reward = 0.0;
+  double rms_cross_track_m = 0.0;         ///< over all steps
+  double window_rms_cross_track_m = 0.0;  ///< over the pass window
+  double window_max_abs_cross_track_m = 0.0;
+  std::size_t window_steps = 0;
+  bool passed = false;  ///< see PassCriterion
+};
+
+struct EpisodeRecord {
+  EpisodeSummary summary;
+  std::vector<StepRecord> steps;  ///< empty unless TrainerParams::record_steps
+};
+
+namespace detail {
+/// Running cross-track statistics, without storing the steps.
+class CrossTrackStats {
+public:
+  void reset(double window_start_m) noexcept {
+    *this = CrossTrackStats{};
+    window_start_ = window_start_m;
+  }
+  void add(double cross_track, double progress) noexcept {
+    const double sq = cross_track * cross_track;
+    sum_sq_ += sq;
+    ++count_;
+    if (progress >= window_start_) {
+      window_sum_sq_ += sq;
+      ++window_count_;
+      const double a = std::fabs(cross_track);
+      window_max_ = a > window_max_ ? a : window_max_;
+    }
+  }
+  void write(EpisodeSummary& s) const noexcept {
+    s.rms_cross_track_m = count_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0;
+    s.window_rms_cross_track_m =
+        window_count_ > 0 ? std::sqrt(window_sum_sq_ / static_cast<double>(window_count_)) : 0.0;
+    s.window_max_abs_cross_track_m = window_max_;
+    s.window_steps = window_count_;
+  }
+
+private:
+  double window_start_ = 0.0;
+  double sum_sq_ = 0.0;
+  double window_sum_sq_ = 0.0;
+  double window_max_ = 0.0;
+  std::size_t count_ = 0;
+  std::size_t window_count_ = 0;
+};
+}  // namespace detail
+
+}  // namespace qrecover

@@ -1,0 +1,29 @@
+find_package(Catch2 2 REQUIRED)
+
+# One Catch2 main, compiled once and linked into every test executable.
+add_library(qrecover_catch_main STATIC support/catch_main.cpp)
+target_link_libraries(qrecover_catch_main PUBLIC Catch2::Catch2 qrecover::qrecover)
+target_include_directories(qrecover_catch_main PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_features(qrecover_catch_main PUBLIC cxx_std_17)
+
+# qrecover_add_test(<name> <source> [LABELS l...]) -> an executable and a ctest test <name>.
+function(qrecover_add_test name source)
+  cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE qrecover_catch_main)
+  qrecover_set_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "unit;${ARG_LABELS}")
+endfunction()
+
+file(GLOB_RECURSE QRECOVER_UNIT_TEST_SOURCES CONFIGURE_DEPENDS
+     "${CMAKE_CURRENT_SOURCE_DIR}/unit/*/test_*.cpp")
+foreach(source IN LISTS QRECOVER_UNIT_TEST_SOURCES)
+  get_filename_component(component_dir "${source}" DIRECTORY)
+  get_filename_component(component "${component_dir}" NAME)
+  get_filename_component(stem "${source}" NAME_WE)
+  string(REGEX REPLACE "^test_" "" stem "${stem}")
+  qrecover_add_test(${component}.${stem} "${source}" LABELS ${component})
+endforeach()
+
+add_subdirectory(find_package)

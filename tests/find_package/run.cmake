@@ -1,0 +1,16 @@
+# Script for the find_package tests (see CMakeLists.txt next to it).
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    list(JOIN ARGN " " command)
+    message(FATAL_ERROR "failed (${rc}): ${command}")
+  endif()
+endfunction()
+
+file(REMOVE_RECURSE "${PREFIX}" "${CONSUMER_BUILD_DIR}")
+run("${CMAKE_COMMAND}" --install "${QRECOVER_BUILD_DIR}" --prefix "${PREFIX}")
+run("${CMAKE_COMMAND}" -S "${CONSUMER_SOURCE_DIR}" -B "${CONSUMER_BUILD_DIR}"
+    "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_CXX_STANDARD=${CXX_STANDARD}"
+    "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+run("${CMAKE_COMMAND}" --build "${CONSUMER_BUILD_DIR}")
+run("${CONSUMER_BUILD_DIR}/qrecover_consumer")
