@@ -1,1 +1,2 @@
-# examples are added per issue
+# Each example in its own folder; the simulator and the ROS adapter add themselves here.
+add_subdirectory(quickstart)
