@@ -16,7 +16,10 @@ inline double wrap_angle(double radians) noexcept {
   if (radians >= -pi && radians < pi) {
     return radians;
   }
-  return radians - two_pi * std::floor((radians + pi) / two_pi);
+  // std::remainder is exact, so the result lies in [-pi, pi] for any finite input; the
+  // floor-based formula could round to just outside the range near odd multiples of pi.
+  const double wrapped = std::remainder(radians, two_pi);
+  return wrapped >= pi ? -pi : wrapped;
 }
 
 }  // namespace qrecover

@@ -26,7 +26,7 @@ namespace qrecover {
 struct PathError {
   double cross_track = 0.0;    ///< m, > 0: robot left of the path
   double heading_error = 0.0;  ///< rad in [-pi, pi), > 0: robot turned counter-clockwise
-  double path_heading = 0.0;   ///< rad, direction of the path at the closest point
+  double path_heading = 0.0;   ///< rad in [-pi, pi), direction of the path at the closest point
   double progress = 0.0;       ///< m along the path
 };
 
@@ -88,7 +88,7 @@ public:
       detail::require_parameter(len > 0.0, fmt::format("Polyline.waypoints[{}]", i),
                                 fmt::format("({}, {})", points_[i].x, points_[i].y),
                                 "repeats the previous waypoint");
-      segments_.push_back({dx / len, dy / len, std::atan2(dy, dx), len, arc});
+      segments_.push_back({dx / len, dy / len, wrap_angle(std::atan2(dy, dx)), len, arc});
       arc += len;
     }
     length_ = arc;
