@@ -48,8 +48,11 @@ public:
     const double bootstrap = t.terminated ? 0.0 : params_.gamma * table.max_value(t.next_state);
     const double old_value = table.value(t.state, t.action);
     const double td_error = t.reward + bootstrap - old_value;
-    const double alpha = rate_.alpha(episode, table.record_visit(t.state, t.action));
+    const double alpha = rate_.alpha(episode, table.visits(t.state, t.action));
+    // set_value refuses an overflow to infinity; count the visit only once the value is stored,
+    // so a refused update leaves the table as it was.
     table.set_value(t.state, t.action, old_value + alpha * td_error);
+    table.record_visit(t.state, t.action);
     return td_error;
   }
 

@@ -1,0 +1,51 @@
+// ScriptedRobot: a RobotIO double whose motion ignores the commands. It drives along +x at a
+// fixed step per tick; each evaluation episode follows the next entry of a pass/fail script
+// (fail: it runs 10 cm beside the line, so it can never pass a 5 cm criterion).
+#pragma once
+
+#include <qrecover/action/action_set.hpp>
+#include <qrecover/geometry/pose.hpp>
+#include <qrecover/robot/robot_io.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <utility>
+#include <vector>
+
+namespace qrecover_test {
+
+class ScriptedRobot {
+public:
+  explicit ScriptedRobot(std::vector<bool> evaluation_passes, double step_m = 0.04)
+      : script_(std::move(evaluation_passes)), step_m_(step_m) {}
+
+  std::optional<qrecover::Pose2D> pose() const { return pose_; }
+  void command(const qrecover::VelocityCommand& cmd) { last_command = cmd; }
+  bool wait_for_tick() {
+    pose_.x += step_m_;
+    return true;
+  }
+  bool begin_episode(const qrecover::EpisodeStart& start) {
+    modes.push_back(start.mode);
+    pose_ = qrecover::Pose2D{};
+    if (start.mode == qrecover::EpisodeMode::evaluate) {
+      const bool passes = evaluations_ < script_.size() ? script_[evaluations_] : true;
+      pose_.y = passes ? 0.0 : 0.10;
+      ++evaluations_;
+    }
+    return true;
+  }
+
+  std::vector<qrecover::EpisodeMode> modes;  ///< mode of every episode begun, in order
+  qrecover::VelocityCommand last_command{};
+
+private:
+  std::vector<bool> script_;
+  double step_m_;
+  std::size_t evaluations_ = 0;
+  qrecover::Pose2D pose_{};
+};
+
+static_assert(qrecover::is_robot_io_v<ScriptedRobot>);
+
+}  // namespace qrecover_test
