@@ -1,0 +1,290 @@
+// A simulated, optionally damaged Magni that satisfies qrecover's RobotIO.
+//
+// The learner sees the ODOMETRY pose (pose()); true_pose() is the ground truth. See
+// damage.hpp and docs/simulator.md for what each damage does to either.
+#pragma once
+
+#include "qrecover_sim/command_delay.hpp"
+#include "qrecover_sim/damage.hpp"
+#include "qrecover_sim/diff_drive.hpp"
+#include "qrecover_sim/gaussian.hpp"
+
+#include <qrecover/action/action_set.hpp>
+#include <qrecover/error.hpp>
+#include <qrecover/geometry/angles.hpp>
+#include <qrecover/geometry/path.hpp>
+#include <qrecover/geometry/pose.hpp>
+#include <qrecover/random.hpp>
+#include <qrecover/robot/robot_io.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+namespace qrecover::sim {
+
+/// Half-widths of the random start: offset across the path and heading offset from it.
+struct StartBounds {
+  double lateral_m = 0.10;
+  double yaw_rad = deg_to_rad(10.0);
+};
+
+struct SimParams {
+  DiffDriveParams robot;
+  DamageParams damage;
+  std::optional<DamageChange> change;
+  double period_s = 0.2;  ///< control period
+  Pose2D start{};         ///< the path is the line through start along start.yaw
+  bool random_start = false;
+  StartBounds start_bounds{};
+  std::uint64_t seed = 0;  ///< seeds the random start and all noise
+
+  void validate() const {
+    detail::require_parameter(std::isfinite(period_s) && period_s > 0.0, "SimParams.period_s",
+                              period_s, "must be finite and > 0");
+    detail::require_parameter(std::isfinite(start.x), "SimParams.start.x", start.x,
+                              "must be finite");
+    detail::require_parameter(std::isfinite(start.y), "SimParams.start.y", start.y,
+                              "must be finite");
+    detail::require_parameter(std::isfinite(start.yaw), "SimParams.start.yaw", start.yaw,
+                              "must be finite");
+    detail::require_parameter(
+        std::isfinite(start_bounds.lateral_m) && start_bounds.lateral_m >= 0.0,
+        "SimParams.start_bounds.lateral_m", start_bounds.lateral_m, "must be finite and >= 0");
+    detail::require_parameter(std::isfinite(start_bounds.yaw_rad) && start_bounds.yaw_rad >= 0.0 &&
+                                  start_bounds.yaw_rad <= pi,
+                              "SimParams.start_bounds.yaw_rad", start_bounds.yaw_rad,
+                              "must be finite and in [0, pi]");
+    robot.validate_as("SimParams.robot");
+    damage.validate_as("SimParams.damage");
+    if (change) {
+      change->after.validate_as("SimParams.change.after");
+    }
+  }
+};
+
+class SimRobot {
+public:
+  explicit SimRobot(const SimParams& params)
+      : params_(validated(params)),
+        path_(StraightLine::from_pose(params_.start)),
+        start_rng_(stream_seed(params_.seed, 1)),
+        noise_rng_(stream_seed(params_.seed, 2)) {
+    // All latency storage is allocated here, so a scheduled damage change allocates nothing.
+    delay_.reserve(std::max(params_.damage.latency_steps,
+                            params_.change ? params_.change->after.latency_steps : 0));
+    apply_damage(params_.damage);
+    reset_to(params_.start);
+  }
+
+  // ---- RobotIO ---------------------------------------------------------------------------
+
+  /// The odometry-reported pose (with pose noise): what learning sees. Never stale.
+  std::optional<Pose2D> pose() const noexcept { return reading(); }
+
+  /// Holds `cmd` (clamped to the robot's limits) until the next command.
+  void command(const VelocityCommand& cmd) {
+    if (!std::isfinite(cmd.linear) || !std::isfinite(cmd.angular)) {
+      detail::throw_invalid_input("SimRobot.command (linear, angular)",
+                                  fmt::format("({}, {})", cmd.linear, cmd.angular),
+                                  "must be finite");
+    }
+    held_ = {clamp_abs(cmd.linear, params_.robot.max_linear_m_s),
+             clamp_abs(cmd.angular, params_.robot.max_angular_rad_s)};
+  }
+
+  /// Advances one control period. Always true: a simulator never shuts down.
+  bool wait_for_tick() noexcept {
+    const VelocityCommand due = delay_.push(held_);
+    const double turn_noise =
+        damage_.turn_noise_rad_s > 0.0 ? damage_.turn_noise_rad_s * gaussian_(noise_rng_) : 0.0;
+    if (params_.robot.acceleration_limits) {
+      advance_ramped(due, turn_noise);
+    } else {
+      advance(due.linear, due.angular, turn_noise, params_.period_s);
+    }
+    time_s_ += params_.period_s;
+    draw_pose_noise();
+    return true;
+  }
+
+  /// Resets to the start (randomised within bounds when enabled) and applies a scheduled
+  /// damage change. Only training episodes are counted. Always true.
+  bool begin_episode(const EpisodeStart& start) {
+    if (start.mode == EpisodeMode::train) {
+      if (params_.change && !change_applied_ &&
+          training_episodes_begun_ >= params_.change->at_training_episode) {
+        apply_damage(params_.change->after);
+        change_applied_ = true;
+      }
+      ++training_episodes_begun_;
+    }
+    reset_to(params_.random_start ? random_start() : params_.start);
+    return true;
+  }
+
+  // ---- simulator ------------------------------------------------------------------------
+
+  const Pose2D& true_pose() const noexcept { return true_pose_; }
+  /// The odometry pose without the pose-reading noise.
+  const Pose2D& odometry_pose() const noexcept { return odometry_pose_; }
+  /// True body velocity at the end of the last period (after damage and limits).
+  const BodyVelocity& true_velocity() const noexcept { return true_velocity_; }
+  /// Body velocity the odometry reports at the end of the last period.
+  const BodyVelocity& odometry_velocity() const noexcept { return odometry_velocity_; }
+  /// The command the drive is ramping toward (acceleration limits) or executing.
+  const VelocityCommand& held_command() const noexcept { return held_; }
+
+  double time_s() const noexcept { return time_s_; }
+  const DamageParams& active_damage() const noexcept { return damage_; }
+  std::size_t training_episodes_begun() const noexcept { return training_episodes_begun_; }
+  bool damage_change_applied() const noexcept { return change_applied_; }
+  StraightLine path() const noexcept { return path_; }
+  const SimParams& params() const noexcept { return params_; }
+
+  /// Replaces the active damage now (the ROS fake node). Keeps queued commands unless the
+  /// latency changes; may allocate only when the latency grows beyond any seen before.
+  void set_damage(const DamageParams& damage) {
+    damage.validate();
+    apply_damage(damage);
+  }
+
+  /// Places the robot at `pose` at rest: zero velocity, empty latency queue, odometry = truth,
+  /// time 0.
+  void reset_to(const Pose2D& pose) {
+    if (!is_finite(pose)) {
+      detail::throw_invalid_input("SimRobot.reset_to pose (x, y, yaw)",
+                                  fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw),
+                                  "must be finite");
+    }
+    true_pose_ = {pose.x, pose.y, wrap_angle(pose.yaw)};
+    odometry_pose_ = true_pose_;
+    odometry_diverged_ = false;
+    true_velocity_ = {};
+    odometry_velocity_ = {};
+    ramp_ = {};
+    held_ = stop_command;
+    delay_.clear();
+    time_s_ = 0.0;
+    draw_pose_noise();
+  }
+
+private:
+  static const SimParams& validated(const SimParams& p) {
+    p.validate();
+    return p;
+  }
+
+  /// Independent generator streams per purpose, so enabling noise does not move the starts.
+  static std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
+    std::uint64_t state = seed ^ (stream * 0xD1B54A32D192ED03ULL);
+    return splitmix64(state);
+  }
+
+  void apply_damage(const DamageParams& damage) {
+    const bool latency_changed = damage.latency_steps != delay_.delay();
+    damage_ = damage;
+    drive_.configure(params_.robot, damage_);
+    if (latency_changed) {
+      delay_.set_delay(damage_.latency_steps);
+    }
+  }
+
+  Pose2D random_start() noexcept {
+    const StartBounds& b = params_.start_bounds;
+    const double lateral = (2.0 * uniform01(start_rng_) - 1.0) * b.lateral_m;
+    const double yaw_offset = (2.0 * uniform01(start_rng_) - 1.0) * b.yaw_rad;
+    const Pose2D& s = params_.start;
+    // Offset along the path's left normal.
+    return {s.x - lateral * std::sin(s.yaw), s.y + lateral * std::cos(s.yaw), s.yaw + yaw_offset};
+  }
+
+  /// One interval of constant commanded velocity: exact arcs for truth and odometry.
+  void advance(double v_cmd, double w_cmd, double turn_noise, double dt) noexcept {
+    true_velocity_ = drive_.truth(v_cmd, w_cmd, turn_noise);
+    integrate_arc(true_pose_, true_velocity_.linear, true_velocity_.angular, dt);
+    if (!odometry_diverged_ && damage_.odometry_is_exact()) {
+      odometry_pose_ = true_pose_;  // saves the second arc while nothing separates them
+      odometry_velocity_ = true_velocity_;
+      return;
+    }
+    odometry_diverged_ = true;
+    odometry_velocity_ = drive_.odometry(true_velocity_);
+    integrate_arc(odometry_pose_, odometry_velocity_.linear, odometry_velocity_.angular, dt);
+  }
+
+  /// With acceleration limits the commanded velocity ramps toward `target`; the ramp is cut into
+  /// sub-steps of at most accel_substep_s, each an exact arc at the ramp's exact mean velocity.
+  void advance_ramped(const VelocityCommand& target, double turn_noise) noexcept {
+    const DiffDriveParams& r = params_.robot;
+    const double dt = params_.period_s;
+    const Ramp linear{ramp_.linear, target.linear, r.max_linear_accel_m_s2};
+    const Ramp angular{ramp_.angular, target.angular, r.max_angular_accel_rad_s2};
+    const double ramp_time = std::min(std::max(linear.duration(), angular.duration()), dt);
+    double t = 0.0;
+    if (ramp_time > 0.0) {
+      const double pieces = std::ceil(ramp_time / r.accel_substep_s);
+      const auto n = static_cast<std::size_t>(std::max(1.0, pieces));
+      const double h = ramp_time / static_cast<double>(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double t0 = static_cast<double>(i) * h;
+        const double t1 = i + 1 == n ? ramp_time : t0 + h;
+        advance(linear.mean(t0, t1), angular.mean(t0, t1), turn_noise, t1 - t0);
+      }
+      t = ramp_time;
+    }
+    if (dt - t > 0.0) {
+      advance(target.linear, target.angular, turn_noise, dt - t);
+    }
+    ramp_ = {linear.value(dt), angular.value(dt)};
+    // Report the velocity reached at the end of the period, not the last sub-step's mean.
+    true_velocity_ = drive_.truth(ramp_.linear, ramp_.angular, turn_noise);
+    odometry_velocity_ = odometry_diverged_ ? drive_.odometry(true_velocity_) : true_velocity_;
+  }
+
+  void draw_pose_noise() noexcept {
+    if (damage_.pose_noise_m > 0.0) {
+      noise_x_ = damage_.pose_noise_m * gaussian_(noise_rng_);
+      noise_y_ = damage_.pose_noise_m * gaussian_(noise_rng_);
+    } else {
+      noise_x_ = 0.0;
+      noise_y_ = 0.0;
+    }
+  }
+
+  Pose2D reading() const noexcept {
+    return {odometry_pose_.x + noise_x_, odometry_pose_.y + noise_y_, odometry_pose_.yaw};
+  }
+
+  SimParams params_;
+  StraightLine path_;
+  DamageParams damage_;
+  DamagedDrive drive_;
+  CommandDelay delay_;
+  Rng start_rng_;
+  Rng noise_rng_;
+  GaussianSampler gaussian_;
+
+  Pose2D true_pose_{};
+  Pose2D odometry_pose_{};
+  bool odometry_diverged_ = false;
+  BodyVelocity true_velocity_{};
+  BodyVelocity odometry_velocity_{};
+  BodyVelocity ramp_{};  ///< commanded velocity reached by the acceleration ramp
+  VelocityCommand held_ = stop_command;
+  double noise_x_ = 0.0;
+  double noise_y_ = 0.0;
+  double time_s_ = 0.0;
+  std::size_t training_episodes_begun_ = 0;
+  bool change_applied_ = false;
+};
+
+static_assert(is_robot_io_v<SimRobot>, "SimRobot must satisfy qrecover's RobotIO");
+static_assert(check_robot_io<SimRobot>());
+#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+static_assert(RobotIO<SimRobot>);
+#endif
+
+}  // namespace qrecover::sim
