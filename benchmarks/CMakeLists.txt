@@ -1,1 +1,12 @@
-# benchmarks
+# qrecover-benchmarks: Google Benchmark (Debian's libbenchmark-dev) microbenchmarks of the
+# learning step, hand-written versus through qrecover. Run them with benchmarks/run.sh.
+find_package(benchmark REQUIRED)
+
+add_executable(qrecover-benchmarks
+  main.cpp
+  bench_step.cpp
+  bench_components.cpp
+  bench_simulator.cpp)
+target_link_libraries(qrecover-benchmarks PRIVATE qrecover::qrecover benchmark::benchmark)
+target_compile_features(qrecover-benchmarks PRIVATE cxx_std_17)
+qrecover_set_warnings(qrecover-benchmarks)
