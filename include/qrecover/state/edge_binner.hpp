@@ -75,8 +75,9 @@ private:
     } else {
       detail::require_parameter(count == edges_.size(), "EdgeBinner.edges.size()", count,
                                 fmt::format("must be {} for {} bins", edges_.size(), Bins));
+      // Bounded by the array too: the compiler cannot tie `count` to the range.
       std::size_t i = 0;
-      for (It it = first; it != last; ++it) {
+      for (It it = first; it != last && i < edges_.size(); ++it) {
         edges_[i++] = *it;
       }
     }

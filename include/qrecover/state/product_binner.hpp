@@ -53,8 +53,13 @@ public:
   std::size_t bin(const A& outer_value, const B& inner_value) const {
     return outer_.bin(outer_value) * inner_.bin_count() + inner_.bin(inner_value);
   }
-  /// Splits a state index back into (outer bin, inner bin).
-  std::pair<std::size_t, std::size_t> split(std::size_t state) const noexcept {
+  /// Splits a state index back into (outer bin, inner bin); throws InvalidInput when
+  /// state >= bin_count().
+  std::pair<std::size_t, std::size_t> split(std::size_t state) const {
+    if (state >= bin_count()) {
+      detail::throw_invalid_input("ProductBinner state", state,
+                                  fmt::format("must be < {}", bin_count()));
+    }
     return {state / inner_.bin_count(), state % inner_.bin_count()};
   }
   const Outer& outer() const noexcept { return outer_; }

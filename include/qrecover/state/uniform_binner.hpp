@@ -29,6 +29,10 @@ public:
                                 fmt::format("must equal the compile-time count {}", Bins));
     }
     width_ = (hi - lo) / static_cast<double>(bins);
+    // hi - lo can overflow, and a tiny range over many bins can underflow to zero width.
+    detail::require_parameter(
+        std::isfinite(width_) && width_ > 0.0, "UniformBinner width (hi - lo) / bins", width_,
+        fmt::format("must be finite and > 0 (lo = {}, hi = {}, bins = {})", lo, hi, bins));
   }
 
   std::size_t bin_count() const noexcept { return bins_; }
