@@ -6,7 +6,8 @@
 //   right wheel really turns       motor_ratio x commanded; its true radius is
 //                                  wheel_radius_scale x r, so s_r' = ratio scale s_r
 //   true body velocity             v = (s_l + s_r') / 2,  w = (s_r' - s_l) / b
-//                                  + bias + turn noise, then clamped to the limits
+//                                  + bias + turn noise, then clamped to the limits;
+//                                  a stop command (0, 0) leaves the robot still
 //   encoders measure the wheels' true rotation; odometry assumes radius r on both wheels:
 //     left  s_l^o = v - w b/2,  right  s_r^o = (v + w b/2) / scale
 //     v_o = (s_l^o + s_r^o) / 2,  w_o = (s_r^o - s_l^o) / b + yaw_drift |v_o|
@@ -120,7 +121,11 @@ public:
   }
 
   /// True body velocity for a commanded one, with `turn_noise` (rad/s) added to the turn rate.
+  /// A drive commanded to stop stays still: bias and noise act only while the motors drive.
   BodyVelocity truth(double v_cmd, double w_cmd, double turn_noise) const noexcept {
+    if (v_cmd == 0.0 && w_cmd == 0.0) {
+      return {};
+    }
     const BodyVelocity wheels = actuation_(v_cmd, w_cmd);
     return {clamp_abs(wheels.linear, max_linear_),
             clamp_abs(wheels.angular + bias_ + turn_noise, max_angular_)};
