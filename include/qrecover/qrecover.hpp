@@ -35,4 +35,8 @@
 #include "qrecover/training/session.hpp"
 #include "qrecover/training/trainer.hpp"
 
+#include "qrecover/io/atomic_file.hpp"
+#include "qrecover/io/crc32.hpp"
+#include "qrecover/io/table_file.hpp"
+
 #include "qrecover/seed.hpp"

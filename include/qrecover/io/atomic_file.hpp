@@ -1,0 +1,371 @@
+// Files that are replaced whole or not at all.
+//
+// write_file_atomically() writes a temporary file next to the target, flushes and fsyncs it,
+// renames it over the target and fsyncs the directory. rename() is atomic on POSIX file
+// systems, so at any instant (a kill, a power cut after the fsyncs) the target holds either
+// its old bytes or the new ones. On any error the target is untouched, the temporary file
+// is removed and a FileError names the file and the system's reason.
+#pragma once
+
+#include "qrecover/error.hpp"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#define QRECOVER_IO_POSIX 1
+#else
+#include <fstream>
+#include <iterator>
+#endif
+
+namespace qrecover::io {
+
+/// A file could not be read, written or understood. what() is "FILE:LINE: cause", or
+/// "FILE: cause" when no single line is at fault (line() == 0).
+class FileError : public Error {
+public:
+  FileError(std::filesystem::path file, std::size_t line, std::string cause)
+      : Error(describe(file, line, cause)),
+        file_(std::move(file)),
+        line_(line),
+        cause_(std::move(cause)) {}
+
+  const std::filesystem::path& file() const noexcept { return file_; }
+  /// 1-based line number, 0 when the error is not about one line.
+  std::size_t line() const noexcept { return line_; }
+  /// The message without the file and line.
+  const std::string& cause() const noexcept { return cause_; }
+
+private:
+  static std::string describe(const std::filesystem::path& file, std::size_t line,
+                              const std::string& cause) {
+    return line == 0 ? fmt::format("{}: {}", file.string(), cause)
+                     : fmt::format("{}:{}: {}", file.string(), line, cause);
+  }
+  std::filesystem::path file_;
+  std::size_t line_;
+  std::string cause_;
+};
+
+namespace detail {
+
+inline std::string errno_text(int error) {
+  return fmt::format("{} (errno {})", std::generic_category().message(error), error);
+}
+
+inline std::filesystem::path directory_of(const std::filesystem::path& file) {
+  return file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+}
+
+/// A symbolic link is kept and the file it points to is replaced.
+inline std::filesystem::path resolve_link(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_symlink(std::filesystem::symlink_status(file, ec))) {
+    const std::filesystem::path target = std::filesystem::canonical(file, ec);
+    if (!ec) {
+      return target;
+    }
+  }
+  return file;
+}
+
+#if defined(QRECOVER_IO_POSIX)
+
+class UniqueFd {
+public:
+  explicit UniqueFd(int fd = -1) noexcept : fd_(fd) {}
+  UniqueFd(const UniqueFd&) = delete;
+  UniqueFd& operator=(const UniqueFd&) = delete;
+  ~UniqueFd() {
+    if (fd_ >= 0) {
+      ::close(fd_);
+    }
+  }
+  /// Takes ownership of `fd`, closing the descriptor held before.
+  void reset(int fd) noexcept {
+    close();
+    fd_ = fd;
+  }
+  int get() const noexcept { return fd_; }
+  /// Closes now and reports close()'s result (it can carry a deferred write error).
+  int close() noexcept {
+    const int fd = std::exchange(fd_, -1);
+    return fd >= 0 ? ::close(fd) : 0;
+  }
+
+private:
+  int fd_;
+};
+
+inline int write_all(int fd, std::string_view bytes) noexcept {
+  while (!bytes.empty()) {
+    const ::ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      return errno;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return 0;
+}
+
+/// A temporary file in the same directory as `target` (rename only works within one file
+/// system). The name starts with '.' and holds the pid and a counter, so concurrent savers
+/// never share one; O_EXCL makes sure an existing file is never reused.
+class TempFile {
+public:
+  TempFile(const std::filesystem::path& target, const std::filesystem::path& reported_file) {
+    static std::atomic<unsigned> counter{0};
+    const std::filesystem::path dir = directory_of(target);
+    int last_error = 0;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      path_ = dir / fmt::format(".{}.tmp.{}.{}", target.filename().string(),
+                                static_cast<long>(::getpid()), counter.fetch_add(1));
+      // 0666 lets the umask decide, as for any newly created file.
+      const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd >= 0) {
+        fd_.reset(fd);
+        return;
+      }
+      last_error = errno;
+      if (last_error != EEXIST) {
+        break;
+      }
+    }
+    path_.clear();
+    throw FileError(reported_file, 0,
+                    fmt::format("cannot create a temporary file in directory '{}': {}; the "
+                                "existing file is unchanged",
+                                dir.string(), errno_text(last_error)));
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    fd_.close();
+    if (!path_.empty()) {
+      ::unlink(path_.c_str());
+    }
+  }
+  int fd() const noexcept { return fd_.get(); }
+  int close() noexcept { return fd_.close(); }
+  const std::filesystem::path& path() const noexcept { return path_; }
+  /// The file now lives under another name: do not remove it.
+  void release() noexcept { path_.clear(); }
+
+private:
+  std::filesystem::path path_;
+  UniqueFd fd_;
+};
+
+/// Writes, flushes to the device and closes; on failure names the step and the reason.
+inline void fill_temp_file(TempFile& temp, std::string_view bytes,
+                           const std::string& permissions_from,
+                           const std::filesystem::path& reported_file) {
+  auto fail = [&](std::string_view step, int error) {
+    throw FileError(reported_file, 0,
+                    fmt::format("cannot {} temporary file '{}': {}; the existing file is unchanged",
+                                step, temp.path().string(), errno_text(error)));
+  };
+  // Keep the permissions of the file being replaced (best effort: a failure only means the
+  // new file gets the default ones).
+  struct ::stat old_status {};
+  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0) {
+    (void)::fchmod(temp.fd(), old_status.st_mode & 07777);
+  }
+  if (const int error = write_all(temp.fd(), bytes); error != 0) {
+    fail("write", error);
+  }
+  if (::fsync(temp.fd()) != 0) {
+    fail("flush (fsync)", errno);
+  }
+  if (temp.close() != 0) {
+    fail("close", errno);
+  }
+}
+
+/// Makes a rename or link in `dir` durable. File systems that cannot sync a directory
+/// answer EINVAL; there is nothing more to do on them.
+inline void sync_directory(const std::filesystem::path& dir,
+                           const std::filesystem::path& reported_file,
+                           std::string_view what_happened) {
+  UniqueFd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  int error = 0;
+  if (dir_fd.get() < 0) {
+    error = errno;
+  } else if (::fsync(dir_fd.get()) != 0) {
+    error = errno;
+  }
+  if (error != 0 && error != EINVAL) {
+    throw FileError(reported_file, 0,
+                    fmt::format("{}, but syncing directory '{}' failed: {}; the new contents are "
+                                "in place but may not survive a power cut",
+                                what_happened, dir.string(), errno_text(error)));
+  }
+}
+
+#endif  // QRECOVER_IO_POSIX
+
+}  // namespace detail
+
+/// Reads a whole file; refuses directories and files larger than `max_bytes`.
+inline std::string read_file(const std::filesystem::path& file, std::size_t max_bytes) {
+#if defined(QRECOVER_IO_POSIX)
+  detail::UniqueFd fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) {
+    throw FileError(file, 0, fmt::format("cannot open: {}", detail::errno_text(errno)));
+  }
+  struct ::stat status {};
+  if (::fstat(fd.get(), &status) != 0) {
+    throw FileError(file, 0, fmt::format("cannot stat: {}", detail::errno_text(errno)));
+  }
+  if (S_ISDIR(status.st_mode)) {
+    throw FileError(file, 0, "is a directory, not a file");
+  }
+  std::string bytes;
+  char buffer[65536];
+  for (;;) {
+    const ::ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
+    if (n < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      throw FileError(file, 0, fmt::format("cannot read: {}", detail::errno_text(errno)));
+    }
+    if (n == 0) {
+      return bytes;
+    }
+    if (bytes.size() + static_cast<std::size_t>(n) > max_bytes) {
+      throw FileError(file, 0, fmt::format("is larger than {} bytes", max_bytes));
+    }
+    bytes.append(buffer, static_cast<std::size_t>(n));
+  }
+#else
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw FileError(file, 0, "is a directory, not a file");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    throw FileError(file, 0, "cannot open");
+  }
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    throw FileError(file, 0, "cannot read");
+  }
+  if (bytes.size() > max_bytes) {
+    throw FileError(file, 0, fmt::format("is larger than {} bytes", max_bytes));
+  }
+  return bytes;
+#endif
+}
+
+/// Replaces `file` with `bytes` atomically and durably (see the top of this header).
+/// Throws FileError; then `file` is exactly as it was.
+inline void write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
+  const std::filesystem::path target = detail::resolve_link(file);
+#if defined(QRECOVER_IO_POSIX)
+  detail::TempFile temp(target, file);
+  detail::fill_temp_file(temp, bytes, target.string(), file);
+  if (::rename(temp.path().c_str(), target.c_str()) != 0) {
+    const int error = errno;
+    throw FileError(file, 0,
+                    fmt::format("cannot rename temporary file '{}' over it: {}; the existing file "
+                                "is unchanged",
+                                temp.path().string(), detail::errno_text(error)));
+  }
+  temp.release();
+  detail::sync_directory(detail::directory_of(target), file, "saved");
+#else
+  const std::filesystem::path temp = target.string() + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw FileError(file, 0, "cannot write the temporary file; the existing file is unchanged");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    throw FileError(file, 0, "cannot rename the temporary file over it; it is unchanged");
+  }
+#endif
+}
+
+/// Keeps a copy of `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when
+/// that exists, so an earlier backup is never overwritten. `file` itself is left in place (it is
+/// replaced only by the next save). The copy is made atomically, like write_file_atomically.
+/// Returns the backup's path.
+inline std::filesystem::path backup_file(const std::filesystem::path& file) {
+  const std::string bytes = read_file(file, std::string::npos / 2);
+  const std::filesystem::path target = detail::resolve_link(file);
+  constexpr int max_backups = 1000;
+#if defined(QRECOVER_IO_POSIX)
+  detail::TempFile temp(target, file);
+  detail::fill_temp_file(temp, bytes, target.string(), file);
+  for (int n = 0; n < max_backups; ++n) {
+    const std::filesystem::path backup =
+        n == 0 ? std::filesystem::path(target.string() + ".bak")
+               : std::filesystem::path(fmt::format("{}.bak.{}", target.string(), n));
+    // link() never replaces an existing name: that makes "first free name" race-free.
+    if (::link(temp.path().c_str(), backup.c_str()) == 0) {
+      // `temp` is removed by its destructor; the backup keeps the data.
+      detail::sync_directory(detail::directory_of(target), file,
+                             fmt::format("backed up to '{}'", backup.string()));
+      return backup;
+    }
+    const int error = errno;
+    if (error == EEXIST) {
+      continue;
+    }
+    if (error == EPERM || error == EOPNOTSUPP) {  // no hard links here: fall back to rename
+      struct ::stat existing {};
+      if (::lstat(backup.c_str(), &existing) == 0) {
+        continue;
+      }
+      if (::rename(temp.path().c_str(), backup.c_str()) == 0) {
+        temp.release();
+        detail::sync_directory(detail::directory_of(target), file,
+                               fmt::format("backed up to '{}'", backup.string()));
+        return backup;
+      }
+    }
+    throw FileError(
+        file, 0,
+        fmt::format("cannot create backup '{}': {}", backup.string(), detail::errno_text(errno)));
+  }
+#else
+  for (int n = 0; n < max_backups; ++n) {
+    const std::filesystem::path backup =
+        n == 0 ? std::filesystem::path(target.string() + ".bak")
+               : std::filesystem::path(fmt::format("{}.bak.{}", target.string(), n));
+    if (!std::filesystem::exists(backup)) {
+      write_file_atomically(backup, bytes);
+      return backup;
+    }
+  }
+#endif
+  throw FileError(file, 0,
+                  fmt::format("cannot create a backup: {}.bak and {}.bak.1 .. .{} all exist",
+                              target.string(), target.string(), max_backups - 1));
+}
+
+}  // namespace qrecover::io
