@@ -53,8 +53,11 @@ public:
     if constexpr (N == Dynamic) {
       commands_.assign(commands.begin(), commands.end());
     } else {
-      detail::require_parameter(commands.size() == commands_.size(), "ActionSet.size()",
-                                commands.size(), fmt::format("must be {}", N));
+      // A plain if around a [[noreturn]] throw, so the compiler sees the copy stays in bounds.
+      if (commands.size() != commands_.size()) {
+        detail::throw_invalid_parameter("ActionSet.size()", commands.size(),
+                                        fmt::format("must be {}", N));
+      }
       std::size_t i = 0;
       for (const auto& c : commands) {
         commands_[i++] = c;
@@ -70,9 +73,10 @@ public:
     if constexpr (N == Dynamic) {
       commands.resize(angular_deg_s.size());
     } else {
-      detail::require_parameter(angular_deg_s.size() == commands.size(),
-                                "ActionSet.angular_deg_s.size()", angular_deg_s.size(),
-                                fmt::format("must be {}", N));
+      if (angular_deg_s.size() != commands.size()) {
+        detail::throw_invalid_parameter("ActionSet.angular_deg_s.size()", angular_deg_s.size(),
+                                        fmt::format("must be {}", N));
+      }
     }
     std::size_t i = 0;
     for (const double deg : angular_deg_s) {
