@@ -31,6 +31,28 @@ inline const char* to_string(EpisodeEnd end) noexcept {
   return "?";
 }
 
+/// Why an episode was aborted. Refusal and shutdown mean the robot is gone: a session stops.
+enum class AbortReason {
+  none,        ///< not aborted
+  refused,     ///< begin_episode() returned false
+  shutdown,    ///< wait_for_tick() returned false
+  stale_pose,  ///< no usable pose for more than TrainerParams::max_stale_ticks ticks in a row
+};
+
+inline const char* to_string(AbortReason reason) noexcept {
+  switch (reason) {
+    case AbortReason::none:
+      return "none";
+    case AbortReason::refused:
+      return "refused";
+    case AbortReason::shutdown:
+      return "shutdown";
+    case AbortReason::stale_pose:
+      return "stale_pose";
+  }
+  return "?";
+}
+
 /// When an evaluation counts as having driven the path: it reached the end, and over the last
 /// `window_m` metres the cross-track error never exceeded `tolerance_m`.
 struct PassCriterion {
@@ -64,6 +86,7 @@ struct EpisodeSummary {
   std::size_t training_episodes_before = 0;
   EpisodeMode mode = EpisodeMode::train;
   EpisodeEnd end = EpisodeEnd::aborted;
+  AbortReason abort_reason = AbortReason::none;  ///< set when end == aborted
   Pose2D start_pose;
   std::size_t steps = 0;
   std::size_t guarded_steps = 0;

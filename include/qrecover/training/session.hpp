@@ -32,11 +32,22 @@ struct SessionResult {
   /// Evaluations that failed after the first pass (the seed's "forgetting").
   std::size_t failed_after_learning = 0;
   bool last_evaluation_passed = false;
-  bool aborted = false;  ///< the robot shut down or the callback asked to stop
+  /// The robot refused an episode, shut down, or gave no pose at all; or the callback asked to
+  /// stop. The episode that ended the session is not counted above.
+  bool aborted = false;
 };
 
-/// Runs the protocol; `on_episode(const EpisodeRecord&)` sees every episode and may return
-/// false to stop. `record` is the reused buffer (no allocation per episode).
+namespace detail {
+/// Nothing more can be run: the robot is gone or never produced a usable pose.
+inline bool ends_session(const EpisodeSummary& s) noexcept {
+  return s.end == EpisodeEnd::aborted && (s.abort_reason == AbortReason::refused ||
+                                          s.abort_reason == AbortReason::shutdown || s.steps == 0);
+}
+}  // namespace detail
+
+/// Runs the protocol; `on_episode(const EpisodeRecord&)` sees every episode (also the one that
+/// ends the session) and may return false to stop. `record` is the reused buffer (no allocation per
+/// episode).
 template <class TrainerT, class Robot, class PathT, class OnEpisode>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
                           const SessionParams& params, EpisodeRecord& record,
@@ -53,7 +64,8 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
   };
   for (std::size_t i = 0; i < params.training_episodes; ++i) {
     trainer.run_episode(robot, path, EpisodeMode::train, record);
-    if (record.summary.end == EpisodeEnd::aborted && record.summary.steps == 0) {
+    if (detail::ends_session(record.summary)) {
+      report();
       result.aborted = true;
       return result;
     }
@@ -66,7 +78,8 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
       continue;
     }
     trainer.run_episode(robot, path, EpisodeMode::evaluate, record);
-    if (record.summary.end == EpisodeEnd::aborted && record.summary.steps == 0) {
+    if (detail::ends_session(record.summary)) {
+      report();
       result.aborted = true;
       return result;
     }

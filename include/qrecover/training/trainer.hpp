@@ -96,7 +96,8 @@ public:
 
     StopOnExit<Robot> stop_on_exit{robot};
     if (!robot.begin_episode(EpisodeStart{episodes_started_, mode})) {
-      return summary;  // aborted before it began
+      summary.abort_reason = AbortReason::refused;
+      return summary;
     }
     ++episodes_started_;
     if (mode == EpisodeMode::train) {
@@ -191,7 +192,8 @@ private:
 
       robot.command(actions_[action]);
       if (!robot.wait_for_tick()) {
-        return EpisodeEnd::aborted;  // shutdown
+        summary.abort_reason = AbortReason::shutdown;
+        return EpisodeEnd::aborted;
       }
       std::optional<Observation> next = observe(robot, path, action);
       if (!next) {
@@ -208,6 +210,9 @@ private:
       const EncodedState next_encoded = encoder_.encode(*next);
       const double reward =
           reward_(RewardInput{*next, next_encoded, encoder_.angle_bin_count(), action});
+      if (!std::isfinite(reward)) {  // in every mode: no NaN reaches the summary either
+        detail::throw_invalid_input("reward", reward, "must be finite");
+      }
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;
       if (learn) {
@@ -250,7 +255,8 @@ private:
     return obs;
   }
 
-  /// Holds the robot still until a usable pose arrives; nullopt when it never does.
+  /// Holds the robot still until a usable pose arrives; nullopt (and the reason in `summary`)
+  /// when it does not within max_stale_ticks ticks or the robot shuts down.
   template <class Robot, class PathT>
   std::optional<Observation> wait_for_observation(Robot& robot, const PathT& path,
                                                   EpisodeSummary& summary) const {
@@ -262,7 +268,12 @@ private:
       }
       robot.command(stop_command);
       ++summary.stale_ticks;
-      if (++stale > params_.max_stale_ticks || !robot.wait_for_tick()) {
+      if (++stale > params_.max_stale_ticks) {
+        summary.abort_reason = AbortReason::stale_pose;
+        return std::nullopt;
+      }
+      if (!robot.wait_for_tick()) {
+        summary.abort_reason = AbortReason::shutdown;
         return std::nullopt;
       }
     }

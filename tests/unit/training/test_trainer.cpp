@@ -1,0 +1,672 @@
+#include <qrecover/geometry/combined_angle.hpp>
+#include <qrecover/geometry/path.hpp>
+#include <qrecover/learning/q_learner.hpp>
+#include <qrecover/seed.hpp>
+#include <qrecover/training/trainer.hpp>
+
+#include <catch2/catch.hpp>
+
+#include "support/qrecover_test/errors.hpp"
+#include "support/qrecover_test/toy_robot.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+using Catch::Matchers::Contains;
+using qrecover::AbortReason;
+using qrecover::EpisodeEnd;
+using qrecover::EpisodeMode;
+using qrecover::EpisodeRecord;
+using qrecover::Pose2D;
+using qrecover::StepRecord;
+using qrecover::TrainerParams;
+using qrecover_test::ToyRobot;
+
+namespace {
+
+const qrecover::StraightLine line({0.0, 0.0}, 0.0);
+constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
+
+qrecover::seed::OptimizedTrainer optimized(const TrainerParams& p) {
+  return qrecover::seed::OptimizedTrainer(
+      p, qrecover::seed_actions(), qrecover::LeastVisitedExplorer{}, qrecover::VisitCountRate{});
+}
+
+TrainerParams optimized_params(std::uint64_t seed) {
+  return qrecover::seed::optimized_params(seed);
+}
+
+bool is_stop(const qrecover::VelocityCommand& c) { return c == qrecover::stop_command; }
+
+/// The robot was left with the zero command.
+void require_stopped(const ToyRobot& robot) {
+  REQUIRE_FALSE(robot.commands.empty());
+  CHECK(is_stop(robot.commands.back().command));
+  CHECK(is_stop(robot.current_command()));
+}
+
+/// The next state of a recorded step, from the combined angle it reports.
+template <class TrainerT>
+std::size_t next_state_of(const TrainerT& trainer, const StepRecord& s) {
+  qrecover::Observation obs;
+  obs.combined_angle = s.combined_angle;
+  obs.previous_action = s.action;
+  return trainer.encoder().encode(obs).state;
+}
+
+/// Re-applies an episode's learned steps to `replica` with a learner of the same parameters.
+template <class TrainerT, class Table>
+void replay(const TrainerT& trainer, const EpisodeRecord& record, Table& replica,
+            bool last_is_terminal) {
+  const auto& learner = trainer.learner();
+  for (std::size_t i = 0; i < record.steps.size(); ++i) {
+    const StepRecord& s = record.steps[i];
+    if (!s.learned) {
+      continue;
+    }
+    const bool terminated = last_is_terminal && i + 1 == record.steps.size();
+    learner.update(
+        replica,
+        qrecover::Transition{s.state, s.action, s.reward, next_state_of(trainer, s), terminated},
+        record.summary.training_episodes_before);
+  }
+}
+
+/// Whether the recovery guard should have acted at each recorded decision, by its rule.
+std::vector<bool> guard_rule(const EpisodeRecord& record, std::size_t bins) {
+  std::vector<bool> out;
+  std::size_t count = 0;
+  std::optional<std::size_t> last;
+  for (const StepRecord& s : record.steps) {
+    const bool extreme = s.state == 0 || s.state + 1 == bins;
+    count = !extreme ? 0 : (last && *last == s.state ? count + 1 : 1);
+    last = extreme ? std::optional<std::size_t>(s.state) : std::nullopt;
+    out.push_back(count > 3);
+  }
+  return out;
+}
+
+/// A sensor that loses the pose (nullopt or NaN) on the ticks [from, to).
+ToyRobot::Sensor losing_pose(std::size_t from, std::size_t to, bool as_nan) {
+  return [=](std::size_t tick, const Pose2D& truth) -> std::optional<Pose2D> {
+    if (tick >= from && tick < to) {
+      if (as_nan) {
+        return Pose2D{nan_value, truth.y, truth.yaw};
+      }
+      return std::nullopt;
+    }
+    return truth;
+  };
+}
+
+}  // namespace
+
+TEST_CASE("the trainer drives the biased robot, learns, and stops at 4 m") {
+  auto trainer = qrecover::seed::optimized_trainer(1);
+  ToyRobot robot;
+  const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+  const auto& s = record.summary;
+
+  REQUIRE(s.end == EpisodeEnd::terminated);
+  CHECK(s.abort_reason == AbortReason::none);
+  CHECK(s.mode == EpisodeMode::train);
+  CHECK(s.index == 0);
+  CHECK(s.training_episodes_before == 0);
+  CHECK(trainer.training_episodes() == 1);
+  CHECK(trainer.episodes_started() == 1);
+  REQUIRE(s.steps == record.steps.size());
+  CHECK(s.steps > 20);  // 4 m at 0.04 m per tick needs at least 100 ticks; sanity only
+  CHECK(s.stale_ticks == 0);
+  CHECK(robot.total_ticks == s.steps);
+
+  // It stops at the first step that reaches 4 m.
+  CHECK(s.progress_m >= 4.0);
+  CHECK(record.steps.back().progress >= 4.0);
+  for (std::size_t i = 0; i + 1 < record.steps.size(); ++i) {
+    REQUIRE(record.steps[i].progress < 4.0);
+  }
+  CHECK(record.steps.back().pose.x == robot.true_pose().x);
+  CHECK(s.start_pose.x == 0.0);
+  CHECK(s.start_pose.yaw == 0.0);
+
+  // Every decision was commanded at its tick; the last command is the zero command.
+  REQUIRE(robot.commands.size() == s.steps + 1);
+  for (std::size_t i = 0; i < s.steps; ++i) {
+    const StepRecord& step = record.steps[i];
+    INFO("step " << i);
+    REQUIRE(step.step == i);
+    REQUIRE(robot.commands[i].tick == i);
+    REQUIRE(robot.commands[i].command == trainer.actions()[step.action]);
+    // the record describes the pose the robot reported
+    const qrecover::PathError e = line.project(step.pose);
+    REQUIRE(step.cross_track == e.cross_track);
+    REQUIRE(step.progress == e.progress);
+    REQUIRE(step.combined_angle == qrecover::CombinedAngle{}(e));
+    REQUIRE(step.learned == !step.guarded);
+  }
+  require_stopped(robot);
+
+  // It learned from every unguarded step, and from nothing else.
+  CHECK(s.learned_steps + s.guarded_steps == s.steps);
+  CHECK(s.learned_steps > 0);
+  CHECK(trainer.table().total_visits() == s.learned_steps);
+  CHECK(trainer.table().values().cwiseAbs().maxCoeff() > 0.0);
+  double total = 0.0;
+  for (const StepRecord& step : record.steps) {
+    total += step.reward;
+  }
+  CHECK(s.total_reward == Approx(total));
+}
+
+TEST_CASE("the trainer learns exactly the recorded transitions; only the goal is terminal") {
+  SECTION("episodes that reach the goal") {
+    auto trainer = qrecover::seed::optimized_trainer(5);
+    ToyRobot robot;
+    qrecover::SeedQTable replica;
+    for (int episode = 0; episode < 6; ++episode) {
+      const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+      REQUIRE(record.summary.end == EpisodeEnd::terminated);
+      replay(trainer, record, replica, true);
+      REQUIRE(replica.values() == trainer.table().values());
+      REQUIRE(replica.visit_counts() == trainer.table().visit_counts());
+    }
+  }
+  SECTION("episodes cut by the step cap still bootstrap their last transition") {
+    TrainerParams p = optimized_params(6);
+    p.max_steps = 15;
+    auto trainer = optimized(p);
+    ToyRobot robot;
+    qrecover::SeedQTable replica;
+    bool terminal_would_differ = false;
+    for (int episode = 0; episode < 6; ++episode) {
+      const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+      REQUIRE(record.summary.end == EpisodeEnd::truncated);
+      REQUIRE(record.summary.steps == 15);
+      qrecover::SeedQTable wrong = replica;
+      replay(trainer, record, replica, false);
+      replay(trainer, record, wrong, true);
+      REQUIRE(replica.values() == trainer.table().values());
+      terminal_would_differ = terminal_would_differ || wrong.values() != trainer.table().values();
+    }
+    // the test could tell a terminal last step from a bootstrapped one
+    CHECK(terminal_would_differ);
+  }
+}
+
+TEST_CASE("a step cap gives a truncated episode") {
+  TrainerParams p = optimized_params(2);
+  p.max_steps = 10;
+  auto trainer = optimized(p);
+  ToyRobot robot;
+  const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+  CHECK(record.summary.end == EpisodeEnd::truncated);
+  CHECK(record.summary.abort_reason == AbortReason::none);
+  CHECK(record.summary.steps == 10);
+  CHECK(record.summary.progress_m < 4.0);
+  CHECK_FALSE(record.summary.passed);
+  CHECK(robot.total_ticks == 10);
+  require_stopped(robot);
+}
+
+TEST_CASE("the goal is the end of a path shorter than the episode length") {
+  const qrecover::Polyline short_path({{0.0, 0.0}, {2.0, 0.0}});
+  auto trainer = qrecover::seed::optimized_trainer(3);
+  ToyRobot robot;
+  const EpisodeRecord record = trainer.run_episode(robot, short_path, EpisodeMode::train);
+  REQUIRE(record.summary.end == EpisodeEnd::terminated);
+  CHECK(record.steps.back().progress >= 2.0);
+  CHECK(record.steps.back().progress < 2.2);
+  for (std::size_t i = 0; i + 1 < record.steps.size(); ++i) {
+    REQUIRE(record.steps[i].progress < 2.0);
+  }
+}
+
+TEST_CASE("a lost pose stops the robot, is not learned from, and the episode resumes") {
+  for (const bool as_nan : {false, true}) {
+    INFO((as_nan ? "NaN pose" : "no pose"));
+    auto trainer = qrecover::seed::optimized_trainer(4);
+    ToyRobot robot;
+    robot.sensor = losing_pose(5, 8, as_nan);  // ticks 5, 6, 7
+    const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+    const auto& s = record.summary;
+
+    REQUIRE(s.end == EpisodeEnd::terminated);
+    CHECK(s.stale_ticks == 3);
+    // the step whose outcome was lost (step 4, ending at tick 5) is missing
+    REQUIRE(s.steps == record.steps.size());
+    for (const StepRecord& step : record.steps) {
+      REQUIRE(step.step != 4);
+    }
+    REQUIRE(record.steps.size() > 5);
+    CHECK(record.steps[3].step == 3);
+    CHECK(record.steps[4].step == 5);
+    CHECK(robot.total_ticks == s.steps + 1 + s.stale_ticks);
+    // stop commands on every stale tick, then driving again
+    std::vector<bool> stop_at_tick(robot.total_ticks + 1, false);
+    for (const auto& c : robot.commands) {
+      if (c.tick >= 5 && c.tick <= 7) {
+        REQUIRE(is_stop(c.command));
+        stop_at_tick[c.tick] = true;
+      }
+    }
+    CHECK((stop_at_tick[5] && stop_at_tick[6] && stop_at_tick[7]));
+    // nothing learned from the gap: one visit per learned record, no more
+    std::size_t learned = 0;
+    for (const StepRecord& step : record.steps) {
+      learned += step.learned ? 1U : 0U;
+    }
+    CHECK(learned == s.learned_steps);
+    CHECK(trainer.table().total_visits() == learned);
+    require_stopped(robot);
+  }
+}
+
+TEST_CASE("the episode aborts when the pose stays lost for more than max_stale_ticks") {
+  for (const bool as_nan : {false, true}) {
+    INFO((as_nan ? "NaN pose" : "no pose"));
+    TrainerParams p = optimized_params(4);
+    p.max_stale_ticks = 5;
+    {
+      auto trainer = optimized(p);
+      ToyRobot robot;
+      robot.sensor = losing_pose(5, 10, as_nan);  // 5 lost ticks: tolerated
+      const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+      CHECK(record.summary.end == EpisodeEnd::terminated);
+      CHECK(record.summary.stale_ticks == 5);
+    }
+    {
+      auto trainer = optimized(p);
+      ToyRobot robot;
+      robot.sensor = losing_pose(5, 11, as_nan);  // 6 lost ticks: one too many
+      const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+      CHECK(record.summary.end == EpisodeEnd::aborted);
+      CHECK(record.summary.abort_reason == AbortReason::stale_pose);
+      CHECK(record.summary.stale_ticks == 6);
+      CHECK(record.summary.steps == 4);
+      CHECK(robot.total_ticks == 10);  // 4 steps, the lost one, 5 waits
+      CHECK(trainer.table().total_visits() == record.summary.learned_steps);
+      require_stopped(robot);
+      // every command after the pose was lost is a stop
+      for (const auto& c : robot.commands) {
+        if (c.tick >= 5) {
+          REQUIRE(is_stop(c.command));
+        }
+      }
+    }
+    {
+      auto trainer = optimized(p);
+      ToyRobot robot;
+      robot.sensor = losing_pose(0, 1000, as_nan);  // never a pose
+      const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+      CHECK(record.summary.end == EpisodeEnd::aborted);
+      CHECK(record.summary.abort_reason == AbortReason::stale_pose);
+      CHECK(record.summary.steps == 0);
+      CHECK(record.summary.stale_ticks == 6);
+      CHECK(trainer.table().total_visits() == 0);
+      for (const auto& c : robot.commands) {
+        REQUIRE(is_stop(c.command));
+      }
+    }
+  }
+}
+
+TEST_CASE("wait_for_tick returning false aborts the episode") {
+  auto trainer = qrecover::seed::optimized_trainer(8);
+  SECTION("while driving") {
+    ToyRobot robot;
+    robot.shutdown_at_tick = 7;
+    const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+    CHECK(record.summary.end == EpisodeEnd::aborted);
+    CHECK(record.summary.abort_reason == AbortReason::shutdown);
+    CHECK(record.summary.steps == 7);
+    CHECK(record.steps.size() == 7);
+    require_stopped(robot);
+  }
+  SECTION("while waiting for a pose") {
+    ToyRobot robot;
+    robot.sensor = losing_pose(3, 1000, false);
+    robot.shutdown_at_tick = 4;
+    const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+    CHECK(record.summary.end == EpisodeEnd::aborted);
+    CHECK(record.summary.abort_reason == AbortReason::shutdown);
+    CHECK(record.summary.steps == 2);
+    require_stopped(robot);
+  }
+  SECTION("before the first step") {
+    ToyRobot robot;
+    robot.shutdown_at_tick = 0;
+    const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+    CHECK(record.summary.end == EpisodeEnd::aborted);
+    CHECK(record.summary.abort_reason == AbortReason::shutdown);
+    CHECK(record.summary.steps == 0);
+    CHECK(trainer.table().total_visits() == 0);
+    require_stopped(robot);
+  }
+}
+
+TEST_CASE("a robot that refuses an episode: aborted, nothing counted, robot stopped") {
+  auto trainer = qrecover::seed::optimized_trainer(8);
+  ToyRobot robot;
+  robot.refuse_from_episode = 1;
+  REQUIRE(trainer.run_episode(robot, line, EpisodeMode::train).summary.end ==
+          EpisodeEnd::terminated);
+  const std::size_t ticks = robot.total_ticks;
+  const EpisodeRecord refused = trainer.run_episode(robot, line, EpisodeMode::train);
+  CHECK(refused.summary.end == EpisodeEnd::aborted);
+  CHECK(refused.summary.abort_reason == AbortReason::refused);
+  CHECK(refused.summary.steps == 0);
+  CHECK(refused.summary.index == 1);
+  CHECK(trainer.training_episodes() == 1);
+  CHECK(trainer.episodes_started() == 1);
+  CHECK(robot.total_ticks == ticks);
+  require_stopped(robot);
+}
+
+TEST_CASE("the robot is told which episode starts, in which mode") {
+  auto trainer = qrecover::seed::optimized_trainer(9);
+  ToyRobot robot;
+  trainer.run_episode(robot, line, EpisodeMode::train);
+  trainer.run_episode(robot, line, EpisodeMode::evaluate);
+  trainer.run_episode(robot, line, EpisodeMode::train);
+  REQUIRE(robot.starts.size() == 3);
+  CHECK(robot.starts[0].index == 0);
+  CHECK(robot.starts[1].index == 1);
+  CHECK(robot.starts[2].index == 2);
+  CHECK(robot.starts[0].mode == EpisodeMode::train);
+  CHECK(robot.starts[1].mode == EpisodeMode::evaluate);
+  CHECK(robot.starts[2].mode == EpisodeMode::train);
+  CHECK(trainer.training_episodes() == 2);
+  CHECK(trainer.episodes_started() == 3);
+}
+
+TEST_CASE("the last command after every episode is the zero command") {
+  struct Case {
+    const char* name;
+    std::size_t max_steps;
+    std::optional<std::size_t> shutdown_at;
+    bool lose_pose;
+  };
+  const std::vector<Case> cases{{"terminated", 300, std::nullopt, false},
+                                {"truncated", 5, std::nullopt, false},
+                                {"shutdown", 300, 3, false},
+                                {"stale", 300, std::nullopt, true}};
+  for (const Case& c : cases) {
+    INFO(c.name);
+    TrainerParams p = optimized_params(10);
+    p.max_steps = c.max_steps;
+    auto trainer = optimized(p);
+    ToyRobot robot;
+    robot.shutdown_at_tick = c.shutdown_at;
+    if (c.lose_pose) {
+      robot.sensor = losing_pose(2, 1000, false);
+    }
+    for (const EpisodeMode mode : {EpisodeMode::train, EpisodeMode::evaluate}) {
+      robot.commands.clear();
+      trainer.run_episode(robot, line, mode);
+      require_stopped(robot);
+    }
+  }
+}
+
+TEST_CASE("an exception from a component still leaves the robot stopped") {
+  int calls = 0;
+  const auto failing_reward = [&calls](const qrecover::RewardInput&) -> double {
+    if (++calls == 10) {
+      throw std::runtime_error("reward failed");
+    }
+    return 0.0;
+  };
+  qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
+                    decltype(failing_reward)>
+      trainer(optimized_params(1), qrecover::seed_actions(), {}, {}, failing_reward);
+  ToyRobot robot;
+  CHECK_THROWS_WITH(trainer.run_episode(robot, line, EpisodeMode::train), "reward failed");
+  require_stopped(robot);
+}
+
+TEST_CASE("a non-finite reward is an error in every mode, naming the reward") {
+  for (const EpisodeMode mode : {EpisodeMode::train, EpisodeMode::evaluate}) {
+    INFO(qrecover::to_string(mode));
+    const auto nan_reward = [](const qrecover::RewardInput& in) {
+      return in.next.error.progress > 1.0 ? nan_value : -1.0;
+    };
+    qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
+                      decltype(nan_reward)>
+        trainer(optimized_params(1), qrecover::seed_actions(), {}, {}, nan_reward);
+    ToyRobot robot;
+    const std::string msg = qrecover_test::message_of<qrecover::InvalidInput>(
+        [&] { trainer.run_episode(robot, line, mode); });
+    CHECK_THAT(msg, Contains("reward") && Contains("nan"));
+    CHECK(trainer.table().values().allFinite());
+    require_stopped(robot);
+  }
+}
+
+TEST_CASE("evaluate mode never changes the table and acts greedily") {
+  auto trainer = qrecover::seed::optimized_trainer(12);
+  ToyRobot robot;
+  for (int i = 0; i < 3; ++i) {
+    trainer.run_episode(robot, line, EpisodeMode::train);
+  }
+  const auto values = trainer.table().values();
+  const auto visits = trainer.table().visit_counts();
+  const std::size_t trained = trainer.training_episodes();
+  for (const double start_yaw_deg : {0.0, 60.0, -60.0}) {
+    ToyRobot tilted(
+        {0.2, qrecover::deg_to_rad(-10.0), {0.0, 0.0, qrecover::deg_to_rad(start_yaw_deg)}});
+    const EpisodeRecord record = trainer.run_episode(tilted, line, EpisodeMode::evaluate);
+    INFO("start yaw " << start_yaw_deg);
+    CHECK(record.summary.mode == EpisodeMode::evaluate);
+    CHECK(record.summary.learned_steps == 0);
+    CHECK(record.summary.training_episodes_before == trained);
+    for (const StepRecord& s : record.steps) {
+      REQUIRE_FALSE(s.learned);
+      if (!s.guarded) {
+        REQUIRE(trainer.table().value(s.state, s.action) == trainer.table().max_value(s.state));
+      }
+    }
+    CHECK(trainer.table().values() == values);
+    CHECK(trainer.table().visit_counts() == visits);
+    CHECK(trainer.training_episodes() == trained);
+  }
+}
+
+TEST_CASE("guarded steps follow the guard's rule and are not learned from") {
+  for (const double start_yaw_deg : {60.0, -60.0}) {
+    INFO("start yaw " << start_yaw_deg);
+    auto trainer = qrecover::seed::optimized_trainer(13);
+    ToyRobot robot(
+        {0.2, qrecover::deg_to_rad(-10.0), {0.0, 0.0, qrecover::deg_to_rad(start_yaw_deg)}});
+    for (const EpisodeMode mode : {EpisodeMode::train, EpisodeMode::evaluate}) {
+      const auto visits_before = trainer.table().visit_counts();
+      const EpisodeRecord record = trainer.run_episode(robot, line, mode);
+      const std::vector<bool> expected = guard_rule(record, 10);
+      std::size_t guarded = 0;
+      for (std::size_t i = 0; i < record.steps.size(); ++i) {
+        const StepRecord& s = record.steps[i];
+        INFO("step " << i << " state " << s.state);
+        REQUIRE(s.guarded == expected[i]);
+        if (s.guarded) {
+          ++guarded;
+          REQUIRE_FALSE(s.learned);
+          REQUIRE(s.action == (s.state == 0 ? trainer.actions().most_clockwise()
+                                            : trainer.actions().most_counter_clockwise()));
+        }
+      }
+      CHECK(guarded > 0);  // it started 60 deg off: in an extreme bin for more than 3 steps
+      CHECK(record.summary.guarded_steps == guarded);
+      // visit counts grew by exactly the learned (state, action) pairs
+      auto expected_visits = visits_before;
+      for (const StepRecord& s : record.steps) {
+        if (s.learned) {
+          ++expected_visits(static_cast<Eigen::Index>(s.state),
+                            static_cast<Eigen::Index>(s.action));
+        }
+      }
+      CHECK(trainer.table().visit_counts() == expected_visits);
+    }
+  }
+}
+
+TEST_CASE("with the guard disabled no step is guarded") {
+  TrainerParams p = optimized_params(13);
+  p.guard.enabled = false;
+  auto trainer = optimized(p);
+  ToyRobot robot({0.2, qrecover::deg_to_rad(-10.0), {0.0, 0.0, qrecover::deg_to_rad(60.0)}});
+  const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
+  CHECK(record.summary.guarded_steps == 0);
+  CHECK(record.summary.learned_steps == record.summary.steps);
+}
+
+TEST_CASE("the schedules see the training episodes completed before, and visits before update") {
+  using Calls = std::vector<std::pair<std::size_t, std::uint64_t>>;
+  struct RecordingRate {
+    std::shared_ptr<Calls> calls = std::make_shared<Calls>();
+    void validate() const {}
+    double alpha(std::size_t episode, std::uint64_t visits) const {
+      calls->emplace_back(episode, visits);
+      return 0.5;
+    }
+  };
+  RecordingRate rate;
+  const std::shared_ptr<Calls> calls = rate.calls;
+  qrecover::Trainer<qrecover::LeastVisitedExplorer, RecordingRate> trainer(
+      optimized_params(14), qrecover::seed_actions(), {}, rate);
+  ToyRobot robot;
+  std::vector<EpisodeRecord> records;
+  for (const EpisodeMode mode :
+       {EpisodeMode::train, EpisodeMode::evaluate, EpisodeMode::train, EpisodeMode::train}) {
+    records.push_back(trainer.run_episode(robot, line, mode));
+  }
+  // one alpha per learned step: episodes 0, (evaluation: none), 1, 2
+  std::vector<std::size_t> expected_episode;
+  qrecover::SeedQTable counts;
+  std::vector<std::uint64_t> expected_visits;
+  for (const EpisodeRecord& r : records) {
+    for (const StepRecord& s : r.steps) {
+      if (s.learned) {
+        expected_episode.push_back(
+            r.summary.mode == EpisodeMode::train ? r.summary.training_episodes_before : 999);
+        expected_visits.push_back(counts.record_visit(s.state, s.action));
+      }
+    }
+  }
+  REQUIRE(calls->size() == expected_episode.size());
+  CHECK(records[0].summary.training_episodes_before == 0);
+  CHECK(records[1].summary.training_episodes_before == 1);
+  CHECK(records[2].summary.training_episodes_before == 1);
+  CHECK(records[3].summary.training_episodes_before == 2);
+  for (std::size_t i = 0; i < calls->size(); ++i) {
+    INFO("update " << i);
+    REQUIRE((*calls)[i].first == expected_episode[i]);
+    REQUIRE((*calls)[i].second == expected_visits[i]);
+  }
+}
+
+TEST_CASE("the same seed gives the identical episodes; another seed does not") {
+  const auto run = [](std::uint64_t seed) {
+    auto trainer = qrecover::seed::optimized_trainer(seed);
+    ToyRobot robot;
+    std::vector<EpisodeRecord> out;
+    for (const EpisodeMode mode :
+         {EpisodeMode::train, EpisodeMode::train, EpisodeMode::evaluate, EpisodeMode::train}) {
+      out.push_back(trainer.run_episode(robot, line, mode));
+    }
+    return out;
+  };
+  const auto a = run(21);
+  const auto b = run(21);
+  const auto c = run(22);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t e = 0; e < a.size(); ++e) {
+    INFO("episode " << e);
+    REQUIRE(a[e].summary.steps == b[e].summary.steps);
+    REQUIRE(a[e].summary.total_reward == b[e].summary.total_reward);
+    REQUIRE(a[e].steps.size() == b[e].steps.size());
+    for (std::size_t i = 0; i < a[e].steps.size(); ++i) {
+      const StepRecord& x = a[e].steps[i];
+      const StepRecord& y = b[e].steps[i];
+      REQUIRE(x.action == y.action);
+      REQUIRE(x.state == y.state);
+      REQUIRE(x.reward == y.reward);
+      REQUIRE(x.pose.x == y.pose.x);
+      REQUIRE(x.pose.y == y.pose.y);
+      REQUIRE(x.pose.yaw == y.pose.yaw);
+    }
+  }
+  bool differs = a[0].steps.size() != c[0].steps.size();
+  for (std::size_t i = 0; !differs && i < a[0].steps.size(); ++i) {
+    differs = a[0].steps[i].action != c[0].steps[i].action;
+  }
+  CHECK(differs);
+}
+
+TEST_CASE("without step recording the summary is the same and no steps are kept") {
+  TrainerParams p = optimized_params(15);
+  auto recording = optimized(p);
+  p.record_steps = false;
+  auto silent = optimized(p);
+  ToyRobot r1;
+  ToyRobot r2;
+  EpisodeRecord a;
+  EpisodeRecord b;
+  for (int i = 0; i < 3; ++i) {
+    recording.run_episode(r1, line, EpisodeMode::train, a);
+    silent.run_episode(r2, line, EpisodeMode::train, b);
+    CHECK(b.steps.empty());
+    CHECK(a.summary.steps == b.summary.steps);
+    CHECK(a.summary.total_reward == b.summary.total_reward);
+    CHECK(a.summary.rms_cross_track_m == b.summary.rms_cross_track_m);
+    CHECK(a.summary.window_max_abs_cross_track_m == b.summary.window_max_abs_cross_track_m);
+  }
+  CHECK(recording.table().values() == silent.table().values());
+}
+
+TEST_CASE("bad trainer parameters are refused, naming the parameter and value") {
+  const auto message = [](auto change) {
+    TrainerParams p;
+    change(p);
+    return qrecover_test::message_of<qrecover::InvalidParameter>([&] { optimized(p); });
+  };
+  CHECK_THAT(message([](TrainerParams& p) { p.episode_length_m = 0.0; }),
+             Contains("TrainerParams.episode_length_m = 0"));
+  CHECK_THAT(message([](TrainerParams& p) { p.episode_length_m = nan_value; }),
+             Contains("TrainerParams.episode_length_m = nan"));
+  CHECK_THAT(message([](TrainerParams& p) { p.max_steps = 0; }),
+             Contains("TrainerParams.max_steps = 0"));
+  CHECK_THAT(message([](TrainerParams& p) { p.learning.gamma = 1.5; }),
+             Contains("QLearningParams.gamma = 1.5"));
+  CHECK_THAT(message([](TrainerParams& p) { p.angle.lookahead_m = -1.0; }),
+             Contains("CombinedAngle.lookahead_m = -1"));
+  CHECK_THAT(message([](TrainerParams& p) { p.pass.tolerance_m = 0.0; }),
+             Contains("PassCriterion.tolerance_m = 0"));
+
+  // components are validated too
+  CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
+               qrecover::seed::OptimizedTrainer t(TrainerParams{}, qrecover::seed_actions(), {},
+                                                  qrecover::VisitCountRate{0.0, 0.0});
+             }),
+             Contains("VisitCountRate.omega = 0"));
+  CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
+               qrecover::EpsilonGreedyExplorer e;
+               e.schedule.start = 1.5;
+               qrecover::Trainer<qrecover::EpsilonGreedyExplorer> t(TrainerParams{},
+                                                                    qrecover::seed_actions(), e);
+             }),
+             Contains("EpsilonSchedule.start = 1.5"));
+  CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
+               qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
+                                 qrecover::CombinedAngleReward>
+                   t(TrainerParams{}, qrecover::seed_actions(), {}, {},
+                     qrecover::CombinedAngleReward{0.0});
+             }),
+             Contains("CombinedAngleReward.scale_rad = 0"));
+}
