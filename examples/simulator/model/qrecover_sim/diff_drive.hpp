@@ -50,11 +50,14 @@ struct BodyVelocity {
   double angular = 0.0;
 };
 
-/// sin(x) / x, accurate near 0 (the series is exact to double precision for |x| < 1e-3).
+/// sin(x) / x. For |x| < 0.1 (every turn of the seed's actions in one period) a Taylor
+/// polynomial: its first omitted term, x^10 / 11!, is below 3e-18, so it is exact to double
+/// precision and saves a sin() call; beyond it, sin(x) / x.
 inline double sinc(double x) noexcept {
-  if (std::fabs(x) < 1e-3) {
+  if (std::fabs(x) < 0.1) {
     const double x2 = x * x;
-    return 1.0 - x2 * (1.0 / 6.0) + x2 * x2 * (1.0 / 120.0);
+    return 1.0 +
+           x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362880.0))));
   }
   return std::sin(x) / x;
 }
