@@ -33,3 +33,10 @@ foreach(source IN LISTS QRECOVER_UNIT_TEST_SOURCES)
 endforeach()
 
 add_subdirectory(find_package)
+add_subdirectory(reliability)
+
+# The Magni ROS tests (label `ros`), when the ROS packages are found (see examples/magni_ros).
+include("${PROJECT_SOURCE_DIR}/examples/magni_ros/cmake/QrecoverRosOption.cmake")
+if(QRECOVER_BUILD_ROS AND QRECOVER_BUILD_EXAMPLES)
+  add_subdirectory(ros)
+endif()
