@@ -146,16 +146,24 @@ public:
 
 private:
   static Eigen::Index index(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
+  // The checks stay tiny so they inline into every accessor: the compiler then sees the
+  // [[noreturn]] throw guard the access (and GCC's -Warray-bounds stays quiet on constant
+  // out-of-range indices); the formatting lives out of line.
   void check_state(std::size_t s) const {
     if (s >= states()) {
-      detail::throw_invalid_input("state index", s, fmt::format("must be < {}", states()));
+      throw_bad_index(s, 0);
     }
   }
   void check(std::size_t s, std::size_t a) const {
-    check_state(s);
-    if (a >= actions()) {
-      detail::throw_invalid_input("action index", a, fmt::format("must be < {}", actions()));
+    if (s >= states() || a >= actions()) {
+      throw_bad_index(s, a);
     }
+  }
+  [[noreturn]] void throw_bad_index(std::size_t s, std::size_t a) const {
+    if (s >= states()) {
+      detail::throw_invalid_input("state index", s, fmt::format("must be < {}", states()));
+    }
+    detail::throw_invalid_input("action index", a, fmt::format("must be < {}", actions()));
   }
 
   Values values_;
