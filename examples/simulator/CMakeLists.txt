@@ -6,3 +6,5 @@ target_include_directories(qrecover_sim_model INTERFACE "${CMAKE_CURRENT_SOURCE_
 target_link_libraries(qrecover_sim_model INTERFACE qrecover::qrecover)
 
 # Programs built on the model (CLI, experiment runner) follow.
+add_subdirectory(learners)
+add_subdirectory(cli)

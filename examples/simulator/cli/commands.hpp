@@ -1,0 +1,38 @@
+// The qrecover-sim subcommands.
+#pragma once
+
+#include "experiment.hpp"
+#include "options.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace qrecover::sim::cli {
+
+struct TrainOptions {
+  std::string config = "basic";
+  std::size_t episodes = 10;
+  std::uint64_t seed = 1;
+  std::size_t eval_every = 2;
+  bool eval_untrained = false;
+  std::string qtable;
+  std::string trajectory_csv;
+  bool quiet = false;
+};
+
+/// Returns the process exit code.
+int run_train(const TrainOptions& options, const LearnerConfig& config, const Scenario& scenario);
+
+struct ExperimentFlags {
+  std::vector<std::string> configs;
+  bool json = false;
+  bool no_pi = false;
+};
+
+int run_experiment_command(const ExperimentOptions& options, const ExperimentFlags& flags);
+
+int run_inspect(const std::string& file);
+
+}  // namespace qrecover::sim::cli

@@ -1,0 +1,86 @@
+// The experiment runner: many seeds of several learner configurations (and the PI baseline)
+// on one scenario, spread over threads, summarised with the metrics of docs/metrics.md.
+#pragma once
+
+#include "scenario.hpp"
+#include "stats.hpp"
+
+#include "qrecover_sim/learner_config.hpp"
+#include "qrecover_sim/pi_baseline.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace qrecover::sim {
+
+struct ExperimentOptions {
+  std::vector<LearnerConfig> configs;
+  Scenario scenario;
+  std::size_t seeds = 100;
+  std::size_t max_episodes = 30;
+  std::size_t eval_every = 2;
+  std::uint64_t base_seed = 1;
+  unsigned threads = 0;  ///< 0: every core
+  bool run_pi = true;
+  PiGains pi{};
+};
+
+/// What one seed of one configuration did.
+struct RunOutcome {
+  std::optional<std::size_t> episodes_to_learn;
+  bool forgot = false;       ///< a failed evaluation after the first pass
+  double final_rms_m = 0.0;  ///< greedy RMS cross-track at the end (docs/metrics.md)
+  bool final_passed = false;
+  std::optional<std::size_t> readapt_episodes;
+  std::uint64_t steps = 0;
+};
+
+/// Per evaluation point: the training-episode count and, per seed, pass and RMS.
+struct Curves {
+  std::vector<std::size_t> training_episodes;
+  std::vector<std::uint8_t> passed;  ///< [seed * points + point]
+  std::vector<double> rms_m;         ///< [seed * points + point], window RMS
+};
+
+struct ConfigRuns {
+  LearnerConfig config;
+  std::vector<RunOutcome> runs;
+  Curves curves;
+};
+
+struct PiRuns {
+  std::vector<double> final_rms_m;
+  std::vector<std::uint8_t> final_passed;
+  std::uint64_t steps = 0;
+};
+
+struct ExperimentResult {
+  std::vector<ConfigRuns> configs;
+  std::optional<PiRuns> pi;
+  std::uint64_t steps = 0;
+  double wall_seconds = 0.0;
+  unsigned threads = 1;
+};
+
+/// Called from the main thread about five times a second with (runs done, runs total).
+using ProgressFn = std::function<void(std::size_t, std::size_t)>;
+
+ExperimentResult run_experiment(const ExperimentOptions& options, const ProgressFn& progress = {});
+
+nlohmann::json to_json(const ExperimentOptions& options, const ExperimentResult& result);
+void print_table(std::ostream& out, const ExperimentOptions& options,
+                 const ExperimentResult& result);
+
+/// The scenario and a learner configuration as JSON (also used by `train`).
+nlohmann::json scenario_json(const Scenario& s);
+nlohmann::json config_json(const LearnerConfig& c);
+
+}  // namespace qrecover::sim

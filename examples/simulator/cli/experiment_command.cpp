@@ -1,0 +1,34 @@
+#include "commands.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+#include <cstdio>
+#include <iostream>
+
+namespace qrecover::sim::cli {
+
+int run_experiment_command(const ExperimentOptions& options, const ExperimentFlags& flags) {
+  ProgressFn progress;
+  if (::isatty(STDERR_FILENO) == 1) {
+    progress = [](std::size_t done, std::size_t total) {
+      fmt::print(stderr, "\r{} of {} runs ({:.0f} %)   ", done, total,
+                 100.0 * static_cast<double>(done) / static_cast<double>(total));
+      std::fflush(stderr);
+    };
+  }
+  const ExperimentResult result = run_experiment(options, progress);
+  if (progress) {
+    fmt::print(stderr, "\r{:40}\r", "");
+    std::fflush(stderr);
+  }
+  if (flags.json) {
+    std::cout << to_json(options, result).dump(2) << '\n';
+  } else {
+    print_table(std::cout, options, result);
+  }
+  std::cout.flush();
+  return std::cout.good() ? 0 : 1;
+}
+
+}  // namespace qrecover::sim::cli

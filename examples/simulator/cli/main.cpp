@@ -1,0 +1,159 @@
+// qrecover-sim: train a simulated, damaged Magni, compare learners over many seeds, inspect
+// saved tables. See docs/metrics.md for what the experiment numbers mean.
+#include "commands.hpp"
+#include "options.hpp"
+
+#include "qrecover/error.hpp"
+#include "qrecover/version.hpp"
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+namespace {
+
+std::string config_help() {
+  std::string names;
+  for (const std::string& n : qrecover::sim::learner_names()) {
+    names += names.empty() ? n : ", " + n;
+  }
+  return "Named learner configuration (" + names +
+         "); basic = the seed's random actions, alpha 0.5 lowered by 0.1 every 2 training "
+         "episodes to 0.1, gamma 0; optimized = least-visited action, alpha = 1/(1+n), gamma 0.5";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace qrecover::sim;
+  using namespace qrecover::sim::cli;
+
+  CLI::App app{fmt::format(
+      "qrecover-sim {}: a simulated Magni with damage learns by tabular Q-learning to drive a "
+      "straight line.\nSubcommands: train (one robot, one line per episode), experiment (many "
+      "seeds of several configurations, the PI baseline and summary statistics), inspect (print "
+      "a saved Q table).",
+      qrecover::version_string)};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(qrecover::version_string));
+
+  // ---- train ----
+  TrainOptions train;
+  ScenarioFlags train_scenario;
+  LearnerFlags train_learner;
+  CLI::App* train_cmd = app.add_subcommand(
+      "train",
+      "Train one simulated robot: one progress line per episode (train or evaluate, RMS "
+      "cross-track, pass, learned?)");
+  train_cmd->add_option("--config", train.config, config_help())->capture_default_str();
+  train_cmd->add_option("--episodes", train.episodes, "Training episodes to run")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}))
+      ->capture_default_str();
+  train_cmd->add_option("--seed", train.seed, "Seeds every random choice (robot and learner)")
+      ->capture_default_str();
+  train_cmd
+      ->add_option("--eval-every", train.eval_every,
+                   "A greedy evaluation after every this many training episodes (0: never)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+      ->capture_default_str();
+  train_cmd->add_flag("--eval-untrained", train.eval_untrained,
+                      "Also run a greedy evaluation before the first training episode");
+  train_cmd->add_option("--qtable", train.qtable,
+                        "Load this table file when it exists; save it after every episode");
+  train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
+                        "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
+                        "reward, cross_track) to this CSV file");
+  train_cmd->add_flag("--quiet", train.quiet, "Only the summary line");
+  train_scenario.add_to(*train_cmd);
+  train_learner.add_to(*train_cmd);
+
+  // ---- experiment ----
+  ExperimentOptions experiment;
+  ExperimentFlags experiment_flags;
+  ScenarioFlags experiment_scenario;
+  LearnerFlags experiment_learner;
+  PiFlags pi_flags;
+  CLI::App* experiment_cmd = app.add_subcommand(
+      "experiment",
+      "Run many seeds of one or more configurations side by side (and the PI baseline) on all "
+      "cores; print a table, or one JSON object with --json");
+  experiment_cmd
+      ->add_option("--config", experiment_flags.configs,
+                   config_help() + "; repeat for several [default: basic and optimized]")
+      ->take_all();
+  experiment_cmd->add_option("--seeds", experiment.seeds, "Seeds (independent runs) per config")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))
+      ->capture_default_str();
+  experiment_cmd
+      ->add_option("--max-episodes", experiment.max_episodes,
+                   "Training episodes per run (every run trains this many)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->capture_default_str();
+  experiment_cmd
+      ->add_option("--eval-every", experiment.eval_every,
+                   "A greedy evaluation after every this many training episodes (and after the "
+                   "last)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->capture_default_str();
+  experiment_cmd
+      ->add_option("--seed", experiment.base_seed,
+                   "Base seed; run i uses seeds derived from (base, i), whatever the threads")
+      ->capture_default_str();
+  experiment_cmd->add_option("--threads", experiment.threads, "Worker threads (0: every core)")
+      ->check(CLI::Range(0U, 1024U))
+      ->capture_default_str();
+  experiment_cmd->add_flag("--json", experiment_flags.json,
+                           "Print exactly one JSON object on stdout instead of the table");
+  experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
+  experiment_scenario.add_to(*experiment_cmd);
+  experiment_learner.add_to(*experiment_cmd);
+  pi_flags.add_to(*experiment_cmd);
+
+  // ---- inspect ----
+  std::string inspect_file;
+  CLI::App* inspect_cmd = app.add_subcommand(
+      "inspect", "Print a saved Q table with its visit counts; exit 0 only if the file is valid");
+  inspect_cmd->add_option("FILE", inspect_file, "Table file written by train --qtable")->required();
+
+  try {
+    app.parse(argc, argv);
+    if (train_cmd->parsed()) {
+      train_scenario.check();
+      train_learner.check();
+      const Scenario& scenario = train_scenario.scenario();
+      const LearnerConfig config =
+          train_learner.apply(named_learner_or_throw(train.config), scenario);
+      return run_train(train, config, scenario);
+    }
+    if (experiment_cmd->parsed()) {
+      experiment_scenario.check();
+      experiment_learner.check();
+      experiment.scenario = experiment_scenario.scenario();
+      if (experiment_flags.configs.empty()) {
+        experiment_flags.configs = {"basic", "optimized"};
+      }
+      for (const std::string& name : experiment_flags.configs) {
+        experiment.configs.push_back(
+            experiment_learner.apply(named_learner_or_throw(name), experiment.scenario));
+      }
+      experiment.run_pi = !experiment_flags.no_pi;
+      experiment.pi = pi_flags.gains();
+      return run_experiment_command(experiment, experiment_flags);
+    }
+    if (inspect_cmd->parsed()) {
+      return run_inspect(inspect_file);
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const qrecover::Error& e) {
+    fmt::print(stderr, "qrecover-sim: error: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "qrecover-sim: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

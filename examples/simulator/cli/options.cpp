@@ -1,0 +1,361 @@
+#include "options.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace qrecover::sim::cli {
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string bound_text(double lo, double hi, bool lo_open, bool hi_open) {
+  const auto show = [](double v) {
+    return std::isinf(v) ? std::string(v < 0 ? "-inf" : "inf") : fmt::format("{}", v);
+  };
+  return fmt::format("{}{}, {}{}", lo_open ? "(" : "[", show(lo), show(hi), hi_open ? ")" : "]");
+}
+
+void require_increasing(const std::vector<double>& values, const char* flag) {
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    if (!(values[i] > values[i - 1])) {
+      throw CLI::ValidationError(
+          flag, fmt::format("values must be strictly increasing, but item {} ({}) follows {}",
+                            i + 1, values[i], values[i - 1]));
+    }
+  }
+}
+}  // namespace
+
+LearnerConfig named_learner_or_throw(const std::string& name) {
+  try {
+    return named_learner(name);
+  } catch (const InvalidParameter&) {
+    std::string known;
+    for (const std::string& n : learner_names()) {
+      known += known.empty() ? n : ", " + n;
+    }
+    throw CLI::ValidationError("--config",
+                               fmt::format("unknown configuration '{}' (known: {})", name, known));
+  }
+}
+
+CLI::Validator number_in(double lo, double hi, bool lo_open, bool hi_open) {
+  const std::string range = bound_text(lo, hi, lo_open, hi_open);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          return fmt::format("'{}' is not a number", text);
+        }
+        if (used != text.size()) {
+          return fmt::format("'{}' is not a number", text);
+        }
+        const bool ok =
+            std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+        if (!ok) {
+          return fmt::format("value {} must be a finite number in {}", text, range);
+        }
+        return std::string();
+      },
+      "NUMBER in " + range);
+}
+
+void ScenarioFlags::add_to(CLI::App& app) {
+  Scenario& s = scenario_;
+  const char* damage = "Damage";
+  const char* robot = "Robot and episode";
+  app.add_option("--bias-deg-s", s.bias_deg_s,
+                 "Constant turn-rate bias added to every command (deg/s; the seed's handicap)")
+      ->check(number_in(-360, 360))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--motor-ratio", s.motor_ratio,
+                 "Right wheel turns at this ratio of its command (1 = healthy)")
+      ->check(number_in(0, 10, true))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--wheel-radius-scale", s.wheel_radius_scale,
+                 "Right wheel's true radius / nominal (flat tyre; odometry does not see it)")
+      ->check(number_in(0, 10, true))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--odom-yaw-drift-deg-per-m", s.odom_yaw_drift_deg_per_m,
+                 "Reported yaw drifts from the truth by this much per metre driven")
+      ->check(number_in(-360, 360))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--latency-steps", s.latency_steps, "Commands act this many control periods late")
+      ->check(CLI::Range(std::size_t{0}, DamageParams::max_latency_steps))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--turn-noise-deg-s", s.turn_noise_deg_s,
+                 "Standard deviation of Gaussian noise on the executed turn rate (deg/s)")
+      ->check(number_in(0, 360))
+      ->capture_default_str()
+      ->group(damage);
+  app.add_option("--pose-noise-m", s.pose_noise_m,
+                 "Standard deviation of Gaussian noise on the reported x and y (m)")
+      ->check(number_in(0, 10))
+      ->capture_default_str()
+      ->group(damage);
+  change_at_opt_ = app.add_option("--change-at-episode", change_at_,
+                                  "The damage changes after this many training episodes "
+                                  "(re-adaptation; needs --bias-after-deg-s)")
+                       ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+                       ->group(damage);
+  bias_after_opt_ = app.add_option("--bias-after-deg-s", s.bias_after_deg_s,
+                                   "Turn-rate bias after --change-at-episode (deg/s)")
+                        ->check(number_in(-360, 360))
+                        ->group(damage);
+
+  app.add_flag("--magni-limits", s.magni_limits,
+               "Acceleration limits of the Magni on (1.1 m/s^2, 5 rad/s^2)")
+      ->group(robot);
+  app.add_option("--speed", s.speed_m_s, "Forward speed (m/s)")
+      ->check(number_in(0, 1, true))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--period", s.period_s, "Control period (s)")
+      ->check(number_in(0, 10, true))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--episode-length", s.episode_length_m, "Path length of an episode (m)")
+      ->check(number_in(0, 1000, true))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--max-steps", s.max_steps,
+                 "Decisions before an episode is cut (0: three times the nominal steps)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_flag("--random-start", s.random_start,
+               "Start each episode at a random offset and heading within the start bounds")
+      ->group(robot);
+  app.add_option("--start-y-max-m", s.start_y_max_m, "Random start: largest |offset| (m)")
+      ->check(number_in(0, 10))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--start-yaw-max-deg", s.start_yaw_max_deg,
+                 "Random start: largest |heading offset| (deg)")
+      ->check(number_in(0, 180))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--pass-tolerance-m", s.pass_tolerance_m,
+                 "An evaluation passes when |cross-track| stays below this over the window (m)")
+      ->check(number_in(0, 10, true))
+      ->capture_default_str()
+      ->group(robot);
+  app.add_option("--pass-window-m", s.pass_window_m,
+                 "The pass window: the last this many metres of the episode")
+      ->check(number_in(0, 1000, true))
+      ->capture_default_str()
+      ->group(robot);
+}
+
+void ScenarioFlags::check() const {
+  if (change_at_opt_->count() > 0 && bias_after_opt_->count() == 0) {
+    throw CLI::ValidationError("--change-at-episode", "needs --bias-after-deg-s");
+  }
+  if (bias_after_opt_->count() > 0 && change_at_opt_->count() == 0) {
+    throw CLI::ValidationError("--bias-after-deg-s", "needs --change-at-episode");
+  }
+  if (scenario_.pass_window_m > scenario_.episode_length_m) {
+    throw CLI::ValidationError(
+        "--pass-window-m", fmt::format("{} m is longer than the episode (--episode-length {} m)",
+                                       scenario_.pass_window_m, scenario_.episode_length_m));
+  }
+}
+
+void LearnerFlags::add_to(CLI::App& app) {
+  const char* g = "Learner (overrides the named configuration)";
+  bins_opt_ = app.add_option("--bin-edges-deg", bin_edges_deg_,
+                             "Combined-angle bin edges, comma list (deg, increasing); n edges "
+                             "make n + 1 states [default -20,-15,-10,-5,0,5,10,15,20]")
+                  ->delimiter(',')
+                  ->check(number_in(-180, 180, true, true))
+                  ->group(g);
+  actions_opt_ = app.add_option("--actions-deg-s", actions_deg_s_,
+                                "Turn rates to choose from, comma list (deg/s) "
+                                "[default -50,-25,-15,-5,0,5,15,25,50]")
+                     ->delimiter(',')
+                     ->check(number_in(-1000, 1000))
+                     ->group(g);
+  lookahead_opt_ = app.add_option("--lookahead", lookahead_,
+                                  "Look-ahead distance of the combined angle (m) [default 0.5]")
+                       ->check(number_in(0, 100, true))
+                       ->group(g);
+  explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
+                      ->check(CLI::IsMember({"random", "least-visited", "epsilon-greedy"}))
+                      ->group(g);
+  rate_opt_ = app.add_option("--rate", rate_,
+                             "Learning-rate schedule (the alpha flags below pick one by "
+                             "themselves)")
+                  ->check(CLI::IsMember({"constant", "episode-decay", "visit-count"}))
+                  ->group(g);
+  alpha_opt_ = app.add_option("--alpha", alpha_, "Constant learning rate (selects --rate constant)")
+                   ->check(number_in(0, 1, true))
+                   ->group(g);
+  alpha_start_opt_ = app.add_option("--alpha-start", alpha_start_,
+                                    "Episode decay: first alpha (selects --rate episode-decay)")
+                         ->check(number_in(0, 1, true))
+                         ->group(g);
+  alpha_end_opt_ = app.add_option("--alpha-end", alpha_end_, "Episode decay: lowest alpha")
+                       ->check(number_in(0, 1, true))
+                       ->group(g);
+  alpha_step_opt_ = app.add_option("--alpha-step", alpha_step_,
+                                   "Episode decay: alpha drops by this much per step")
+                        ->check(number_in(0, 1))
+                        ->group(g);
+  alpha_every_opt_ = app.add_option("--alpha-every", alpha_every_,
+                                    "Episode decay: one step every this many training episodes")
+                         ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+                         ->group(g);
+  omega_opt_ = app.add_option("--omega", omega_,
+                              "Visit-count rate: alpha = 1 / (1 + n)^omega (selects --rate "
+                              "visit-count)")
+                   ->check(number_in(0, 1, true))
+                   ->group(g);
+  alpha_min_opt_ = app.add_option("--alpha-min", alpha_min_, "Visit-count rate: lowest alpha")
+                       ->check(number_in(0, 1))
+                       ->group(g);
+  gamma_opt_ =
+      app.add_option("--gamma", gamma_, "Discount factor")->check(number_in(0, 1))->group(g);
+  recovery_opt_ = app.add_option("--recovery-steps", recovery_steps_,
+                                 "Recovery guard: steer back after this many consecutive steps "
+                                 "in an extreme bin [default 3]")
+                      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+                      ->group(g);
+  no_recovery_opt_ = app.add_flag("--no-recovery", "Turn the recovery guard off")->group(g);
+  eps_start_opt_ = app.add_option("--epsilon-start", eps_start_,
+                                  "Epsilon-greedy: epsilon = max(min, start * decay^episode)")
+                       ->check(number_in(0, 1))
+                       ->group(g);
+  eps_decay_opt_ = app.add_option("--epsilon-decay", eps_decay_, "Epsilon-greedy: decay")
+                       ->check(number_in(0, 1, true))
+                       ->group(g);
+  eps_min_opt_ = app.add_option("--epsilon-min", eps_min_, "Epsilon-greedy: floor")
+                     ->check(number_in(0, 1))
+                     ->group(g);
+  reward_opt_ = app.add_option("--reward", reward_,
+                               "centred-bin: -|centre - new bin| (the seed's); combined-angle: "
+                               "-|angle| / --reward-scale-deg")
+                    ->check(CLI::IsMember({"centred-bin", "combined-angle"}))
+                    ->group(g);
+  reward_scale_opt_ =
+      app.add_option("--reward-scale-deg", reward_scale_, "Combined-angle reward scale (deg)")
+          ->check(number_in(0, 180, true))
+          ->group(g);
+}
+
+void LearnerFlags::check() const {
+  if (bins_opt_->count() > 0) {
+    require_increasing(bin_edges_deg_, "--bin-edges-deg");
+  }
+  const bool constant = alpha_opt_->count() > 0;
+  const bool decay = alpha_start_opt_->count() + alpha_end_opt_->count() +
+                         alpha_step_opt_->count() + alpha_every_opt_->count() >
+                     0;
+  const bool visits = omega_opt_->count() + alpha_min_opt_->count() > 0;
+  if (rate_opt_->count() == 0 && int{constant} + int{decay} + int{visits} > 1) {
+    throw CLI::ValidationError("--alpha",
+                               "flags of different learning-rate schedules given together "
+                               "(--alpha / --alpha-start,-end,-step,-every / --omega, "
+                               "--alpha-min); choose one with --rate");
+  }
+  if (no_recovery_opt_->count() > 0 && recovery_opt_->count() > 0) {
+    throw CLI::ValidationError("--no-recovery", "contradicts --recovery-steps");
+  }
+}
+
+LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) const {
+  c.speed_m_s = scenario.speed_m_s;
+  if (bins_opt_->count() > 0) {
+    c.bin_edges_deg = bin_edges_deg_;
+  }
+  if (actions_opt_->count() > 0) {
+    c.actions_deg_s = actions_deg_s_;
+  }
+  if (lookahead_opt_->count() > 0) {
+    c.lookahead_m = lookahead_;
+  }
+  if (explorer_opt_->count() > 0) {
+    c.explorer = explorer_ == "random"          ? ExplorerKind::random
+                 : explorer_ == "least-visited" ? ExplorerKind::least_visited
+                                                : ExplorerKind::epsilon_greedy;
+  }
+  if (alpha_opt_->count() > 0) {
+    c.constant_rate.value = alpha_;
+    c.rate = RateKind::constant;
+  }
+  const auto set_if = [](const CLI::Option* opt, auto& field, const auto& value) {
+    if (opt->count() > 0) {
+      field = value;
+    }
+  };
+  set_if(alpha_start_opt_, c.decay_rate.start, alpha_start_);
+  set_if(alpha_end_opt_, c.decay_rate.end, alpha_end_);
+  set_if(alpha_step_opt_, c.decay_rate.decrement, alpha_step_);
+  set_if(alpha_every_opt_, c.decay_rate.every_episodes, alpha_every_);
+  if (alpha_start_opt_->count() + alpha_end_opt_->count() + alpha_step_opt_->count() +
+          alpha_every_opt_->count() >
+      0) {
+    c.rate = RateKind::episode_decay;
+  }
+  set_if(omega_opt_, c.visit_rate.omega, omega_);
+  set_if(alpha_min_opt_, c.visit_rate.alpha_min, alpha_min_);
+  if (omega_opt_->count() + alpha_min_opt_->count() > 0) {
+    c.rate = RateKind::visit_count;
+  }
+  if (rate_opt_->count() > 0) {
+    c.rate = rate_ == "constant"        ? RateKind::constant
+             : rate_ == "episode-decay" ? RateKind::episode_decay
+                                        : RateKind::visit_count;
+  }
+  set_if(gamma_opt_, c.gamma, gamma_);
+  set_if(recovery_opt_, c.recovery_steps, recovery_steps_);
+  if (no_recovery_opt_->count() > 0) {
+    c.recovery_enabled = false;
+  }
+  set_if(eps_start_opt_, c.epsilon.start, eps_start_);
+  set_if(eps_decay_opt_, c.epsilon.decay, eps_decay_);
+  set_if(eps_min_opt_, c.epsilon.min, eps_min_);
+  if (reward_opt_->count() > 0) {
+    c.reward = reward_ == "combined-angle" ? RewardKind::combined_angle : RewardKind::centred_bin;
+  }
+  set_if(reward_scale_opt_, c.reward_scale_deg, reward_scale_);
+  // Cross-field rules the named configuration and the flags must satisfy together.
+  if (c.decay_rate.end > c.decay_rate.start) {
+    throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",
+                                                          c.decay_rate.end, c.decay_rate.start));
+  }
+  if (c.epsilon.min > c.epsilon.start) {
+    throw CLI::ValidationError("--epsilon-min", fmt::format("{} must be <= --epsilon-start ({})",
+                                                            c.epsilon.min, c.epsilon.start));
+  }
+  c.validate();
+  return c;
+}
+
+void PiFlags::add_to(CLI::App& app) {
+  const char* g = "PI baseline";
+  app.add_option("--pi-kp", gains_.kp, "PI baseline: proportional gain on the combined angle (1/s)")
+      ->check(number_in(0, 1000))
+      ->capture_default_str()
+      ->group(g);
+  app.add_option("--pi-ki", gains_.ki, "PI baseline: integral gain (1/s^2)")
+      ->check(number_in(0, 1000))
+      ->capture_default_str()
+      ->group(g);
+  app.add_option("--pi-limit-deg-s", gains_.limit_deg_s, "PI baseline: turn-rate limit (deg/s)")
+      ->check(number_in(0, 1000, true))
+      ->capture_default_str()
+      ->group(g);
+}
+
+}  // namespace qrecover::sim::cli

@@ -1,0 +1,156 @@
+// Named learner configurations ("basic", "optimized", ...) shared by qrecover-sim, the ROS
+// node and the tests, so a name means one thing everywhere. Every field can be overridden.
+#pragma once
+
+#include "qrecover/error.hpp"
+#include "qrecover/explore/explorers.hpp"
+#include "qrecover/learning/learning_rate.hpp"
+#include "qrecover/robot/recovery_guard.hpp"
+#include "qrecover/training/episode_record.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace qrecover::sim {
+
+enum class ExplorerKind { random, least_visited, epsilon_greedy };
+enum class RateKind { constant, episode_decay, visit_count };
+enum class RewardKind { centred_bin, combined_angle };
+
+inline const char* to_string(ExplorerKind k) noexcept {
+  switch (k) {
+    case ExplorerKind::random:
+      return "random";
+    case ExplorerKind::least_visited:
+      return "least-visited";
+    case ExplorerKind::epsilon_greedy:
+      return "epsilon-greedy";
+  }
+  return "?";
+}
+inline const char* to_string(RateKind k) noexcept {
+  switch (k) {
+    case RateKind::constant:
+      return "constant";
+    case RateKind::episode_decay:
+      return "episode-decay";
+    case RateKind::visit_count:
+      return "visit-count";
+  }
+  return "?";
+}
+inline const char* to_string(RewardKind k) noexcept {
+  return k == RewardKind::centred_bin ? "centred-bin" : "combined-angle";
+}
+
+/// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s.
+struct LearnerConfig {
+  std::string name = "custom";
+  /// Combined-angle bin edges (deg, strictly increasing): n edges give n + 1 states.
+  std::vector<double> bin_edges_deg{-20, -15, -10, -5, 0, 5, 10, 15, 20};
+  /// Turn rates to choose from (deg/s).
+  std::vector<double> actions_deg_s{-50, -25, -15, -5, 0, 5, 15, 25, 50};
+  double speed_m_s = 0.2;    ///< forward speed of every action
+  double lookahead_m = 0.5;  ///< the combined angle's look-ahead distance
+
+  ExplorerKind explorer = ExplorerKind::random;
+  EpsilonSchedule epsilon{};  ///< used by epsilon-greedy only
+
+  RateKind rate = RateKind::episode_decay;
+  ConstantRate constant_rate{0.1};
+  /// The seed's hand decay, as we fix it: 0.5 for the first two training episodes, then 0.1
+  /// lower after every second one (0.5, 0.5, 0.4, 0.4, 0.3, 0.3, 0.2, 0.2, 0.1, ...). The
+  /// report only says "decreased periodically until it reached 0.1"; every second episode
+  /// matches its rhythm of one evaluation per two training runs.
+  EpisodeDecayRate decay_rate{0.5, 0.1, 0.1, 2};
+  VisitCountRate visit_rate{1.0, 0.0};
+
+  double gamma = 0.0;
+  bool recovery_enabled = true;
+  std::size_t recovery_steps = 3;  ///< consecutive extreme-bin steps before the guard acts
+
+  RewardKind reward = RewardKind::centred_bin;
+  double reward_scale_deg = 5.0;  ///< combined-angle reward: -|angle| / scale
+
+  /// Throws InvalidParameter naming the field (LearnerConfig.<field>) and its value.
+  void validate() const {
+    detail::require_parameter(!bin_edges_deg.empty(), "LearnerConfig.bin_edges_deg.size()",
+                              bin_edges_deg.size(), "needs at least 1 edge (2 states)");
+    for (std::size_t i = 0; i < bin_edges_deg.size(); ++i) {
+      detail::require_parameter(
+          std::isfinite(bin_edges_deg[i]) && std::fabs(bin_edges_deg[i]) < 180.0,
+          fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
+          "must be finite and within (-180, 180)");
+      if (i > 0) {
+        detail::require_parameter(bin_edges_deg[i] > bin_edges_deg[i - 1],
+                                  fmt::format("LearnerConfig.bin_edges_deg[{}]", i),
+                                  bin_edges_deg[i], "edges must be strictly increasing");
+      }
+    }
+    detail::require_parameter(!actions_deg_s.empty(), "LearnerConfig.actions_deg_s.size()",
+                              actions_deg_s.size(), "needs at least 1 action");
+    for (std::size_t i = 0; i < actions_deg_s.size(); ++i) {
+      detail::require_parameter(std::isfinite(actions_deg_s[i]),
+                                fmt::format("LearnerConfig.actions_deg_s[{}]", i), actions_deg_s[i],
+                                "must be finite");
+    }
+    detail::require_parameter(std::isfinite(speed_m_s) && speed_m_s > 0.0,
+                              "LearnerConfig.speed_m_s", speed_m_s, "must be > 0");
+    detail::require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0,
+                              "LearnerConfig.lookahead_m", lookahead_m, "must be > 0");
+    epsilon.validate();
+    constant_rate.validate();
+    decay_rate.validate();
+    visit_rate.validate();
+    detail::require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0,
+                              "LearnerConfig.gamma", gamma, "must be in [0, 1]");
+    detail::require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
+                              "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
+  }
+
+  std::size_t state_count() const noexcept { return bin_edges_deg.size() + 1; }
+  std::size_t action_count() const noexcept { return actions_deg_s.size(); }
+};
+
+/// The seed's basic learner: random actions, alpha 0.5 lowered by hand to 0.1, no discount.
+inline LearnerConfig basic_config() {
+  LearnerConfig c;
+  c.name = "basic";
+  c.explorer = ExplorerKind::random;
+  c.rate = RateKind::episode_decay;
+  c.gamma = 0.0;
+  return c;
+}
+
+/// The seed's optimised learner: least-visited action, alpha = 1 / (1 + n), discount 0.5.
+inline LearnerConfig optimized_config() {
+  LearnerConfig c;
+  c.name = "optimized";
+  c.explorer = ExplorerKind::least_visited;
+  c.rate = RateKind::visit_count;
+  c.visit_rate = VisitCountRate{1.0, 0.0};
+  c.gamma = 0.5;
+  return c;
+}
+
+inline std::vector<std::string> learner_names() { return {"basic", "optimized"}; }
+
+/// The configuration called `name`; throws InvalidParameter listing the known names.
+inline LearnerConfig named_learner(std::string_view name) {
+  if (name == "basic") {
+    return basic_config();
+  }
+  if (name == "optimized") {
+    return optimized_config();
+  }
+  std::string known;
+  for (const std::string& n : learner_names()) {
+    known += known.empty() ? n : ", " + n;
+  }
+  detail::throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
+}
+
+}  // namespace qrecover::sim

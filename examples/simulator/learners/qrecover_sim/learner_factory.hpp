@@ -1,0 +1,109 @@
+// Builds the concrete Trainer<...> for a LearnerConfig and hands it to a generic callable.
+//
+// The explorer, rate and reward kinds are run-time choices, but each combination is its own
+// Trainer type: the dispatch happens once, before the first episode, so the step path is
+// fully templated (no virtual calls). Sizes are run-time (Dynamic) because bins and actions
+// come from flags.
+#pragma once
+
+#include "qrecover_sim/learner_config.hpp"
+
+#include "qrecover/action/action_set.hpp"
+#include "qrecover/explore/explorers.hpp"
+#include "qrecover/geometry/angles.hpp"
+#include "qrecover/learning/learning_rate.hpp"
+#include "qrecover/learning/reward.hpp"
+#include "qrecover/state/edge_binner.hpp"
+#include "qrecover/state/state_encoder.hpp"
+#include "qrecover/training/trainer.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+
+namespace qrecover::sim {
+
+using ConfigEncoder = AngleState<EdgeBinner<Dynamic>>;
+using ConfigActions = ActionSet<Dynamic>;
+
+template <class Explorer, class Rate, class Reward>
+using ConfigTrainer = Trainer<Explorer, Rate, Reward, ConfigEncoder, ConfigActions>;
+
+/// What an episode is, independent of the learner.
+struct EpisodeSettings {
+  double episode_length_m = 4.0;
+  std::size_t max_steps = 300;
+  PassCriterion pass{};
+  bool record_steps = false;
+};
+
+inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSettings& episode,
+                                    std::uint64_t seed) {
+  TrainerParams p;
+  p.episode_length_m = episode.episode_length_m;
+  p.max_steps = episode.max_steps;
+  p.angle.lookahead_m = config.lookahead_m;
+  p.learning.gamma = config.gamma;
+  p.guard.enabled = config.recovery_enabled;
+  p.guard.max_extreme_steps = config.recovery_steps;
+  p.pass = episode.pass;
+  p.record_steps = episode.record_steps;
+  p.seed = seed;
+  return p;
+}
+
+namespace factory_detail {
+
+template <class Explorer, class Rate, class Reward, class F>
+decltype(auto) make_and_call(const LearnerConfig& c, const TrainerParams& p, Explorer explorer,
+                             Rate rate, Reward reward, F&& f) {
+  ConfigTrainer<Explorer, Rate, Reward> trainer(
+      p, ConfigActions::from_angular_deg(c.actions_deg_s, c.speed_m_s), std::move(explorer),
+      std::move(rate), std::move(reward), ConfigEncoder(edge_binner_from_degrees(c.bin_edges_deg)));
+  return std::forward<F>(f)(trainer);
+}
+
+template <class Explorer, class Rate, class F>
+decltype(auto) pick_reward(const LearnerConfig& c, const TrainerParams& p, Explorer explorer,
+                           Rate rate, F&& f) {
+  if (c.reward == RewardKind::combined_angle) {
+    return make_and_call(c, p, std::move(explorer), std::move(rate),
+                         CombinedAngleReward{deg_to_rad(c.reward_scale_deg)}, std::forward<F>(f));
+  }
+  return make_and_call(c, p, std::move(explorer), std::move(rate), CentredBinReward{},
+                       std::forward<F>(f));
+}
+
+template <class Explorer, class F>
+decltype(auto) pick_rate(const LearnerConfig& c, const TrainerParams& p, Explorer explorer, F&& f) {
+  switch (c.rate) {
+    case RateKind::constant:
+      return pick_reward(c, p, std::move(explorer), c.constant_rate, std::forward<F>(f));
+    case RateKind::episode_decay:
+      return pick_reward(c, p, std::move(explorer), c.decay_rate, std::forward<F>(f));
+    case RateKind::visit_count:
+      break;
+  }
+  return pick_reward(c, p, std::move(explorer), c.visit_rate, std::forward<F>(f));
+}
+
+}  // namespace factory_detail
+
+/// Calls `f(trainer)` with a freshly built trainer of the concrete type `config` names and
+/// returns what f returns (every instantiation of f must return the same type).
+template <class F>
+decltype(auto) with_trainer(const LearnerConfig& config, const TrainerParams& params, F&& f) {
+  config.validate();
+  switch (config.explorer) {
+    case ExplorerKind::random:
+      return factory_detail::pick_rate(config, params, UniformRandomExplorer{}, std::forward<F>(f));
+    case ExplorerKind::least_visited:
+      return factory_detail::pick_rate(config, params, LeastVisitedExplorer{}, std::forward<F>(f));
+    case ExplorerKind::epsilon_greedy:
+      break;
+  }
+  return factory_detail::pick_rate(config, params, EpsilonGreedyExplorer{config.epsilon},
+                           std::forward<F>(f));
+}
+
+}  // namespace qrecover::sim
