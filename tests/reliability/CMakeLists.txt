@@ -12,3 +12,5 @@ endfunction()
 
 qrecover_add_reliability_test(table_file_rejects)
 qrecover_add_reliability_test(table_file_roundtrip)
+qrecover_add_reliability_test(atomic_save)
+qrecover_add_reliability_test(crash_during_save)

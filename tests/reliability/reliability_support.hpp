@@ -3,6 +3,10 @@
 
 #include "qrecover/qrecover.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -61,6 +65,67 @@ inline std::size_t entry_count(const std::filesystem::path& dir) {
     ++n;
   }
   return n;
+}
+
+/// What a forked child reported: its exit status (as from waitpid) and the text it sent back.
+struct ChildResult {
+  int status = 0;
+  std::string message;
+  bool exited_with(int code) const { return WIFEXITED(status) && WEXITSTATUS(status) == code; }
+};
+
+/// Runs `body(message)` in a forked child that exits with body's return value (99 on an
+/// exception); `message` travels back through a pipe. The child never returns into Catch.
+template <class Body>
+ChildResult run_in_child(Body&& body) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    throw std::runtime_error("pipe failed");
+  }
+  const ::pid_t pid = ::fork();
+  if (pid < 0) {
+    throw std::runtime_error("fork failed");
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string message;
+    int code = 99;
+    try {
+      code = body(message);
+    } catch (const std::exception& e) {
+      message = std::string("unexpected exception: ") + e.what();
+    } catch (...) {
+      message = "unexpected exception";
+    }
+    const char* data = message.data();
+    std::size_t left = message.size();
+    while (left > 0) {
+      const ::ssize_t n = ::write(fds[1], data, left);
+      if (n <= 0) {
+        break;
+      }
+      data += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    ::_exit(code);
+  }
+  ::close(fds[1]);
+  ChildResult result;
+  char buffer[4096];
+  for (;;) {
+    const ::ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
+    if (n <= 0) {
+      break;
+    }
+    result.message.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  while (::waitpid(pid, &result.status, 0) < 0 && errno == EINTR) {
+  }
+  return result;
 }
 
 /// The meta of a table with `angle_bins` angle bins crossed with `actions` previous actions.
