@@ -1,0 +1,169 @@
+// MagniRobotIO: qrecover's RobotIO over ROS 1 (roscpp).
+//
+//   pose          tf2 lookup odom_frame -> base_frame, /odom (nav_msgs/Odometry) as fallback
+//   command       geometry_msgs/Twist on /cmd_vel: handicap, then the Magni's limits
+//   wait_for_tick one control period of ROS time (so it follows /use_sim_time), but never
+//                 longer than one period of WALL time once the pose has gone stale
+//   begin_episode the episode reset: shuttle, service or operator
+//
+// Safety: a pose not refreshed within stale_timeout_s of wall-clock time, or not finite, is no
+// pose: pose() returns nullopt (the trainer then stops and learns nothing from the step) and
+// the node publishes zero velocity, even in the middle of a wait. A stop request (SIGINT,
+// SIGTERM, ros::shutdown) makes every wait return and publishes zero velocity.
+//
+// Include this only from C++17 translation units (Debian's message headers break C++20).
+#pragma once
+
+#include "qrecover_magni/command_shaping.hpp"
+
+#include <qrecover/geometry/path.hpp>
+#include <qrecover/geometry/pose.hpp>
+#include <qrecover/robot/robot_io.hpp>
+
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <ros/spinner.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace qrecover::magni {
+
+/// How the robot gets back to a start before each episode.
+enum class EpisodeReset {
+  shuttle,   ///< reset-free: turn on the spot and drive the same line back
+  service,   ///< call a std_srvs/Empty service (a simulator's reset)
+  operator_  ///< wait until a person calls the node's std_srvs/Trigger ~start_episode
+};
+
+const char* to_string(EpisodeReset reset) noexcept;
+EpisodeReset episode_reset_from_string(const std::string& name);  // throws InvalidParameter
+
+struct MagniIOParams {
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_footprint";
+  std::string odom_topic = "odom";
+  std::string cmd_vel_topic = "cmd_vel";
+  bool use_tf = true;    ///< pose from tf2 when it is fresh
+  bool use_odom = true;  ///< /odom as fallback
+
+  double stale_timeout_s = 0.25;  ///< wall-clock age beyond which a pose is no pose
+  double control_period_s = 0.2;  ///< ROS time between ticks
+  double poll_period_s = 0.002;   ///< wall-clock granularity of waits and stale detection
+  VelocityLimits limits{};
+  Handicap handicap{};
+
+  EpisodeReset reset = EpisodeReset::service;
+  std::string reset_service = "/qrecover_fake_magni/reset";
+  /// The path of service-reset episodes: a line through (x, y) along heading.
+  Pose2D service_path{};
+  double shuttle_turn_rate_rad_s = 0.6;
+  double shuttle_heading_tolerance_rad = 0.05;
+  double shuttle_turn_timeout_s = 30.0;  ///< ROS time allowed for the turn
+
+  /// Reads every parameter from `pnh` (names in docs/magni.md); throws InvalidParameter.
+  static MagniIOParams from_ros(const ros::NodeHandle& pnh);
+  void validate() const;
+};
+
+/// Where one pose came from and when (wall clock) it was seen.
+struct PoseSample {
+  Pose2D pose{};
+  ros::WallTime seen{};
+  ros::Time stamp{};
+  bool valid = false;  ///< finite and present
+};
+
+class MagniRobotIO {
+public:
+  MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParams params);
+  ~MagniRobotIO();
+  MagniRobotIO(const MagniRobotIO&) = delete;
+  MagniRobotIO& operator=(const MagniRobotIO&) = delete;
+
+  // ---- RobotIO ---------------------------------------------------------------------------
+  std::optional<Pose2D> pose();
+  void command(const VelocityCommand& cmd);
+  bool wait_for_tick();
+  bool begin_episode(const EpisodeStart& start);
+
+  // ---- node -------------------------------------------------------------------------------
+  /// Publishes zero velocity now and gives the transport a moment to send it.
+  void stop_and_flush();
+  /// The line of the current episode (set by begin_episode).
+  const StraightLine& path() const noexcept { return path_; }
+  const MagniIOParams& params() const noexcept { return params_; }
+  /// What was last published on /cmd_vel.
+  const VelocityCommand& last_sent() const noexcept { return last_sent_; }
+  /// True while a fresh, finite pose is available.
+  bool pose_fresh();
+
+  /// Wall-clock seconds from the arrival of the pose a command was computed from to the
+  /// publication of that command, one sample per command (capacity fixed at construction).
+  const std::vector<double>& pose_to_command_s() const noexcept { return pose_to_command_s_; }
+  /// Wall-clock seconds from the end of a tick's wait to the publication of the next command.
+  const std::vector<double>& tick_to_command_s() const noexcept { return tick_to_command_s_; }
+
+  /// Process-wide stop request, set by the node's signal handler (async-signal-safe).
+  static void request_stop() noexcept;
+  static bool stop_requested() noexcept;
+  /// Not asked to stop and roscpp still running.
+  static bool ok();
+
+private:
+  void on_odom(const nav_msgs::Odometry::ConstPtr& msg);
+  bool on_start_episode(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  void refresh_tf();
+  std::optional<PoseSample> freshest();
+  void publish(const VelocityCommand& cmd);
+  /// Publishes zero while waiting `seconds` of wall time (or until a stop request).
+  bool idle_wall(double seconds);
+  bool wait_for_fresh_pose();
+  bool reset_by_service();
+  bool reset_by_operator();
+  bool reset_by_shuttle(const EpisodeStart& start);
+  void restart_schedule();
+
+  MagniIOParams params_;
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  ros::Publisher cmd_pub_;
+
+  // /odom arrives on its own queue and thread, so its arrival time is taken when it arrives.
+  ros::CallbackQueue odom_queue_;
+  ros::Subscriber odom_sub_;
+  std::unique_ptr<ros::AsyncSpinner> odom_spinner_;
+  std::mutex odom_mutex_;
+  PoseSample odom_{};
+
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  PoseSample tf_{};
+
+  ros::ServiceServer start_server_;
+  bool start_requested_ = false;
+  std::size_t episodes_begun_ = 0;
+  bool have_path_ = false;
+
+  StraightLine path_{};
+  ros::Time next_tick_{};
+  ros::Time last_now_{};
+  ros::WallTime last_tick_wall_{};
+  ros::WallTime used_pose_seen_{};
+  bool fresh_pose_used_ = false;
+  VelocityCommand last_sent_ = stop_command;
+  std::vector<double> pose_to_command_s_;
+  std::vector<double> tick_to_command_s_;
+};
+
+static_assert(is_robot_io_v<MagniRobotIO>, "MagniRobotIO must satisfy qrecover's RobotIO");
+
+}  // namespace qrecover::magni

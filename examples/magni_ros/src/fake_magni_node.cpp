@@ -1,0 +1,257 @@
+// qrecover_fake_magni: the simulator's damaged Magni as a ROS node.
+//
+// Subscribes /cmd_vel (a command older than ~cmd_timeout_s of simulated time is dropped, as
+// the Magni's motor node does), publishes /odom at ~rate_hz and the tf odom -> base_footprint,
+// offers ~reset (std_srvs/Empty). With /use_sim_time it owns the clock: it publishes /clock,
+// ~time_scale times faster than the wall clock.
+#include <qrecover_sim/sim_robot.hpp>
+
+#include "qrecover_magni/ros_params.hpp"
+
+#include <qrecover/geometry/angles.hpp>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <std_srvs/Empty.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <exception>
+#include <string>
+
+namespace {
+
+using qrecover::deg_to_rad;
+using qrecover::Pose2D;
+using qrecover::VelocityCommand;
+namespace magni = qrecover::magni;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int /*sig*/) { g_stop = 1; }
+
+struct FakeParams {
+  qrecover::sim::SimParams sim;
+  double rate_hz = 50.0;
+  double time_scale = 1.0;
+  double cmd_timeout_s = 0.25;
+  bool sim_clock = false;
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_footprint";
+  std::string base_link_frame = "base_link";
+  bool publish_tf = true;
+};
+
+FakeParams read_params(const ros::NodeHandle& pnh) {
+  FakeParams f;
+  f.rate_hz = magni::positive_param(pnh, "rate_hz", f.rate_hz, 1000.0);
+  f.time_scale = magni::positive_param(pnh, "time_scale", f.time_scale, 100.0);
+  f.cmd_timeout_s = magni::positive_param(pnh, "cmd_timeout_s", f.cmd_timeout_s, 10.0);
+  f.sim_clock = ros::param::param<bool>("/use_sim_time", false);
+  if (!f.sim_clock && f.time_scale != 1.0) {
+    magni::throw_bad_param(pnh, "time_scale", fmt::format("{}", f.time_scale),
+                           "needs /use_sim_time true (only a simulated clock can run faster)");
+  }
+  f.odom_frame = magni::param_or<std::string>(pnh, "odom_frame", f.odom_frame);
+  f.base_frame = magni::param_or<std::string>(pnh, "base_frame", f.base_frame);
+  f.base_link_frame = magni::param_or<std::string>(pnh, "base_link_frame", f.base_link_frame);
+  f.publish_tf = magni::param_or<bool>(pnh, "publish_tf", f.publish_tf);
+
+  qrecover::sim::SimParams& s = f.sim;
+  s.period_s = 1.0 / f.rate_hz;  // one physics step per odometry message
+  auto& d = s.damage;
+  d.bias_rad_s = deg_to_rad(magni::number_param(pnh, "bias_deg_s", 0.0, -120.0, 120.0));
+  d.motor_ratio = magni::positive_param(pnh, "motor_ratio", 1.0, 10.0);
+  d.wheel_radius_scale = magni::positive_param(pnh, "wheel_radius_scale", 1.0, 10.0);
+  d.odom_yaw_drift_rad_per_m =
+      deg_to_rad(magni::number_param(pnh, "odom_yaw_drift_deg_per_m", 0.0, -90.0, 90.0));
+  const double latency_s = magni::number_param(pnh, "latency_s", 0.0, 0.0, 5.0);
+  d.latency_steps = static_cast<std::size_t>(std::lround(latency_s * f.rate_hz));
+  d.turn_noise_rad_s = deg_to_rad(magni::number_param(pnh, "turn_noise_deg_s", 0.0, 0.0, 180.0));
+  d.pose_noise_m = magni::number_param(pnh, "pose_noise_m", 0.0, 0.0, 1.0);
+  s.robot.acceleration_limits = magni::param_or<bool>(pnh, "acceleration_limits", false);
+  s.start.x = magni::number_param(pnh, "start_x", 0.0, -1e6, 1e6);
+  s.start.y = magni::number_param(pnh, "start_y", 0.0, -1e6, 1e6);
+  s.start.yaw = deg_to_rad(magni::number_param(pnh, "start_yaw_deg", 0.0, -360.0, 360.0));
+  s.random_start = magni::param_or<bool>(pnh, "random_start", false);
+  s.start_bounds.lateral_m =
+      magni::number_param(pnh, "start_lateral_m", s.start_bounds.lateral_m, 0.0, 10.0);
+  s.start_bounds.yaw_rad = deg_to_rad(magni::number_param(
+      pnh, "start_yaw_spread_deg", qrecover::rad_to_deg(s.start_bounds.yaw_rad), 0.0, 180.0));
+  s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
+  s.validate();
+  return f;
+}
+
+geometry_msgs::Quaternion yaw_quaternion(double yaw) {
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(0.5 * yaw);
+  q.w = std::cos(0.5 * yaw);
+  return q;
+}
+
+class FakeMagni {
+public:
+  FakeMagni(ros::NodeHandle& nh, ros::NodeHandle& pnh, FakeParams params)
+      : params_(std::move(params)), robot_(params_.sim) {
+    odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 20);
+    truth_pub_ = pnh.advertise<nav_msgs::Odometry>("true_odom", 20);
+    if (params_.sim_clock) {
+      clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 20);
+    }
+    cmd_sub_ =
+        nh.subscribe("cmd_vel", 10, &FakeMagni::on_cmd, this, ros::TransportHints().tcpNoDelay());
+    reset_srv_ = pnh.advertiseService("reset", &FakeMagni::on_reset, this);
+    if (params_.publish_tf) {
+      tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+      geometry_msgs::TransformStamped link;
+      link.header.stamp = ros::Time(wall_epoch());
+      link.header.frame_id = params_.base_frame;
+      link.child_frame_id = params_.base_link_frame;
+      link.transform.translation.z = 0.1;
+      link.transform.rotation.w = 1.0;
+      static_tf_.sendTransform(link);
+    }
+  }
+
+  /// Runs until a signal or ros::shutdown; returns the process status.
+  int run() {
+    const double dt = params_.sim.period_s;
+    const double wall_dt = dt / params_.time_scale;
+    const ros::WallTime wall_start = ros::WallTime::now();
+    // Simulated time starts at the wall clock, so stamps are never 0 (tf's "latest").
+    sim_start_ = wall_epoch();
+    ROS_INFO("qrecover_fake_magni: %.0f Hz, %s clock x%.1f, bias %.2f deg/s, motor ratio %.3f",
+             params_.rate_hz, params_.sim_clock ? "simulated" : "wall", params_.time_scale,
+             qrecover::rad_to_deg(robot_.active_damage().bias_rad_s),
+             robot_.active_damage().motor_ratio);
+    for (std::uint64_t k = 0; !g_stop && ros::ok(); ++k) {
+      step_ = k;
+      const ros::Time now = sim_time(k);
+      publish_clock(now);
+      publish_state(now);
+      const ros::WallTime due =
+          wall_start + ros::WallDuration(static_cast<double>(k + 1) * wall_dt);
+      const ros::WallDuration left = due - ros::WallTime::now();
+      if (left > ros::WallDuration(0)) {
+        left.sleep();
+      }
+      ros::spinOnce();  // commands and resets that arrived during this step
+      const bool timed_out =
+          !have_cmd_ || static_cast<double>(k + 1 - cmd_step_) * dt > params_.cmd_timeout_s;
+      robot_.command(timed_out ? qrecover::stop_command : cmd_);
+      robot_.wait_for_tick();
+    }
+    return 0;
+  }
+
+private:
+  static double wall_epoch() { return std::floor(ros::WallTime::now().toSec()); }
+
+  ros::Time sim_time(std::uint64_t k) const {
+    return ros::Time(sim_start_ + static_cast<double>(k) * params_.sim.period_s);
+  }
+
+  void on_cmd(const geometry_msgs::Twist::ConstPtr& msg) {
+    const VelocityCommand c{msg->linear.x, msg->angular.z};
+    if (!std::isfinite(c.linear) || !std::isfinite(c.angular)) {
+      ROS_WARN_THROTTLE(1.0, "qrecover_fake_magni: non-finite cmd_vel ignored (stopping)");
+      cmd_ = qrecover::stop_command;
+    } else {
+      cmd_ = c;
+    }
+    have_cmd_ = true;
+    cmd_step_ = step_;
+  }
+
+  bool on_reset(std_srvs::Empty::Request& /*req*/, std_srvs::Empty::Response& /*res*/) {
+    robot_.begin_episode(qrecover::EpisodeStart{resets_++, qrecover::EpisodeMode::train});
+    have_cmd_ = false;
+    cmd_ = qrecover::stop_command;
+    return true;
+  }
+
+  void publish_clock(const ros::Time& now) {
+    if (params_.sim_clock) {
+      rosgraph_msgs::Clock c;
+      c.clock = now;
+      clock_pub_.publish(c);
+    }
+  }
+
+  void fill(nav_msgs::Odometry& m, const ros::Time& now, const Pose2D& p, double v,
+            double w) const {
+    m.header.stamp = now;
+    m.header.frame_id = params_.odom_frame;
+    m.child_frame_id = params_.base_frame;
+    m.pose.pose.position.x = p.x;
+    m.pose.pose.position.y = p.y;
+    m.pose.pose.orientation = yaw_quaternion(p.yaw);
+    m.twist.twist.linear.x = v;
+    m.twist.twist.angular.z = w;
+  }
+
+  void publish_state(const ros::Time& now) {
+    const Pose2D reported = robot_.pose().value_or(robot_.odometry_pose());
+    nav_msgs::Odometry odom;
+    fill(odom, now, reported, robot_.odometry_velocity().linear,
+         robot_.odometry_velocity().angular);
+    odom_pub_.publish(odom);
+    if (truth_pub_.getNumSubscribers() > 0) {
+      nav_msgs::Odometry truth;
+      fill(truth, now, robot_.true_pose(), robot_.true_velocity().linear,
+           robot_.true_velocity().angular);
+      truth_pub_.publish(truth);
+    }
+    if (tf_) {
+      geometry_msgs::TransformStamped t;
+      t.header = odom.header;
+      t.child_frame_id = params_.base_frame;
+      t.transform.translation.x = reported.x;
+      t.transform.translation.y = reported.y;
+      t.transform.rotation = odom.pose.pose.orientation;
+      tf_->sendTransform(t);
+    }
+  }
+
+  FakeParams params_;
+  qrecover::sim::SimRobot robot_;
+  ros::Publisher odom_pub_;
+  ros::Publisher truth_pub_;
+  ros::Publisher clock_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::ServiceServer reset_srv_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+  VelocityCommand cmd_ = qrecover::stop_command;
+  bool have_cmd_ = false;
+  std::uint64_t cmd_step_ = 0;
+  std::uint64_t step_ = 0;
+  std::size_t resets_ = 0;
+  double sim_start_ = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "qrecover_fake_magni", ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    ros::NodeHandle nh;
+    ros::NodeHandle pnh("~");
+    FakeMagni fake(nh, pnh, read_params(pnh));
+    const int status = fake.run();
+    ros::shutdown();
+    return status;
+  } catch (const std::exception& e) {
+    ROS_FATAL("qrecover_fake_magni: %s", e.what());
+    std::fprintf(stderr, "qrecover_fake_magni: %s\n", e.what());
+    return 2;
+  }
+}

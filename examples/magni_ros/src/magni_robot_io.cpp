@@ -1,0 +1,456 @@
+#include "qrecover_magni/magni_robot_io.hpp"
+
+#include "qrecover_magni/ros_params.hpp"
+
+#include <qrecover/geometry/angles.hpp>
+
+#include <geometry_msgs/Twist.h>
+#include <std_srvs/Empty.h>
+#include <tf2/exceptions.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+
+namespace qrecover::magni {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_requested = 0;
+
+constexpr std::size_t latency_capacity = 200000;
+
+double yaw_of(double x, double y, double z, double w) {
+  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+bool finite_quaternion(double x, double y, double z, double w) {
+  return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && std::isfinite(w) &&
+         (x * x + y * y + z * z + w * w) > 1e-12;
+}
+
+}  // namespace
+
+const char* to_string(EpisodeReset reset) noexcept {
+  switch (reset) {
+    case EpisodeReset::shuttle:
+      return "shuttle";
+    case EpisodeReset::service:
+      return "service";
+    case EpisodeReset::operator_:
+      return "operator";
+  }
+  return "?";
+}
+
+EpisodeReset episode_reset_from_string(const std::string& name) {
+  if (name == "shuttle") {
+    return EpisodeReset::shuttle;
+  }
+  if (name == "service") {
+    return EpisodeReset::service;
+  }
+  if (name == "operator") {
+    return EpisodeReset::operator_;
+  }
+  qrecover::detail::throw_invalid_parameter("episode_reset", name,
+                                            "must be one of shuttle | service | operator");
+}
+
+MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
+  MagniIOParams p;
+  p.odom_frame = param_or<std::string>(pnh, "odom_frame", p.odom_frame);
+  p.base_frame = param_or<std::string>(pnh, "base_frame", p.base_frame);
+  p.odom_topic = param_or<std::string>(pnh, "odom_topic", p.odom_topic);
+  p.cmd_vel_topic = param_or<std::string>(pnh, "cmd_vel_topic", p.cmd_vel_topic);
+  p.use_tf = param_or<bool>(pnh, "use_tf", p.use_tf);
+  p.use_odom = param_or<bool>(pnh, "use_odom", p.use_odom);
+  if (!p.use_tf && !p.use_odom) {
+    throw_bad_param(pnh, "use_odom", "false", "use_tf or use_odom must be true (no pose source)");
+  }
+  p.stale_timeout_s = positive_param(pnh, "stale_timeout_s", p.stale_timeout_s, 10.0);
+  p.control_period_s = positive_param(pnh, "control_period_s", p.control_period_s, 10.0);
+  p.limits.max_linear_m_s = positive_param(pnh, "max_linear_m_s", p.limits.max_linear_m_s, 1.0);
+  p.limits.max_angular_rad_s =
+      positive_param(pnh, "max_angular_rad_s", p.limits.max_angular_rad_s, 2.0);
+  p.handicap.bias_rad_s = deg_to_rad(number_param(pnh, "handicap_bias_deg_s", 0.0, -90.0, 90.0));
+  p.handicap.motor_ratio = positive_param(pnh, "handicap_motor_ratio", 1.0, 10.0);
+  p.handicap.wheel_separation_m =
+      positive_param(pnh, "wheel_separation_m", p.handicap.wheel_separation_m, 2.0);
+  p.reset = episode_reset_from_string(
+      choice_param(pnh, "episode_reset", "service", {"shuttle", "service", "operator"}));
+  p.reset_service = param_or<std::string>(pnh, "reset_service", p.reset_service);
+  p.service_path.x = number_param(pnh, "path_x", 0.0, -1e6, 1e6);
+  p.service_path.y = number_param(pnh, "path_y", 0.0, -1e6, 1e6);
+  p.service_path.yaw = deg_to_rad(number_param(pnh, "path_heading_deg", 0.0, -360.0, 360.0));
+  p.shuttle_turn_rate_rad_s =
+      positive_param(pnh, "shuttle_turn_rate_rad_s", p.shuttle_turn_rate_rad_s, 2.0);
+  p.validate();
+  return p;
+}
+
+void MagniIOParams::validate() const {
+  qrecover::detail::require_parameter(!odom_frame.empty(), "odom_frame", odom_frame,
+                                      "must not be empty");
+  qrecover::detail::require_parameter(!base_frame.empty(), "base_frame", base_frame,
+                                      "must not be empty");
+  qrecover::detail::require_parameter(std::isfinite(stale_timeout_s) && stale_timeout_s > 0.0,
+                                      "stale_timeout_s", stale_timeout_s, "must be > 0");
+  qrecover::detail::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
+                                      "control_period_s", control_period_s, "must be > 0");
+  qrecover::detail::require_parameter(std::isfinite(poll_period_s) && poll_period_s > 0.0,
+                                      "poll_period_s", poll_period_s, "must be > 0");
+  limits.validate();
+  handicap.validate();
+}
+
+void MagniRobotIO::request_stop() noexcept { g_stop_requested = 1; }
+bool MagniRobotIO::stop_requested() noexcept { return g_stop_requested != 0; }
+bool MagniRobotIO::ok() { return !stop_requested() && ros::ok(); }
+
+MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParams params)
+    : params_(std::move(params)), nh_(std::move(nh)), pnh_(std::move(pnh)) {
+  params_.validate();
+  pose_to_command_s_.reserve(latency_capacity);
+  tick_to_command_s_.reserve(latency_capacity);
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>(params_.cmd_vel_topic, 10);
+  if (params_.use_odom) {
+    ros::SubscribeOptions options = ros::SubscribeOptions::create<nav_msgs::Odometry>(
+        params_.odom_topic, 5, boost::bind(&MagniRobotIO::on_odom, this, boost::placeholders::_1),
+        ros::VoidPtr(), &odom_queue_);
+    options.transport_hints = ros::TransportHints().tcpNoDelay();
+    odom_sub_ = nh_.subscribe(options);
+    odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
+    odom_spinner_->start();
+  }
+  if (params_.use_tf) {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(5.0));
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
+  }
+  if (params_.reset == EpisodeReset::operator_) {
+    start_server_ = pnh_.advertiseService("start_episode", &MagniRobotIO::on_start_episode, this);
+  }
+}
+
+MagniRobotIO::~MagniRobotIO() {
+  try {
+    publish(stop_command);
+    if (odom_spinner_) {
+      odom_spinner_->stop();
+    }
+  } catch (...) {  // NOLINT(bugprone-empty-catch): a destructor must not throw
+  }
+}
+
+void MagniRobotIO::on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
+  const auto& p = msg->pose.pose.position;
+  const auto& q = msg->pose.pose.orientation;
+  PoseSample s;
+  s.seen = ros::WallTime::now();
+  s.stamp = msg->header.stamp;
+  s.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
+  s.pose = {p.x, p.y, s.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
+  s.valid = s.valid && is_finite(s.pose);
+  const std::lock_guard<std::mutex> lock(odom_mutex_);
+  odom_ = s;
+}
+
+bool MagniRobotIO::on_start_episode(std_srvs::Trigger::Request& /*req*/,
+                                    std_srvs::Trigger::Response& res) {
+  start_requested_ = true;
+  res.success = true;
+  res.message = fmt::format("episode {} starts", episodes_begun_);
+  return true;
+}
+
+void MagniRobotIO::refresh_tf() {
+  if (!tf_buffer_) {
+    return;
+  }
+  geometry_msgs::TransformStamped t;
+  try {
+    t = tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, ros::Time(0));
+  } catch (const tf2::TransformException&) {
+    return;  // not (yet) available: only the age of the last one counts
+  }
+  // A transform counts as new when its stamp changes; its age runs from when we first saw it.
+  if (tf_.seen.isZero() || t.header.stamp != tf_.stamp) {
+    const auto& p = t.transform.translation;
+    const auto& q = t.transform.rotation;
+    tf_.stamp = t.header.stamp;
+    tf_.seen = ros::WallTime::now();
+    tf_.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
+    tf_.pose = {p.x, p.y, tf_.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
+    tf_.valid = tf_.valid && is_finite(tf_.pose);
+  }
+}
+
+std::optional<PoseSample> MagniRobotIO::freshest() {
+  refresh_tf();
+  const ros::WallTime now = ros::WallTime::now();
+  const auto fresh = [&](const PoseSample& s) {
+    return !s.seen.isZero() && (now - s.seen).toSec() <= params_.stale_timeout_s;
+  };
+  // tf first; a fresh but invalid tf pose is no pose, whatever /odom says (same source).
+  if (params_.use_tf && fresh(tf_)) {
+    return tf_.valid ? std::optional<PoseSample>(tf_) : std::nullopt;
+  }
+  if (params_.use_odom) {
+    PoseSample odom;
+    {
+      const std::lock_guard<std::mutex> lock(odom_mutex_);
+      odom = odom_;
+    }
+    if (fresh(odom)) {
+      return odom.valid ? std::optional<PoseSample>(odom) : std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+bool MagniRobotIO::pose_fresh() { return freshest().has_value(); }
+
+std::optional<Pose2D> MagniRobotIO::pose() {
+  const std::optional<PoseSample> s = freshest();
+  fresh_pose_used_ = s.has_value();
+  if (!s) {
+    return std::nullopt;
+  }
+  used_pose_seen_ = s->seen;
+  return s->pose;
+}
+
+void MagniRobotIO::publish(const VelocityCommand& cmd) {
+  geometry_msgs::Twist msg;
+  msg.linear.x = cmd.linear;
+  msg.angular.z = cmd.angular;
+  cmd_pub_.publish(msg);
+  last_sent_ = cmd;
+}
+
+void MagniRobotIO::command(const VelocityCommand& cmd) {
+  // Never move on a stale pose, whatever was asked.
+  if (cmd == stop_command || !ok() || !pose_fresh()) {
+    publish(stop_command);
+    return;
+  }
+  publish(shape_command(cmd, params_.handicap, params_.limits));
+  const ros::WallTime now = ros::WallTime::now();
+  if (fresh_pose_used_ && pose_to_command_s_.size() < latency_capacity) {
+    pose_to_command_s_.push_back((now - used_pose_seen_).toSec());
+  }
+  if (!last_tick_wall_.isZero() && tick_to_command_s_.size() < latency_capacity) {
+    tick_to_command_s_.push_back((now - last_tick_wall_).toSec());
+  }
+}
+
+void MagniRobotIO::restart_schedule() {
+  last_now_ = ros::Time::now();
+  next_tick_ = last_now_ + ros::Duration(params_.control_period_s);
+}
+
+bool MagniRobotIO::wait_for_tick() {
+  const ros::WallTime wait_start = ros::WallTime::now();
+  const ros::WallDuration poll(params_.poll_period_s);
+  ros::WallTime last_zero{};
+  for (;;) {
+    if (!ok()) {
+      publish(stop_command);
+      return false;
+    }
+    ros::spinOnce();
+    const bool fresh = pose_fresh();
+    const ros::WallTime wall = ros::WallTime::now();
+    if (!fresh && (last_sent_ != stop_command || last_zero.isZero() ||
+                   (wall - last_zero).toSec() >= params_.control_period_s)) {
+      publish(stop_command);  // the safety stop: do not wait for the tick to say so
+      last_zero = wall;
+    }
+    const ros::Time now = ros::Time::now();
+    if (now < last_now_) {  // time jumped back (simulator restarted): start a new schedule
+      restart_schedule();
+      break;
+    }
+    last_now_ = now;
+    if (now >= next_tick_) {
+      break;
+    }
+    // A stopped clock must not freeze the robot's safety: give the trainer a stale tick.
+    if (!fresh && (wall - wait_start).toSec() >= params_.control_period_s) {
+      break;
+    }
+    poll.sleep();
+  }
+  next_tick_ += ros::Duration(params_.control_period_s);
+  if (next_tick_ < last_now_) {  // fell behind (slow host or stale wait): do not burst
+    next_tick_ = last_now_ + ros::Duration(params_.control_period_s);
+  }
+  last_tick_wall_ = ros::WallTime::now();
+  return true;
+}
+
+bool MagniRobotIO::idle_wall(double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  ros::WallTime last_zero{};
+  while (ros::WallTime::now() < end) {
+    if (!ok()) {
+      return false;
+    }
+    ros::spinOnce();
+    if (last_zero.isZero() || (ros::WallTime::now() - last_zero).toSec() >= 0.1) {
+      publish(stop_command);
+      last_zero = ros::WallTime::now();
+    }
+    ros::WallDuration(params_.poll_period_s).sleep();
+  }
+  return ok();
+}
+
+bool MagniRobotIO::wait_for_fresh_pose() {
+  ros::WallTime warned = ros::WallTime::now();
+  while (ok()) {
+    if (pose_fresh()) {
+      return true;
+    }
+    if ((ros::WallTime::now() - warned).toSec() > 5.0) {
+      ROS_WARN("qrecover: no fresh pose (tf %s -> %s%s); holding still", params_.odom_frame.c_str(),
+               params_.base_frame.c_str(),
+               params_.use_odom ? (", " + nh_.resolveName(params_.odom_topic)).c_str() : "");
+      warned = ros::WallTime::now();
+    }
+    if (!idle_wall(0.02)) {
+      return false;
+    }
+  }
+  return false;
+}
+
+bool MagniRobotIO::reset_by_service() {
+  ros::WallTime warned = ros::WallTime::now();
+  while (ok()) {
+    std_srvs::Empty srv;
+    if (ros::service::exists(params_.reset_service, false) &&
+        ros::service::call(params_.reset_service, srv)) {
+      break;
+    }
+    if ((ros::WallTime::now() - warned).toSec() > 5.0) {
+      ROS_WARN("qrecover: reset service %s not available; holding still",
+               params_.reset_service.c_str());
+      warned = ros::WallTime::now();
+    }
+    if (!idle_wall(0.1)) {
+      return false;
+    }
+  }
+  // Let the reset reach the odometry before the first observation.
+  if (!idle_wall(std::max(0.05, 2.0 * params_.poll_period_s))) {
+    return false;
+  }
+  path_ = StraightLine::from_pose(params_.service_path);
+  return wait_for_fresh_pose();
+}
+
+bool MagniRobotIO::reset_by_operator() {
+  start_requested_ = false;
+  ROS_INFO("qrecover: place the robot and call %s to start episode %zu",
+           start_server_.getService().c_str(), episodes_begun_);
+  while (!start_requested_) {
+    if (!idle_wall(0.05)) {
+      return false;
+    }
+  }
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  path_ = StraightLine::from_pose(*pose());
+  return true;
+}
+
+bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  if (!have_path_) {
+    path_ = StraightLine::from_pose(*pose());
+    return true;
+  }
+  // Turn on the spot to face back along the line, then drive it the other way.
+  const double target = wrap_angle(path_.heading() + pi);
+  restart_schedule();
+  const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
+  for (;;) {
+    const std::optional<Pose2D> p = pose();
+    if (!p) {
+      if (!wait_for_fresh_pose()) {
+        return false;
+      }
+      continue;
+    }
+    const double error = wrap_angle(target - p->yaw);
+    if (std::fabs(error) < params_.shuttle_heading_tolerance_rad) {
+      break;
+    }
+    if (ros::Time::now() > deadline) {
+      ROS_WARN("qrecover: shuttle turn did not finish in %.0f s; starting from here",
+               params_.shuttle_turn_timeout_s);
+      break;
+    }
+    // Slow down near the target so the turn does not overshoot.
+    const double rate = std::min(params_.shuttle_turn_rate_rad_s, 2.0 * std::fabs(error));
+    command({0.0, std::copysign(std::max(rate, 0.1), error)});
+    if (!wait_for_tick()) {
+      return false;
+    }
+  }
+  publish(stop_command);
+  if (!idle_wall(0.3)) {
+    return false;
+  }
+  const Pose2D here = *pose();
+  const PathError e = path_.project(here);
+  const Point2D o = path_.origin();
+  const Point2D foot{o.x + e.progress * std::cos(path_.heading()),
+                     o.y + e.progress * std::sin(path_.heading())};
+  path_ = StraightLine(foot, target);
+  return true;
+}
+
+bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
+  publish(stop_command);
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  bool ready = false;
+  switch (params_.reset) {
+    case EpisodeReset::service:
+      ready = reset_by_service();
+      break;
+    case EpisodeReset::operator_:
+      ready = reset_by_operator();
+      break;
+    case EpisodeReset::shuttle:
+      ready = reset_by_shuttle(start);
+      break;
+  }
+  if (!ready) {
+    publish(stop_command);
+    return false;
+  }
+  have_path_ = true;
+  ++episodes_begun_;
+  restart_schedule();
+  last_tick_wall_ = ros::WallTime::now();
+  return true;
+}
+
+void MagniRobotIO::stop_and_flush() {
+  publish(stop_command);
+  // The transport writes from roscpp's own thread: give it time to send the zero.
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.2);
+  while (ros::WallTime::now() < end) {
+    publish(stop_command);
+    ros::WallDuration(0.05).sleep();
+  }
+}
+
+}  // namespace qrecover::magni

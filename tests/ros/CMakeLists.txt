@@ -1,0 +1,46 @@
+# End-to-end tests over a real rosmaster (label `ros`). Each test case runs alone in its own
+# process inside a private network namespace (run_in_netns.sh): its own master on a free
+# loopback port, ROS_HOME and ROS_LOG_DIR in a temporary folder, every process stopped by PID.
+
+find_program(QRECOVER_UNSHARE unshare)
+find_program(QRECOVER_IP ip)
+find_program(QRECOVER_ROSMASTER rosmaster)
+if(NOT QRECOVER_UNSHARE OR NOT QRECOVER_IP OR NOT QRECOVER_ROSMASTER)
+  message(FATAL_ERROR "the ROS tests need unshare (util-linux), ip (iproute2) and rosmaster "
+                      "(python3-rosmaster); see .ci/packages")
+endif()
+
+set(QRECOVER_NETNS "${CMAKE_CURRENT_SOURCE_DIR}/run_in_netns.sh")
+
+# qrecover_ros_test(<exe> <source> CASES "name"... [TIMEOUT s] [LABELS l...])
+function(qrecover_ros_test exe source)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "CASES;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 60)
+  endif()
+  add_executable(${exe} ${source})
+  target_link_libraries(${exe} PRIVATE qrecover_catch_main qrecover_magni_io)
+  target_include_directories(${exe} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+  set_target_properties(${exe} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
+                                          CXX_EXTENSIONS OFF)
+  qrecover_set_warnings(${exe})
+  foreach(case IN LISTS ARG_CASES)
+    string(REGEX REPLACE "^[^:]*: " "" short "${case}")
+    string(REGEX REPLACE "[^A-Za-z0-9]+" "_" short "${short}")
+    string(REGEX REPLACE "_$" "" short "${short}")
+    set(name "ros.${exe}.${short}")
+    string(REGEX REPLACE "^ros\\.test_" "ros." name "${name}")
+    add_test(NAME ${name} COMMAND "${QRECOVER_NETNS}" $<TARGET_FILE:${exe}> --warn NoTests "${case}")
+    set_tests_properties(${name} PROPERTIES
+      LABELS "ros;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+      ENVIRONMENT "PATH=$<TARGET_FILE_DIR:qrecover_fake_magni>:$ENV{PATH}"
+      RUN_SERIAL ON)
+  endforeach()
+endfunction()
+
+qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
+  "magni_io: commands are shaped and a stale pose gives zero velocity within 0.5 s"
+  "magni_io: a non-finite pose is no pose and gives zero velocity"
+  "magni_io: tf is preferred and /odom is the fallback"
+  "magni_io: ticks follow sim time and a stopped clock does not freeze the wait"
+  "magni_io: a stop request ends the wait and leaves zero velocity")
