@@ -22,12 +22,18 @@ public:
   std::optional<qrecover::Pose2D> pose() const { return pose_; }
   void command(const qrecover::VelocityCommand& cmd) { last_command = cmd; }
   bool wait_for_tick() {
+    if (shutdown_in_episode && modes.size() == *shutdown_in_episode + 1 &&
+        ticks_in_episode_ == shutdown_at_tick) {
+      return false;
+    }
     pose_.x += step_m_;
+    ++ticks_in_episode_;
     return true;
   }
   bool begin_episode(const qrecover::EpisodeStart& start) {
     modes.push_back(start.mode);
     pose_ = qrecover::Pose2D{};
+    ticks_in_episode_ = 0;
     if (start.mode == qrecover::EpisodeMode::evaluate) {
       const bool passes = evaluations_ < script_.size() ? script_[evaluations_] : true;
       pose_.y = passes ? 0.0 : 0.10;
@@ -37,12 +43,17 @@ public:
   }
 
   std::vector<qrecover::EpisodeMode> modes;  ///< mode of every episode begun, in order
+  /// wait_for_tick() returns false at tick `shutdown_at_tick` of the episode with this index
+  /// (counting every begin_episode call from 0).
+  std::optional<std::size_t> shutdown_in_episode;
+  std::size_t shutdown_at_tick = 0;
   qrecover::VelocityCommand last_command{};
 
 private:
   std::vector<bool> script_;
   double step_m_;
   std::size_t evaluations_ = 0;
+  std::size_t ticks_in_episode_ = 0;
   qrecover::Pose2D pose_{};
 };
 
