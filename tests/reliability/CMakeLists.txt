@@ -14,3 +14,12 @@ qrecover_add_reliability_test(table_file_rejects)
 qrecover_add_reliability_test(table_file_roundtrip)
 qrecover_add_reliability_test(atomic_save)
 qrecover_add_reliability_test(crash_during_save)
+
+# The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
+# build itself is tests/fuzz/run.sh, which needs clang).
+add_executable(reliability_fuzz_replay ../fuzz/fuzz_table_loader.cpp ../fuzz/replay_main.cpp)
+target_link_libraries(reliability_fuzz_replay PRIVATE qrecover::qrecover)
+qrecover_set_warnings(reliability_fuzz_replay)
+add_test(NAME reliability.fuzz_corpus_replay
+         COMMAND reliability_fuzz_replay "${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/corpus")
+set_tests_properties(reliability.fuzz_corpus_replay PROPERTIES LABELS "reliability")
