@@ -67,6 +67,9 @@ set(QRECOVER_MAGNI_NODES qrecover_fake_magni)
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/learner_node.cpp")
   add_executable(qrecover_magni_node src/learner_node.cpp)
   target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim)
+  # table_store.hpp: the same table file (and meaning) as qrecover-sim --qtable.
+  target_include_directories(qrecover_magni_node PRIVATE
+    "${QRECOVER_MAGNI_ROOT}/examples/simulator/cli")
   qrecover_magni_target(qrecover_magni_node)
   list(APPEND QRECOVER_MAGNI_NODES qrecover_magni_node)
 endif()

@@ -1,0 +1,398 @@
+// qrecover_magni_node: learns, by tabular Q-learning, to drive a straight line on a Magni (or
+// the fake Magni), with any named learner configuration of the simulator.
+//
+// Publishes /qrecover/episode (std_msgs/String, one JSON object per episode),
+// /qrecover/target_path and /qrecover/trajectory (nav_msgs/Path), /qrecover/markers
+// (visualization_msgs/MarkerArray: combined angle, state, action). Parameters: docs/magni.md.
+#include "qrecover_magni/magni_robot_io.hpp"
+#include "qrecover_magni/ros_params.hpp"
+
+#include <qrecover_sim/learner_config.hpp>
+#include <qrecover_sim/learner_factory.hpp>
+#include <table_store.hpp>
+
+#include <qrecover/geometry/angles.hpp>
+#include <qrecover/io/atomic_file.hpp>
+#include <qrecover/training/trainer.hpp>
+
+#include <fmt/format.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace qrecover;
+using magni::MagniRobotIO;
+namespace fs = std::filesystem;
+
+void on_signal(int /*sig*/) { MagniRobotIO::request_stop(); }
+
+struct NodeParams {
+  sim::LearnerConfig config;
+  sim::EpisodeSettings episode;
+  std::uint64_t seed = 0;
+  EpisodeMode mode = EpisodeMode::train;
+  std::size_t episodes = 30;  ///< training episodes (train) or evaluations (evaluate)
+  std::size_t eval_every = 2;
+  bool stop_when_passed = false;
+  std::string qtable_path;
+  std::string trajectory_csv;
+};
+
+std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& name,
+                               const std::vector<double>& fallback) {
+  return magni::param_or<std::vector<double>>(pnh, name, fallback);
+}
+
+NodeParams read_params(const ros::NodeHandle& pnh) {
+  NodeParams p;
+  const std::vector<std::string> names = sim::learner_names();
+  p.config = sim::named_learner(magni::choice_param(pnh, "config", "optimized", names));
+  sim::LearnerConfig& c = p.config;
+  c.speed_m_s = magni::positive_param(pnh, "speed", 0.2, 1.0);
+  c.gamma = magni::number_param(pnh, "gamma", c.gamma, 0.0, 1.0);
+  c.lookahead_m = magni::positive_param(pnh, "lookahead_m", c.lookahead_m, 100.0);
+  c.bin_edges_deg = list_param(pnh, "bin_edges_deg", c.bin_edges_deg);
+  c.actions_deg_s = list_param(pnh, "actions_deg_s", c.actions_deg_s);
+  c.recovery_enabled = magni::param_or<bool>(pnh, "recovery_enabled", c.recovery_enabled);
+  c.recovery_steps = magni::count_param(pnh, "recovery_steps", c.recovery_steps, 1, 1000);
+  c.validate();
+
+  p.episode.episode_length_m = magni::positive_param(pnh, "episode_length_m", 4.0, 1000.0);
+  p.episode.max_steps = magni::count_param(pnh, "max_steps", 300, 1, 100000);
+  p.episode.pass.window_m =
+      magni::positive_param(pnh, "pass_window_m", p.episode.pass.window_m, 1000.0);
+  p.episode.pass.tolerance_m =
+      magni::positive_param(pnh, "pass_tolerance_m", p.episode.pass.tolerance_m, 10.0);
+  p.episode.record_steps = true;  // the trajectory topic and CSV need every step
+  p.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
+  p.mode = magni::choice_param(pnh, "mode", "train", {"train", "evaluate"}) == "train"
+               ? EpisodeMode::train
+               : EpisodeMode::evaluate;
+  p.episodes = magni::count_param(pnh, "episodes", 30, 1, 1000000);
+  p.eval_every = magni::count_param(pnh, "eval_every", 2, 0, 1000000);
+  p.stop_when_passed = magni::param_or<bool>(pnh, "stop_when_passed", false);
+  p.qtable_path = magni::param_or<std::string>(pnh, "qtable_path", "");
+  p.trajectory_csv = magni::param_or<std::string>(pnh, "trajectory_csv", "");
+  if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
+    ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
+  }
+  return p;
+}
+
+geometry_msgs::Quaternion yaw_quaternion(double yaw) {
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(0.5 * yaw);
+  q.w = std::cos(0.5 * yaw);
+  return q;
+}
+
+geometry_msgs::PoseStamped pose_stamped(const Pose2D& p, const std::string& frame) {
+  geometry_msgs::PoseStamped s;
+  s.header.frame_id = frame;
+  s.pose.position.x = p.x;
+  s.pose.position.y = p.y;
+  s.pose.orientation = yaw_quaternion(p.yaw);
+  return s;
+}
+
+/// The line of the current episode, which begin_episode may move (shuttle, operator).
+struct CurrentPath {
+  const MagniRobotIO* io;
+  PathError project(const Pose2D& pose) const noexcept { return io->path().project(pose); }
+  static constexpr double length() noexcept { return std::numeric_limits<double>::infinity(); }
+};
+
+/// The topics that show what the learner does.
+class Telemetry {
+public:
+  Telemetry(ros::NodeHandle& nh, std::string frame, double episode_length_m)
+      : frame_(std::move(frame)), episode_length_m_(episode_length_m) {
+    episode_pub_ = nh.advertise<std_msgs::String>("qrecover/episode", 100, true);
+    target_pub_ = nh.advertise<nav_msgs::Path>("qrecover/target_path", 1, true);
+    trajectory_pub_ = nh.advertise<nav_msgs::Path>("qrecover/trajectory", 5, true);
+    marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("qrecover/markers", 10);
+  }
+
+  void begin(const StraightLine& line) {
+    nav_msgs::Path target;
+    target.header.frame_id = frame_;
+    target.header.stamp = ros::Time::now();
+    const Point2D o = line.origin();
+    const double h = line.heading();
+    const double length = episode_length_m_ + 0.5;
+    for (const double s : {-0.5, length}) {
+      target.poses.push_back(
+          pose_stamped({o.x + s * std::cos(h), o.y + s * std::sin(h), h}, frame_));
+    }
+    target_pub_.publish(target);
+    trajectory_.poses.clear();
+    trajectory_.header.frame_id = frame_;
+  }
+
+  void step(const Pose2D& pose, double combined_angle, std::size_t state, std::size_t action,
+            const VelocityCommand& cmd) {
+    trajectory_.poses.push_back(pose_stamped(pose, frame_));
+    if (trajectory_.poses.size() % 10 == 1) {
+      trajectory_.header.stamp = ros::Time::now();
+      trajectory_pub_.publish(trajectory_);
+    }
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker arrow;
+    arrow.header.frame_id = frame_;
+    arrow.header.stamp = ros::Time::now();
+    arrow.ns = "qrecover";
+    arrow.id = 0;
+    arrow.type = visualization_msgs::Marker::ARROW;
+    arrow.action = visualization_msgs::Marker::ADD;
+    arrow.pose = pose_stamped({pose.x, pose.y, pose.yaw + combined_angle}, frame_).pose;
+    arrow.scale.x = 0.5;
+    arrow.scale.y = 0.03;
+    arrow.scale.z = 0.03;
+    arrow.color.r = 1.0F;
+    arrow.color.g = 0.6F;
+    arrow.color.a = 1.0F;
+    markers.markers.push_back(arrow);
+    visualization_msgs::Marker text = arrow;
+    text.id = 1;
+    text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+    text.pose = pose_stamped({pose.x, pose.y, 0.0}, frame_).pose;
+    text.pose.position.z = 0.5;
+    text.scale.x = text.scale.y = 0.0;
+    text.scale.z = 0.12;
+    text.color.r = text.color.g = text.color.b = 1.0F;
+    text.text = fmt::format("angle {:+.1f} deg  state {}  action {} ({:+.0f} deg/s)",
+                            rad_to_deg(combined_angle), state, action, rad_to_deg(cmd.angular));
+    markers.markers.push_back(text);
+    marker_pub_.publish(markers);
+  }
+
+  void end(const EpisodeRecord& record, const std::string& json) {
+    trajectory_.poses.clear();
+    for (const StepRecord& s : record.steps) {
+      trajectory_.poses.push_back(pose_stamped(s.pose, frame_));
+    }
+    trajectory_.header.stamp = ros::Time::now();
+    trajectory_pub_.publish(trajectory_);
+    std_msgs::String msg;
+    msg.data = json;
+    episode_pub_.publish(msg);
+  }
+
+private:
+  std::string frame_;
+  double episode_length_m_;
+  ros::Publisher episode_pub_;
+  ros::Publisher target_pub_;
+  ros::Publisher trajectory_pub_;
+  ros::Publisher marker_pub_;
+  nav_msgs::Path trajectory_;
+};
+
+/// The RobotIO the trainer drives: MagniRobotIO plus the per-step telemetry.
+template <class TrainerT>
+class TelemetryRobot {
+public:
+  TelemetryRobot(MagniRobotIO& io, const TrainerT& trainer, Telemetry& telemetry)
+      : io_(io), trainer_(trainer), telemetry_(telemetry) {}
+
+  std::optional<Pose2D> pose() {
+    last_pose_ = io_.pose();
+    return last_pose_;
+  }
+  void command(const VelocityCommand& cmd) {
+    io_.command(cmd);
+    if (!last_pose_ || cmd == stop_command) {
+      return;
+    }
+    const auto& actions = trainer_.actions();
+    std::size_t action = actions.neutral();
+    for (std::size_t i = 0; i < actions.size(); ++i) {
+      if (actions[i] == cmd) {
+        action = i;
+      }
+    }
+    Observation obs;
+    obs.pose = *last_pose_;
+    obs.error = io_.path().project(*last_pose_);
+    obs.combined_angle = trainer_.params().angle(obs.error);
+    obs.previous_action = previous_action_;
+    const EncodedState encoded = trainer_.encoder().encode(obs);
+    telemetry_.step(*last_pose_, obs.combined_angle, encoded.state, action, cmd);
+    previous_action_ = action;
+  }
+  bool wait_for_tick() { return io_.wait_for_tick(); }
+  bool begin_episode(const EpisodeStart& start) {
+    if (!io_.begin_episode(start)) {
+      return false;
+    }
+    previous_action_ = trainer_.actions().neutral();
+    telemetry_.begin(io_.path());
+    return true;
+  }
+
+private:
+  MagniRobotIO& io_;
+  const TrainerT& trainer_;
+  Telemetry& telemetry_;
+  std::optional<Pose2D> last_pose_;
+  std::size_t previous_action_ = 0;
+};
+
+std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes, bool learned,
+                         const std::string& config) {
+  return fmt::format(
+      "{{\"episode\": {}, \"mode\": \"{}\", \"learned\": {}, \"passed\": {}, "
+      "\"training_episodes\": {}, \"config\": \"{}\", \"end\": \"{}\", \"steps\": {}, "
+      "\"learned_steps\": {}, \"guarded_steps\": {}, \"stale_ticks\": {}, "
+      "\"progress_m\": {:.6g}, \"rms_cross_track_m\": {:.6g}, "
+      "\"window_max_abs_cross_track_m\": {:.6g}, \"total_reward\": {:.6g}}}",
+      s.index, to_string(s.mode), learned ? "true" : "false", s.passed ? "true" : "false",
+      training_episodes, config, to_string(s.end), s.steps, s.learned_steps, s.guarded_steps,
+      s.stale_ticks, s.progress_m, s.rms_cross_track_m, s.window_max_abs_cross_track_m,
+      s.total_reward);
+}
+
+/// Same columns as `qrecover-sim train --trajectory-csv`, so its plot script reads both.
+void append_csv(std::string& csv, const EpisodeRecord& record, double period_s) {
+  const EpisodeSummary& s = record.summary;
+  for (const StepRecord& r : record.steps) {
+    csv += fmt::format("{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{},{},{},{:.9g}\n", s.index,
+                       to_string(s.mode), r.step, static_cast<double>(r.step + 1) * period_s,
+                       r.pose.x, r.pose.y, r.pose.yaw, r.state, r.action, r.reward, r.cross_track);
+  }
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  return v[i];
+}
+
+void report_latency(const MagniRobotIO& io) {
+  const auto& a = io.pose_to_command_s();
+  const auto& b = io.tick_to_command_s();
+  const std::string line = fmt::format(
+      "qrecover latency over {} commands: pose arrival -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms; "
+      "tick -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms",
+      a.size(), 1e3 * percentile(a, 0.5), 1e3 * percentile(a, 0.99), 1e3 * percentile(b, 0.5),
+      1e3 * percentile(b, 0.99));
+  ROS_INFO("%s", line.c_str());
+  std::printf("%s\n", line.c_str());
+}
+
+template <class TrainerT>
+int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry) {
+  if (!p.qtable_path.empty()) {
+    if (sim::load_table_into(p.qtable_path, p.config, trainer)) {
+      ROS_INFO("qrecover: resumed from %s (%zu training episodes)", p.qtable_path.c_str(),
+               trainer.training_episodes());
+    } else {
+      ROS_INFO("qrecover: no table at %s yet; starting empty", p.qtable_path.c_str());
+    }
+  }
+  TelemetryRobot<TrainerT> robot(io, trainer, telemetry);
+  const CurrentPath path{&io};
+  EpisodeRecord record;
+  std::string csv = "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track\n";
+  bool learned = false;
+  std::size_t done = 0;
+
+  const auto finish = [&](EpisodeMode mode) {
+    const EpisodeSummary& s = record.summary;
+    if (mode == EpisodeMode::evaluate) {
+      learned = s.passed;
+    }
+    const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name);
+    telemetry.end(record, json);
+    ROS_INFO("qrecover: %s", json.c_str());
+    if (!p.trajectory_csv.empty()) {
+      append_csv(csv, record, io.params().control_period_s);
+      io::write_file_atomically(p.trajectory_csv, csv);
+    }
+  };
+  const auto run = [&](EpisodeMode mode) {
+    trainer.run_episode(robot, path, mode, record);
+    const bool began = !(record.summary.end == EpisodeEnd::aborted && record.summary.steps == 0 &&
+                         record.summary.stale_ticks == 0);
+    if (began) {
+      finish(mode);
+    }
+    return began;
+  };
+
+  while (done < p.episodes && MagniRobotIO::ok()) {
+    if (p.mode == EpisodeMode::evaluate) {
+      if (run(EpisodeMode::evaluate)) {
+        ++done;
+      }
+      continue;
+    }
+    if (!run(EpisodeMode::train)) {
+      continue;  // stopped before it began (shutdown) or the reset failed
+    }
+    ++done;
+    if (!p.qtable_path.empty()) {
+      sim::save_table_from(p.qtable_path, p.config, trainer);
+    }
+    if (p.eval_every != 0 && trainer.training_episodes() % p.eval_every == 0 &&
+        MagniRobotIO::ok() && run(EpisodeMode::evaluate) && learned && p.stop_when_passed) {
+      break;
+    }
+  }
+  io.stop_and_flush();
+  report_latency(io);
+  if (MagniRobotIO::stop_requested()) {
+    ROS_INFO("qrecover: stopped on request after %zu episodes", done);
+  }
+  return 0;
+}
+
+int run_node() {
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  const NodeParams p = read_params(pnh);
+  const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
+  TrainerParams tp = sim::trainer_params(p.config, p.episode, p.seed);
+  MagniRobotIO io(nh, pnh, io_params);
+  Telemetry telemetry(nh, io_params.odom_frame, p.episode.episode_length_m);
+  ROS_INFO("qrecover: config %s, %s %zu episodes, reset %s, period %.3f s, speed %.2f m/s",
+           p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
+           io_params.control_period_s, p.config.speed_m_s);
+  return sim::with_trainer(p.config, tp,
+                           [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "qrecover_magni_node", ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  int status = 0;
+  try {
+    status = run_node();
+  } catch (const std::exception& e) {
+    ROS_FATAL("qrecover_magni_node: %s", e.what());
+    std::fprintf(stderr, "qrecover_magni_node: %s\n", e.what());
+    status = 2;
+  }
+  ros::shutdown();
+  return status;
+}
