@@ -105,7 +105,7 @@ public:
     } else {
       advance(due.linear, due.angular, turn_noise, params_.period_s);
     }
-    time_s_ += params_.period_s;
+    ++ticks_;
     draw_pose_noise();
     return true;
   }
@@ -134,10 +134,12 @@ public:
   const BodyVelocity& true_velocity() const noexcept { return true_velocity_; }
   /// Body velocity the odometry reports at the end of the last period.
   const BodyVelocity& odometry_velocity() const noexcept { return odometry_velocity_; }
-  /// The command the drive is ramping toward (acceleration limits) or executing.
+  /// The latest command (clamped), held until the next; latency delays it.
   const VelocityCommand& held_command() const noexcept { return held_; }
 
-  double time_s() const noexcept { return time_s_; }
+  /// Seconds since the episode began (ticks x period: no accumulated rounding).
+  double time_s() const noexcept { return static_cast<double>(ticks_) * params_.period_s; }
+  std::size_t ticks() const noexcept { return ticks_; }
   const DamageParams& active_damage() const noexcept { return damage_; }
   std::size_t training_episodes_begun() const noexcept { return training_episodes_begun_; }
   bool damage_change_applied() const noexcept { return change_applied_; }
@@ -167,7 +169,7 @@ public:
     ramp_ = {};
     held_ = stop_command;
     delay_.clear();
-    time_s_ = 0.0;
+    ticks_ = 0;
     draw_pose_noise();
   }
 
@@ -276,7 +278,7 @@ private:
   VelocityCommand held_ = stop_command;
   double noise_x_ = 0.0;
   double noise_y_ = 0.0;
-  double time_s_ = 0.0;
+  std::size_t ticks_ = 0;  ///< control periods since the episode began
   std::size_t training_episodes_begun_ = 0;
   bool change_applied_ = false;
 };
