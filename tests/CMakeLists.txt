@@ -40,3 +40,8 @@ include("${PROJECT_SOURCE_DIR}/examples/magni_ros/cmake/QrecoverRosOption.cmake"
 if(QRECOVER_BUILD_ROS AND QRECOVER_BUILD_EXAMPLES)
   add_subdirectory(ros)
 endif()
+
+# Behaviour tests of the qrecover-sim program, when the simulator examples are built.
+if(TARGET qrecover-sim)
+  add_subdirectory(simulator_cli)
+endif()

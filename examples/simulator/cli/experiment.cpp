@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <ctime>
 #include <thread>
 
 namespace qrecover::sim {
@@ -162,6 +163,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   std::condition_variable finished;
 
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const auto worker = [&] {
     for (;;) {
       const std::size_t j = next.fetch_add(1, std::memory_order_relaxed);
@@ -203,6 +205,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (error) {
     std::rethrow_exception(error);
   }
@@ -428,6 +431,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
   j["wall_seconds"] = r.wall_seconds;
   j["steps_per_second"] =
       number_or_null(r.wall_seconds > 0.0 ? static_cast<double>(r.steps) / r.wall_seconds : 0.0);
+  j["cpu_seconds"] = r.cpu_seconds;
+  j["steps_per_cpu_second"] =
+      number_or_null(r.cpu_seconds > 0.0 ? static_cast<double>(r.steps) / r.cpu_seconds : 0.0);
   return j;
 }
 
@@ -472,9 +478,12 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
              "episodes: training episodes to the first passing evaluation, over the seeds that "
              "learned; RMS: median final greedy RMS cross-track over the last {} m\n",
              sc.pass_window_m);
-  fmt::print(out, "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s\n", r.steps,
-             r.wall_seconds, r.threads,
-             r.wall_seconds > 0.0 ? static_cast<double>(r.steps) / r.wall_seconds / 1e6 : 0.0);
+  fmt::print(out,
+             "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s ({:.2f} million per "
+             "CPU-second)\n",
+             r.steps, r.wall_seconds, r.threads,
+             r.wall_seconds > 0.0 ? static_cast<double>(r.steps) / r.wall_seconds / 1e6 : 0.0,
+             r.cpu_seconds > 0.0 ? static_cast<double>(r.steps) / r.cpu_seconds / 1e6 : 0.0);
 }
 
 }  // namespace qrecover::sim

@@ -67,6 +67,7 @@ struct ExperimentResult {
   std::optional<PiRuns> pi;
   std::uint64_t steps = 0;
   double wall_seconds = 0.0;
+  double cpu_seconds = 0.0;  ///< process CPU time (all threads) while the runs ran
   unsigned threads = 1;
 };
 

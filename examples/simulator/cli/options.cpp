@@ -158,12 +158,15 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->group(robot);
 }
 
-void ScenarioFlags::check() const {
+void ScenarioFlags::check() {
   if (change_at_opt_->count() > 0 && bias_after_opt_->count() == 0) {
     throw CLI::ValidationError("--change-at-episode", "needs --bias-after-deg-s");
   }
   if (bias_after_opt_->count() > 0 && change_at_opt_->count() == 0) {
     throw CLI::ValidationError("--bias-after-deg-s", "needs --change-at-episode");
+  }
+  if (change_at_opt_->count() > 0) {
+    scenario_.change_at_episode = change_at_;
   }
   if (scenario_.pass_window_m > scenario_.episode_length_m) {
     throw CLI::ValidationError(

@@ -20,8 +20,9 @@ namespace qrecover::sim::cli {
 class ScenarioFlags {
 public:
   void add_to(CLI::App& app);
-  /// Cross-flag checks after parsing; throws CLI::ValidationError naming the flag.
-  void check() const;
+  /// Cross-flag checks and derived fields after parsing; throws CLI::ValidationError naming
+  /// the flag.
+  void check();
   const Scenario& scenario() const noexcept { return scenario_; }
 
 private:

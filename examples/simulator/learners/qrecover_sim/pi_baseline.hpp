@@ -17,10 +17,11 @@
 namespace qrecover::sim {
 
 /// turn rate = kp * a + ki * integral(a dt), a the combined angle (rad), limited to
-/// +-limit_deg_s. Gains tuned once (docs/metrics.md): well damped at 0.2 m/s, 0.2 s period.
+/// +-limit_deg_s. Gains tuned once on a grid (docs/metrics.md) at 0.2 m/s and a 0.2 s period,
+/// bias -10 deg/s: the pair that also stays accurate with one period of latency.
 struct PiGains {
-  double kp = 1.5;  ///< 1/s
-  double ki = 0.5;  ///< 1/s^2
+  double kp = 2.0;  ///< 1/s
+  double ki = 4.0;  ///< 1/s^2
   double limit_deg_s = 50.0;
 
   void validate() const {

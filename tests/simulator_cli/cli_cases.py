@@ -1,0 +1,221 @@
+#!/usr/bin/env python3
+"""Behaviour tests of the qrecover-sim program: `cli_cases.py QRECOVER_SIM CASE WORKDIR`.
+
+Each case runs the real binary and checks what a user would rely on. Exit 0 = pass.
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+BIN, CASE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+os.makedirs(WORK, exist_ok=True)
+
+
+def run(*args, expect=0):
+    p = subprocess.run([BIN, *args], capture_output=True, text=True, timeout=300)
+    if expect is not None and (p.returncode == 0) != (expect == 0):
+        sys.exit(f"FAIL: {' '.join(args)} exited {p.returncode}, expected "
+                 f"{'0' if expect == 0 else 'non-zero'}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}")
+    return p
+
+
+def check(cond, message):
+    if not cond:
+        sys.exit("FAIL: " + message)
+
+
+def path(name):
+    return os.path.join(WORK, name)
+
+
+def case_help():
+    out = run("--help").stdout
+    for sub in ("train", "experiment", "inspect"):
+        check(sub in out, f"--help does not list the subcommand {sub}")
+    train = run("train", "--help").stdout
+    for flag in ("--config", "--episodes", "--seed", "--qtable", "--trajectory-csv",
+                 "--bias-deg-s", "--motor-ratio", "--wheel-radius-scale",
+                 "--odom-yaw-drift-deg-per-m", "--latency-steps", "--turn-noise-deg-s",
+                 "--pose-noise-m", "--magni-limits", "--speed", "--period", "--episode-length",
+                 "--random-start", "--change-at-episode", "--bias-after-deg-s",
+                 "--bin-edges-deg", "--actions-deg-s", "--lookahead", "--alpha", "--gamma",
+                 "--recovery-steps"):
+        check(flag in train, f"train --help does not document {flag}")
+    experiment = run("experiment", "--help").stdout
+    for flag in ("--config", "--seeds", "--max-episodes", "--eval-every", "--json", "--threads"):
+        check(flag in experiment, f"experiment --help does not document {flag}")
+    run("inspect", "--help")
+
+
+def case_bad_flags():
+    bad = [
+        (["train", "--alpha", "2"], "--alpha"),
+        (["train", "--alpha", "0"], "--alpha"),
+        (["train", "--gamma", "-0.1"], "--gamma"),
+        (["train", "--bias-deg-s", "nan"], "--bias-deg-s"),
+        (["train", "--speed", "abc"], "--speed"),
+        (["train", "--motor-ratio", "-1"], "--motor-ratio"),
+        (["train", "--period", "0"], "--period"),
+        (["train", "--bin-edges-deg", "5,1"], "--bin-edges-deg"),
+        (["train", "--bin-edges-deg", "1,x"], "--bin-edges-deg"),
+        (["train", "--actions-deg-s", "inf"], "--actions-deg-s"),
+        (["train", "--config", "nosuch"], "--config"),
+        (["train", "--episodes", "0"], "--episodes"),
+        (["train", "--latency-steps", "-1"], "--latency-steps"),
+        (["train", "--change-at-episode", "3"], "--change-at-episode"),
+        (["train", "--alpha-start", "0.1", "--alpha-end", "0.5"], "--alpha-end"),
+        (["train", "--no-such-flag"], "--no-such-flag"),
+        (["experiment", "--seeds", "0"], "--seeds"),
+        (["experiment", "--eval-every", "0"], "--eval-every"),
+        (["experiment", "--config", "basic", "--config", "bogus"], "--config"),
+    ]
+    for args, flag in bad:
+        p = run(*args, expect=1)
+        check(flag in p.stderr, f"{' '.join(args)}: the error does not name {flag}:\n{p.stderr}")
+
+
+def case_train_csv():
+    csv_path = path("trajectory.csv")
+    p = run("train", "--config", "basic", "--episodes", "4", "--seed", "3", "--eval-untrained",
+            "--trajectory-csv", csv_path)
+    lines = [l for l in p.stdout.splitlines() if l.startswith("episode ")]
+    # 1 untrained evaluation + 4 training episodes + 2 evaluations
+    check(len(lines) == 7, f"expected 7 progress lines, got {len(lines)}:\n{p.stdout}")
+    check(sum("evaluate" in l for l in lines) == 3, "expected 3 evaluation lines")
+    check(all("RMS" in l and "learned" in l for l in lines), "progress lines lack RMS/learned")
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    header = ["episode", "mode", "step", "t", "x", "y", "yaw", "state", "action", "reward",
+              "cross_track"]
+    check(rows[0] == header, f"CSV header is {rows[0]}")
+    body = rows[1:]
+    check(len(body) > 7 * 90, f"CSV has only {len(body)} rows")
+    check({r[1] for r in body} == {"train", "evaluate"}, "CSV modes are not train/evaluate")
+    check(len({r[0] for r in body}) == 7, "CSV does not hold 7 episodes")
+    for r in body:
+        check(len(r) == len(header), f"CSV row has {len(r)} fields")
+        values = [float(v) for i, v in enumerate(r) if i != 1]
+        check(all(v == v for v in values), "CSV holds NaN")
+    # The episode ends at the path length: the last x of every episode reaches 4 m.
+    last = {}
+    for r in body:
+        last[r[0]] = float(r[4])
+    check(all(x >= 4.0 for x in last.values()), f"episodes do not reach 4 m: {last}")
+
+
+def case_experiment_json():
+    p = run("experiment", "--config", "basic", "--config", "optimized", "--seeds", "12",
+            "--max-episodes", "8", "--json", "--change-at-episode", "4", "--bias-after-deg-s", "5")
+    try:
+        j = json.loads(p.stdout)  # exactly one JSON value, nothing else on stdout
+    except json.JSONDecodeError as e:
+        sys.exit(f"FAIL: stdout is not one JSON object: {e}\n{p.stdout[:2000]}")
+    check(isinstance(j, dict), "the JSON value is not an object")
+    for key in ("scenario", "configs", "pi_baseline", "steps", "wall_seconds", "steps_per_second"):
+        check(key in j, f"JSON lacks {key}")
+    check([c["name"] for c in j["configs"]] == ["basic", "optimized"], "configs names/order")
+    for c in j["configs"]:
+        for key in ("seeds", "learned_fraction", "forgot_fraction", "episodes_to_learn",
+                    "final_rms_cross_track_m", "readapt_episodes", "curves"):
+            check(key in c, f"config {c['name']} lacks {key}")
+        for key in ("median", "mean", "p90", "ci95"):
+            check(key in c["episodes_to_learn"], f"episodes_to_learn lacks {key}")
+        check("median" in c["final_rms_cross_track_m"], "final RMS lacks median")
+        check("median" in c["readapt_episodes"], "readapt_episodes lacks median")
+        check(c["seeds"] == 12, "seeds")
+        check(0.0 <= c["learned_fraction"] <= 1.0, "learned_fraction out of [0, 1]")
+        curves = c["curves"]
+        check(curves["training_episodes"] == [2, 4, 6, 8], "curve points")
+        check(len(curves["pass_rate"]) == 4, "pass_rate length")
+    check("median" in j["pi_baseline"]["final_rms_cross_track_m"], "PI baseline median")
+    check(j["scenario"]["bias_deg_s"] == -10 and j["scenario"]["change_at_episode"] == 4,
+          "scenario echo")
+    # 12 seeds x 2 configs x (8 training + 4 evaluations) x ~100 steps, plus 12 PI episodes.
+    check(j["steps"] > 12 * 2 * 12 * 90, f"too few steps counted: {j['steps']}")
+    check(j["steps_per_second"] > 0, "steps_per_second")
+    # Without --json: a table on stdout.
+    table = run("experiment", "--seeds", "4", "--max-episodes", "4").stdout
+    check("basic" in table and "optimized" in table and "PI baseline" in table, "table rows")
+
+
+def strip_timing(j):
+    for key in ("wall_seconds", "steps_per_second", "cpu_seconds", "steps_per_cpu_second",
+                "threads"):
+        j.pop(key, None)
+    return j
+
+
+def case_deterministic():
+    a = run("train", "--config", "optimized", "--episodes", "6", "--seed", "11",
+            "--turn-noise-deg-s", "2", "--random-start", "--trajectory-csv", path("a.csv"))
+    b = run("train", "--config", "optimized", "--episodes", "6", "--seed", "11",
+            "--turn-noise-deg-s", "2", "--random-start", "--trajectory-csv", path("b.csv"))
+    check(a.stdout.replace("a.csv", "") == b.stdout.replace("b.csv", ""),
+          "same seed, different train output")
+    with open(path("a.csv"), "rb") as fa, open(path("b.csv"), "rb") as fb:
+        check(fa.read() == fb.read(), "same seed, different trajectory CSV")
+    c = run("train", "--config", "optimized", "--episodes", "6", "--seed", "12",
+            "--turn-noise-deg-s", "2", "--random-start")
+    check(c.stdout != a.stdout.replace(f" {path('a.csv')}", ""), "a different seed changed nothing")
+    args = ["experiment", "--seeds", "9", "--max-episodes", "6", "--json", "--random-start",
+            "--turn-noise-deg-s", "1"]
+    one = strip_timing(json.loads(run(*args, "--threads", "1").stdout))
+    two = strip_timing(json.loads(run(*args, "--threads", "2").stdout))
+    three = strip_timing(json.loads(run(*args, "--threads", "3").stdout))
+    check(one == two == three, "experiment results depend on --threads")
+
+
+def case_qtable():
+    table = path("table.qtable")
+    if os.path.exists(table):
+        os.remove(table)
+    run("train", "--config", "optimized", "--episodes", "4", "--seed", "5", "--qtable", table)
+    check(os.path.exists(table), "--qtable did not write the file")
+    p = run("inspect", table)
+    check("optimized" in p.stdout and "training episodes: 4" in p.stdout,
+          f"inspect output:\n{p.stdout}")
+    p = run("train", "--config", "optimized", "--episodes", "2", "--seed", "5", "--qtable", table)
+    check("4 training episodes so far" in p.stdout, f"resume did not load the table:\n{p.stdout}")
+    check("summary: 6 training episodes" in p.stdout, f"resume did not continue:\n{p.stdout}")
+    # A table learnt under another configuration is refused, and left alone.
+    with open(table, "rb") as f:
+        before = f.read()
+    p = run("train", "--config", "basic", "--episodes", "1", "--qtable", table, expect=1)
+    check(table in p.stderr and "config" in p.stderr, f"mismatch error:\n{p.stderr}")
+    with open(table, "rb") as f:
+        check(f.read() == before, "a refused table was modified")
+
+
+def case_corrupt_qtable():
+    table = path("corrupt.qtable")
+    if os.path.exists(table):
+        os.remove(table)
+    run("train", "--config", "basic", "--episodes", "2", "--seed", "2", "--qtable", table)
+    with open(table, "rb") as f:
+        data = bytearray(f.read())
+    # Flip one digit inside a Q row.
+    at = data.index(b"\nq 3: ") + 7
+    data[at] = ord("7") if data[at] != ord("7") else ord("8")
+    with open(table, "wb") as f:
+        f.write(data)
+    p = run("train", "--config", "basic", "--episodes", "1", "--seed", "2", "--qtable", table,
+            expect=1)
+    check(table in p.stderr and ("checksum" in p.stderr or "line" in p.stderr),
+          f"the corrupt table's error does not name the file and the problem:\n{p.stderr}")
+    with open(table, "rb") as f:
+        check(f.read() == bytes(data), "the corrupt table was modified")
+    p = run("inspect", table, expect=1)
+    check(table in p.stderr, f"inspect of a corrupt table:\n{p.stderr}")
+    with open(path("garbage.qtable"), "wb") as f:
+        f.write(b"\x00\xffnot a table\n")
+    run("inspect", path("garbage.qtable"), expect=1)
+    run("inspect", path("missing.qtable"), expect=1)
+
+
+CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
+if CASE not in CASES:
+    sys.exit(f"unknown case {CASE}; known: {', '.join(CASES)}")
+CASES[CASE]()
+print(f"{CASE}: ok")
