@@ -44,3 +44,10 @@ qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
   "magni_io: tf is preferred and /odom is the fallback"
   "magni_io: ticks follow sim time and a stopped clock does not freeze the wait"
   "magni_io: a stop request ends the wait and leaves zero velocity")
+
+qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
+  "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
+  "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s"
+  "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command")
+# The nodes under test, found on PATH by the tests.
+add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)

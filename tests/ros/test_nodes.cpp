@@ -1,0 +1,309 @@
+// The learner node against the fake Magni node, over a real rosmaster: it learns and saves its
+// table, a restarted learner resumes, a dead odometry source gives zero velocity within
+// 0.5 s, SIGINT leaves zero velocity, and the path and marker topics carry messages.
+// One test case per process (ctest runs each alone, inside a private network namespace).
+#include "qrecover_ros_test/harness.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <qrecover/io/table_file.hpp>
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Path.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <regex>
+
+namespace {
+
+using namespace qrecover_ros_test;
+
+struct Cmd {
+  Clock::time_point at;
+  double linear;
+  double angular;
+  bool zero() const { return linear == 0.0 && angular == 0.0; }
+};
+
+struct Episode {
+  std::string json;
+  std::string mode;
+  bool passed = false;
+  std::size_t training_episodes = 0;
+};
+
+std::string field(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": \"?([^,\"}]*)");
+  std::smatch m;
+  return std::regex_search(json, m, re) ? m[1].str() : std::string();
+}
+
+/// Watches the learner's topics on its own queue and thread.
+class Probe {
+public:
+  explicit Probe(ros::NodeHandle& nh) {
+    cmd_ = subscribe<geometry_msgs::Twist>(nh, "cmd_vel", &Probe::on_cmd);
+    episode_ = subscribe<std_msgs::String>(nh, "qrecover/episode", &Probe::on_episode);
+    trajectory_ = subscribe<nav_msgs::Path>(nh, "qrecover/trajectory", &Probe::on_trajectory);
+    target_ = subscribe<nav_msgs::Path>(nh, "qrecover/target_path", &Probe::on_target);
+    markers_ =
+        subscribe<visualization_msgs::MarkerArray>(nh, "qrecover/markers", &Probe::on_markers);
+    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
+    spinner_->start();
+  }
+  ~Probe() { spinner_->stop(); }
+
+  std::vector<Cmd> cmds() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return cmds_;
+  }
+  std::vector<Episode> episodes() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return episodes_;
+  }
+  std::size_t trajectories() const { return trajectories_; }
+  std::size_t trajectory_poses() const { return trajectory_poses_; }
+  std::size_t targets() const { return targets_; }
+  std::size_t markers() const { return markers_seen_; }
+
+private:
+  template <class M>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic,
+                            void (Probe::*cb)(const typename M::ConstPtr&)) {
+    ros::SubscribeOptions o = ros::SubscribeOptions::create<M>(
+        topic, 1000, boost::bind(cb, this, boost::placeholders::_1), ros::VoidPtr(), &queue_);
+    return nh.subscribe(o);
+  }
+  void on_cmd(const geometry_msgs::Twist::ConstPtr& m) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    cmds_.push_back({Clock::now(), m->linear.x, m->angular.z});
+  }
+  void on_episode(const std_msgs::String::ConstPtr& m) {
+    Episode e;
+    e.json = m->data;
+    e.mode = field(m->data, "mode");
+    e.passed = field(m->data, "passed") == "true";
+    e.training_episodes = std::stoul(field(m->data, "training_episodes"));
+    const std::lock_guard<std::mutex> lock(mutex_);
+    episodes_.push_back(e);
+  }
+  void on_trajectory(const nav_msgs::Path::ConstPtr& m) {
+    ++trajectories_;
+    trajectory_poses_ = std::max<std::size_t>(trajectory_poses_.load(), m->poses.size());
+  }
+  void on_target(const nav_msgs::Path::ConstPtr& m) { targets_ += m->poses.empty() ? 0 : 1; }
+  void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
+    markers_seen_ += m->markers.empty() ? 0 : 1;
+  }
+
+  ros::CallbackQueue queue_;
+  ros::Subscriber cmd_, episode_, trajectory_, target_, markers_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::mutex mutex_;
+  std::vector<Cmd> cmds_;
+  std::vector<Episode> episodes_;
+  std::atomic<std::size_t> trajectories_{0};
+  std::atomic<std::size_t> trajectory_poses_{0};
+  std::atomic<std::size_t> targets_{0};
+  std::atomic<std::size_t> markers_seen_{0};
+};
+
+struct World {
+  explicit World(bool sim_time) : master(dir) {
+    int argc = 1;
+    char name[] = "qrecover_nodes_test";
+    char* argv[] = {name, nullptr};
+    ros::init(argc, argv, "qrecover_nodes_test", ros::init_options::NoSigintHandler);
+    REQUIRE(wait_until([] { return ros::master::check(); }, 10.0));
+    ros::param::set("/use_sim_time", sim_time);
+    nh = std::make_unique<ros::NodeHandle>();
+    probe = std::make_unique<Probe>(*nh);
+  }
+  ~World() {
+    learner.stop();
+    fake.stop();
+    probe.reset();
+    nh.reset();
+    ros::shutdown();
+  }
+  void start_fake(std::vector<std::string> args) {
+    args.insert(args.begin(), "qrecover_fake_magni");
+    fake = Process(args, dir.path() / "fake.log");
+  }
+  void start_learner(std::vector<std::string> args, const std::string& log = "learner.log") {
+    args.insert(args.begin(), "qrecover_magni_node");
+    learner = Process(args, dir.path() / log);
+  }
+  std::string logs() { return "fake:\n" + fake.log_text() + "\nlearner:\n" + learner.log_text(); }
+
+  TempDir dir;
+  RosMaster master;
+  std::unique_ptr<ros::NodeHandle> nh;
+  std::unique_ptr<Probe> probe;
+  Process fake;
+  Process learner;
+};
+
+/// Seconds from `t0` to the first zero command after it, and whether anything moved later.
+struct ZeroAfter {
+  std::optional<double> first_zero_s;
+  std::size_t moving_after = 0;
+};
+ZeroAfter zero_after(const std::vector<Cmd>& cmds, Clock::time_point t0) {
+  ZeroAfter r;
+  for (const Cmd& c : cmds) {
+    if (c.at < t0) {
+      continue;
+    }
+    if (c.zero() && !r.first_zero_s) {
+      r.first_zero_s = std::chrono::duration<double>(c.at - t0).count();
+    } else if (!c.zero() && r.first_zero_s) {
+      ++r.moving_after;
+    }
+  }
+  return r;
+}
+
+bool moving_for(Probe& probe, double seconds) {
+  return wait_until(
+      [&] {
+        const auto cmds = probe.cmds();
+        std::size_t moving = 0;
+        for (const Cmd& c : cmds) {
+          moving += c.zero() ? 0 : 1;
+        }
+        return moving > 0 && seconds_since(cmds.front().at) > seconds;
+      },
+      30.0);
+}
+
+}  // namespace
+
+TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted one resumes",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  const std::string table = (w.dir.path() / "magni.qtable").string();
+  const std::string csv = (w.dir.path() / "run.csv").string();
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=10"});
+  // The simulator (docs/simulator.md) learns this in a median of 2 and a p90 of 4 training
+  // episodes; 12 leaves room for ROS timing.
+  const std::size_t budget = 12;
+  w.start_learner({"_config:=optimized", "_episodes:=" + std::to_string(budget), "_eval_every:=2",
+                   "_stop_when_passed:=true", "_seed:=3", "_qtable_path:=" + table,
+                   "_trajectory_csv:=" + csv});
+  const std::optional<int> status = w.learner.wait_exit(240.0);
+  INFO(w.logs());
+  REQUIRE(status);
+  CHECK(*status == 0);
+
+  const std::vector<Episode> episodes = w.probe->episodes();
+  REQUIRE(!episodes.empty());
+  std::optional<std::size_t> learned_at;
+  for (const Episode& e : episodes) {
+    if (e.mode == "evaluate" && e.passed && !learned_at) {
+      learned_at = e.training_episodes;
+    }
+  }
+  REQUIRE(learned_at);
+  INFO("learned after " << *learned_at << " training episodes");
+  CHECK(*learned_at <= budget);
+  CHECK(episodes.back().mode == "evaluate");
+  CHECK(episodes.back().passed);
+
+  // The topics that show the run carried messages while it ran.
+  CHECK(w.probe->targets() > 0);
+  CHECK(w.probe->trajectories() > episodes.size());
+  CHECK(w.probe->trajectory_poses() > 10);
+  CHECK(w.probe->markers() > 50);
+
+  // The table is on disk, valid, and counts the training episodes.
+  const qrecover::io::LoadedTable loaded = qrecover::io::load_table(table);
+  CHECK(loaded.meta.config_name == "optimized");
+  CHECK(loaded.meta.training_episodes == *learned_at);
+  // The CSV has the simulator's columns and one row per step.
+  {
+    std::ifstream in(csv);
+    std::string header;
+    std::getline(in, header);
+    CHECK(header == "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track");
+    std::size_t rows = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++rows;
+    }
+    CHECK(rows > 100 * episodes.size() / 2);
+  }
+
+  // A restarted learner resumes: its episodes count on from the file and its first
+  // evaluation already drives the path.
+  const std::size_t before = w.probe->episodes().size();
+  w.start_learner({"_config:=optimized", "_episodes:=1", "_eval_every:=1", "_seed:=4",
+                   "_qtable_path:=" + table},
+                  "learner2.log");
+  const std::optional<int> status2 = w.learner.wait_exit(120.0);
+  REQUIRE(status2);
+  CHECK(*status2 == 0);
+  const std::vector<Episode> after = w.probe->episodes();
+  REQUIRE(after.size() == before + 2);
+  CHECK(after[before].mode == "train");
+  CHECK(after[before].training_episodes == *learned_at + 1);
+  CHECK(after[before + 1].mode == "evaluate");
+  CHECK(after[before + 1].passed);
+  CHECK(qrecover::io::load_table(table).meta.training_episodes == *learned_at + 1);
+}
+
+TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  INFO(w.logs());
+  REQUIRE(moving_for(*w.probe, 1.0));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  w.fake.signal(SIGKILL);  // odometry, tf and the clock stop at once
+  const Clock::time_point died = Clock::now();
+  REQUIRE(w.fake.wait_exit(5.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const ZeroAfter z = zero_after(w.probe->cmds(), died);
+  REQUIRE(z.first_zero_s);
+  INFO("first zero " << *z.first_zero_s << " s after the fake Magni died");
+  CHECK(*z.first_zero_s < 0.5);
+  CHECK(z.moving_after == 0);
+  CHECK(w.probe->cmds().back().zero());
+  CHECK(w.learner.running());  // it holds still and waits for the odometry to come back
+
+  w.learner.signal(SIGINT);
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+}
+
+TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command", "[ros]") {
+  World w(/*sim_time=*/false);  // the wall clock, as on the robot
+  w.start_fake({"_bias_deg_s:=-10"});
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  INFO(w.logs());
+  REQUIRE(moving_for(*w.probe, 1.5));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  const Clock::time_point interrupted = Clock::now();
+  w.learner.signal(SIGINT);
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::vector<Cmd> cmds = w.probe->cmds();
+  const ZeroAfter z = zero_after(cmds, interrupted);
+  REQUIRE(z.first_zero_s);
+  CHECK(z.moving_after == 0);
+  CHECK(cmds.back().zero());
+  CHECK(w.probe->markers() > 0);
+  CHECK(w.probe->targets() > 0);
+}
