@@ -14,6 +14,7 @@ qrecover_add_reliability_test(table_file_rejects)
 qrecover_add_reliability_test(table_file_roundtrip)
 qrecover_add_reliability_test(atomic_save)
 qrecover_add_reliability_test(crash_during_save)
+qrecover_add_reliability_test(no_silent_nan)
 
 # The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
 # build itself is tests/fuzz/run.sh, which needs clang).
@@ -23,3 +24,23 @@ qrecover_set_warnings(reliability_fuzz_replay)
 add_test(NAME reliability.fuzz_corpus_replay
          COMMAND reliability_fuzz_replay "${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/corpus")
 set_tests_properties(reliability.fuzz_corpus_replay PROPERTIES LABELS "reliability")
+
+# CLI-level checks of `qrecover-sim train --qtable` / `inspect`. The simulator is configured
+# after tests/, so the test is added at the end of the top-level directory, once it is known.
+set_property(GLOBAL PROPERTY qrecover_reliability_dir "${CMAKE_CURRENT_SOURCE_DIR}")
+function(qrecover_add_cli_reliability_test)
+  if(TARGET qrecover-sim)
+    find_program(QRECOVER_PYTHON3 python3)
+    get_property(dir GLOBAL PROPERTY qrecover_reliability_dir)
+    if(QRECOVER_PYTHON3)
+      add_test(NAME reliability.cli_table_file
+               COMMAND "${dir}/cli_table_file.sh" "$<TARGET_FILE:qrecover-sim>")
+      set_tests_properties(reliability.cli_table_file PROPERTIES LABELS "reliability" TIMEOUT 600)
+    else()
+      message(STATUS "reliability.cli_table_file needs python3: not added")
+    endif()
+  endif()
+endfunction()
+if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.19)
+  cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL qrecover_add_cli_reliability_test)
+endif()
