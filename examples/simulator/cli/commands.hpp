@@ -28,6 +28,7 @@ int run_train(const TrainOptions& options, const LearnerConfig& config, const Sc
 struct ExperimentFlags {
   std::vector<std::string> configs;
   bool json = false;
+  std::string json_file;  ///< also write the JSON object here (atomically)
   bool no_pi = false;
 };
 

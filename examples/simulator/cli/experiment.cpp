@@ -10,9 +10,9 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <exception>
 #include <mutex>
-#include <ctime>
 #include <thread>
 
 namespace qrecover::sim {

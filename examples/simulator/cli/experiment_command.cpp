@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "qrecover/io/atomic_file.hpp"
+
 #include <fmt/format.h>
 
 #include <unistd.h>
@@ -22,8 +24,12 @@ int run_experiment_command(const ExperimentOptions& options, const ExperimentFla
     fmt::print(stderr, "\r{:40}\r", "");
     std::fflush(stderr);
   }
+  const nlohmann::json j = to_json(options, result);
+  if (!flags.json_file.empty()) {
+    io::write_file_atomically(flags.json_file, j.dump(2) + "\n");
+  }
   if (flags.json) {
-    std::cout << to_json(options, result).dump(2) << '\n';
+    std::cout << j.dump(2) << '\n';
   } else {
     print_table(std::cout, options, result);
   }

@@ -107,6 +107,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   experiment_cmd->add_flag("--json", experiment_flags.json,
                            "Print exactly one JSON object on stdout instead of the table");
+  experiment_cmd->add_option("--json-file", experiment_flags.json_file,
+                             "Also write the JSON object to this file (the table still goes to "
+                             "stdout unless --json)");
   experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
   experiment_scenario.add_to(*experiment_cmd);
   experiment_learner.add_to(*experiment_cmd);

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The README's main command: a simulated Magni with a -10 deg/s turn-rate bias learns to drive
+# straight; 1000 seeds compare the seed report's basic and optimized learners (and a PI
+# controller); one training run is traced; plots and a summary land in OUT_DIR.
+#
+#   examples/simulator/demo.sh BUILD_DIR OUT_DIR
+#
+# Builds nothing: BUILD_DIR must hold qrecover-sim (cmake --build BUILD_DIR --target qrecover-sim).
+set -euo pipefail
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 BUILD_DIR OUT_DIR" >&2
+  exit 2
+fi
+build=$1
+out=$2
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+sim="$build/examples/simulator/cli/qrecover-sim"
+if [ ! -x "$sim" ]; then
+  echo "error: $sim not found; build it first: cmake --build $build -j2 --target qrecover-sim" >&2
+  exit 1
+fi
+# Debian's python3 carries python3-matplotlib; another python3 first on PATH may not.
+python=""
+for candidate in python3 /usr/bin/python3; do
+  if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c "import matplotlib" 2>/dev/null; then
+    python=$candidate
+    break
+  fi
+done
+if [ -z "$python" ]; then
+  echo "error: no python3 with matplotlib found (apt-get install python3-matplotlib)" >&2
+  exit 1
+fi
+mkdir -p "$out"
+
+scenario=(--bias-deg-s -10 --speed 0.2 --period 0.2)
+
+echo "== experiment: 1000 seeds each of basic and optimized, 30 training episodes, greedy evaluation every 2"
+"$sim" experiment --config basic --config optimized --seeds 1000 --max-episodes 30 --eval-every 2 \
+  --seed 1 "${scenario[@]}" --json-file "$out/experiment.json" | tee "$out/experiment.txt"
+
+echo
+echo "== train: one robot, basic learner, seed 1 (every step in $out/trajectory.csv)"
+"$sim" train --config basic --episodes 10 --seed 1 --eval-untrained "${scenario[@]}" \
+  --trajectory-csv "$out/trajectory.csv" --qtable "$out/basic.qtable" >"$out/train.txt"
+grep -E "evaluate|summary" "$out/train.txt"
+
+echo
+echo "== plots"
+"$python" "$here/plots/plot_results.py" --trajectory-csv "$out/trajectory.csv" \
+  --experiment-json "$out/experiment.json" --out "$out"
+
+echo
+echo "== summary"
+"$python" - "$out/experiment.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+by_name = {c["name"]: c for c in j["configs"]}
+for c in j["configs"]:
+    e = c["episodes_to_learn"]
+    print(f"{c['name']:>9}: learned in {100 * c['learned_fraction']:.1f} % of {c['seeds']} seeds; "
+          f"episodes to learn mean {e['mean']:.2f} (95 % CI {e['ci95'][0]:.2f}-{e['ci95'][1]:.2f}), "
+          f"median {e['median']:g}, p90 {e['p90']:g}; forgot {100 * c['forgot_fraction']:.1f} %; "
+          f"final RMS {1000 * c['final_rms_cross_track_m']['median']:.1f} mm")
+if "basic" in by_name and "optimized" in by_name:
+    b = by_name["basic"]["episodes_to_learn"]["mean"]
+    o = by_name["optimized"]["episodes_to_learn"]["mean"]
+    print(f"optimized needs {100 * (1 - o / b):.0f} % fewer training episodes than basic "
+          f"(the seed report: 39 %)")
+pi = j["pi_baseline"]
+if pi:
+    print(f"PI baseline (no learning): median final RMS "
+          f"{1000 * pi['final_rms_cross_track_m']['median']:.2f} mm")
+print(f"{j['steps']} simulated steps in {j['wall_seconds']:.2f} s: "
+      f"{j['steps_per_second'] / 1e6:.1f} million steps/s on {j['threads']} threads")
+PY
+echo "files in $out: experiment.json experiment.txt trajectory.csv train.txt basic.qtable trajectories.png learning_curves.png"
