@@ -130,6 +130,10 @@ struct World {
   ~World() {
     learner.stop();
     fake.stop();
+    // Shown by ctest --output-on-failure when the test fails.
+    const std::string text = logs();
+    std::fprintf(stderr, "--- node logs (tail) ---\n%s\n",
+                 text.substr(text.size() > 6000 ? text.size() - 6000 : 0).c_str());
     probe.reset();
     nh.reset();
     ros::shutdown();
@@ -139,6 +143,8 @@ struct World {
     fake = Process(args, dir.path() / "fake.log");
   }
   void start_learner(std::vector<std::string> args, const std::string& log = "learner.log") {
+    // Private parameters outlive the node on the parameter server: start each run clean.
+    ros::param::del("/qrecover_magni_node");
     args.insert(args.begin(), "qrecover_magni_node");
     learner = Process(args, dir.path() / log);
   }
@@ -200,7 +206,6 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
                    "_stop_when_passed:=true", "_seed:=3", "_qtable_path:=" + table,
                    "_trajectory_csv:=" + csv});
   const std::optional<int> status = w.learner.wait_exit(240.0);
-  INFO(w.logs());
   REQUIRE(status);
   CHECK(*status == 0);
 
@@ -241,21 +246,31 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
     CHECK(rows > 100 * episodes.size() / 2);
   }
 
-  // A restarted learner resumes: its episodes count on from the file and its first
-  // evaluation already drives the path.
+  // A restarted learner resumes: evaluating the saved table drives the path at once (an
+  // empty table would not), and further training counts on from the file.
   const std::size_t before = w.probe->episodes().size();
-  w.start_learner({"_config:=optimized", "_episodes:=1", "_eval_every:=1", "_seed:=4",
+  w.start_learner({"_config:=optimized", "_mode:=evaluate", "_episodes:=1", "_seed:=4",
                    "_qtable_path:=" + table},
                   "learner2.log");
   const std::optional<int> status2 = w.learner.wait_exit(120.0);
   REQUIRE(status2);
   CHECK(*status2 == 0);
-  const std::vector<Episode> after = w.probe->episodes();
+  std::vector<Episode> after = w.probe->episodes();
+  REQUIRE(after.size() == before + 1);
+  CHECK(after[before].mode == "evaluate");
+  CHECK(after[before].training_episodes == *learned_at);
+  CHECK(after[before].passed);
+
+  w.start_learner({"_config:=optimized", "_episodes:=1", "_eval_every:=0", "_seed:=5",
+                   "_qtable_path:=" + table},
+                  "learner3.log");
+  const std::optional<int> status3 = w.learner.wait_exit(120.0);
+  REQUIRE(status3);
+  CHECK(*status3 == 0);
+  after = w.probe->episodes();
   REQUIRE(after.size() == before + 2);
-  CHECK(after[before].mode == "train");
-  CHECK(after[before].training_episodes == *learned_at + 1);
-  CHECK(after[before + 1].mode == "evaluate");
-  CHECK(after[before + 1].passed);
+  CHECK(after[before + 1].mode == "train");
+  CHECK(after[before + 1].training_episodes == *learned_at + 1);
   CHECK(qrecover::io::load_table(table).meta.training_episodes == *learned_at + 1);
 }
 
@@ -263,7 +278,6 @@ TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[
   World w(/*sim_time=*/true);
   w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
   w.start_learner({"_episodes:=100", "_eval_every:=0"});
-  INFO(w.logs());
   REQUIRE(moving_for(*w.probe, 1.0));
   REQUIRE(!w.probe->cmds().back().zero());
 
@@ -289,7 +303,6 @@ TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last comma
   World w(/*sim_time=*/false);  // the wall clock, as on the robot
   w.start_fake({"_bias_deg_s:=-10"});
   w.start_learner({"_episodes:=100", "_eval_every:=0"});
-  INFO(w.logs());
   REQUIRE(moving_for(*w.probe, 1.5));
   REQUIRE(!w.probe->cmds().back().zero());
 
