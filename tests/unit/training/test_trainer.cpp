@@ -216,6 +216,26 @@ TEST_CASE("a step cap gives a truncated episode") {
   require_stopped(robot);
 }
 
+TEST_CASE(
+    "reaching the goal on the very last allowed step is terminated, one step less truncated") {
+  auto probe = qrecover::seed::optimized_trainer(2);
+  ToyRobot robot;
+  const std::size_t needed = probe.run_episode(robot, line, EpisodeMode::train).summary.steps;
+  TrainerParams p = optimized_params(2);
+  p.max_steps = needed;
+  auto exact = optimized(p);
+  ToyRobot r1;
+  const EpisodeRecord reached = exact.run_episode(r1, line, EpisodeMode::train);
+  CHECK(reached.summary.end == EpisodeEnd::terminated);
+  CHECK(reached.summary.steps == needed);
+  p.max_steps = needed - 1;
+  auto short_cap = optimized(p);
+  ToyRobot r2;
+  const EpisodeRecord cut = short_cap.run_episode(r2, line, EpisodeMode::train);
+  CHECK(cut.summary.end == EpisodeEnd::truncated);
+  CHECK(cut.summary.steps == needed - 1);
+}
+
 TEST_CASE("the goal is the end of a path shorter than the episode length") {
   const qrecover::Polyline short_path({{0.0, 0.0}, {2.0, 0.0}});
   auto trainer = qrecover::seed::optimized_trainer(3);
