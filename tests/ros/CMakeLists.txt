@@ -51,3 +51,11 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
+
+# catkin_make builds the package in a workspace, as on the robot (slow: label `catkin` too).
+find_program(QRECOVER_CATKIN_MAKE catkin_make)
+if(QRECOVER_CATKIN_MAKE)
+  add_test(NAME ros.catkin_make
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/catkin_make_test.sh" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ros.catkin_make PROPERTIES LABELS "ros;catkin;packaging" TIMEOUT 1800 RUN_SERIAL ON)
+endif()

@@ -1,0 +1,39 @@
+# Defaults of qrecover_magni_node (every key is a private parameter; see docs/magni.md).
+config: optimized          # a named learner configuration of the simulator: basic | optimized
+mode: train                # train | evaluate
+episodes: 30               # training episodes (evaluations in evaluate mode), then exit 0
+eval_every: 2              # a greedy evaluation after every N training episodes; 0: never
+stop_when_passed: false    # exit at the first passing evaluation
+episode_length_m: 4.0
+control_period_s: 0.2
+speed: 0.2                 # m/s, the forward speed of every action
+max_steps: 300
+pass_window_m: 3.0         # an evaluation passes when it reaches the end and, over the last
+pass_tolerance_m: 0.05     #   pass_window_m, |cross-track| stays below pass_tolerance_m
+seed: 0
+qtable_path: ""            # loaded at start when present, saved atomically after every episode
+trajectory_csv: ""         # every step, in qrecover-sim's CSV columns
+
+# Safety and the robot
+stale_timeout_s: 0.25      # wall-clock age beyond which a pose is no pose (zero velocity)
+max_linear_m_s: 1.0
+max_angular_rad_s: 2.0
+odom_frame: odom
+base_frame: base_footprint
+odom_topic: odom
+cmd_vel_topic: cmd_vel
+use_tf: true
+use_odom: true
+
+# Software handicap: "damage" a healthy robot for experiments
+handicap_bias_deg_s: 0.0
+handicap_motor_ratio: 1.0
+wheel_separation_m: 0.33
+
+# Episode reset: shuttle | service | operator
+episode_reset: operator
+reset_service: /qrecover_fake_magni/reset
+path_x: 0.0                # the line of service-reset episodes
+path_y: 0.0
+path_heading_deg: 0.0
+shuttle_turn_rate_rad_s: 0.6
