@@ -198,16 +198,17 @@ public:
 
   void step() {
     const std::size_t action = explorer_.choose(table_, current_.state, kEpisode, rng_);
-    qrecover::Observation next_obs;
-    next_obs.combined_angle =
+    // The environment updates the observation in place, as a robot's state would change:
+    // copying a whole Observation per step stalls on store forwarding, which is no cost of
+    // qrecover's.
+    obs_.combined_angle =
         toy_next_angle(obs_.combined_angle, actions_[action].angular, noise_[t_++ & kStreamMask]);
-    next_obs.previous_action = action;
-    const qrecover::EncodedState next = encoder_.encode(next_obs);
+    obs_.previous_action = action;
+    const qrecover::EncodedState next = encoder_.encode(obs_);
     const double reward =
-        reward_(qrecover::RewardInput{next_obs, next, encoder_.angle_bin_count(), action});
+        reward_(qrecover::RewardInput{obs_, next, encoder_.angle_bin_count(), action});
     learner_.update(table_, qrecover::Transition{current_.state, action, reward, next.state, false},
                     kEpisode);
-    obs_ = next_obs;
     current_ = next;
   }
 

@@ -35,6 +35,7 @@ endforeach()
 add_subdirectory(find_package)
 add_subdirectory(reliability)
 add_subdirectory(compile_fail)
+add_subdirectory(alloc)
 
 # The Magni ROS tests (label `ros`), when the ROS packages are found (see examples/magni_ros).
 include("${PROJECT_SOURCE_DIR}/examples/magni_ros/cmake/QrecoverRosOption.cmake")

@@ -43,9 +43,9 @@ void require_parameter(bool ok, std::string_view name, const Value& value, std::
   }
 }
 
+// `value` by value: a reference would make every hot-path caller spill it to the stack.
 template <class Value>
-[[noreturn]] void throw_invalid_input(std::string_view what, const Value& value,
-                                      std::string_view rule) {
+[[noreturn]] void throw_invalid_input(std::string_view what, Value value, std::string_view rule) {
   throw InvalidInput(fmt::format("invalid input {} = {}: {}", what, value, rule));
 }
 

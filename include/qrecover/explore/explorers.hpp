@@ -79,14 +79,36 @@ struct EpsilonSchedule {
 struct EpsilonGreedyExplorer {
   EpsilonSchedule schedule{};
 
+  EpsilonGreedyExplorer() = default;
+  explicit EpsilonGreedyExplorer(EpsilonSchedule s) noexcept : schedule(s) {}
+
   void validate() const { schedule.validate(); }
   template <class Table, class G>
   std::size_t choose(const Table& table, std::size_t state, std::size_t episode, G& rng) const {
-    if (uniform01(rng) < schedule.epsilon(episode)) {
+    if (uniform01(rng) < epsilon(episode)) {
       return uniform_index(rng, static_cast<std::uint32_t>(table.actions()));
     }
     return table.greedy_action(state, rng);
   }
+
+  /// schedule.epsilon(episode), kept for the last episode and schedule asked about: std::pow
+  /// on every step would cost more than the rest of the step. The cache makes one explorer
+  /// unsafe to share between threads (each trainer has its own).
+  double epsilon(std::size_t episode) const noexcept {
+    if (episode != cache_.episode || schedule.start != cache_.schedule.start ||
+        schedule.decay != cache_.schedule.decay || schedule.min != cache_.schedule.min) {
+      cache_ = {episode, schedule, schedule.epsilon(episode)};
+    }
+    return cache_.epsilon;
+  }
+
+private:
+  struct Cache {
+    std::size_t episode = static_cast<std::size_t>(-1);
+    EpsilonSchedule schedule{-1.0, -1.0, -1.0};  // matches no schedule
+    double epsilon = 0.0;
+  };
+  mutable Cache cache_{};
 };
 
 }  // namespace qrecover

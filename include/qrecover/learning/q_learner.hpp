@@ -42,16 +42,18 @@ public:
   /// with alpha from the schedule; counts the visit. Returns the TD error.
   template <class Table>
   double update(Table& table, const Transition& t, std::size_t episode) const {
-    if (!std::isfinite(t.reward)) {
-      detail::throw_invalid_input("reward", t.reward, "must be finite");
-    }
     const double bootstrap = t.terminated ? 0.0 : params_.gamma * table.max_value(t.next_state);
     const double old_value = table.value(t.state, t.action);
     const double td_error = t.reward + bootstrap - old_value;
     const double alpha = rate_.alpha(episode, table.visits(t.state, t.action));
-    // set_value refuses an overflow to infinity; count the visit only once the value is stored,
-    // so a refused update leaves the table as it was.
-    table.set_value(t.state, t.action, old_value + alpha * td_error);
+    const double updated = old_value + alpha * td_error;
+    // A non-finite reward makes `updated` non-finite too, so one test on the hot path covers
+    // both it and an overflow. The visit is counted only once the value is stored, so a
+    // refused update leaves the table as it was.
+    if (!std::isfinite(updated)) {
+      throw_non_finite_update(t.reward, t.state, t.action, updated);
+    }
+    table.set_value(t.state, t.action, updated);
     table.record_visit(t.state, t.action);
     return td_error;
   }
@@ -60,6 +62,15 @@ public:
   const Rate& rate() const noexcept { return rate_; }
 
 private:
+  // Scalars by value, out of the hot path: names the reward if it was the cause.
+  [[noreturn]] static void throw_non_finite_update(double reward, std::size_t s, std::size_t a,
+                                                   double updated) {
+    if (!std::isfinite(reward)) {
+      detail::throw_invalid_input("reward", reward, "must be finite");
+    }
+    detail::throw_invalid_input(fmt::format("Q({}, {})", s, a), updated, "must be finite");
+  }
+
   QLearningParams params_;
   Rate rate_;
 };
