@@ -10,3 +10,9 @@ add_executable(qrecover-benchmarks
 target_link_libraries(qrecover-benchmarks PRIVATE qrecover::qrecover benchmark::benchmark)
 target_compile_features(qrecover-benchmarks PRIVATE cxx_std_17)
 qrecover_set_warnings(qrecover-benchmarks)
+
+# The simulator benchmarks need the simulator model (built with the examples).
+if(TARGET qrecover_sim_model)
+  target_link_libraries(qrecover-benchmarks PRIVATE qrecover_sim_model)
+  target_compile_definitions(qrecover-benchmarks PRIVATE QRECOVER_BENCH_SIMULATOR)
+endif()
