@@ -1,8 +1,8 @@
 // Builds the concrete Trainer<...> for a LearnerConfig and hands it to a generic callable.
 //
-// The explorer, rate and reward kinds are run-time choices, but each combination is its own
-// Trainer type: the dispatch happens once, before the first episode, so the step path is
-// fully templated (no virtual calls). Sizes are run-time (Dynamic) because bins and actions
+// The explorer and rate kinds are run-time choices, but each combination is its own Trainer
+// type: the dispatch happens once, before the first episode, so the step path is fully
+// templated (no virtual calls). Sizes are run-time (Dynamic) because bins and actions
 // come from flags.
 #pragma once
 
@@ -26,8 +26,20 @@ namespace qrecover::sim {
 using ConfigEncoder = AngleState<EdgeBinner<Dynamic>>;
 using ConfigActions = ActionSet<Dynamic>;
 
-template <class Explorer, class Rate, class Reward>
-using ConfigTrainer = Trainer<Explorer, Rate, Reward, ConfigEncoder, ConfigActions>;
+/// The reward kind is a run-time switch inside one reward type: a predictable branch per step
+/// instead of twice the Trainer instantiations (and compile time).
+struct ConfigReward {
+  RewardKind kind = RewardKind::centred_bin;
+  CombinedAngleReward combined{};
+
+  void validate() const { combined.validate(); }
+  double operator()(const RewardInput& in) const noexcept {
+    return kind == RewardKind::centred_bin ? CentredBinReward{}(in) : combined(in);
+  }
+};
+
+template <class Explorer, class Rate>
+using ConfigTrainer = Trainer<Explorer, Rate, ConfigReward, ConfigEncoder, ConfigActions>;
 
 /// What an episode is, independent of the learner.
 struct EpisodeSettings {
@@ -54,37 +66,27 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
 
 namespace factory_detail {
 
-template <class Explorer, class Rate, class Reward, class F>
-decltype(auto) make_and_call(const LearnerConfig& c, const TrainerParams& p, Explorer explorer,
-                             Rate rate, Reward reward, F&& f) {
-  ConfigTrainer<Explorer, Rate, Reward> trainer(
-      p, ConfigActions::from_angular_deg(c.actions_deg_s, c.speed_m_s), std::move(explorer),
-      std::move(rate), std::move(reward), ConfigEncoder(edge_binner_from_degrees(c.bin_edges_deg)));
-  return std::forward<F>(f)(trainer);
-}
-
 template <class Explorer, class Rate, class F>
-decltype(auto) pick_reward(const LearnerConfig& c, const TrainerParams& p, Explorer explorer,
-                           Rate rate, F&& f) {
-  if (c.reward == RewardKind::combined_angle) {
-    return make_and_call(c, p, std::move(explorer), std::move(rate),
-                         CombinedAngleReward{deg_to_rad(c.reward_scale_deg)}, std::forward<F>(f));
-  }
-  return make_and_call(c, p, std::move(explorer), std::move(rate), CentredBinReward{},
-                       std::forward<F>(f));
+decltype(auto) make_and_call(const LearnerConfig& c, const TrainerParams& p, Explorer explorer,
+                             Rate rate, F&& f) {
+  const ConfigReward reward{c.reward, CombinedAngleReward{deg_to_rad(c.reward_scale_deg)}};
+  ConfigTrainer<Explorer, Rate> trainer(
+      p, ConfigActions::from_angular_deg(c.actions_deg_s, c.speed_m_s), std::move(explorer),
+      std::move(rate), reward, ConfigEncoder(edge_binner_from_degrees(c.bin_edges_deg)));
+  return std::forward<F>(f)(trainer);
 }
 
 template <class Explorer, class F>
 decltype(auto) pick_rate(const LearnerConfig& c, const TrainerParams& p, Explorer explorer, F&& f) {
   switch (c.rate) {
     case RateKind::constant:
-      return pick_reward(c, p, std::move(explorer), c.constant_rate, std::forward<F>(f));
+      return make_and_call(c, p, std::move(explorer), c.constant_rate, std::forward<F>(f));
     case RateKind::episode_decay:
-      return pick_reward(c, p, std::move(explorer), c.decay_rate, std::forward<F>(f));
+      return make_and_call(c, p, std::move(explorer), c.decay_rate, std::forward<F>(f));
     case RateKind::visit_count:
       break;
   }
-  return pick_reward(c, p, std::move(explorer), c.visit_rate, std::forward<F>(f));
+  return make_and_call(c, p, std::move(explorer), c.visit_rate, std::forward<F>(f));
 }
 
 }  // namespace factory_detail
@@ -103,7 +105,7 @@ decltype(auto) with_trainer(const LearnerConfig& config, const TrainerParams& pa
       break;
   }
   return factory_detail::pick_rate(config, params, EpsilonGreedyExplorer{config.epsilon},
-                           std::forward<F>(f));
+                                   std::forward<F>(f));
 }
 
 }  // namespace qrecover::sim
