@@ -6,3 +6,13 @@ foreach(case help bad_flags train_csv experiment_json deterministic qtable corru
             $<TARGET_FILE:qrecover-sim> ${case} "${CMAKE_CURRENT_BINARY_DIR}/work_${case}")
   set_tests_properties(simulator_cli.${case} PROPERTIES LABELS "simulator_cli" TIMEOUT 300)
 endforeach()
+
+# Unit tests of the learner configurations, the PI baseline and the experiment statistics.
+add_executable(simulator_cli.learners test_learners.cpp)
+target_link_libraries(simulator_cli.learners PRIVATE
+  qrecover_catch_main qrecover_sim_model qrecover_sim_learners)
+target_include_directories(simulator_cli.learners PRIVATE
+  "${PROJECT_SOURCE_DIR}/examples/simulator/cli")
+qrecover_set_warnings(simulator_cli.learners)
+add_test(NAME simulator_cli.learners COMMAND simulator_cli.learners)
+set_tests_properties(simulator_cli.learners PROPERTIES LABELS "unit;simulator_cli")
