@@ -13,6 +13,7 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
@@ -20,7 +21,6 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
-#include <regex>
 
 namespace {
 
@@ -40,10 +40,19 @@ struct Episode {
   std::size_t training_episodes = 0;
 };
 
+/// The value of `key` in the node's flat JSON object, without quotes ("" when absent).
 std::string field(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": \"?([^,\"}]*)");
-  std::smatch m;
-  return std::regex_search(json, m, re) ? m[1].str() : std::string();
+  const std::string tag = "\"" + key + "\": ";
+  std::size_t at = json.find(tag);
+  if (at == std::string::npos) {
+    return {};
+  }
+  at += tag.size();
+  if (at < json.size() && json[at] == '"') {
+    ++at;
+  }
+  const std::size_t end = json.find_first_of(",\"}", at);
+  return json.substr(at, end == std::string::npos ? std::string::npos : end - at);
 }
 
 /// Watches the learner's topics on its own queue and thread.
@@ -319,4 +328,52 @@ TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last comma
   CHECK(cmds.back().zero());
   CHECK(w.probe->markers() > 0);
   CHECK(w.probe->targets() > 0);
+}
+
+TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+
+  // Shuttle: after the first run the robot turns on the spot and drives the line back.
+  w.start_learner({"_mode:=train", "_episode_reset:=shuttle", "_episodes:=2", "_eval_every:=0",
+                   "_episode_length_m:=2.0"});
+  const std::optional<int> status = w.learner.wait_exit(120.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  std::vector<Episode> episodes = w.probe->episodes();
+  REQUIRE(episodes.size() == 2);
+  for (const Episode& e : episodes) {
+    CHECK(field(e.json, "end") == "terminated");
+    CHECK(std::stod(field(e.json, "progress_m")) >= 2.0);
+  }
+
+  // Operator: nothing moves until the start service is called.
+  const auto moving_count = [&] {
+    std::size_t n = 0;
+    for (const Cmd& c : w.probe->cmds()) {
+      n += c.zero() ? 0 : 1;
+    }
+    return n;
+  };
+  const std::size_t moved_by_shuttle = moving_count();
+  w.start_learner({"_mode:=train", "_episode_reset:=operator", "_episodes:=1", "_eval_every:=0",
+                   "_episode_length_m:=1.0"},
+                  "learner_operator.log");
+  ros::ServiceClient start =
+      w.nh->serviceClient<std_srvs::Trigger>("/qrecover_magni_node/start_episode");
+  REQUIRE(start.waitForExistence(ros::Duration(20.0)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  CHECK(w.probe->episodes().size() == 2);
+  CHECK(w.learner.running());
+  CHECK(moving_count() == moved_by_shuttle);  // held still while waiting for the operator
+  std_srvs::Trigger trigger;
+  REQUIRE(start.call(trigger));
+  CHECK(trigger.response.success);
+  const std::optional<int> status2 = w.learner.wait_exit(60.0);
+  REQUIRE(status2);
+  CHECK(*status2 == 0);
+  episodes = w.probe->episodes();
+  REQUIRE(episodes.size() == 3);
+  CHECK(field(episodes.back().json, "end") == "terminated");
+  CHECK(moving_count() > moved_by_shuttle);
 }
