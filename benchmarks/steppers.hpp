@@ -193,11 +193,11 @@ public:
         table_(encoder_.state_count(), actions_.size()),
         rng_(kSeed),
         noise_(make_noise(kSeed + 1)) {
-    current_ = encoder_.encode(obs_);
+    state_ = encoder_.encode(obs_).state;
   }
 
   void step() {
-    const std::size_t action = explorer_.choose(table_, current_.state, kEpisode, rng_);
+    const std::size_t action = explorer_.choose(table_, state_, kEpisode, rng_);
     // The environment updates the observation in place, as a robot's state would change:
     // copying a whole Observation per step stalls on store forwarding, which is no cost of
     // qrecover's.
@@ -207,9 +207,9 @@ public:
     const qrecover::EncodedState next = encoder_.encode(obs_);
     const double reward =
         reward_(qrecover::RewardInput{obs_, next, encoder_.angle_bin_count(), action});
-    learner_.update(table_, qrecover::Transition{current_.state, action, reward, next.state, false},
+    learner_.update(table_, qrecover::Transition{state_, action, reward, next.state, false},
                     kEpisode);
-    current_ = next;
+    state_ = next.state;
   }
 
   bool matches(StepOutcome& ref) {
@@ -226,7 +226,7 @@ private:
   qrecover::Rng rng_;
   std::vector<double> noise_;
   qrecover::Observation obs_{};
-  qrecover::EncodedState current_{};
+  std::size_t state_ = 0;
   std::uint64_t t_ = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #if defined(__cpp_concepts) && __cpp_concepts >= 201907L
 #include <concepts>
@@ -95,18 +96,25 @@ struct EpsilonGreedyExplorer {
   /// on every step would cost more than the rest of the step. The cache makes one explorer
   /// unsafe to share between threads (each trainer has its own).
   double epsilon(std::size_t episode) const noexcept {
-    if (episode != cache_.episode || schedule.start != cache_.schedule.start ||
-        schedule.decay != cache_.schedule.decay || schedule.min != cache_.schedule.min) {
-      cache_ = {episode, schedule, schedule.epsilon(episode)};
+    // epsilon is a pure function of these bits, so comparing bits is exact (and cheaper than
+    // three floating-point comparisons).
+    const Key key{episode, schedule.start, schedule.decay, schedule.min};
+    if (std::memcmp(&key, &cache_.key, sizeof(Key)) != 0) {
+      cache_ = {key, schedule.epsilon(episode)};
     }
     return cache_.epsilon;
   }
 
 private:
+  struct Key {
+    std::size_t episode;
+    double start, decay, min;
+  };
+  static_assert(sizeof(Key) == sizeof(std::size_t) + 3 * sizeof(double), "Key has no padding");
+  // Starts out holding a real entry (for an invalid schedule), so a hit is never stale.
   struct Cache {
-    std::size_t episode = static_cast<std::size_t>(-1);
-    EpsilonSchedule schedule{-1.0, -1.0, -1.0};  // matches no schedule
-    double epsilon = 0.0;
+    Key key{static_cast<std::size_t>(-1), -1.0, -1.0, -1.0};
+    double epsilon = EpsilonSchedule{-1.0, -1.0, -1.0}.epsilon(static_cast<std::size_t>(-1));
   };
   mutable Cache cache_{};
 };
