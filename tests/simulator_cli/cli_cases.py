@@ -67,6 +67,8 @@ def case_bad_flags():
         (["train", "--change-at-episode", "3"], "--change-at-episode"),
         (["train", "--alpha-start", "0.1", "--alpha-end", "0.5"], "--alpha-end"),
         (["train", "--no-such-flag"], "--no-such-flag"),
+        (["train", "--trajectory-csv", "/nonexistent-folder/t.csv"], "--trajectory-csv"),
+        (["train", "--qtable", WORK], "--qtable"),
         (["experiment", "--seeds", "0"], "--seeds"),
         (["experiment", "--eval-every", "0"], "--eval-every"),
         (["experiment", "--config", "basic", "--config", "bogus"], "--config"),

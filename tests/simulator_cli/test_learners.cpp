@@ -27,15 +27,27 @@ std::atomic<long> allocations{0};
 [[gnu::noinline]] void counted_free(void* p) noexcept { std::free(p); }
 }  // namespace
 
-// Counts every (plain) heap allocation of the test program.
+// Counts every heap allocation of the test program. All non-aligned forms are replaced, so a
+// block is never freed by another allocator than the one that made it (ASan checks that).
 void* operator new(std::size_t size) {
   if (void* p = counted_malloc(size)) {
     return p;
   }
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_malloc(size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_malloc(size);
+}
 void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
 void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { counted_free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_free(p); }
 
 using namespace qrecover;
 using namespace qrecover::sim;

@@ -40,7 +40,9 @@ int run_inspect(const std::string& file) {
   for (const VelocityCommand& a : m.actions) {
     header += fmt::format(" {:>9}", fmt::format("{:g}", rad_to_deg(a.angular)));
   }
-  fmt::print("Q values (top) and visit counts (below) per turn rate in deg/s; * = greedy\n");
+  fmt::print(
+      "Q values (top) and visit counts (below) per turn rate in deg/s; * = greedy choice (ties "
+      "broken at random)\n");
   fmt::print("{}\n", header);
   const std::size_t angle_bins = m.bin_edges_rad.empty() ? 0 : m.bin_edges_rad.size() + 1;
   for (std::size_t s = 0; s < t.states(); ++s) {
@@ -51,7 +53,7 @@ int run_inspect(const std::string& file) {
     std::string n_line = fmt::format("{:<20}", "");
     for (std::size_t a = 0; a < t.actions(); ++a) {
       const double q = t.value(s, a);
-      q_line += fmt::format(" {:>8.3f}{}", q, q == best && t.visits(s, a) > 0 ? '*' : ' ');
+      q_line += fmt::format(" {:>8.3f}{}", q, q == best ? '*' : ' ');
       n_line += fmt::format(" {:>8} ", t.visits(s, a));
     }
     fmt::print("{}\n{}\n", q_line, n_line);

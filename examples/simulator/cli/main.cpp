@@ -126,6 +126,12 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) {
       train_scenario.check();
       train_learner.check();
+      if (!train.trajectory_csv.empty()) {
+        require_writable_file(train.trajectory_csv, "--trajectory-csv");
+      }
+      if (!train.qtable.empty()) {
+        require_writable_file(train.qtable, "--qtable");
+      }
       const Scenario& scenario = train_scenario.scenario();
       const LearnerConfig config =
           train_learner.apply(named_learner_or_throw(train.config), scenario);
@@ -134,6 +140,9 @@ int main(int argc, char** argv) {
     if (experiment_cmd->parsed()) {
       experiment_scenario.check();
       experiment_learner.check();
+      if (!experiment_flags.json_file.empty()) {
+        require_writable_file(experiment_flags.json_file, "--json-file");
+      }
       experiment.scenario = experiment_scenario.scenario();
       if (experiment_flags.configs.empty()) {
         experiment_flags.configs = {"basic", "optimized"};

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <string>
 
@@ -28,6 +29,19 @@ void require_increasing(const std::vector<double>& values, const char* flag) {
   }
 }
 }  // namespace
+
+void require_writable_file(const std::string& file, const char* flag) {
+  namespace fs = std::filesystem;
+  const fs::path p(file);
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) {
+    throw CLI::ValidationError(flag, fmt::format("'{}' is a folder, not a file", file));
+  }
+  const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  if (!fs::is_directory(folder, ec)) {
+    throw CLI::ValidationError(flag, fmt::format("the folder of '{}' does not exist", file));
+  }
+}
 
 LearnerConfig named_learner_or_throw(const std::string& name) {
   try {

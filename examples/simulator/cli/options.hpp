@@ -73,6 +73,10 @@ private:
 /// The named configuration; throws CLI::ValidationError("--config", ...) listing the names.
 LearnerConfig named_learner_or_throw(const std::string& name);
 
+/// Throws CLI::ValidationError naming `flag` unless `file` could be created: its folder exists
+/// and it is not itself a folder (checked before hours of training, not after).
+void require_writable_file(const std::string& file, const char* flag);
+
 /// A finite number in a range; `lo_open`/`hi_open` exclude the bound.
 CLI::Validator number_in(double lo, double hi, bool lo_open = false, bool hi_open = false);
 
