@@ -81,7 +81,25 @@ public:
   /// max over actions of Q(s, .).
   double max_value(std::size_t s) const {
     check_state(s);
-    return values_.row(index(s)).maxCoeff();
+    if constexpr (Actions != Dynamic) {
+      return values_.row(index(s)).maxCoeff();  // unrolled and vectorised
+    } else {
+      // Eigen's run-time-sized reduction peels for alignment on every call, which costs more
+      // than a short row; two running maxima halve the dependency chain instead.
+      const double* row = values_.data() + index(s) * values_.cols();
+      const Eigen::Index n = values_.cols();
+      double even = row[0];
+      double odd = row[0];
+      Eigen::Index a = 1;
+      for (; a + 1 < n; a += 2) {
+        even = row[a] > even ? row[a] : even;
+        odd = row[a + 1] > odd ? row[a + 1] : odd;
+      }
+      if (a < n) {
+        even = row[a] > even ? row[a] : even;
+      }
+      return even > odd ? even : odd;
+    }
   }
 
   /// An action with the largest Q(s, .); among exact ties one is drawn uniformly with `rng`
