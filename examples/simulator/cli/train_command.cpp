@@ -1,5 +1,5 @@
 #include "commands.hpp"
-#include "table_store.hpp"
+#include "qrecover_sim/table_store.hpp"
 
 #include "qrecover_sim/learner_factory.hpp"
 #include "qrecover_sim/sim_robot.hpp"

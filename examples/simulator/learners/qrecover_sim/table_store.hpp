@@ -1,5 +1,5 @@
-// --qtable and `inspect`: the learner's table on disk, through qrecover/io/table_file.hpp
-// (validated load, atomic save).
+// A learner's table on disk (qrecover-sim --qtable and inspect, the ROS node), through
+// qrecover/io/table_file.hpp: validated load, atomic save.
 #pragma once
 
 #include "qrecover_sim/learner_config.hpp"
