@@ -115,6 +115,7 @@ def case_experiment_json():
     except json.JSONDecodeError as e:
         sys.exit(f"FAIL: stdout is not one JSON object: {e}\n{p.stdout[:2000]}")
     check(isinstance(j, dict), "the JSON value is not an object")
+    check(p.stderr == "", f"progress on stderr although it is not a terminal:\n{p.stderr}")
     for key in ("scenario", "configs", "pi_baseline", "steps", "wall_seconds", "steps_per_second"):
         check(key in j, f"JSON lacks {key}")
     check([c["name"] for c in j["configs"]] == ["basic", "optimized"], "configs names/order")

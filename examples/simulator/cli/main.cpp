@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
   CLI::App* experiment_cmd = app.add_subcommand(
       "experiment",
       "Run many seeds of one or more configurations side by side (and the PI baseline) on all "
-      "cores; print a table, or one JSON object with --json");
+      "cores; print a table, or one JSON object with --json. Every run trains --max-episodes "
+      "episodes; the metrics are defined in docs/metrics.md");
   experiment_cmd
       ->add_option("--config", experiment_flags.configs,
                    config_help() + "; repeat for several [default: basic and optimized]")
