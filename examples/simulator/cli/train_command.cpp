@@ -69,7 +69,13 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     std::size_t evaluations = 0;
     std::size_t passes = 0;
     std::optional<EpisodeSummary> last_evaluation;
+    bool change_reported = false;
     const auto after = [&](const EpisodeRecord& r) {
+      if (!change_reported && robot.damage_change_applied()) {
+        change_reported = true;
+        fmt::print("damage changed before training episode {}: bias now {} deg/s\n",
+                   robot.training_episodes_begun(), scenario.bias_after_deg_s);
+      }
       if (record) {
         append_csv(csv, r, scenario.period_s);
       }
