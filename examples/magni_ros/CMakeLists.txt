@@ -63,16 +63,13 @@ add_executable(qrecover_fake_magni src/fake_magni_node.cpp)
 target_link_libraries(qrecover_fake_magni PRIVATE qrecover_magni_io qrecover_magni_sim)
 qrecover_magni_target(qrecover_fake_magni)
 
-set(QRECOVER_MAGNI_NODES qrecover_fake_magni)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/learner_node.cpp")
-  add_executable(qrecover_magni_node src/learner_node.cpp)
-  target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim)
-  # table_store.hpp: the same table file (and meaning) as qrecover-sim --qtable.
-  target_include_directories(qrecover_magni_node PRIVATE
-    "${QRECOVER_MAGNI_ROOT}/examples/simulator/cli")
-  qrecover_magni_target(qrecover_magni_node)
-  list(APPEND QRECOVER_MAGNI_NODES qrecover_magni_node)
-endif()
+add_executable(qrecover_magni_node src/learner_node.cpp)
+target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim)
+# table_store.hpp: the same table file (and meaning) as qrecover-sim --qtable.
+target_include_directories(qrecover_magni_node PRIVATE
+  "${QRECOVER_MAGNI_ROOT}/examples/simulator/cli")
+qrecover_magni_target(qrecover_magni_node)
+set(QRECOVER_MAGNI_NODES qrecover_fake_magni qrecover_magni_node)
 
 if(QRECOVER_MAGNI_CATKIN)
   install(TARGETS ${QRECOVER_MAGNI_NODES}

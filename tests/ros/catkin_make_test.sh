@@ -24,7 +24,9 @@ for node in qrecover_magni_node qrecover_fake_magni; do
   fi
 done
 # The package is found by name in the devel space (what roslaunch's $(find) relies on).
-. "$ws/devel/setup.sh"
+set +u  # catkin's setup.sh reads unset variables
+CATKIN_SHELL=sh . "$ws/devel/setup.sh"
+set -u
 case ":${ROS_PACKAGE_PATH:-}:" in
   *"$ws/src/qrecover/examples/magni_ros"*|*"$ws/src"*) ;;
   *) echo "qrecover_magni is not on ROS_PACKAGE_PATH: ${ROS_PACKAGE_PATH:-}"; exit 1 ;;
