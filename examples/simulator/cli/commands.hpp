@@ -2,7 +2,9 @@
 #pragma once
 
 #include "experiment.hpp"
-#include "options.hpp"
+#include "scenario.hpp"
+
+#include "qrecover_sim/learner_config.hpp"
 
 #include <cstdint>
 #include <optional>

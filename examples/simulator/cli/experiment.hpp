@@ -8,7 +8,7 @@
 #include "qrecover_sim/learner_config.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include <atomic>
 #include <cstddef>

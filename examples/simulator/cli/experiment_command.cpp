@@ -3,6 +3,7 @@
 #include "qrecover/io/atomic_file.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <unistd.h>
 #include <cstdio>

@@ -2,7 +2,7 @@
 // simulator's parameters. The one place that knows both the flags and qrecover::sim::SimParams.
 #pragma once
 
-#include "qrecover_sim/learner_factory.hpp"
+#include "qrecover_sim/learner_config.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/geometry/angles.hpp"

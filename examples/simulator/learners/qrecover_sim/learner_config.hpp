@@ -115,6 +115,14 @@ struct LearnerConfig {
   std::size_t action_count() const noexcept { return actions_deg_s.size(); }
 };
 
+/// What an episode is, independent of the learner.
+struct EpisodeSettings {
+  double episode_length_m = 4.0;
+  std::size_t max_steps = 300;
+  PassCriterion pass{};
+  bool record_steps = false;
+};
+
 /// The seed's basic learner: random actions, alpha 0.5 lowered by hand to 0.1, no discount.
 inline LearnerConfig basic_config() {
   LearnerConfig c;

@@ -41,14 +41,6 @@ struct ConfigReward {
 template <class Explorer, class Rate>
 using ConfigTrainer = Trainer<Explorer, Rate, ConfigReward, ConfigEncoder, ConfigActions>;
 
-/// What an episode is, independent of the learner.
-struct EpisodeSettings {
-  double episode_length_m = 4.0;
-  std::size_t max_steps = 300;
-  PassCriterion pass{};
-  bool record_steps = false;
-};
-
 inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSettings& episode,
                                     std::uint64_t seed) {
   TrainerParams p;
