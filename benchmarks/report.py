@@ -36,14 +36,18 @@ def medians(bench):
     """name -> {cpu, real, verified, counters} from the *_median aggregates."""
     out = {}
     errors = []
+    cv = {}
     for b in bench["benchmarks"]:
         if b.get("error_occurred"):
             errors.append(f"{b['name']}: {b.get('error_message', '?')}")
             continue
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "cv":
+            cv[b["run_name"]] = b["cpu_time"]
         if b.get("run_type") != "aggregate" or b.get("aggregate_name") != "median":
             continue
         scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
         out[b["run_name"]] = {
+            "family": b.get("family_index", len(out)),
             "cpu": b["cpu_time"] * scale,
             "real": b["real_time"] * scale,
             "verified": b.get("verified", 0) == 1,
@@ -51,6 +55,8 @@ def medians(bench):
         }
     if errors:
         fail("benchmarks failed their checks:\n  " + "\n  ".join(errors))
+    for name, r in out.items():
+        r["cv"] = cv.get(name)
     if not out:
         fail("no median aggregates in the benchmark JSON (run with --benchmark_repetitions=5)")
     return out
@@ -78,8 +84,8 @@ def fmt_ns(value):
 
 def table(rows, results):
     lines = [
-        "| benchmark | median CPU ns | median wall ns | library / raw (CPU) | verified |",
-        "| --- | ---: | ---: | ---: | :---: |",
+        "| benchmark | median CPU ns | CPU cv | median wall ns | library / raw (CPU) | verified |",
+        "| --- | ---: | ---: | ---: | ---: | :---: |",
     ]
     for name in rows:
         r = results[name]
@@ -90,8 +96,9 @@ def table(rows, results):
             ratio = f"{value:.2f}"
             if group_of(name) == "step" and not name.endswith("/dynamic"):
                 ratio += " ✓" if value <= STEP_TARGET else " ✗"
+        spread = f"{100 * r['cv']:.1f} %" if r["cv"] is not None else ""
         lines.append(
-            f"| `{name}` | {fmt_ns(r['cpu'])} | {fmt_ns(r['real'])} | {ratio} | "
+            f"| `{name}` | {fmt_ns(r['cpu'])} | {spread} | {fmt_ns(r['real'])} | {ratio} | "
             f"{'yes' if r['verified'] else 'NO'} |"
         )
     return "\n".join(lines)
@@ -173,7 +180,9 @@ def main():
     if unverified:
         fail("benchmarks without verified=1: " + ", ".join(unverified))
 
-    order = list(results)  # registration order keeps each raw next to its library partners
+    # Registration order (family_index) keeps each raw benchmark next to its library partners,
+    # whatever order the repetitions ran in.
+    order = sorted(results, key=lambda n: results[n]["family"])
     groups = {g: [n for n in order if group_of(n) == g] for g in ("step", "component", "simulator")}
     worst = max(
         (

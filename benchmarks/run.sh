@@ -25,7 +25,7 @@ trap 'rm -f "$bench_tmp" "$exp_tmp"' EXIT
 
 "$build/benchmarks/qrecover-benchmarks" \
   --benchmark_repetitions=5 --benchmark_min_time=0.25 \
-  --benchmark_display_aggregates_only=true --benchmark_enable_random_interleaving=true \
+  --benchmark_display_aggregates_only=true \
   --benchmark_out="$bench_tmp" --benchmark_out_format=json "$@"
 
 # The experiment runner: both seed configurations, 1000 seeds each, on every core.
