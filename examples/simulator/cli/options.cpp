@@ -10,7 +10,6 @@
 namespace qrecover::sim::cli {
 
 namespace {
-constexpr double inf = std::numeric_limits<double>::infinity();
 
 std::string bound_text(double lo, double hi, bool lo_open, bool hi_open) {
   const auto show = [](double v) {
