@@ -60,3 +60,12 @@ if(QRECOVER_CATKIN_MAKE)
            COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/catkin_make_test.sh" "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ros.catkin_make PROPERTIES LABELS "ros;catkin;packaging" TIMEOUT 1800 RUN_SERIAL ON)
 endif()
+
+# The command shaping needs no master: an ordinary unit test, built with the ROS example.
+add_executable(test_command_shaping test_command_shaping.cpp)
+target_link_libraries(test_command_shaping PRIVATE qrecover_catch_main qrecover::qrecover)
+target_include_directories(test_command_shaping PRIVATE
+  "${PROJECT_SOURCE_DIR}/examples/magni_ros/include")
+qrecover_set_warnings(test_command_shaping)
+add_test(NAME ros.command_shaping COMMAND test_command_shaping)
+set_tests_properties(ros.command_shaping PROPERTIES LABELS "ros;unit")

@@ -43,9 +43,9 @@ struct Handicap {
 };
 
 /// The command distorted by the handicap (a zero command stays zero: the handicap never moves
-/// a robot that was told to stand still).
+/// a robot that was told to stand still; no handicap leaves the command bit-for-bit alone).
 inline VelocityCommand apply_handicap(const VelocityCommand& cmd, const Handicap& h) noexcept {
-  if (cmd.linear == 0.0 && cmd.angular == 0.0) {
+  if (!h.active() || (cmd.linear == 0.0 && cmd.angular == 0.0)) {
     return cmd;
   }
   const double half = 0.5 * h.wheel_separation_m;
