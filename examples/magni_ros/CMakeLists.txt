@@ -65,9 +65,6 @@ qrecover_magni_target(qrecover_fake_magni)
 
 add_executable(qrecover_magni_node src/learner_node.cpp)
 target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim)
-# table_store.hpp: the same table file (and meaning) as qrecover-sim --qtable.
-target_include_directories(qrecover_magni_node PRIVATE
-  "${QRECOVER_MAGNI_ROOT}/examples/simulator/cli")
 qrecover_magni_target(qrecover_magni_node)
 set(QRECOVER_MAGNI_NODES qrecover_fake_magni qrecover_magni_node)
 

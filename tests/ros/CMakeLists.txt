@@ -69,3 +69,13 @@ target_include_directories(test_command_shaping PRIVATE
 qrecover_set_warnings(test_command_shaping)
 add_test(NAME ros.command_shaping COMMAND test_command_shaping)
 set_tests_properties(ros.command_shaping PROPERTIES LABELS "ros;unit")
+
+# sim_learn.launch under roslaunch (python3-roslaunch), end to end.
+find_program(QRECOVER_ROSLAUNCH roslaunch)
+if(QRECOVER_ROSLAUNCH)
+  add_test(NAME ros.sim_learn_launch
+           COMMAND "${QRECOVER_NETNS}" "${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh"
+                   "${PROJECT_SOURCE_DIR}/examples/magni_ros"
+                   $<TARGET_FILE_DIR:qrecover_magni_node>)
+  set_tests_properties(ros.sim_learn_launch PROPERTIES LABELS "ros" TIMEOUT 240 RUN_SERIAL ON)
+endif()

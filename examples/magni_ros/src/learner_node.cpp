@@ -9,7 +9,7 @@
 
 #include <qrecover_sim/learner_config.hpp>
 #include <qrecover_sim/learner_factory.hpp>
-#include <table_store.hpp>
+#include <qrecover_sim/table_store.hpp>
 
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>

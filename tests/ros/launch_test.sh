@@ -1,0 +1,32 @@
+#!/bin/sh
+# Runs sim_learn.launch with roslaunch (its own master on a free port) and checks that the
+# learner trains, evaluates and exits, taking the launch down with it. Run it inside
+# run_in_netns.sh. Usage: launch_test.sh <package dir> <dir of the two node executables>
+set -eu
+pkg_dir=$(cd "$1" && pwd)
+bin_dir=$(cd "$2" && pwd)
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/qrecover-launch-XXXXXX")
+trap 'rm -rf "$tmp"' EXIT INT TERM
+
+# A minimal catkin prefix, so that roslaunch finds the nodes of this (non-catkin) build.
+mkdir -p "$tmp/prefix/lib/qrecover_magni"
+touch "$tmp/prefix/.catkin"
+ln -s "$bin_dir/qrecover_magni_node" "$bin_dir/qrecover_fake_magni" "$tmp/prefix/lib/qrecover_magni/"
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_PACKAGE_PATH="$(dirname "$pkg_dir")" CMAKE_PREFIX_PATH="$tmp/prefix"
+export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1 ROS_HOME="$tmp/home"
+export ROS_LOG_DIR="$tmp/home/log"
+
+status=0
+timeout -s INT -k 10 180 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
+  episodes:=2 eval_every:=2 bias_deg_s:=-10 qtable_path:="$tmp/sim.qtable" \
+  > "$tmp/launch.log" 2>&1 || status=$?
+episodes=$(grep -c '"mode": "train"' "$tmp/launch.log" || true)
+evaluations=$(grep -c '"mode": "evaluate"' "$tmp/launch.log" || true)
+if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
+   [ ! -s "$tmp/sim.qtable" ]; then
+  echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations"
+  tail -40 "$tmp/launch.log"
+  exit 1
+fi
+echo "sim_learn.launch: 2 training episodes and 1 evaluation, table saved, launch ended"
