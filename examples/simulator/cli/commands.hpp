@@ -20,6 +20,7 @@ struct TrainOptions {
   std::size_t eval_every = 2;
   bool eval_untrained = false;
   std::string qtable;
+  bool force_new = false;  ///< keep an existing --qtable file as FILE.bak, start fresh
   std::string trajectory_csv;
   bool quiet = false;
 };

@@ -61,8 +61,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   train_cmd->add_flag("--eval-untrained", train.eval_untrained,
                       "Also run a greedy evaluation before the first training episode");
-  train_cmd->add_option("--qtable", train.qtable,
-                        "Load this table file when it exists; save it after every episode");
+  auto* qtable_option = train_cmd->add_option(
+      "--qtable", train.qtable, "Load this table file when it exists; save it after every episode");
+  train_cmd
+      ->add_flag("--force-new", train.force_new,
+                 "Do not load the --qtable file: keep it as FILE.bak and start a fresh table")
+      ->needs(qtable_option);
   train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
                         "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
                         "reward, cross_track) to this CSV file");

@@ -50,7 +50,11 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
                                               derive_seed(o.seed, 0, learner_stream));
   return with_trainer(config, params, [&](auto& trainer) {
-    if (!o.qtable.empty() && load_table_into(o.qtable, config, trainer)) {
+    if (!o.qtable.empty() && o.force_new) {
+      if (const auto backup = backup_existing_table(o.qtable)) {
+        fmt::print("--force-new: kept the old table as {}; starting fresh\n", backup->string());
+      }
+    } else if (!o.qtable.empty() && load_table_into(o.qtable, config, trainer)) {
       fmt::print("loaded {} ({} training episodes so far)\n", o.qtable,
                  trainer.training_episodes());
     }

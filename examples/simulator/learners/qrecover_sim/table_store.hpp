@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace qrecover::sim {
@@ -38,14 +39,35 @@ inline io::TableMeta table_meta(const LearnerConfig& c, std::size_t training_epi
   return m;
 }
 
+/// Whether `file` exists; an error while looking (e.g. permission denied) is thrown, not taken
+/// for "absent", so a table that cannot be read is never silently replaced by a fresh one.
+inline bool table_file_exists(const std::filesystem::path& file) {
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(file, ec);
+  if (ec) {
+    throw io::FileError(
+        file, 0, fmt::format("cannot check whether the table file exists: {}", ec.message()));
+  }
+  return exists;
+}
+
+/// For --force-new: copies an existing `file` to FILE.bak (or FILE.bak.N when taken) and returns
+/// the backup's name; nullopt when there is no file. The next save then replaces `file`.
+inline std::optional<std::filesystem::path> backup_existing_table(
+    const std::filesystem::path& file) {
+  if (!table_file_exists(file)) {
+    return std::nullopt;
+  }
+  return io::backup_file(file);
+}
+
 /// Loads `file` into the trainer when it exists; returns false when there is no file.
 /// Throws io::TableFileError (naming the file, line and cause) when the file is invalid or
 /// was learnt under another configuration; the file is never modified.
 template <class TrainerT>
 bool load_table_into(const std::filesystem::path& file, const LearnerConfig& config,
                      TrainerT& trainer) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) {
+  if (!table_file_exists(file)) {
     return false;
   }
   const io::LoadedTable loaded = io::load_table(file);
