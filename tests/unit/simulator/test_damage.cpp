@@ -3,23 +3,15 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/sim_drive.hpp"
+
 #include <cmath>
 
 using qrecover::deg_to_rad;
 using qrecover::Pose2D;
 using qrecover::sim::SimParams;
 using qrecover::sim::SimRobot;
-
-namespace {
-
-void drive(SimRobot& robot, double v, double w, int ticks) {
-  robot.command({v, w});
-  for (int i = 0; i < ticks; ++i) {
-    REQUIRE(robot.wait_for_tick());
-  }
-}
-
-}  // namespace
+using qrecover_test::drive;
 
 TEST_CASE("a bias curves an open-loop robot by exactly bias * t, and odometry sees it") {
   const double bias = deg_to_rad(-10.0);

@@ -3,23 +3,19 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/sim_drive.hpp"
+
 #include <cmath>
 
 using qrecover::deg_to_rad;
 using qrecover::Pose2D;
 using qrecover::sim::SimParams;
 using qrecover::sim::SimRobot;
+using qrecover_test::drive;
 
 namespace {
 
 double angle_diff(double a, double b) { return qrecover::wrap_angle(a - b); }
-
-void drive(SimRobot& robot, double v, double w, int ticks) {
-  robot.command({v, w});
-  for (int i = 0; i < ticks; ++i) {
-    REQUIRE(robot.wait_for_tick());
-  }
-}
 
 }  // namespace
 

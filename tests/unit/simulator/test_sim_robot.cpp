@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/sim_drive.hpp"
+
 #include <cmath>
 #include <vector>
 
@@ -12,15 +14,9 @@ using qrecover::EpisodeStart;
 using qrecover::Pose2D;
 using qrecover::sim::SimParams;
 using qrecover::sim::SimRobot;
+using qrecover_test::drive;
 
 namespace {
-
-void drive(SimRobot& robot, double v, double w, int ticks) {
-  robot.command({v, w});
-  for (int i = 0; i < ticks; ++i) {
-    REQUIRE(robot.wait_for_tick());
-  }
-}
 
 struct Moments {
   double mean = 0.0;

@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/statistics.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -17,44 +19,12 @@ using qrecover::InvalidInput;
 using qrecover::InvalidParameter;
 using qrecover::QTable;
 using qrecover::Rng;
+using qrecover_test::chi_square_critical_999;
+using qrecover_test::chi_square_uniform;
 
 namespace {
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
-
-// Pearson's chi-square statistic of observed counts against a uniform expectation.
-double chi_square_uniform(const std::vector<std::uint64_t>& counts) {
-  std::uint64_t total = 0;
-  for (const auto c : counts) {
-    total += c;
-  }
-  const double expected = static_cast<double>(total) / static_cast<double>(counts.size());
-  double chi2 = 0.0;
-  for (const auto c : counts) {
-    const double d = static_cast<double>(c) - expected;
-    chi2 += d * d / expected;
-  }
-  return chi2;
-}
-
-// Upper 0.1% points of the chi-square distribution, by degrees of freedom.
-double chi_square_critical_999(std::size_t dof) {
-  switch (dof) {
-    case 1:
-      return 10.83;
-    case 2:
-      return 13.82;
-    case 3:
-      return 16.27;
-    case 4:
-      return 18.47;
-    case 8:
-      return 26.12;
-    default:
-      FAIL("no critical value for " << dof << " degrees of freedom");
-      return 0.0;
-  }
-}
 
 using Fixed = QTable<4, 3>;
 using DynamicTable = QTable<>;

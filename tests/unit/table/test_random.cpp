@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/statistics.hpp"
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -12,22 +14,10 @@
 using qrecover::Rng;
 using qrecover::uniform01;
 using qrecover::uniform_index;
+using qrecover_test::chi_square_critical_999;
+using qrecover_test::chi_square_uniform;
 
 namespace {
-double chi_square_uniform(const std::vector<std::uint64_t>& counts) {
-  std::uint64_t total = 0;
-  for (const auto c : counts) {
-    total += c;
-  }
-  const double expected = static_cast<double>(total) / static_cast<double>(counts.size());
-  double chi2 = 0.0;
-  for (const auto c : counts) {
-    const double d = static_cast<double>(c) - expected;
-    chi2 += d * d / expected;
-  }
-  return chi2;
-}
-
 // Generators with constant output, to probe the ends of the ranges.
 struct AllOnes {
   using result_type = std::uint64_t;
@@ -141,7 +131,7 @@ TEST_CASE("uniform_index is roughly uniform") {
     }
     const double chi2 = chi_square_uniform(counts);
     INFO("chi-square = " << chi2);
-    CHECK(chi2 < 26.12);  // upper 0.1% point, 8 degrees of freedom
+    CHECK(chi2 < chi_square_critical_999(8));
   }
   SECTION("n = 3 * 2^30: without rejection, residues mod 3 would go 1/2, 1/4, 1/4") {
     Rng rng(31415);
@@ -151,7 +141,7 @@ TEST_CASE("uniform_index is roughly uniform") {
     }
     const double chi2 = chi_square_uniform(residues);
     INFO("residues " << residues[0] << " " << residues[1] << " " << residues[2]);
-    CHECK(chi2 < 13.82);  // upper 0.1% point, 2 degrees of freedom
+    CHECK(chi2 < chi_square_critical_999(2));
   }
 }
 
@@ -178,7 +168,7 @@ TEST_CASE("uniform01 lies in [0, 1) and is roughly uniform") {
   CHECK(largest > 1.0 - 1e-4);
   const double chi2 = chi_square_uniform(deciles);
   INFO("chi-square = " << chi2);
-  CHECK(chi2 < 27.88);  // upper 0.1% point, 9 degrees of freedom
+  CHECK(chi2 < chi_square_critical_999(9));
 
   AllOnes ones;
   CHECK(uniform01(ones) < 1.0);
