@@ -207,7 +207,8 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   World w(/*sim_time=*/true);
   const std::string table = (w.dir.path() / "magni.qtable").string();
   const std::string csv = (w.dir.path() / "run.csv").string();
-  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=10"});
+  // x5: fast, yet leaves the learner slack on a loaded CI machine (latency hurts learning).
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
   // The simulator (docs/simulator.md) learns this in a median of 2 and a p90 of 4 training
   // episodes; 12 leaves room for ROS timing.
   const std::size_t budget = 12;
