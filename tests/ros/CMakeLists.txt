@@ -49,7 +49,8 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s"
   "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command"
-  "nodes: shuttle and operator resets start each episode on a line")
+  "nodes: shuttle and operator resets start each episode on a line"
+  "nodes: a damaged table is refused untouched until force_new keeps it as a backup")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
 

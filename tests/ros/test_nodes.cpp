@@ -19,8 +19,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <mutex>
+#include <string>
 
 namespace {
 
@@ -377,4 +381,39 @@ TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[r
   REQUIRE(episodes.size() == 3);
   CHECK(field(episodes.back().json, "end") == "terminated");
   CHECK(moving_count() > moved_by_shuttle);
+}
+
+TEST_CASE("nodes: a damaged table is refused untouched until force_new keeps it as a backup",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  const std::filesystem::path table = w.dir.path() / "magni.qtable";
+  const std::string damaged = "qrecover-qtable 1\nthis is not the rest of a table\n";
+  {
+    std::ofstream out(table, std::ios::binary);
+    out << damaged;
+  }
+  const auto bytes_of = [](const std::filesystem::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+
+  w.start_learner(
+      {"_config:=optimized", "_episodes:=1", "_eval_every:=0", "_qtable_path:=" + table.string()});
+  const std::optional<int> refused = w.learner.wait_exit(60.0);
+  REQUIRE(refused);
+  CHECK(*refused != 0);
+  CHECK(w.learner.log_text().find(table.string()) != std::string::npos);  // names the file
+  CHECK(bytes_of(table) == damaged);
+  CHECK(w.probe->episodes().empty());
+
+  w.start_learner({"_config:=optimized", "_episodes:=1", "_eval_every:=0", "_force_new:=true",
+                   "_qtable_path:=" + table.string()},
+                  "learner2.log");
+  const std::optional<int> forced = w.learner.wait_exit(120.0);
+  REQUIRE(forced);
+  CHECK(*forced == 0);
+  CHECK(bytes_of(table.string() + ".bak") == damaged);
+  const qrecover::io::LoadedTable fresh = qrecover::io::load_table(table);
+  CHECK(fresh.meta.training_episodes == 1);
 }

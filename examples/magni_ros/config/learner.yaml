@@ -12,6 +12,7 @@ pass_window_m: 3.0         # an evaluation passes when it reaches the end and, o
 pass_tolerance_m: 0.05     #   pass_window_m, |cross-track| stays below pass_tolerance_m
 seed: 0
 qtable_path: ""            # loaded at start when present, saved atomically after every episode
+force_new: false           # true: keep an existing (e.g. damaged) qtable_path file as FILE.bak and start fresh
 trajectory_csv: ""         # every step, in qrecover-sim's CSV columns
 
 # Safety and the robot

@@ -49,6 +49,7 @@ struct NodeParams {
   std::size_t eval_every = 2;
   bool stop_when_passed = false;
   std::string qtable_path;
+  bool force_new = false;  ///< keep an existing ~qtable_path file as FILE.bak and start fresh
   std::string trajectory_csv;
 };
 
@@ -86,6 +87,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   p.eval_every = magni::count_param(pnh, "eval_every", 2, 0, 1000000);
   p.stop_when_passed = magni::param_or<bool>(pnh, "stop_when_passed", false);
   p.qtable_path = magni::param_or<std::string>(pnh, "qtable_path", "");
+  p.force_new = magni::param_or<bool>(pnh, "force_new", false);
   p.trajectory_csv = magni::param_or<std::string>(pnh, "trajectory_csv", "");
   if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
     ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
@@ -299,7 +301,12 @@ void report_latency(const MagniRobotIO& io) {
 
 template <class TrainerT>
 int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry) {
-  if (!p.qtable_path.empty()) {
+  if (!p.qtable_path.empty() && p.force_new) {
+    if (const auto backup = sim::backup_existing_table(p.qtable_path)) {
+      ROS_WARN("qrecover: ~force_new: kept the old table as %s; starting empty",
+               backup->string().c_str());
+    }
+  } else if (!p.qtable_path.empty()) {
     if (sim::load_table_into(p.qtable_path, p.config, trainer)) {
       ROS_INFO("qrecover: resumed from %s (%zu training episodes)", p.qtable_path.c_str(),
                trainer.training_episodes());
