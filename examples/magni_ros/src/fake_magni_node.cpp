@@ -6,6 +6,7 @@
 // ~time_scale times faster than the wall clock.
 #include <qrecover_sim/sim_robot.hpp>
 
+#include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <qrecover/geometry/angles.hpp>
@@ -86,13 +87,6 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
   s.validate();
   return f;
-}
-
-geometry_msgs::Quaternion yaw_quaternion(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
 }
 
 class FakeMagni {
@@ -191,7 +185,7 @@ private:
     m.child_frame_id = params_.base_frame;
     m.pose.pose.position.x = p.x;
     m.pose.pose.position.y = p.y;
-    m.pose.pose.orientation = yaw_quaternion(p.yaw);
+    m.pose.pose.orientation = magni::yaw_quaternion(p.yaw);
     m.twist.twist.linear.x = v;
     m.twist.twist.angular.z = w;
   }

@@ -5,6 +5,7 @@
 // /qrecover/target_path and /qrecover/trajectory (nav_msgs/Path), /qrecover/markers
 // (visualization_msgs/MarkerArray: combined angle, state, action). Parameters: docs/magni.md.
 #include "qrecover_magni/magni_robot_io.hpp"
+#include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <qrecover_sim/learner_config.hpp>
@@ -95,19 +96,12 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   return p;
 }
 
-geometry_msgs::Quaternion yaw_quaternion(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
-}
-
 geometry_msgs::PoseStamped pose_stamped(const Pose2D& p, const std::string& frame) {
   geometry_msgs::PoseStamped s;
   s.header.frame_id = frame;
   s.pose.position.x = p.x;
   s.pose.position.y = p.y;
-  s.pose.orientation = yaw_quaternion(p.yaw);
+  s.pose.orientation = magni::yaw_quaternion(p.yaw);
   return s;
 }
 
