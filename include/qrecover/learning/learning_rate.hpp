@@ -74,6 +74,12 @@ struct VisitCountRate {
     detail::require_parameter(std::isfinite(alpha_min) && alpha_min >= 0.0 && alpha_min <= 1.0,
                               "VisitCountRate.alpha_min", alpha_min, "must be in [0, 1]");
   }
+  /// True when alpha(n) is exactly harmonic_alpha(n): omega = 1 and no floor (the seed's).
+  bool harmonic() const noexcept { return omega == 1.0 && alpha_min == 0.0; }
+  /// 1 / (1 + n): bit for bit what alpha() returns when harmonic() (max(0, x) is x for x > 0).
+  static double harmonic_alpha(std::uint64_t visits) noexcept {
+    return 1.0 / (1.0 + static_cast<double>(visits));
+  }
   double alpha(std::size_t /*episode*/, std::uint64_t visits) const noexcept {
     const double n1 = 1.0 + static_cast<double>(visits);
     const double rate = omega == 1.0 ? 1.0 / n1 : std::pow(n1, -omega);

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <type_traits>
 #include <utility>
 
 namespace qrecover {
@@ -43,18 +45,15 @@ public:
   template <class Table>
   double update(Table& table, const Transition& t, std::size_t episode) const {
     const double bootstrap = t.terminated ? 0.0 : params_.gamma * table.max_value(t.next_state);
-    const double old_value = table.value(t.state, t.action);
+    auto entry = table.entry(t.state, t.action);  // both indices checked here, once
+    const double old_value = entry.value();
     const double td_error = t.reward + bootstrap - old_value;
-    const double alpha = rate_.alpha(episode, table.visits(t.state, t.action));
-    const double updated = old_value + alpha * td_error;
+    const double updated = old_value + alpha(episode, entry.visits()) * td_error;
     // A non-finite reward makes `updated` non-finite too, so one test on the hot path covers
-    // both it and an overflow. The visit is counted only once the value is stored, so a
-    // refused update leaves the table as it was.
-    if (!std::isfinite(updated)) {
+    // both it and an overflow. A refused update leaves value and visit count as they were.
+    if (!entry.record_update(updated)) {
       throw_non_finite_update(t.reward, t.state, t.action, updated);
     }
-    table.set_value(t.state, t.action, updated);
-    table.record_visit(t.state, t.action);
     return td_error;
   }
 
@@ -62,6 +61,31 @@ public:
   const Rate& rate() const noexcept { return rate_; }
 
 private:
+  template <class R, class = void>
+  struct has_harmonic : std::false_type {};
+  template <class R>
+  struct has_harmonic<R, std::void_t<decltype(std::declval<const R&>().harmonic())>>
+      : std::true_type {};
+
+  static bool harmonic_of(const Rate& rate) noexcept {
+    if constexpr (has_harmonic<Rate>::value) {
+      return rate.harmonic();
+    } else {
+      return false;
+    }
+  }
+
+  // The rate cannot change after construction, so whether it is exactly 1 / (1 + n) is decided
+  // once: the common case then skips the rate's parameter tests on every update.
+  double alpha(std::size_t episode, std::uint64_t visits) const noexcept {
+    if constexpr (has_harmonic<Rate>::value) {
+      if (harmonic_) {
+        return Rate::harmonic_alpha(visits);
+      }
+    }
+    return rate_.alpha(episode, visits);
+  }
+
   // Scalars by value, out of the hot path: names the reward if it was the cause.
   [[noreturn]] static void throw_non_finite_update(double reward, std::size_t s, std::size_t a,
                                                    double updated) {
@@ -73,6 +97,7 @@ private:
 
   QLearningParams params_;
   Rate rate_;
+  bool harmonic_ = harmonic_of(rate_);  // after rate_: initialised from it
 };
 
 }  // namespace qrecover

@@ -78,6 +78,43 @@ public:
     return visits_(index(s), index(a))++;
   }
 
+  /// One (state, action) pair with its indices checked once: what an update reads and writes,
+  /// without checking them again on every access. Valid as long as its table.
+  class Entry {
+  public:
+    double value() const noexcept { return *value_; }
+    std::uint64_t visits() const noexcept { return *visits_; }
+
+    /// Stores `v` and counts one more visit if `v` is finite; otherwise leaves the entry as it
+    /// was and returns false, so that no NaN ever stays in a table.
+    bool record_update(double v) noexcept {
+      const double old_value = *value_;
+      const std::uint64_t old_visits = *visits_;
+      // Stored before the test, so that the stores need not wait for it (the next step's reads
+      // of this row wait for them); a refused value is taken back before anything reads it.
+      *value_ = v;
+      *visits_ = old_visits + 1;
+      if (!std::isfinite(v)) {
+        *value_ = old_value;
+        *visits_ = old_visits;
+        return false;
+      }
+      return true;
+    }
+
+  private:
+    friend class QTable;
+    Entry(double& value, std::uint64_t& visits) noexcept : value_(&value), visits_(&visits) {}
+    double* value_;
+    std::uint64_t* visits_;
+  };
+
+  /// The entry of (s, a); throws InvalidInput naming the index that is out of range.
+  Entry entry(std::size_t s, std::size_t a) {
+    check(s, a);
+    return Entry(values_(index(s), index(a)), visits_(index(s), index(a)));
+  }
+
   /// max over actions of Q(s, .).
   double max_value(std::size_t s) const {
     check_state(s);
