@@ -171,14 +171,21 @@ private:
     const bool train = summary.mode == EpisodeMode::train;
     guard_.reset();
 
-    std::optional<Observation> current = wait_for_observation(robot, path, summary);
-    if (!current) {
+    // An observation still to be binned: the first one, or the one after a gap in the poses.
+    // Every other step starts in the previous step's next state, so each observation is
+    // binned once and none is copied.
+    std::optional<Observation> resumed = wait_for_observation(robot, path, summary);
+    if (!resumed) {
       return EpisodeEnd::aborted;
     }
-    summary.start_pose = current->pose;
+    summary.start_pose = resumed->pose;
+    EncodedState encoded{};
 
     for (std::size_t step = 0; step < params_.max_steps; ++step) {
-      const EncodedState encoded = encoder_.encode(*current);
+      if (resumed) {
+        encoded = encoder_.encode(*resumed);
+        resumed.reset();
+      }
       const std::optional<std::size_t> forced =
           guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
       std::size_t action = 0;
@@ -195,14 +202,13 @@ private:
         summary.abort_reason = AbortReason::shutdown;
         return EpisodeEnd::aborted;
       }
-      std::optional<Observation> next = observe(robot, path, action);
+      const std::optional<Observation> next = observe(robot, path, action);
       if (!next) {
         // No trustworthy pose: stop, learn nothing from this step, resume from the next pose.
-        next = wait_for_observation(robot, path, summary);
-        if (!next) {
+        resumed = wait_for_observation(robot, path, summary);
+        if (!resumed) {
           return EpisodeEnd::aborted;
         }
-        current = next;
         guard_.reset();
         continue;
       }
@@ -235,7 +241,7 @@ private:
       if (terminated) {
         return EpisodeEnd::terminated;
       }
-      current = next;
+      encoded = next_encoded;
     }
     return EpisodeEnd::truncated;
   }
