@@ -44,8 +44,19 @@ struct LibraryExplorer<ExplorerKind::epsilon_greedy> {
   using type = qrecover::EpsilonGreedyExplorer;
 };
 
-qrecover::EdgeBinner<qrecover::Dynamic> dynamic_seed_binner() {
-  const auto edges = qrecover::seed_binner().edges();
+// The seed's binner for 10 bins, otherwise the same evenly spread edges as the hand-written code.
+template <int Bins>
+qrecover::EdgeBinner<Bins> fixed_binner() {
+  if constexpr (Bins == kAngleBins) {
+    return qrecover::seed_binner();
+  } else {
+    return qrecover::EdgeBinner<Bins>(angle_edges_rad(Bins));
+  }
+}
+
+template <int Bins>
+qrecover::EdgeBinner<qrecover::Dynamic> dynamic_binner() {
+  const auto edges = fixed_binner<Bins>().edges();
   return qrecover::EdgeBinner<qrecover::Dynamic>(std::vector<double>(edges.begin(), edges.end()));
 }
 
@@ -58,35 +69,47 @@ std::string size_name(const StepSpec& spec) {
   return std::to_string(spec.states()) + "x" + std::to_string(spec.actions);
 }
 
-template <int A, bool Latency, ExplorerKind K>
+template <int A, bool Latency, int Bins, ExplorerKind K>
+void register_fixed_library(const StepSpec& spec, const std::string& suffix) {
+  using Explorer = typename LibraryExplorer<K>::type;
+  benchmark::RegisterBenchmark(
+      ("BM_LibraryStep" + suffix).c_str(), [spec](benchmark::State& state) {
+        using Binner = qrecover::EdgeBinner<Bins>;
+        if constexpr (Latency) {
+          using Encoder = qrecover::AngleAndPreviousActionState<Binner, A>;
+          using Stepper = LibraryStepper<Encoder, qrecover::ActionSet<A>, Explorer,
+                                         qrecover::QTable<Encoder::static_states, A>>;
+          auto stepper =
+              std::make_unique<Stepper>(Encoder(fixed_binner<Bins>(), A), actions_of<A>(A));
+          time_steps(state, *stepper, spec);
+        } else {
+          using Encoder = qrecover::AngleState<Binner>;
+          using Stepper = LibraryStepper<Encoder, qrecover::ActionSet<A>, Explorer,
+                                         qrecover::QTable<Encoder::static_states, A>>;
+          auto stepper = std::make_unique<Stepper>(Encoder(fixed_binner<Bins>()), actions_of<A>(A));
+          time_steps(state, *stepper, spec);
+        }
+      });
+}
+
+template <int A, bool Latency, int Bins, ExplorerKind K>
 void register_size_and_explorer() {
-  const StepSpec spec{static_cast<std::size_t>(A), Latency, K};
+  const StepSpec spec{static_cast<std::size_t>(A), Latency, K, static_cast<std::size_t>(Bins)};
   const std::string suffix = "/" + size_name(spec) + "/" + explorer_name(K);
   using Explorer = typename LibraryExplorer<K>::type;
   using qrecover::Dynamic;
 
   benchmark::RegisterBenchmark(("BM_RawStep" + suffix).c_str(), [spec](benchmark::State& state) {
-    auto stepper = std::make_unique<RawStepper<A, Latency, K>>();
+    auto stepper = std::make_unique<RawStepper<A, Latency, K, Bins>>();
     time_steps(state, *stepper, spec);
   });
 
-  benchmark::RegisterBenchmark(
-      ("BM_LibraryStep" + suffix).c_str(), [spec](benchmark::State& state) {
-        if constexpr (Latency) {
-          using Encoder = qrecover::AngleAndPreviousActionState<qrecover::SeedBinner, A>;
-          using Stepper = LibraryStepper<Encoder, qrecover::ActionSet<A>, Explorer,
-                                         qrecover::QTable<Encoder::static_states, A>>;
-          auto stepper =
-              std::make_unique<Stepper>(Encoder(qrecover::seed_binner(), A), actions_of<A>(A));
-          time_steps(state, *stepper, spec);
-        } else {
-          using Encoder = qrecover::AngleState<qrecover::SeedBinner>;
-          using Stepper = LibraryStepper<Encoder, qrecover::ActionSet<A>, Explorer,
-                                         qrecover::QTable<Encoder::static_states, A>>;
-          auto stepper = std::make_unique<Stepper>(Encoder(), actions_of<A>(A));
-          time_steps(state, *stepper, spec);
-        }
-      });
+  // Eigen keeps fixed-size matrices inline and refuses those over 128 KB: a large table is
+  // sized at run time only, as the experiment runner sizes every table.
+  constexpr bool fixed_fits = (Latency ? Bins * A : Bins) * A * 8 <= 128 * 1024;
+  if constexpr (fixed_fits) {
+    register_fixed_library<A, Latency, Bins, K>(spec, suffix);
+  }
 
   // Everything sized at run time: dynamic Eigen table, edge vector, command vector.
   benchmark::RegisterBenchmark(
@@ -98,23 +121,23 @@ void register_size_and_explorer() {
               qrecover::AngleAndPreviousActionState<qrecover::EdgeBinner<Dynamic>, Dynamic>;
           using Stepper = LibraryStepper<Encoder, Actions, Explorer, Table>;
           auto stepper =
-              std::make_unique<Stepper>(Encoder(dynamic_seed_binner(), A), actions_of<Dynamic>(A));
+              std::make_unique<Stepper>(Encoder(dynamic_binner<Bins>(), A), actions_of<Dynamic>(A));
           time_steps(state, *stepper, spec);
         } else {
           using Encoder = qrecover::AngleState<qrecover::EdgeBinner<Dynamic>>;
           using Stepper = LibraryStepper<Encoder, Actions, Explorer, Table>;
           auto stepper =
-              std::make_unique<Stepper>(Encoder(dynamic_seed_binner()), actions_of<Dynamic>(A));
+              std::make_unique<Stepper>(Encoder(dynamic_binner<Bins>()), actions_of<Dynamic>(A));
           time_steps(state, *stepper, spec);
         }
       });
 }
 
-template <int A, bool Latency>
+template <int A, bool Latency, int Bins = kAngleBins>
 void register_size() {
-  register_size_and_explorer<A, Latency, ExplorerKind::uniform>();
-  register_size_and_explorer<A, Latency, ExplorerKind::least_visited>();
-  register_size_and_explorer<A, Latency, ExplorerKind::epsilon_greedy>();
+  register_size_and_explorer<A, Latency, Bins, ExplorerKind::uniform>();
+  register_size_and_explorer<A, Latency, Bins, ExplorerKind::least_visited>();
+  register_size_and_explorer<A, Latency, Bins, ExplorerKind::epsilon_greedy>();
 }
 
 }  // namespace
@@ -122,6 +145,9 @@ void register_size() {
 void register_step_benchmarks() {
   register_size<9, false>();  // the seed: 10 angle bins x 9 turn rates
   register_size<27, true>();  // latency-augmented: (10 angle bins x 27 previous actions) x 27
+  // A large latency-augmented state: (40 angle bins of 1.25 deg x 25 previous actions) x 25,
+  // 400 KB of values and counts, too large for Eigen's fixed sizes (sized at run time only).
+  register_size<25, true, 40>();
 }
 
 }  // namespace qrbench

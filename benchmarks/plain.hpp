@@ -71,6 +71,19 @@ inline const double* seed_edges() {
   return edges;
 }
 
+/// `bins - 1` combined-angle edges (rad) evenly spread over (-25, 25) deg: for 10 bins the
+/// seed's own (-20 .. 20 in steps of 5), for 40 bins steps of 1.25 deg.
+inline std::vector<double> angle_edges_rad(int bins) {
+  if (bins == kAngleBins) {
+    return std::vector<double>(seed_edges(), seed_edges() + (kAngleBins - 1));
+  }
+  std::vector<double> edges(static_cast<std::size_t>(bins - 1));
+  for (int k = 1; k < bins; ++k) {
+    edges[static_cast<std::size_t>(k - 1)] = plain_deg_to_rad(-25.0 + 50.0 * k / bins);
+  }
+  return edges;
+}
+
 /// Turn rates in deg/s: the seed's nine, or `count` evenly spread over [-50, 50].
 inline std::vector<double> turn_rates_deg(std::size_t count) {
   if (count == 9) {

@@ -110,12 +110,16 @@ inline void reference_update(PlainTable& t, std::size_t s, std::size_t a, double
   t.value(s, a) = old + alpha * td;
 }
 
-inline std::size_t reference_bin(double angle) {
+inline std::size_t reference_bin(double angle, const std::vector<double>& edges) {
   std::size_t bin = 0;
-  while (bin < kAngleBins - 1 && angle >= seed_edges()[bin]) {
+  while (bin < edges.size() && angle >= edges[bin]) {
     ++bin;
   }
   return bin;
+}
+inline std::size_t reference_bin(double angle) {
+  static const std::vector<double> edges = angle_edges_rad(kAngleBins);
+  return reference_bin(angle, edges);
 }
 
 /// What a step benchmark runs: seed-sized or latency-augmented state, and its explorer.
@@ -123,9 +127,10 @@ struct StepSpec {
   std::size_t actions = 9;
   bool previous_action_in_state = false;  // state = angle bin * actions + previous action
   ExplorerKind explorer = ExplorerKind::least_visited;
+  std::size_t angle_bins = kAngleBins;
 
   std::size_t states() const {
-    return previous_action_in_state ? kAngleBins * actions : kAngleBins;
+    return previous_action_in_state ? angle_bins * actions : angle_bins;
   }
 };
 
@@ -139,15 +144,17 @@ inline StepOutcome reference_steps(const StepSpec& spec, std::uint64_t steps) {
   StepOutcome out{PlainTable(spec.states(), spec.actions), PlainRng(kSeed)};
   const std::vector<double> noise = make_noise(kSeed + 1);
   const std::vector<double> turn = turn_rates_rad(spec.actions);
+  const std::vector<double> edges = angle_edges_rad(static_cast<int>(spec.angle_bins));
   double angle = 0.0;
-  std::size_t state =
-      spec.previous_action_in_state ? reference_bin(angle) * spec.actions : reference_bin(angle);
+  std::size_t state = spec.previous_action_in_state ? reference_bin(angle, edges) * spec.actions
+                                                    : reference_bin(angle, edges);
   for (std::uint64_t t = 0; t < steps; ++t) {
     const std::size_t action = reference_choose(spec.explorer, out.table, state, out.rng);
     angle = toy_next_angle(angle, turn[action], noise[t & kStreamMask]);
-    const std::size_t bin = reference_bin(angle);
+    const std::size_t bin = reference_bin(angle, edges);
     const std::size_t next = spec.previous_action_in_state ? bin * spec.actions + action : bin;
-    const double reward = -std::fabs(0.5 * (kAngleBins - 1) - static_cast<double>(bin));
+    const double reward =
+        -std::fabs(0.5 * static_cast<double>(spec.angle_bins - 1) - static_cast<double>(bin));
     reference_update(out.table, state, action, reward, next);
     state = next;
   }

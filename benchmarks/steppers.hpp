@@ -68,9 +68,10 @@ double raw_max(const double (&row)[A]) {
   return m;
 }
 
-inline std::size_t raw_bin(double angle, const double* edges) {
+template <int Bins = kAngleBins>
+std::size_t raw_bin(double angle, const double* edges) {
   std::size_t bin = 0;
-  for (int i = 0; i < kAngleBins - 1; ++i) {
+  for (int i = 0; i < Bins - 1; ++i) {
     bin += static_cast<std::size_t>(angle >= edges[i]);
   }
   return bin;
@@ -118,10 +119,10 @@ std::size_t raw_choose(const double (&q)[A], const std::uint64_t (&n)[A], double
   }
 }
 
-template <int A, bool PreviousActionInState, ExplorerKind K>
+template <int A, bool PreviousActionInState, ExplorerKind K, int Bins = kAngleBins>
 class RawStepper {
 public:
-  static constexpr int S = PreviousActionInState ? kAngleBins * A : kAngleBins;
+  static constexpr int S = PreviousActionInState ? Bins * A : Bins;
 
   RawStepper() : rng_(kSeed), epsilon_(plain_epsilon()) {
     const std::vector<double> noise = make_noise(kSeed + 1);
@@ -132,18 +133,19 @@ public:
     for (int a = 0; a < A; ++a) {
       turn_[a] = turn[static_cast<std::size_t>(a)];
     }
-    for (int i = 0; i < kAngleBins - 1; ++i) {
-      edges_[i] = seed_edges()[i];
+    const std::vector<double> edges = angle_edges_rad(Bins);
+    for (int i = 0; i < Bins - 1; ++i) {
+      edges_[i] = edges[static_cast<std::size_t>(i)];
     }
-    state_ = raw_bin(angle_, edges_) * (PreviousActionInState ? A : 1);
+    state_ = raw_bin<Bins>(angle_, edges_) * (PreviousActionInState ? A : 1);
   }
 
   void step() {
     const std::size_t action = raw_choose<A, K>(table_.q[state_], table_.n[state_], epsilon_, rng_);
     angle_ = toy_next_angle(angle_, turn_[action], noise_[t_++ & kStreamMask]);
-    const std::size_t bin = raw_bin(angle_, edges_);
+    const std::size_t bin = raw_bin<Bins>(angle_, edges_);
     const std::size_t next = PreviousActionInState ? bin * A + action : bin;
-    const double reward = -std::fabs(0.5 * (kAngleBins - 1) - static_cast<double>(bin));
+    const double reward = -std::fabs(0.5 * (Bins - 1) - static_cast<double>(bin));
     table_.update(state_, action, reward, next);
     state_ = next;
   }
@@ -156,7 +158,7 @@ private:
   RawTable<S, A> table_;
   double noise_[kStreamSize];
   double turn_[A];
-  double edges_[kAngleBins - 1];
+  double edges_[Bins - 1];
   PlainRng rng_;
   double epsilon_;
   double angle_ = 0.0;
