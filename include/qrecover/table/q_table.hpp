@@ -7,6 +7,7 @@
 
 #include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
+#include "qrecover/finite.hpp"
 #include "qrecover/random.hpp"
 
 #include <Eigen/Core>
@@ -94,7 +95,7 @@ public:
       // of this row wait for them); a refused value is taken back before anything reads it.
       *value_ = v;
       *visits_ = old_visits + 1;
-      if (!std::isfinite(v)) {
+      if (!detail::finite_bits(v)) {
         *value_ = old_value;
         *visits_ = old_visits;
         return false;
