@@ -70,6 +70,14 @@ def raw_partner(name):
     return re.sub(r"/(fixed|dynamic)$", "", partner)
 
 
+def held_to_target(name, results):
+    """Step pairs with the 1.15 target: fixed sizes, and run-time sizes where the table is
+    too large for a fixed-size one (no fixed-size library row of that name)."""
+    if not name.startswith("BM_LibraryStep") or raw_partner(name) not in results:
+        return False
+    return not name.endswith("/dynamic") or name[: -len("/dynamic")] not in results
+
+
 def group_of(name):
     if name.startswith(("BM_RawStep", "BM_LibraryStep")):
         return "step"
@@ -94,7 +102,7 @@ def table(rows, results):
         if partner in results:
             value = r["cpu"] / results[partner]["cpu"]
             ratio = f"{value:.2f}"
-            if group_of(name) == "step" and not name.endswith("/dynamic"):
+            if held_to_target(name, results):
                 ratio += " ✓" if value <= STEP_TARGET else " ✗"
         spread = f"{100 * r['cv']:.1f} %" if r["cv"] is not None else ""
         lines.append(
@@ -156,6 +164,16 @@ def machine(bench, build_dir):
     )
 
 
+def load_lines(results_dir):
+    """`uptime` before and after the run, as run.sh recorded them."""
+    try:
+        with open(os.path.join(results_dir, "uptime.txt"), encoding="utf-8") as f:
+            lines = [l.strip() for l in f if l.strip()]
+    except OSError:
+        return ""
+    return "\n".join(f"- `uptime` {l}" for l in lines) + "\n"
+
+
 def experiment_section(exp):
     if exp is None:
         return "The experiment runner was not run.\n"
@@ -188,7 +206,7 @@ def main():
         (
             results[n]["cpu"] / results[raw_partner(n)]["cpu"]
             for n in groups["step"]
-            if raw_partner(n) in results and not n.endswith("/dynamic")
+            if held_to_target(n, results)
         ),
         default=float("nan"),
     )
@@ -211,11 +229,12 @@ def main():
             "### Machine",
             "",
             machine(bench, build_dir),
-            "",
+            load_lines(os.path.dirname(os.path.abspath(bench_path))),
             "### Full learning step",
             "",
-            f"Worst fixed-size LibraryStep / RawStep ratio in this run: **{worst:.2f}** "
-            f"(target ≤ {STEP_TARGET}).",
+            f"Worst LibraryStep / RawStep ratio in this run: **{worst:.2f}** "
+            f"(target ≤ {STEP_TARGET}; fixed sizes, and run-time sizes for a table too large "
+            "for fixed ones; the marked rows).",
             "",
             table(groups["step"], results),
             "",

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One command for docs/performance.md: builds qrecover-benchmarks and qrecover-sim in Release,
-# runs every benchmark 5 times (medians), runs the experiment runner, writes both JSON files
-# to benchmarks/results/ and regenerates the results section of docs/performance.md.
+# runs every benchmark 5 times (medians), runs the experiment runner, writes both JSON files and
+# the machine's load (uptime before and after) to benchmarks/results/ and regenerates the
+# results section of docs/performance.md.
 #
 #   benchmarks/run.sh                  # build dir: build-bench (QRECOVER_BENCH_BUILD_DIR)
 #   benchmarks/run.sh --benchmark_filter=Step   # extra flags go to qrecover-benchmarks
@@ -21,7 +22,11 @@ mkdir -p "$results"
 # Written next to the final files first, so an interrupted run leaves the old results whole.
 bench_tmp="$(mktemp "$results/.benchmarks.json.XXXXXX")"
 exp_tmp="$(mktemp "$results/.experiment.json.XXXXXX")"
-trap 'rm -f "$bench_tmp" "$exp_tmp"' EXIT
+uptime_tmp="$(mktemp "$results/.uptime.txt.XXXXXX")"
+trap 'rm -f "$bench_tmp" "$exp_tmp" "$uptime_tmp"' EXIT
+
+# How busy the shared machine was, before and after: the docs show it next to the numbers.
+echo "before: $(uptime)" >"$uptime_tmp"
 
 "$build/benchmarks/qrecover-benchmarks" \
   --benchmark_repetitions=5 --benchmark_min_time=0.25 \
@@ -31,8 +36,11 @@ trap 'rm -f "$bench_tmp" "$exp_tmp"' EXIT
 # The experiment runner: both seed configurations, 1000 seeds each, on every core.
 "$build/examples/simulator/cli/qrecover-sim" experiment --seeds 1000 --no-pi --json >"$exp_tmp"
 
-chmod 644 "$bench_tmp" "$exp_tmp"
+echo "after: $(uptime)" >>"$uptime_tmp"
+
+chmod 644 "$bench_tmp" "$exp_tmp" "$uptime_tmp"
 mv "$bench_tmp" "$results/benchmarks.json"
 mv "$exp_tmp" "$results/experiment.json"
+mv "$uptime_tmp" "$results/uptime.txt"
 python3 "$root/benchmarks/report.py" "$results/benchmarks.json" "$results/experiment.json" \
   "$build" "$root/docs/performance.md"
