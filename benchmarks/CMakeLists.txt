@@ -11,6 +11,13 @@ target_link_libraries(qrecover-benchmarks PRIVATE qrecover::qrecover benchmark::
 target_compile_features(qrecover-benchmarks PRIVATE cxx_std_17)
 qrecover_set_warnings(qrecover-benchmarks)
 
+# The seed step in a plain loop, for counting its instructions with callgrind
+# (benchmarks/count_instructions.sh).
+add_executable(qrecover-step-loop step_loop.cpp)
+target_link_libraries(qrecover-step-loop PRIVATE qrecover::qrecover)
+target_compile_features(qrecover-step-loop PRIVATE cxx_std_17)
+qrecover_set_warnings(qrecover-step-loop)
+
 # The simulator benchmarks need the simulator model (built with the examples).
 if(TARGET qrecover_sim_model)
   target_link_libraries(qrecover-benchmarks PRIVATE qrecover_sim_model)
