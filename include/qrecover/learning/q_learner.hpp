@@ -61,10 +61,12 @@ public:
   const Rate& rate() const noexcept { return rate_; }
 
 private:
+  // A rate that can say it is exactly 1 / (1 + n) (VisitCountRate) and compute that alone.
   template <class R, class = void>
   struct has_harmonic : std::false_type {};
   template <class R>
-  struct has_harmonic<R, std::void_t<decltype(std::declval<const R&>().harmonic())>>
+  struct has_harmonic<R, std::void_t<decltype(std::declval<const R&>().harmonic()),
+                                     decltype(R::harmonic_alpha(std::uint64_t{}))>>
       : std::true_type {};
 
   static bool harmonic_of(const Rate& rate) noexcept {
@@ -77,7 +79,7 @@ private:
 
   // The rate cannot change after construction, so whether it is exactly 1 / (1 + n) is decided
   // once: the common case then skips the rate's parameter tests on every update.
-  double alpha(std::size_t episode, std::uint64_t visits) const noexcept {
+  double alpha(std::size_t episode, std::uint64_t visits) const {
     if constexpr (has_harmonic<Rate>::value) {
       if (harmonic_) {
         return Rate::harmonic_alpha(visits);
