@@ -16,7 +16,7 @@ jobs="${QRECOVER_BENCH_JOBS:-2}"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DQRECOVER_WERROR=ON \
   -DQRECOVER_BUILD_TESTS=OFF -DQRECOVER_BUILD_EXAMPLES=ON -DQRECOVER_BUILD_ROS=OFF \
   -DQRECOVER_BUILD_BENCHMARKS=ON >/dev/null
-cmake --build "$build" -j "$jobs" --target qrecover-benchmarks qrecover-sim
+cmake --build "$build" -j "$jobs" --target qrecover-benchmarks qrecover-sim qrecover-step-loop
 
 mkdir -p "$results"
 # Written next to the final files first, so an interrupted run leaves the old results whole.
