@@ -210,29 +210,10 @@ struct LibraryChooser {
   std::uint64_t next_draw() { return rng(); }
 };
 
-template <ExplorerKind K>
-struct ExplorerOf;
-template <>
-struct ExplorerOf<ExplorerKind::uniform> {
-  using type = qrecover::UniformRandomExplorer;
-};
-template <>
-struct ExplorerOf<ExplorerKind::least_visited> {
-  using type = qrecover::LeastVisitedExplorer;
-};
-template <>
-struct ExplorerOf<ExplorerKind::epsilon_greedy> {
-  using type = qrecover::EpsilonGreedyExplorer;
-};
-template <>
-struct ExplorerOf<ExplorerKind::greedy> {
-  using type = qrecover::GreedyExplorer;
-};
-
 template <int S, int A, ExplorerKind K>
 void register_choice() {
   const std::string suffix = "/" + size_name(S, A) + "/" + explorer_name(K);
-  using Explorer = typename ExplorerOf<K>::type;
+  using Explorer = LibraryExplorer<K>;
   benchmark::RegisterBenchmark(("BM_RawChoice" + suffix).c_str(), [](benchmark::State& state) {
     RawChooser<S, A, K> chooser;
     time_choices(state, S, A, K, chooser);

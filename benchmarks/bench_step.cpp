@@ -29,21 +29,6 @@ void time_steps(benchmark::State& state, Stepper& stepper, const StepSpec& spec)
   state.SetItemsProcessed(state.iterations());
 }
 
-template <ExplorerKind K>
-struct LibraryExplorer;
-template <>
-struct LibraryExplorer<ExplorerKind::uniform> {
-  using type = qrecover::UniformRandomExplorer;
-};
-template <>
-struct LibraryExplorer<ExplorerKind::least_visited> {
-  using type = qrecover::LeastVisitedExplorer;
-};
-template <>
-struct LibraryExplorer<ExplorerKind::epsilon_greedy> {
-  using type = qrecover::EpsilonGreedyExplorer;
-};
-
 // The seed's binner for 10 bins, otherwise the same evenly spread edges as the hand-written code.
 template <int Bins>
 qrecover::EdgeBinner<Bins> fixed_binner() {
@@ -71,7 +56,7 @@ std::string size_name(const StepSpec& spec) {
 
 template <int A, bool Latency, int Bins, ExplorerKind K>
 void register_fixed_library(const StepSpec& spec, const std::string& suffix) {
-  using Explorer = typename LibraryExplorer<K>::type;
+  using Explorer = LibraryExplorer<K>;
   benchmark::RegisterBenchmark(
       ("BM_LibraryStep" + suffix).c_str(), [spec](benchmark::State& state) {
         using Binner = qrecover::EdgeBinner<Bins>;
@@ -96,7 +81,7 @@ template <int A, bool Latency, int Bins, ExplorerKind K>
 void register_size_and_explorer() {
   const StepSpec spec{static_cast<std::size_t>(A), Latency, K, static_cast<std::size_t>(Bins)};
   const std::string suffix = "/" + size_name(spec) + "/" + explorer_name(K);
-  using Explorer = typename LibraryExplorer<K>::type;
+  using Explorer = LibraryExplorer<K>;
   using qrecover::Dynamic;
 
   benchmark::RegisterBenchmark(("BM_RawStep" + suffix).c_str(), [spec](benchmark::State& state) {

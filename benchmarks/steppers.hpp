@@ -16,6 +16,28 @@
 
 namespace qrbench {
 
+/// The qrecover explorer that each hand-written ExplorerKind is measured against.
+template <ExplorerKind K>
+struct LibraryExplorerOf;
+template <>
+struct LibraryExplorerOf<ExplorerKind::uniform> {
+  using type = qrecover::UniformRandomExplorer;
+};
+template <>
+struct LibraryExplorerOf<ExplorerKind::least_visited> {
+  using type = qrecover::LeastVisitedExplorer;
+};
+template <>
+struct LibraryExplorerOf<ExplorerKind::epsilon_greedy> {
+  using type = qrecover::EpsilonGreedyExplorer;
+};
+template <>
+struct LibraryExplorerOf<ExplorerKind::greedy> {
+  using type = qrecover::GreedyExplorer;
+};
+template <ExplorerKind K>
+using LibraryExplorer = typename LibraryExplorerOf<K>::type;
+
 // ---------------------------------------------------------------------------------------------
 // Hand-written: compile-time sizes, C arrays, no checks.
 
