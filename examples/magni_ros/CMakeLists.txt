@@ -63,8 +63,10 @@ add_executable(qrecover_fake_magni src/fake_magni_node.cpp)
 target_link_libraries(qrecover_fake_magni PRIVATE qrecover_magni_io qrecover_magni_sim)
 qrecover_magni_target(qrecover_fake_magni)
 
+find_package(nlohmann_json 3 REQUIRED)
 add_executable(qrecover_magni_node src/learner_node.cpp)
-target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim)
+target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim
+                                                  nlohmann_json::nlohmann_json)
 qrecover_magni_target(qrecover_magni_node)
 set(QRECOVER_MAGNI_NODES qrecover_fake_magni qrecover_magni_node)
 

@@ -22,6 +22,7 @@
   <depend>visualization_msgs</depend>
   <build_depend>eigen</build_depend>
   <build_depend>fmt</build_depend>
+  <build_depend>nlohmann-json-dev</build_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rviz</exec_depend>
 </package>

@@ -48,18 +48,18 @@ int main(int argc, char** argv) {
     const double bias_deg_s = argc > 1 ? std::stod(argv[1]) : -10.0;
     const auto seed = argc > 2 ? std::stoull(argv[2]) : 1ULL;
 
-    auto trainer = qrecover::seed::optimized_trainer(seed);
+    auto trainer = qrecover::presets::optimized_trainer(seed);
     BiasedUnicycle robot(qrecover::deg_to_rad(bias_deg_s));
     const auto path = qrecover::StraightLine::from_pose({});
 
     qrecover::SessionParams session;
-    session.training_episodes = 20;
+    session.episodes = 20;
     session.eval_every = 2;
     fmt::print("qrecover {}: optimized trainer, bias {} deg/s, seed {}\n", qrecover::version_string,
                bias_deg_s, seed);
     const auto result = qrecover::run_session(
-        trainer, robot, path, session, [](const qrecover::EpisodeRecord& record) {
-          const auto& s = record.summary;
+        trainer, robot, path, session, [](const qrecover::SessionEvent& event) {
+          const auto& s = event.record.summary;
           fmt::print(
               "{:>3} {:<8} {:>3} steps  rms {:6.1f} mm  max(last 3 m) {:6.1f} mm  {}\n",
               s.training_episodes_before + (s.mode == qrecover::EpisodeMode::train ? 1 : 0),

@@ -39,4 +39,7 @@
 #include "qrecover/io/crc32.hpp"
 #include "qrecover/io/table_file.hpp"
 
-#include "qrecover/seed.hpp"
+#include "qrecover/config/learner_config.hpp"
+#include "qrecover/config/presets.hpp"
+#include "qrecover/config/seed_trainers.hpp"
+#include "qrecover/config/with_trainer.hpp"

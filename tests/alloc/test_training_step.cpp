@@ -235,14 +235,14 @@ TEST_CASE("10,000 training steps on a toy robot allocate nothing after warm-up")
   const qrecover::StraightLine path({0.0, 0.0}, 0.0);
 
   SECTION("the seed's optimised trainer, every step recorded") {
-    auto trainer = qrecover::seed::optimized_trainer(7);
+    auto trainer = qrecover::presets::optimized_trainer(7);
     BiasedUnicycle robot(7);
     check_no_allocation(count_training(trainer, robot, path, kSteps), kSteps);
   }
   SECTION("the seed's basic trainer, no step records") {
-    qrecover::TrainerParams params = qrecover::seed::basic_params(8);
+    qrecover::TrainerParams params = qrecover::trainer_params(qrecover::presets::basic(), {}, 8);
     params.record_steps = false;
-    qrecover::seed::BasicTrainer trainer(params, qrecover::seed_actions(),
+    qrecover::presets::BasicTrainer trainer(params, qrecover::seed_actions(),
                                          qrecover::UniformRandomExplorer{},
                                          qrecover::EpisodeDecayRate{});
     BiasedUnicycle robot(8);
@@ -257,7 +257,7 @@ TEST_CASE("10,000 training steps on a toy robot allocate nothing after warm-up")
     const auto edges = qrecover::seed_binner().edges();
     const auto actions = qrecover::ActionSet<qrecover::Dynamic>::from_angular_deg(
         qrecover::seed_turn_rates_deg_s, 0.2);
-    TrainerT trainer(qrecover::seed::optimized_params(9), actions,
+    TrainerT trainer(qrecover::trainer_params(qrecover::presets::optimized(), {}, 9), actions,
                      qrecover::EpsilonGreedyExplorer{}, qrecover::VisitCountRate{},
                      qrecover::CentredBinReward{},
                      Encoder(qrecover::EdgeBinner<qrecover::Dynamic>(
@@ -271,6 +271,6 @@ TEST_CASE("10,000 training steps on a toy robot allocate nothing after warm-up")
 TEST_CASE("10,000 training steps in the damaged simulator allocate nothing after warm-up") {
   qrecover::sim::SimRobot robot(damaged_sim(11));
   const qrecover::StraightLine path = robot.path();
-  auto trainer = qrecover::seed::optimized_trainer(11);
+  auto trainer = qrecover::presets::optimized_trainer(11);
   check_no_allocation(count_training(trainer, robot, path, kSteps), kSteps);
 }

@@ -13,7 +13,7 @@ struct RobotWithoutTick {
 }  // namespace
 
 void train_once() {
-  auto trainer = qrecover::seed::optimized_trainer();
+  auto trainer = qrecover::presets::optimized_trainer();
   RobotWithoutTick robot;
   qrecover::EpisodeRecord record;
   trainer.run_episode(robot, qrecover::StraightLine::from_pose({}), qrecover::EpisodeMode::train,

@@ -13,7 +13,7 @@ struct RobotWithPairPose {
 }  // namespace
 
 void train_once() {
-  auto trainer = qrecover::seed::basic_trainer();
+  auto trainer = qrecover::presets::basic_trainer();
   RobotWithPairPose robot;
   qrecover::EpisodeRecord record;
   trainer.run_episode(robot, qrecover::StraightLine::from_pose({}), qrecover::EpisodeMode::train,

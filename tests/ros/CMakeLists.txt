@@ -53,6 +53,8 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: a damaged table is refused untouched until force_new keeps it as a backup")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(test_nodes PRIVATE nlohmann_json::nlohmann_json)
 
 # catkin_make builds the package in a workspace, as on the robot (slow: label `catkin` too).
 find_program(QRECOVER_CATKIN_MAKE catkin_make)

@@ -21,8 +21,8 @@ status=0
 timeout -s INT -k 10 180 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
   episodes:=2 eval_every:=2 bias_deg_s:=-10 qtable_path:="$tmp/sim.qtable" \
   > "$tmp/launch.log" 2>&1 || status=$?
-episodes=$(grep -c '"mode": "train"' "$tmp/launch.log" || true)
-evaluations=$(grep -c '"mode": "evaluate"' "$tmp/launch.log" || true)
+episodes=$(grep -c '"mode":"train"' "$tmp/launch.log" || true)
+evaluations=$(grep -c '"mode":"evaluate"' "$tmp/launch.log" || true)
 if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
    [ ! -s "$tmp/sim.qtable" ]; then
   echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations"

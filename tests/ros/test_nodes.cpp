@@ -5,6 +5,7 @@
 #include "qrecover_ros_test/harness.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <qrecover/io/table_file.hpp>
 
@@ -45,18 +46,15 @@ struct Episode {
 };
 
 /// The value of `key` in the node's flat JSON object, without quotes ("" when absent).
+/// A field of the learner's episode JSON as text ("" when absent): strings unquoted, the rest
+/// as JSON writes them.
 std::string field(const std::string& json, const std::string& key) {
-  const std::string tag = "\"" + key + "\": ";
-  std::size_t at = json.find(tag);
-  if (at == std::string::npos) {
+  const nlohmann::json doc = nlohmann::json::parse(json);
+  const auto it = doc.find(key);
+  if (it == doc.end()) {
     return {};
   }
-  at += tag.size();
-  if (at < json.size() && json[at] == '"') {
-    ++at;
-  }
-  const std::size_t end = json.find_first_of(",\"}", at);
-  return json.substr(at, end == std::string::npos ? std::string::npos : end - at);
+  return it->is_string() ? it->get<std::string>() : it->dump();
 }
 
 /// Watches the learner's topics on its own queue and thread.

@@ -1,12 +1,14 @@
 // Named learner configurations, the trainer dispatch, the PI baseline, seed derivation and the
 // experiment statistics.
 #include "scenario.hpp"
-#include "stats.hpp"
 
-#include "qrecover_sim/learner_config.hpp"
-#include "qrecover_sim/learner_factory.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
 #include "qrecover_sim/sim_robot.hpp"
+
+#include "qrecover/config/learner_config.hpp"
+#include "qrecover/config/presets.hpp"
+#include "qrecover/config/with_trainer.hpp"
+#include "qrecover/training/statistics.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -53,7 +55,7 @@ using namespace qrecover;
 using namespace qrecover::sim;
 
 TEST_CASE("named configurations are the seed's", "[learners]") {
-  const LearnerConfig basic = named_learner("basic");
+  const LearnerConfig basic = presets::by_name("basic");
   CHECK(basic.explorer == ExplorerKind::random);
   CHECK(basic.rate == RateKind::episode_decay);
   CHECK(basic.gamma == 0.0);
@@ -64,23 +66,23 @@ TEST_CASE("named configurations are the seed's", "[learners]") {
   for (std::size_t e = 0; e < 12; ++e) {
     CHECK(basic.decay_rate.alpha(e, 0) == Approx(expected[e]));
   }
-  const LearnerConfig optimized = named_learner("optimized");
+  const LearnerConfig optimized = presets::by_name("optimized");
   CHECK(optimized.explorer == ExplorerKind::least_visited);
   CHECK(optimized.rate == RateKind::visit_count);
   CHECK(optimized.gamma == 0.5);
   CHECK(optimized.visit_rate.alpha(0, 0) == 1.0);
   CHECK(optimized.visit_rate.alpha(0, 3) == Approx(0.25));
-  CHECK_THROWS_WITH(named_learner("nosuch"), Catch::Contains("basic, optimized"));
+  CHECK_THROWS_WITH(presets::by_name("nosuch"), Catch::Contains("basic, optimized"));
 }
 
 TEST_CASE("invalid configurations name the field", "[learners]") {
-  LearnerConfig c = basic_config();
+  LearnerConfig c = presets::basic();
   c.bin_edges_deg = {0, -5};
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("bin_edges_deg[1]"));
-  c = basic_config();
+  c = presets::basic();
   c.gamma = 1.5;
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("gamma"));
-  c = basic_config();
+  c = presets::basic();
   c.actions_deg_s.clear();
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("actions_deg_s"));
 }
@@ -105,9 +107,9 @@ TEST_CASE("with_trainer builds the concrete trainer the configuration names", "[
       return 0;
     });
   };
-  CHECK(explorer_of(basic_config()) == 1);
-  CHECK(explorer_of(optimized_config()) == 2);
-  LearnerConfig custom = optimized_config();
+  CHECK(explorer_of(presets::basic()) == 1);
+  CHECK(explorer_of(presets::optimized()) == 2);
+  LearnerConfig custom = presets::optimized();
   custom.explorer = ExplorerKind::epsilon_greedy;
   custom.rate = RateKind::constant;
   CHECK(explorer_of(custom) == 3);
@@ -128,7 +130,7 @@ TEST_CASE("with_trainer builds the concrete trainer the configuration names", "[
 TEST_CASE("a training episode on the simulator allocates nothing", "[learners]") {
   Scenario scenario;
   SimRobot robot(scenario.sim_params(3));
-  const LearnerConfig c = optimized_config();
+  const LearnerConfig c = presets::optimized();
   with_trainer(c, trainer_params(c, scenario.episode_settings(false), 3), [&](auto& trainer) {
     EpisodeRecord record;
     trainer.run_episode(robot, Scenario::path(), EpisodeMode::train, record);

@@ -8,19 +8,23 @@
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
-#include <qrecover_sim/learner_config.hpp>
-#include <qrecover_sim/learner_factory.hpp>
 #include <qrecover_sim/table_store.hpp>
+
+#include <qrecover/config/presets.hpp>
+#include <qrecover/config/with_trainer.hpp>
 
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>
-#include <qrecover/training/trainer.hpp>
+#include <qrecover/training/session.hpp>
+#include <qrecover/training/statistics.hpp>
+#include <qrecover/training/trajectory_csv.hpp>
 
 #include <fmt/format.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -42,8 +46,8 @@ namespace fs = std::filesystem;
 void on_signal(int /*sig*/) { MagniRobotIO::request_stop(); }
 
 struct NodeParams {
-  sim::LearnerConfig config;
-  sim::EpisodeSettings episode;
+  LearnerConfig config;
+  EpisodeSettings episode;
   std::uint64_t seed = 0;
   EpisodeMode mode = EpisodeMode::train;
   std::size_t episodes = 30;  ///< training episodes (train) or evaluations (evaluate)
@@ -61,9 +65,9 @@ std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& na
 
 NodeParams read_params(const ros::NodeHandle& pnh) {
   NodeParams p;
-  const std::vector<std::string> names = sim::learner_names();
-  p.config = sim::named_learner(magni::choice_param(pnh, "config", "optimized", names));
-  sim::LearnerConfig& c = p.config;
+  const std::vector<std::string> names = presets::names();
+  p.config = presets::by_name(magni::choice_param(pnh, "config", "optimized", names));
+  LearnerConfig& c = p.config;
   c.speed_m_s = magni::positive_param(pnh, "speed", 0.2, 1.0);
   c.gamma = magni::number_param(pnh, "gamma", c.gamma, 0.0, 1.0);
   c.lookahead_m = magni::positive_param(pnh, "lookahead_m", c.lookahead_m, 100.0);
@@ -198,87 +202,24 @@ private:
   nav_msgs::Path trajectory_;
 };
 
-/// The RobotIO the trainer drives: MagniRobotIO plus the per-step telemetry.
-template <class TrainerT>
-class TelemetryRobot {
-public:
-  TelemetryRobot(MagniRobotIO& io, const TrainerT& trainer, Telemetry& telemetry)
-      : io_(io), trainer_(trainer), telemetry_(telemetry) {}
-
-  std::optional<Pose2D> pose() {
-    last_pose_ = io_.pose();
-    return last_pose_;
-  }
-  void command(const VelocityCommand& cmd) {
-    io_.command(cmd);
-    if (!last_pose_ || cmd == stop_command) {
-      return;
-    }
-    const auto& actions = trainer_.actions();
-    std::size_t action = actions.neutral();
-    for (std::size_t i = 0; i < actions.size(); ++i) {
-      if (actions[i] == cmd) {
-        action = i;
-      }
-    }
-    Observation obs;
-    obs.pose = *last_pose_;
-    obs.error = io_.path().project(*last_pose_);
-    obs.combined_angle = trainer_.params().angle(obs.error);
-    obs.previous_action = previous_action_;
-    const EncodedState encoded = trainer_.encoder().encode(obs);
-    telemetry_.step(*last_pose_, obs.combined_angle, encoded.state, action, cmd);
-    previous_action_ = action;
-  }
-  bool wait_for_tick() { return io_.wait_for_tick(); }
-  bool begin_episode(const EpisodeStart& start) {
-    if (!io_.begin_episode(start)) {
-      return false;
-    }
-    previous_action_ = trainer_.actions().neutral();
-    telemetry_.begin(io_.path());
-    return true;
-  }
-
-private:
-  MagniRobotIO& io_;
-  const TrainerT& trainer_;
-  Telemetry& telemetry_;
-  std::optional<Pose2D> last_pose_;
-  std::size_t previous_action_ = 0;
-};
-
 std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes, bool learned,
                          const std::string& config) {
-  return fmt::format(
-      "{{\"episode\": {}, \"mode\": \"{}\", \"learned\": {}, \"passed\": {}, "
-      "\"training_episodes\": {}, \"config\": \"{}\", \"end\": \"{}\", \"steps\": {}, "
-      "\"learned_steps\": {}, \"guarded_steps\": {}, \"stale_ticks\": {}, "
-      "\"progress_m\": {:.6g}, \"rms_cross_track_m\": {:.6g}, "
-      "\"window_max_abs_cross_track_m\": {:.6g}, \"total_reward\": {:.6g}}}",
-      s.index, to_string(s.mode), learned ? "true" : "false", s.passed ? "true" : "false",
-      training_episodes, config, to_string(s.end), s.steps, s.learned_steps, s.guarded_steps,
-      s.stale_ticks, s.progress_m, s.rms_cross_track_m, s.window_max_abs_cross_track_m,
-      s.total_reward);
-}
-
-/// Same columns as `qrecover-sim train --trajectory-csv`, so its plot script reads both.
-void append_csv(std::string& csv, const EpisodeRecord& record, double period_s) {
-  const EpisodeSummary& s = record.summary;
-  for (const StepRecord& r : record.steps) {
-    csv += fmt::format("{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{},{},{},{:.9g}\n", s.index,
-                       to_string(s.mode), r.step, static_cast<double>(r.step + 1) * period_s,
-                       r.pose.x, r.pose.y, r.pose.yaw, r.state, r.action, r.reward, r.cross_track);
-  }
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
-  return v[i];
+  const nlohmann::json j = {{"episode", s.index},
+                            {"mode", to_string(s.mode)},
+                            {"learned", learned},
+                            {"passed", s.passed},
+                            {"training_episodes", training_episodes},
+                            {"config", config},
+                            {"end", to_string(s.end)},
+                            {"steps", s.steps},
+                            {"learned_steps", s.learned_steps},
+                            {"guarded_steps", s.guarded_steps},
+                            {"stale_ticks", s.stale_ticks},
+                            {"progress_m", s.progress_m},
+                            {"rms_cross_track_m", s.rms_cross_track_m},
+                            {"window_max_abs_cross_track_m", s.window_max_abs_cross_track_m},
+                            {"total_reward", s.total_reward}};
+  return j.dump();
 }
 
 void report_latency(const MagniRobotIO& io) {
@@ -287,10 +228,15 @@ void report_latency(const MagniRobotIO& io) {
   const std::string line = fmt::format(
       "qrecover latency over {} commands: pose arrival -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms; "
       "tick -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms",
-      a.size(), 1e3 * percentile(a, 0.5), 1e3 * percentile(a, 0.99), 1e3 * percentile(b, 0.5),
-      1e3 * percentile(b, 0.99));
+      a.size(), 1e3 * stats::quantile(a, 0.5), 1e3 * stats::quantile(a, 0.99),
+      1e3 * stats::quantile(b, 0.5), 1e3 * stats::quantile(b, 0.99));
   ROS_INFO("%s", line.c_str());
   std::printf("%s\n", line.c_str());
+}
+
+/// An episode that never began (the reset failed or the node is shutting down): not reported.
+bool began(const EpisodeSummary& s) {
+  return !(s.end == EpisodeEnd::aborted && s.steps == 0 && s.stale_ticks == 0);
 }
 
 template <class TrainerT>
@@ -308,55 +254,50 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
       ROS_INFO("qrecover: no table at %s yet; starting empty", p.qtable_path.c_str());
     }
   }
-  TelemetryRobot<TrainerT> robot(io, trainer, telemetry);
   const CurrentPath path{&io};
-  EpisodeRecord record;
-  std::string csv = "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track\n";
+  std::string csv(trajectory_csv_header);
   bool learned = false;
   std::size_t done = 0;
 
-  const auto finish = [&](EpisodeMode mode) {
+  const auto on_step = [&](const StepEvent& e) {
+    if (e.step == 0) {
+      telemetry.begin(io.path());
+    }
+    telemetry.step(e.observation.pose, e.observation.combined_angle, e.state.state, e.action,
+                   e.command);
+  };
+  const auto on_episode = [&](const SessionEvent& event) {
+    const EpisodeRecord& record = event.record;
     const EpisodeSummary& s = record.summary;
-    if (mode == EpisodeMode::evaluate) {
+    if (!began(s)) {
+      return MagniRobotIO::ok();  // retried while the node runs
+    }
+    ++done;
+    if (s.mode == EpisodeMode::evaluate) {
       learned = s.passed;
     }
     const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name);
     telemetry.end(record, json);
     ROS_INFO("qrecover: %s", json.c_str());
     if (!p.trajectory_csv.empty()) {
-      append_csv(csv, record, io.params().control_period_s);
+      append_trajectory_csv(csv, record, io.params().control_period_s);
       io::write_file_atomically(p.trajectory_csv, csv);
     }
-  };
-  const auto run = [&](EpisodeMode mode) {
-    trainer.run_episode(robot, path, mode, record);
-    const bool began = !(record.summary.end == EpisodeEnd::aborted && record.summary.steps == 0 &&
-                         record.summary.stale_ticks == 0);
-    if (began) {
-      finish(mode);
-    }
-    return began;
-  };
-
-  while (done < p.episodes && MagniRobotIO::ok()) {
-    if (p.mode == EpisodeMode::evaluate) {
-      if (run(EpisodeMode::evaluate)) {
-        ++done;
-      }
-      continue;
-    }
-    if (!run(EpisodeMode::train)) {
-      continue;  // stopped before it began (shutdown) or the reset failed
-    }
-    ++done;
-    if (!p.qtable_path.empty()) {
+    if (s.mode == EpisodeMode::train && !p.qtable_path.empty()) {
       sim::save_table_from(p.qtable_path, p.config, trainer);
     }
-    if (p.eval_every != 0 && trainer.training_episodes() % p.eval_every == 0 &&
-        MagniRobotIO::ok() && run(EpisodeMode::evaluate) && learned && p.stop_when_passed) {
-      break;
-    }
-  }
+    return MagniRobotIO::ok();
+  };
+
+  SessionParams session;
+  session.episodes = p.episodes;
+  session.evaluate_only = p.mode == EpisodeMode::evaluate;
+  session.eval_every = p.eval_every;
+  session.stop_after_passes = p.stop_when_passed ? 1 : 0;
+  session.retries_after_refusal = std::numeric_limits<std::size_t>::max();
+  EpisodeRecord record;
+  run_session(trainer, io, path, session, record, on_episode, on_step);
+
   io.stop_and_flush();
   report_latency(io);
   if (MagniRobotIO::stop_requested()) {
@@ -368,16 +309,17 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
 int run_node() {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  const NodeParams p = read_params(pnh);
+  NodeParams p = read_params(pnh);
   const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
-  TrainerParams tp = sim::trainer_params(p.config, p.episode, p.seed);
+  p.episode.control_period_s = io_params.control_period_s;
+  const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
   MagniRobotIO io(nh, pnh, io_params);
   Telemetry telemetry(nh, io_params.odom_frame, p.episode.episode_length_m);
   ROS_INFO("qrecover: config %s, %s %zu episodes, reset %s, period %.3f s, speed %.2f m/s",
            p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
            io_params.control_period_s, p.config.speed_m_s);
-  return sim::with_trainer(p.config, tp,
-                           [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
+  return with_trainer(p.config, tp,
+                      [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include "experiment.hpp"
 #include "scenario.hpp"
 
-#include "qrecover_sim/learner_config.hpp"
+#include "qrecover/config/learner_config.hpp"
 
 #include <cstdint>
 #include <optional>

@@ -1,7 +1,9 @@
 #include "experiment.hpp"
 
-#include "qrecover_sim/learner_factory.hpp"
 #include "qrecover_sim/sim_robot.hpp"
+
+#include "qrecover/config/with_trainer.hpp"
+#include "qrecover/training/session.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -19,54 +21,34 @@
 namespace qrecover::sim {
 namespace {
 
-/// RMS cross-track of a greedy evaluation: over the pass window (the last window_m metres),
-/// or over the whole episode when the robot never got there.
-double evaluation_rms(const EpisodeSummary& s) {
-  return s.window_steps > 0 ? s.window_rms_cross_track_m : s.rms_cross_track_m;
-}
-
-/// The protocol of one seed: train max_episodes episodes, a greedy evaluation after every
-/// eval_every-th and after the last. No allocation per step or per episode.
+/// The protocol of one seed: max_episodes training episodes, a greedy evaluation after every
+/// eval_every-th and after the last; the metrics come from the session. No allocation per step
+/// or per episode.
 template <class TrainerT>
 void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& o, RunOutcome& out,
                    std::uint8_t* passed_row, double* rms_row) {
-  const StraightLine path = Scenario::path();
-  const std::optional<std::size_t> change = o.scenario.change_at_episode;
-  EpisodeRecord record;
+  SessionParams session;
+  session.episodes = o.max_episodes;
+  session.eval_every = o.eval_every;
+  session.evaluate_last = true;
+  session.damage_change_after = o.scenario.change_at_episode;
   std::size_t point = 0;
-  for (std::size_t t = 1; t <= o.max_episodes; ++t) {
-    trainer.run_episode(robot, path, EpisodeMode::train, record);
-    out.steps += record.summary.steps;
-    const bool scheduled = t % o.eval_every == 0;
-    const bool last = t == o.max_episodes;
-    if (!scheduled && !last) {
-      continue;
-    }
-    trainer.run_episode(robot, path, EpisodeMode::evaluate, record);
-    const EpisodeSummary& s = record.summary;
-    out.steps += s.steps;
-    const double rms = evaluation_rms(s);
-    if (scheduled) {
-      passed_row[point] = s.passed ? 1U : 0U;
-      rms_row[point] = rms;
-      ++point;
-    }
-    const bool before_change = !change || t <= *change;
-    if (s.passed) {
-      if (!out.episodes_to_learn) {
-        out.episodes_to_learn = t;
-      }
-      if (change && t > *change && !out.readapt_episodes) {
-        out.readapt_episodes = t - *change;
-      }
-    } else if (out.episodes_to_learn && before_change) {
-      out.forgot = true;
-    }
-    if (last) {
-      out.final_rms_m = rms;
-      out.final_passed = s.passed;
-    }
-  }
+  EpisodeRecord record;
+  const SessionResult r = run_session(trainer, robot, Scenario::path(), session, record,
+                                      [&](const SessionEvent& event) {
+                                        const EpisodeSummary& s = event.record.summary;
+                                        out.steps += s.steps;
+                                        if (event.role == EpisodeRole::scheduled_evaluation) {
+                                          passed_row[point] = s.passed ? 1U : 0U;
+                                          rms_row[point] = evaluation_rms_m(s);
+                                          ++point;
+                                        }
+                                      });
+  out.episodes_to_learn = r.episodes_to_learn;
+  out.forgot = r.forgot();
+  out.readapt_episodes = r.readapt_episodes;
+  out.final_rms_m = r.final_rms_m();
+  out.final_passed = r.final_passed();
 }
 
 struct Job {
@@ -137,7 +119,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
       SimRobot robot(o.scenario.sim_params(robot_seed, /*final_damage=*/true));
       PiController pi(o.pi, o.scenario.period_s);
       const EpisodeSummary s = run_pi_episode(robot, Scenario::path(), pi, pi_settings);
-      result.pi->final_rms_m[job.seed] = evaluation_rms(s);
+      result.pi->final_rms_m[job.seed] = evaluation_rms_m(s);
       result.pi->final_passed[job.seed] = s.passed ? 1U : 0U;
       pi_steps[job.seed] = s.steps;
       return;

@@ -3,9 +3,9 @@
 #pragma once
 
 #include "scenario.hpp"
-#include "stats.hpp"
+#include "qrecover/training/statistics.hpp"
 
-#include "qrecover_sim/learner_config.hpp"
+#include "qrecover/config/learner_config.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
 
 #include <nlohmann/json_fwd.hpp>

@@ -3,6 +3,8 @@
 #include "commands.hpp"
 #include "options.hpp"
 
+#include "qrecover/config/presets.hpp"
+
 #include "qrecover/error.hpp"
 #include "qrecover/version.hpp"
 
@@ -17,7 +19,7 @@ namespace {
 
 std::string config_help() {
   std::string names;
-  for (const std::string& n : qrecover::sim::learner_names()) {
+  for (const std::string& n : qrecover::presets::names()) {
     names += names.empty() ? n : ", " + n;
   }
   return "Named learner configuration (" + names +
@@ -138,7 +140,7 @@ int main(int argc, char** argv) {
         require_writable_file(train.qtable, "--qtable");
       }
       const Scenario& scenario = train_scenario.scenario();
-      const LearnerConfig config =
+      const qrecover::LearnerConfig config =
           train_learner.apply(named_learner_or_throw(train.config), scenario);
       return run_train(train, config, scenario);
     }

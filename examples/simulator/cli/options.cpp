@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "qrecover/config/presets.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -44,10 +46,10 @@ void require_writable_file(const std::string& file, const char* flag) {
 
 LearnerConfig named_learner_or_throw(const std::string& name) {
   try {
-    return named_learner(name);
+    return presets::by_name(name);
   } catch (const InvalidParameter&) {
     std::string known;
-    for (const std::string& n : learner_names()) {
+    for (const std::string& n : presets::names()) {
       known += known.empty() ? n : ", " + n;
     }
     throw CLI::ValidationError("--config",

@@ -4,7 +4,7 @@
 
 #include "scenario.hpp"
 
-#include "qrecover_sim/learner_config.hpp"
+#include "qrecover/config/learner_config.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
 
 #include <CLI/CLI.hpp>

@@ -2,7 +2,7 @@
 // simulator's parameters. The one place that knows both the flags and qrecover::sim::SimParams.
 #pragma once
 
-#include "qrecover_sim/learner_config.hpp"
+#include "qrecover/config/learner_config.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/geometry/angles.hpp"
@@ -53,6 +53,7 @@ struct Scenario {
     e.pass.tolerance_m = pass_tolerance_m;
     e.pass.window_m = pass_window_m;
     e.record_steps = record_steps;
+    e.control_period_s = period_s;
     return e;
   }
 

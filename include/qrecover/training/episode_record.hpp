@@ -4,6 +4,7 @@
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/pose.hpp"
 #include "qrecover/robot/robot_io.hpp"
+#include "qrecover/state/observation.hpp"
 
 #include <cmath>
 #include <cstddef>
@@ -81,6 +82,29 @@ struct StepRecord {
   bool learned = false;         ///< the table was updated from this step
 };
 
+/// What one step computed, as the trainer's per-step observer sees it. The references live
+/// for the duration of the call only.
+struct StepEvent {
+  std::size_t step = 0;
+  EpisodeMode mode = EpisodeMode::train;
+  const Observation& observation;  ///< what the decision was made on
+  EncodedState state;              ///< its state and combined-angle bin
+  std::size_t action = 0;
+  const VelocityCommand& command;  ///< what was sent for `action`
+  const Observation& next;         ///< after the tick
+  EncodedState next_state;
+  double reward = 0.0;
+  double td_error = 0.0;  ///< of the update; 0 when nothing was learnt
+  bool guarded = false;   ///< forced by the recovery guard
+  bool learned = false;   ///< the table was updated from this step
+  bool terminated = false;
+};
+
+/// The observer that watches nothing (the default: compiled away).
+struct IgnoreSteps {
+  void operator()(const StepEvent& /*event*/) const noexcept {}
+};
+
 struct EpisodeSummary {
   std::size_t index = 0;  ///< episodes started by this trainer before this one
   std::size_t training_episodes_before = 0;
@@ -100,6 +124,12 @@ struct EpisodeSummary {
   std::size_t window_steps = 0;
   bool passed = false;  ///< see PassCriterion
 };
+
+/// The RMS cross-track an evaluation is judged by (docs/metrics.md): over the pass window, or
+/// over the whole episode when the robot never got there.
+inline double evaluation_rms_m(const EpisodeSummary& s) noexcept {
+  return s.window_steps > 0 ? s.window_rms_cross_track_m : s.rms_cross_track_m;
+}
 
 struct EpisodeRecord {
   EpisodeSummary summary;

@@ -1,4 +1,6 @@
-// The seed's protocol: train, and run a greedy evaluation every N training episodes.
+// The train/evaluate protocol every program runs (qrecover-sim train and experiment, the ROS
+// node, the quickstart): train, evaluate greedily on a schedule, stop on a rule, and compute
+// the learning metrics of docs/metrics.md from the evaluations, once, here.
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -13,28 +15,88 @@
 namespace qrecover {
 
 struct SessionParams {
-  std::size_t training_episodes = 30;  ///< training episodes to run in this session
-  std::size_t eval_every = 2;          ///< evaluate after every N training episodes; 0: never
-  bool stop_when_passed = false;       ///< end the session at the first passing evaluation
+  /// The budget: training episodes at most; in an evaluate_only session, evaluations.
+  std::size_t episodes = 30;
+  /// Learn nothing: run `episodes` greedy evaluations (a deployed robot, or a check of a table).
+  bool evaluate_only = false;
+  /// A greedy evaluation after every N-th training episode of the trainer; 0: never.
+  std::size_t eval_every = 2;
+  bool evaluate_first = false;  ///< a greedy evaluation before the first training episode
+  bool evaluate_last = false;   ///< one after the last training episode when none is due there
+  /// End the session after this many passing evaluations in a row; 0: spend the whole budget.
+  std::size_t stop_after_passes = 0;
+  /// begin_episode() refusals (a reset that failed) retried before the session ends.
+  std::size_t retries_after_refusal = 0;
+  /// For the re-adaptation metric: training episodes of this session before the damage changed.
+  std::optional<std::size_t> damage_change_after;
 
   void validate() const {
-    detail::require_parameter(training_episodes >= 1, "SessionParams.training_episodes",
-                              training_episodes, "must be >= 1");
+    detail::require_parameter(episodes >= 1, "SessionParams.episodes", episodes, "must be >= 1");
   }
 };
 
+/// Why an episode ran, as the per-episode callback is told.
+enum class EpisodeRole {
+  training,
+  first_evaluation,      ///< SessionParams::evaluate_first
+  scheduled_evaluation,  ///< after every eval_every-th training episode (or evaluate_only)
+  last_evaluation,       ///< SessionParams::evaluate_last
+};
+
+enum class SessionEnd {
+  budget,      ///< every episode of the budget ran
+  learned,     ///< stop_after_passes passing evaluations in a row
+  stopped,     ///< the callback returned false
+  robot_gone,  ///< refused to start, shut down, or never gave a usable pose
+};
+
+inline const char* to_string(SessionEnd end) noexcept {
+  switch (end) {
+    case SessionEnd::budget:
+      return "budget";
+    case SessionEnd::learned:
+      return "learned";
+    case SessionEnd::stopped:
+      return "stopped";
+    case SessionEnd::robot_gone:
+      return "robot_gone";
+  }
+  return "?";
+}
+
+/// The session so far; final once run_session returns. See docs/metrics.md.
 struct SessionResult {
   std::size_t training_episodes = 0;  ///< run in this session
   std::size_t evaluations = 0;
   std::size_t passed_evaluations = 0;
+  std::size_t passes_in_a_row = 0;  ///< ending with the last evaluation
   /// The trainer's training-episode count at the first passing evaluation.
   std::optional<std::size_t> episodes_to_learn;
-  /// Evaluations that failed after the first pass (the seed's "forgetting").
+  /// Evaluations that failed after the first pass and before any damage change (the seed's
+  /// "forgetting").
   std::size_t failed_after_learning = 0;
-  bool last_evaluation_passed = false;
-  /// The robot refused an episode, shut down, or gave no pose at all; or the callback asked to
-  /// stop. The episode that ended the session is not counted above.
-  bool aborted = false;
+  /// Training episodes after the damage change until an evaluation passed again.
+  std::optional<std::size_t> readapt_episodes;
+  std::optional<EpisodeSummary> last_evaluation;
+  SessionEnd end = SessionEnd::budget;
+
+  bool learned() const noexcept { return episodes_to_learn.has_value(); }
+  bool forgot() const noexcept { return failed_after_learning > 0; }
+  bool aborted() const noexcept {
+    return end == SessionEnd::stopped || end == SessionEnd::robot_gone;
+  }
+  /// The last evaluation's RMS cross-track (evaluation_rms_m); NaN-free: 0 when none ran.
+  double final_rms_m() const noexcept {
+    return last_evaluation ? evaluation_rms_m(*last_evaluation) : 0.0;
+  }
+  bool final_passed() const noexcept { return last_evaluation && last_evaluation->passed; }
+};
+
+/// What the per-episode callback sees.
+struct SessionEvent {
+  const EpisodeRecord& record;
+  EpisodeRole role;
+  const SessionResult& session;  ///< already counting this episode
 };
 
 namespace detail {
@@ -43,74 +105,136 @@ inline bool ends_session(const EpisodeSummary& s) noexcept {
   return s.end == EpisodeEnd::aborted && (s.abort_reason == AbortReason::refused ||
                                           s.abort_reason == AbortReason::shutdown || s.steps == 0);
 }
+
+/// The metrics' one definition: what an evaluation after `session_training` training episodes
+/// of this session (the trainer at `trainer_training`) adds to the result.
+inline void count_evaluation(SessionResult& r, const EpisodeSummary& s,
+                             std::size_t trainer_training, std::size_t session_training,
+                             const std::optional<std::size_t>& change_after) {
+  ++r.evaluations;
+  r.last_evaluation = s;
+  const bool after_change = change_after && session_training > *change_after;
+  if (s.passed) {
+    ++r.passed_evaluations;
+    ++r.passes_in_a_row;
+    if (!r.episodes_to_learn) {
+      r.episodes_to_learn = trainer_training;
+    }
+    if (after_change && !r.readapt_episodes) {
+      r.readapt_episodes = session_training - *change_after;
+    }
+  } else {
+    r.passes_in_a_row = 0;
+    if (r.episodes_to_learn && !after_change) {
+      ++r.failed_after_learning;
+    }
+  }
+}
+
+template <class F>
+bool call_on_episode(F& on_episode, const SessionEvent& event) {
+  if constexpr (std::is_same_v<std::invoke_result_t<F&, const SessionEvent&>, bool>) {
+    return on_episode(event);
+  } else {
+    on_episode(event);
+    return true;
+  }
+}
 }  // namespace detail
 
-/// Runs the protocol; `on_episode(const EpisodeRecord&)` sees every episode (also the one that
-/// ends the session) and may return false to stop. `record` is the reused buffer (no allocation per
-/// episode).
-template <class TrainerT, class Robot, class PathT, class OnEpisode>
+/// The callback that watches no episode.
+struct IgnoreEpisodes {
+  void operator()(const SessionEvent& /*event*/) const noexcept {}
+};
+
+/// Runs the protocol on `trainer` (a Trainer or anything with its run_episode and
+/// training_episodes): `on_episode(const SessionEvent&)` sees every episode, also one that ends
+/// the session, and may return false to stop; `on_step(const StepEvent&)` sees every step.
+/// `record` is the reused buffer: no allocation per episode or step.
+template <class TrainerT, class Robot, class PathT, class OnEpisode = IgnoreEpisodes,
+          class OnStep = IgnoreSteps>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
                           const SessionParams& params, EpisodeRecord& record,
-                          OnEpisode&& on_episode) {
+                          OnEpisode&& on_episode = {}, OnStep&& on_step = {}) {
   params.validate();
   SessionResult result;
-  const auto report = [&]() -> bool {
-    if constexpr (std::is_same_v<std::invoke_result_t<OnEpisode&, const EpisodeRecord&>, bool>) {
-      return on_episode(record);
-    } else {
-      on_episode(record);
+  std::size_t refusals = 0;
+
+  // Runs one episode; false when the session must end (result.end says why).
+  const auto episode = [&](EpisodeMode mode, EpisodeRole role) -> bool {
+    for (;;) {
+      trainer.run_episode(robot, path, mode, record, on_step);
+      const EpisodeSummary& s = record.summary;
+      const bool refused = s.end == EpisodeEnd::aborted && s.abort_reason == AbortReason::refused;
+      if (refused && refusals < params.retries_after_refusal) {
+        ++refusals;
+        if (!detail::call_on_episode(on_episode, SessionEvent{record, role, result})) {
+          result.end = SessionEnd::stopped;
+          return false;
+        }
+        continue;
+      }
+      refusals = 0;
+      if (detail::ends_session(s)) {
+        result.end = SessionEnd::robot_gone;
+        detail::call_on_episode(on_episode, SessionEvent{record, role, result});
+        return false;
+      }
+      if (mode == EpisodeMode::train) {
+        ++result.training_episodes;
+      } else {
+        detail::count_evaluation(result, s, trainer.training_episodes(), result.training_episodes,
+                                 params.damage_change_after);
+      }
+      if (!detail::call_on_episode(on_episode, SessionEvent{record, role, result})) {
+        result.end = SessionEnd::stopped;
+        return false;
+      }
+      if (mode == EpisodeMode::evaluate && params.stop_after_passes > 0 &&
+          result.passes_in_a_row >= params.stop_after_passes) {
+        result.end = SessionEnd::learned;
+        return false;
+      }
       return true;
     }
   };
-  for (std::size_t i = 0; i < params.training_episodes; ++i) {
-    trainer.run_episode(robot, path, EpisodeMode::train, record);
-    if (detail::ends_session(record.summary)) {
-      report();
-      result.aborted = true;
-      return result;
-    }
-    ++result.training_episodes;
-    if (!report()) {
-      result.aborted = true;
-      return result;
-    }
-    if (params.eval_every == 0 || trainer.training_episodes() % params.eval_every != 0) {
-      continue;
-    }
-    trainer.run_episode(robot, path, EpisodeMode::evaluate, record);
-    if (detail::ends_session(record.summary)) {
-      report();
-      result.aborted = true;
-      return result;
-    }
-    ++result.evaluations;
-    const bool passed = record.summary.passed;
-    result.last_evaluation_passed = passed;
-    if (passed) {
-      ++result.passed_evaluations;
-      if (!result.episodes_to_learn) {
-        result.episodes_to_learn = trainer.training_episodes();
+
+  if (params.evaluate_only) {
+    for (std::size_t i = 0; i < params.episodes; ++i) {
+      if (!episode(EpisodeMode::evaluate, EpisodeRole::scheduled_evaluation)) {
+        return result;
       }
-    } else if (result.episodes_to_learn) {
-      ++result.failed_after_learning;
     }
-    if (!report()) {
-      result.aborted = true;
+    return result;
+  }
+  if (params.evaluate_first && !episode(EpisodeMode::evaluate, EpisodeRole::first_evaluation)) {
+    return result;
+  }
+  for (std::size_t i = 0; i < params.episodes; ++i) {
+    if (!episode(EpisodeMode::train, EpisodeRole::training)) {
       return result;
     }
-    if (passed && params.stop_when_passed) {
-      return result;
+    const bool due = params.eval_every > 0 && trainer.training_episodes() % params.eval_every == 0;
+    const bool last = i + 1 == params.episodes;
+    if (due || (last && params.evaluate_last)) {
+      if (!episode(EpisodeMode::evaluate,
+                   due ? EpisodeRole::scheduled_evaluation : EpisodeRole::last_evaluation)) {
+        return result;
+      }
     }
   }
   return result;
 }
 
 /// Same, with its own record buffer.
-template <class TrainerT, class Robot, class PathT, class OnEpisode>
+template <class TrainerT, class Robot, class PathT, class OnEpisode = IgnoreEpisodes,
+          class OnStep = IgnoreSteps>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
-                          const SessionParams& params, OnEpisode&& on_episode) {
+                          const SessionParams& params, OnEpisode&& on_episode = {},
+                          OnStep&& on_step = {}) {
   EpisodeRecord record;
-  return run_session(trainer, robot, path, params, record, std::forward<OnEpisode>(on_episode));
+  return run_session(trainer, robot, path, params, record, std::forward<OnEpisode>(on_episode),
+                     std::forward<OnStep>(on_step));
 }
 
 }  // namespace qrecover

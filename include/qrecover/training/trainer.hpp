@@ -38,11 +38,16 @@ struct TrainerParams {
   PassCriterion pass{};
   bool record_steps = true;  ///< keep every step in EpisodeRecord::steps
   std::uint64_t seed = 0;    ///< seeds every random choice of the trainer
+  /// The robot's control period (s). With the actions' forward speed it tells whether
+  /// max_steps can reach episode_length_m at all; a cap that cannot is refused up front.
+  double control_period_s = 0.2;
 
   void validate() const {
     detail::require_parameter(std::isfinite(episode_length_m) && episode_length_m > 0.0,
                               "TrainerParams.episode_length_m", episode_length_m, "must be > 0");
     detail::require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
+    detail::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
+                              "TrainerParams.control_period_s", control_period_s, "must be > 0");
     angle.validate();
     learning.validate();
     guard.validate();
@@ -77,13 +82,17 @@ public:
     if constexpr (has_validate<Reward>::value) {
       reward_.validate();
     }
+    require_reachable_goal();
   }
 
   /// Runs one episode into `out` (its step buffer is reused: no allocation after the first).
-  template <class Robot, class PathT>
+  /// `on_step(const StepEvent&)` sees every step as it is taken (telemetry, plots); it must not
+  /// throw for the robot's sake, though the robot is stopped if it does.
+  template <class Robot, class PathT, class OnStep = IgnoreSteps>
   const EpisodeSummary& run_episode(Robot& robot, const PathT& path, EpisodeMode mode,
-                                    EpisodeRecord& out) {
+                                    EpisodeRecord& out, OnStep&& on_step = {}) {
     static_assert(check_robot_io<Robot>());
+    require_path_fits(path);
     out.steps.clear();
     if (params_.record_steps) {
       out.steps.reserve(params_.max_steps);
@@ -106,7 +115,7 @@ public:
     const double goal = std::min(params_.episode_length_m, static_cast<double>(path.length()));
     detail::CrossTrackStats stats;
     stats.reset(goal - params_.pass.window_m);
-    summary.end = run_steps(robot, path, goal, out, stats);
+    summary.end = run_steps(robot, path, goal, out, stats, on_step);
     stats.write(summary);
     summary.passed = summary.end == EpisodeEnd::terminated && summary.window_steps > 0 &&
                      summary.window_max_abs_cross_track_m < params_.pass.tolerance_m;
@@ -119,6 +128,28 @@ public:
     EpisodeRecord record;
     run_episode(robot, path, mode, record);
     return record;
+  }
+
+  /// The learned policy for one's own control loop: the greedy command for `pose` on `path`,
+  /// with the recovery guard as in an evaluation. Call begin_acting() before each run.
+  template <class PathT>
+  VelocityCommand act(const Pose2D& pose, const PathT& path) {
+    if (!is_finite(pose)) {
+      detail::throw_invalid_input("Trainer::act pose",
+                                  fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw),
+                                  "must be finite");
+    }
+    const EncodedState encoded = encoder_.encode(observation_of(pose, path, acting_previous_));
+    const std::optional<std::size_t> forced =
+        guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
+    acting_previous_ =
+        forced ? *forced : greedy_.choose(table_, encoded.state, training_episodes_, rng_);
+    return actions_[acting_previous_];
+  }
+  /// Forgets what act() carried from the previous call (guard count, previous action).
+  void begin_acting() noexcept {
+    guard_.reset();
+    acting_previous_ = actions_.neutral();
   }
 
   const Table& table() const noexcept { return table_; }
@@ -163,28 +194,58 @@ private:
     return p;
   }
 
-  template <class Robot, class PathT>
+  /// Refuses a path along which an evaluation could pass without driving the pass window.
+  template <class PathT>
+  void require_path_fits(const PathT& path) const {
+    const double length = static_cast<double>(path.length());
+    if (!(length >= params_.pass.window_m)) {
+      detail::throw_invalid_parameter(
+          "path length", length,
+          fmt::format("must be at least the pass window PassCriterion.window_m = {} m",
+                      params_.pass.window_m));
+    }
+  }
+
+  /// Refuses a step cap that cannot reach the goal even driving straight at full speed.
+  void require_reachable_goal() const {
+    double fastest = 0.0;
+    for (std::size_t a = 0; a < actions_.size(); ++a) {
+      fastest = std::max(fastest, actions_[a].linear);
+    }
+    const double reach =
+        static_cast<double>(params_.max_steps) * params_.control_period_s * fastest;
+    if (!(reach >= params_.episode_length_m)) {
+      detail::throw_invalid_parameter(
+          "TrainerParams.max_steps", params_.max_steps,
+          fmt::format("cannot reach episode_length_m = {} m: {} steps of {} s at {} m/s cover {} m",
+                      params_.episode_length_m, params_.max_steps, params_.control_period_s,
+                      fastest, reach));
+    }
+  }
+
+  template <class Robot, class PathT, class OnStep>
   EpisodeEnd run_steps(Robot& robot, const PathT& path, double goal, EpisodeRecord& out,
-                       detail::CrossTrackStats& stats) {
+                       detail::CrossTrackStats& stats, OnStep& on_step) {
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
     guard_.reset();
 
-    // An observation still to be binned: the first one, or the one after a gap in the poses.
-    // Every other step starts in the previous step's next state, so each observation is
-    // binned once and none is copied.
-    std::optional<Observation> resumed = wait_for_observation(robot, path, summary);
-    if (!resumed) {
+    // The observation the next decision is made on, and whether it still needs binning: the
+    // first one, or the one after a gap in the poses. Every other step starts in the previous
+    // step's next state, so each observation is binned once.
+    std::optional<Observation> current = wait_for_observation(robot, path, summary);
+    if (!current) {
       return EpisodeEnd::aborted;
     }
-    summary.start_pose = resumed->pose;
+    summary.start_pose = current->pose;
+    bool needs_binning = true;
     EncodedState encoded{};
 
     for (std::size_t step = 0; step < params_.max_steps; ++step) {
-      if (resumed) {
-        encoded = encoder_.encode(*resumed);
-        resumed.reset();
+      if (needs_binning) {
+        encoded = encoder_.encode(*current);
+        needs_binning = false;
       }
       const std::optional<std::size_t> forced =
           guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
@@ -205,10 +266,11 @@ private:
       const std::optional<Observation> next = observe(robot, path, action);
       if (!next) {
         // No trustworthy pose: stop, learn nothing from this step, resume from the next pose.
-        resumed = wait_for_observation(robot, path, summary);
-        if (!resumed) {
+        current = wait_for_observation(robot, path, summary);
+        if (!current) {
           return EpisodeEnd::aborted;
         }
+        needs_binning = true;
         guard_.reset();
         continue;
       }
@@ -221,10 +283,11 @@ private:
       }
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;
+      double td_error = 0.0;
       if (learn) {
-        learner_.update(table_,
-                        Transition{encoded.state, action, reward, next_encoded.state, terminated},
-                        schedule_episode);
+        td_error = learner_.update(
+            table_, Transition{encoded.state, action, reward, next_encoded.state, terminated},
+            schedule_episode);
       }
 
       ++summary.steps;
@@ -238,9 +301,12 @@ private:
                                        next->error.cross_track, next->combined_angle,
                                        next->error.progress, forced.has_value(), learn});
       }
+      on_step(StepEvent{step, summary.mode, *current, encoded, action, actions_[action], *next,
+                        next_encoded, reward, td_error, forced.has_value(), learn, terminated});
       if (terminated) {
         return EpisodeEnd::terminated;
       }
+      current = next;
       encoded = next_encoded;
     }
     return EpisodeEnd::truncated;
@@ -253,9 +319,15 @@ private:
     if (!pose || !is_finite(*pose)) {
       return std::nullopt;
     }
+    return observation_of(*pose, path, previous_action);
+  }
+
+  template <class PathT>
+  Observation observation_of(const Pose2D& pose, const PathT& path,
+                             std::size_t previous_action) const {
     Observation obs;
-    obs.pose = *pose;
-    obs.error = path.project(*pose);
+    obs.pose = pose;
+    obs.error = path.project(pose);
     obs.combined_angle = params_.angle(obs.error);
     obs.previous_action = previous_action;
     return obs;
@@ -297,6 +369,7 @@ private:
   Generator rng_;
   std::size_t training_episodes_ = 0;
   std::size_t episodes_started_ = 0;
+  std::size_t acting_previous_ = actions_.neutral();
 };
 
 }  // namespace qrecover

@@ -31,13 +31,13 @@ int main() {
   static_assert(qrecover::RobotIO<ToyRobot>);
 #endif
   static_assert(qrecover::is_robot_io_v<ToyRobot>);
-  auto trainer = qrecover::seed::optimized_trainer(7);
+  auto trainer = qrecover::presets::optimized_trainer(7);
   ToyRobot robot;
   const auto line = qrecover::StraightLine::from_pose({});
   qrecover::SessionParams session;
-  session.training_episodes = 10;
+  session.episodes = 10;
   const auto result =
-      qrecover::run_session(trainer, robot, line, session, [](const qrecover::EpisodeRecord&) {});
+      qrecover::run_session(trainer, robot, line, session, [](const qrecover::SessionEvent&) {});
   std::printf("qrecover %s: %zu training episodes, %zu evaluations\n", qrecover::version_string,
               result.training_episodes, result.evaluations);
   return result.training_episodes == 10 ? 0 : 1;

@@ -1,7 +1,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/learning/reward.hpp>
-#include <qrecover/seed.hpp>
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/training/trainer.hpp>
 
 #include <catch2/catch.hpp>
@@ -112,7 +112,7 @@ TEST_CASE("a user lambda works as the trainer's reward") {
   static_assert(qrecover::Reward<Reward>);
 #endif
   qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate, Reward> trainer(
-      qrecover::seed::optimized_params(3), qrecover::seed_actions(), {}, {}, distance_penalty);
+      qrecover::trainer_params(qrecover::presets::optimized(), {}, 3), qrecover::seed_actions(), {}, {}, distance_penalty);
 
   qrecover_test::ToyRobot robot;
   const qrecover::StraightLine line({0.0, 0.0}, 0.0);

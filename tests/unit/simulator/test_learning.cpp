@@ -1,6 +1,6 @@
 // End to end: the seed's optimised trainer learns to drive straight on the simulated,
 // biased Magni.
-#include <qrecover/seed.hpp>
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover_sim/sim.hpp>
 
@@ -25,12 +25,12 @@ Outcome learn(TrainerT trainer, const SimParams& params) {
   SimRobot robot(params);
   const qrecover::StraightLine path = robot.path();
   qrecover::SessionParams session;
-  session.training_episodes = 30;
+  session.episodes = 30;
   session.eval_every = 2;
-  session.stop_when_passed = true;
+  session.stop_after_passes = 1;
   Outcome out;
-  const auto on_episode = [&](const qrecover::EpisodeRecord& record) {
-    if (record.summary.mode != qrecover::EpisodeMode::evaluate) {
+  const auto on_episode = [&](const qrecover::SessionEvent& event) {
+    if (event.record.summary.mode != qrecover::EpisodeMode::evaluate) {
       return;
     }
     // The truth at the end of the evaluation, not what the odometry says.
@@ -50,7 +50,7 @@ TEST_CASE("the optimised trainer learns against SimRobot with bias -10 deg/s wit
   for (std::uint64_t seed : {1U, 2U, 3U, 4U, 5U}) {
     CAPTURE(seed);
     p.seed = seed;
-    const Outcome out = learn(qrecover::seed::optimized_trainer(seed), p);
+    const Outcome out = learn(qrecover::presets::optimized_trainer(seed), p);
     REQUIRE(out.episodes_to_learn.has_value());
     CHECK(*out.episodes_to_learn <= 30);
     CHECK(out.last_eval_true_final_abs_cross_track < 0.05);
@@ -66,7 +66,7 @@ TEST_CASE("over 200 seeds the optimised trainer learns as fast as the reference 
   double sum = 0.0;
   for (std::uint64_t seed = 0; seed < 200; ++seed) {
     p.seed = seed;
-    const Outcome out = learn(qrecover::seed::optimized_trainer(seed), p);
+    const Outcome out = learn(qrecover::presets::optimized_trainer(seed), p);
     if (out.episodes_to_learn) {
       ++learned;
       sum += static_cast<double>(*out.episodes_to_learn);
@@ -84,7 +84,7 @@ TEST_CASE("with a flat tyre the learner straightens the odometry while the truth
   for (std::uint64_t seed : {1U, 2U, 3U}) {
     CAPTURE(seed);
     p.seed = seed;
-    const Outcome out = learn(qrecover::seed::optimized_trainer(seed), p);
+    const Outcome out = learn(qrecover::presets::optimized_trainer(seed), p);
     // The odometry looks undamaged, so the evaluation passes...
     REQUIRE(out.episodes_to_learn.has_value());
     // ...while the real robot ended far right of the path (about 0.7 m after 4 m).

@@ -1,6 +1,6 @@
 // End to end: the seed's trainers learn to drive the biased toy robot along a straight line.
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/path.hpp>
-#include <qrecover/seed.hpp>
 #include <qrecover/training/session.hpp>
 
 #include <catch2/catch.hpp>
@@ -28,15 +28,16 @@ template <class MakeTrainer>
 Outcome learn_over_seeds(MakeTrainer make_trainer) {
   Outcome out;
   qrecover::SessionParams session;
-  session.training_episodes = 30;
+  session.episodes = 30;
   session.eval_every = 2;
-  session.stop_when_passed = true;
+  session.stop_after_passes = 1;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     auto trainer = make_trainer(seed);
     qrecover_test::ToyRobot robot;
     bool pass_checked = false;
-    const qrecover::SessionResult r =
-        qrecover::run_session(trainer, robot, line, session, [&](const qrecover::EpisodeRecord& e) {
+    const qrecover::SessionResult r = qrecover::run_session(
+        trainer, robot, line, session, [&](const qrecover::SessionEvent& event) {
+          const qrecover::EpisodeRecord& e = event.record;
           const auto& s = e.summary;
           if (s.mode != qrecover::EpisodeMode::evaluate || !s.passed) {
             return;
@@ -53,13 +54,13 @@ Outcome learn_over_seeds(MakeTrainer make_trainer) {
           }
           pass_checked = ok && in_window > 0;
         });
-    REQUIRE_FALSE(r.aborted);
+    REQUIRE_FALSE(r.aborted());
     if (r.episodes_to_learn) {
       ++out.learned;
       out.episodes.push_back(*r.episodes_to_learn);
       out.passing_records_ok += pass_checked ? 1U : 0U;
       CHECK(*r.episodes_to_learn <= 30);
-      CHECK(r.last_evaluation_passed);
+      CHECK(r.final_passed());
     }
   }
   return out;
@@ -77,8 +78,8 @@ std::string describe(const Outcome& o) {
 }  // namespace
 
 TEST_CASE("the seed's optimised trainer learns the biased toy robot within 30 episodes") {
-  const Outcome o =
-      learn_over_seeds([](std::uint64_t seed) { return qrecover::seed::optimized_trainer(seed); });
+  const Outcome o = learn_over_seeds(
+      [](std::uint64_t seed) { return qrecover::presets::optimized_trainer(seed); });
   WARN(describe(o));
   CHECK(o.learned >= 18);  // "most" of 20 seeds; 20 seen when written
   CHECK(o.passing_records_ok == o.learned);
@@ -86,7 +87,7 @@ TEST_CASE("the seed's optimised trainer learns the biased toy robot within 30 ep
 
 TEST_CASE("the seed's basic trainer learns it too") {
   const Outcome o =
-      learn_over_seeds([](std::uint64_t seed) { return qrecover::seed::basic_trainer(seed); });
+      learn_over_seeds([](std::uint64_t seed) { return qrecover::presets::basic_trainer(seed); });
   WARN(describe(o));
   CHECK(o.learned >= 18);
   CHECK(o.passing_records_ok == o.learned);

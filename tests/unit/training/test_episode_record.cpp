@@ -1,5 +1,5 @@
 #include <qrecover/geometry/path.hpp>
-#include <qrecover/seed.hpp>
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/training/episode_record.hpp>
 
 #include <catch2/catch.hpp>
@@ -74,21 +74,21 @@ TEST_CASE("cross-track statistics over all steps and over the window") {
 
 TEST_CASE("a run 10 cm beside the line fails the 5 cm criterion and passes a 20 cm one") {
   qrecover_test::ScriptedRobot robot({false, false});
-  auto strict = qrecover::seed::optimized_trainer(1);
+  auto strict = qrecover::presets::optimized_trainer(1);
   const EpisodeRecord off = strict.run_episode(robot, line, EpisodeMode::evaluate);
   CHECK(off.summary.end == EpisodeEnd::terminated);
   CHECK(off.summary.rms_cross_track_m == Approx(0.10));
   CHECK(off.summary.window_max_abs_cross_track_m == Approx(0.10));
   CHECK_FALSE(off.summary.passed);
 
-  qrecover::TrainerParams p = qrecover::seed::optimized_params(1);
+  qrecover::TrainerParams p = qrecover::trainer_params(qrecover::presets::optimized(), {}, 1);
   p.pass.tolerance_m = 0.2;
-  qrecover::seed::OptimizedTrainer lenient(p, qrecover::seed_actions(), {}, {});
+  qrecover::presets::OptimizedTrainer lenient(p, qrecover::seed_actions(), {}, {});
   CHECK(lenient.run_episode(robot, line, EpisodeMode::evaluate).summary.passed);
 }
 
 TEST_CASE("the summary agrees with the recorded steps") {
-  auto trainer = qrecover::seed::optimized_trainer(2);
+  auto trainer = qrecover::presets::optimized_trainer(2);
   qrecover_test::ToyRobot robot;
   for (int episode = 0; episode < 8; ++episode) {
     const EpisodeRecord r = trainer.run_episode(

@@ -1,4 +1,4 @@
-// The seed report's two configurations (qrecover/seed.hpp), through the umbrella header.
+// The seed report's two configurations (qrecover/config/seed_trainers.hpp), through the umbrella header.
 #include <qrecover/qrecover.hpp>
 
 #include <catch2/catch.hpp>
@@ -9,19 +9,19 @@
 #include <type_traits>
 #include <vector>
 
-namespace seed = qrecover::seed;
+namespace presets = qrecover::presets;
 
-static_assert(std::is_same_v<seed::BasicTrainer::Explorer, qrecover::UniformRandomExplorer>);
-static_assert(std::is_same_v<seed::BasicTrainer::Rate, qrecover::EpisodeDecayRate>);
-static_assert(std::is_same_v<seed::OptimizedTrainer::Explorer, qrecover::LeastVisitedExplorer>);
-static_assert(std::is_same_v<seed::OptimizedTrainer::Rate, qrecover::VisitCountRate>);
-static_assert(std::is_same_v<seed::OptimizedTrainer::Reward, qrecover::CentredBinReward>);
+static_assert(std::is_same_v<presets::BasicTrainer::Explorer, qrecover::UniformRandomExplorer>);
+static_assert(std::is_same_v<presets::BasicTrainer::Rate, qrecover::EpisodeDecayRate>);
+static_assert(std::is_same_v<presets::OptimizedTrainer::Explorer, qrecover::LeastVisitedExplorer>);
+static_assert(std::is_same_v<presets::OptimizedTrainer::Rate, qrecover::VisitCountRate>);
+static_assert(std::is_same_v<presets::OptimizedTrainer::Reward, qrecover::CentredBinReward>);
 // fixed-size 10 x 9 table: no heap for the seed's configurations
-static_assert(seed::OptimizedTrainer::Table::static_states == 10);
-static_assert(seed::OptimizedTrainer::Table::static_actions == 9);
+static_assert(presets::OptimizedTrainer::Table::static_states == 10);
+static_assert(presets::OptimizedTrainer::Table::static_actions == 9);
 
 TEST_CASE("the basic configuration: random actions, alpha 0.5 down to 0.1, no discount") {
-  auto trainer = seed::basic_trainer(7);
+  auto trainer = presets::basic_trainer(7);
   CHECK(trainer.params().learning.gamma == 0.0);
   CHECK(trainer.params().seed == 7);
   CHECK(trainer.learner().rate().start == 0.5);
@@ -34,7 +34,7 @@ TEST_CASE("the basic configuration: random actions, alpha 0.5 down to 0.1, no di
 }
 
 TEST_CASE("the optimised configuration: least-tried action, alpha 1/(1+n), discount 0.5") {
-  auto trainer = seed::optimized_trainer(8);
+  auto trainer = presets::optimized_trainer(8);
   CHECK(trainer.params().learning.gamma == 0.5);
   CHECK(trainer.params().seed == 8);
   CHECK(trainer.learner().rate().omega == 1.0);
@@ -42,7 +42,7 @@ TEST_CASE("the optimised configuration: least-tried action, alpha 1/(1+n), disco
 }
 
 TEST_CASE("the seed's actions: 9 turn rates at the given speed") {
-  const auto trainer = seed::optimized_trainer(0, 0.3);
+  const auto trainer = presets::optimized_trainer(0, 0.3);
   const double expected_deg[9] = {-50, -25, -15, -5, 0, 5, 15, 25, 50};
   for (std::size_t i = 0; i < 9; ++i) {
     CHECK(trainer.actions()[i].linear == 0.3);
@@ -60,8 +60,8 @@ TEST_CASE("the seed argument seeds the trainer") {
     }
     return actions;
   };
-  CHECK(first_actions(seed::basic_trainer(3)) == first_actions(seed::basic_trainer(3)));
-  CHECK(first_actions(seed::basic_trainer(3)) != first_actions(seed::basic_trainer(4)));
-  CHECK(first_actions(seed::optimized_trainer(3)) == first_actions(seed::optimized_trainer(3)));
-  CHECK(first_actions(seed::optimized_trainer(3)) != first_actions(seed::optimized_trainer(4)));
+  CHECK(first_actions(presets::basic_trainer(3)) == first_actions(presets::basic_trainer(3)));
+  CHECK(first_actions(presets::basic_trainer(3)) != first_actions(presets::basic_trainer(4)));
+  CHECK(first_actions(presets::optimized_trainer(3)) == first_actions(presets::optimized_trainer(3)));
+  CHECK(first_actions(presets::optimized_trainer(3)) != first_actions(presets::optimized_trainer(4)));
 }

@@ -1,7 +1,7 @@
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/combined_angle.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/learning/q_learner.hpp>
-#include <qrecover/seed.hpp>
 #include <qrecover/training/trainer.hpp>
 
 #include <catch2/catch.hpp>
@@ -35,13 +35,13 @@ namespace {
 const qrecover::StraightLine line({0.0, 0.0}, 0.0);
 constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
 
-qrecover::seed::OptimizedTrainer optimized(const TrainerParams& p) {
-  return qrecover::seed::OptimizedTrainer(
+qrecover::presets::OptimizedTrainer optimized(const TrainerParams& p) {
+  return qrecover::presets::OptimizedTrainer(
       p, qrecover::seed_actions(), qrecover::LeastVisitedExplorer{}, qrecover::VisitCountRate{});
 }
 
 TrainerParams optimized_params(std::uint64_t seed) {
-  return qrecover::seed::optimized_params(seed);
+  return qrecover::trainer_params(qrecover::presets::optimized(), {}, seed);
 }
 
 bool is_stop(const qrecover::VelocityCommand& c) { return c == qrecover::stop_command; }
@@ -110,7 +110,7 @@ ToyRobot::Sensor losing_pose(std::size_t from, std::size_t to, bool as_nan) {
 }  // namespace
 
 TEST_CASE("the trainer drives the biased robot, learns, and stops at 4 m") {
-  auto trainer = qrecover::seed::optimized_trainer(1);
+  auto trainer = qrecover::presets::optimized_trainer(1);
   ToyRobot robot;
   const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
   const auto& s = record.summary;
@@ -168,7 +168,7 @@ TEST_CASE("the trainer drives the biased robot, learns, and stops at 4 m") {
 
 TEST_CASE("the trainer learns exactly the recorded transitions; only the goal is terminal") {
   SECTION("episodes that reach the goal") {
-    auto trainer = qrecover::seed::optimized_trainer(5);
+    auto trainer = qrecover::presets::optimized_trainer(5);
     ToyRobot robot;
     qrecover::SeedQTable replica;
     for (int episode = 0; episode < 6; ++episode) {
@@ -182,6 +182,7 @@ TEST_CASE("the trainer learns exactly the recorded transitions; only the goal is
   SECTION("episodes cut by the step cap still bootstrap their last transition") {
     TrainerParams p = optimized_params(6);
     p.max_steps = 15;
+    p.control_period_s = 2.0;  // declared slower than the robot: the cap could reach the goal
     auto trainer = optimized(p);
     ToyRobot robot;
     qrecover::SeedQTable replica;
@@ -204,6 +205,7 @@ TEST_CASE("the trainer learns exactly the recorded transitions; only the goal is
 TEST_CASE("a step cap gives a truncated episode") {
   TrainerParams p = optimized_params(2);
   p.max_steps = 10;
+  p.control_period_s = 2.0;  // in theory 10 steps reach 4 m; the robot is slower than declared
   auto trainer = optimized(p);
   ToyRobot robot;
   const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
@@ -218,7 +220,7 @@ TEST_CASE("a step cap gives a truncated episode") {
 
 TEST_CASE(
     "reaching the goal on the very last allowed step is terminated, one step less truncated") {
-  auto probe = qrecover::seed::optimized_trainer(2);
+  auto probe = qrecover::presets::optimized_trainer(2);
   ToyRobot robot;
   const std::size_t needed = probe.run_episode(robot, line, EpisodeMode::train).summary.steps;
   TrainerParams p = optimized_params(2);
@@ -238,7 +240,9 @@ TEST_CASE(
 
 TEST_CASE("the goal is the end of a path shorter than the episode length") {
   const qrecover::Polyline short_path({{0.0, 0.0}, {2.0, 0.0}});
-  auto trainer = qrecover::seed::optimized_trainer(3);
+  TrainerParams p = optimized_params(3);
+  p.pass.window_m = 1.5;  // the pass window must fit on the path
+  auto trainer = optimized(p);
   ToyRobot robot;
   const EpisodeRecord record = trainer.run_episode(robot, short_path, EpisodeMode::train);
   REQUIRE(record.summary.end == EpisodeEnd::terminated);
@@ -252,7 +256,7 @@ TEST_CASE("the goal is the end of a path shorter than the episode length") {
 TEST_CASE("a lost pose stops the robot, is not learned from, and the episode resumes") {
   for (const bool as_nan : {false, true}) {
     INFO((as_nan ? "NaN pose" : "no pose"));
-    auto trainer = qrecover::seed::optimized_trainer(4);
+    auto trainer = qrecover::presets::optimized_trainer(4);
     ToyRobot robot;
     robot.sensor = losing_pose(5, 8, as_nan);  // ticks 5, 6, 7
     const EpisodeRecord record = trainer.run_episode(robot, line, EpisodeMode::train);
@@ -339,7 +343,7 @@ TEST_CASE("the episode aborts when the pose stays lost for more than max_stale_t
 }
 
 TEST_CASE("wait_for_tick returning false aborts the episode") {
-  auto trainer = qrecover::seed::optimized_trainer(8);
+  auto trainer = qrecover::presets::optimized_trainer(8);
   SECTION("while driving") {
     ToyRobot robot;
     robot.shutdown_at_tick = 7;
@@ -373,7 +377,7 @@ TEST_CASE("wait_for_tick returning false aborts the episode") {
 }
 
 TEST_CASE("a robot that refuses an episode: aborted, nothing counted, robot stopped") {
-  auto trainer = qrecover::seed::optimized_trainer(8);
+  auto trainer = qrecover::presets::optimized_trainer(8);
   ToyRobot robot;
   robot.refuse_from_episode = 1;
   REQUIRE(trainer.run_episode(robot, line, EpisodeMode::train).summary.end ==
@@ -391,7 +395,7 @@ TEST_CASE("a robot that refuses an episode: aborted, nothing counted, robot stop
 }
 
 TEST_CASE("the robot is told which episode starts, in which mode") {
-  auto trainer = qrecover::seed::optimized_trainer(9);
+  auto trainer = qrecover::presets::optimized_trainer(9);
   ToyRobot robot;
   trainer.run_episode(robot, line, EpisodeMode::train);
   trainer.run_episode(robot, line, EpisodeMode::evaluate);
@@ -422,6 +426,7 @@ TEST_CASE("the last command after every episode is the zero command") {
     INFO(c.name);
     TrainerParams p = optimized_params(10);
     p.max_steps = c.max_steps;
+    p.control_period_s = 4.0;  // lets the 5-step case be truncated rather than refused
     auto trainer = optimized(p);
     ToyRobot robot;
     robot.shutdown_at_tick = c.shutdown_at;
@@ -471,7 +476,7 @@ TEST_CASE("a non-finite reward is an error in every mode, naming the reward") {
 }
 
 TEST_CASE("evaluate mode never changes the table and acts greedily") {
-  auto trainer = qrecover::seed::optimized_trainer(12);
+  auto trainer = qrecover::presets::optimized_trainer(12);
   ToyRobot robot;
   for (int i = 0; i < 3; ++i) {
     trainer.run_episode(robot, line, EpisodeMode::train);
@@ -502,7 +507,7 @@ TEST_CASE("evaluate mode never changes the table and acts greedily") {
 TEST_CASE("guarded steps follow the guard's rule and are not learned from") {
   for (const double start_yaw_deg : {60.0, -60.0}) {
     INFO("start yaw " << start_yaw_deg);
-    auto trainer = qrecover::seed::optimized_trainer(13);
+    auto trainer = qrecover::presets::optimized_trainer(13);
     ToyRobot robot(
         {0.2, qrecover::deg_to_rad(-10.0), {0.0, 0.0, qrecover::deg_to_rad(start_yaw_deg)}});
     for (const EpisodeMode mode : {EpisodeMode::train, EpisodeMode::evaluate}) {
@@ -593,7 +598,7 @@ TEST_CASE("the schedules see the training episodes completed before, and visits 
 
 TEST_CASE("the same seed gives the identical episodes; another seed does not") {
   const auto run = [](std::uint64_t seed) {
-    auto trainer = qrecover::seed::optimized_trainer(seed);
+    auto trainer = qrecover::presets::optimized_trainer(seed);
     ToyRobot robot;
     std::vector<EpisodeRecord> out;
     for (const EpisodeMode mode :
@@ -671,8 +676,8 @@ TEST_CASE("bad trainer parameters are refused, naming the parameter and value") 
 
   // components are validated too
   CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
-               qrecover::seed::OptimizedTrainer t(TrainerParams{}, qrecover::seed_actions(), {},
-                                                  qrecover::VisitCountRate{0.0, 0.0});
+               qrecover::presets::OptimizedTrainer t(TrainerParams{}, qrecover::seed_actions(), {},
+                                                     qrecover::VisitCountRate{0.0, 0.0});
              }),
              Contains("VisitCountRate.omega = 0"));
   CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
@@ -689,4 +694,66 @@ TEST_CASE("bad trainer parameters are refused, naming the parameter and value") 
                      qrecover::CombinedAngleReward{0.0});
              }),
              Contains("CombinedAngleReward.scale_rad = 0"));
+}
+
+TEST_CASE("a step cap that cannot reach the goal is refused before anything moves") {
+  TrainerParams p = optimized_params(1);
+  p.control_period_s = 0.05;  // 300 steps of 0.05 s at 0.2 m/s: 3 m, short of 4 m
+  CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([&] { optimized(p); }),
+             Contains("TrainerParams.max_steps = 300: cannot reach episode_length_m = 4 m"));
+  p.max_steps = 400;  // exactly 4 m
+  CHECK_NOTHROW(optimized(p));
+  CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([&] {
+               TrainerParams q = optimized_params(1);
+               q.control_period_s = 0.0;
+               optimized(q);
+             }),
+             Contains("TrainerParams.control_period_s = 0"));
+}
+
+TEST_CASE("a path shorter than the pass window is refused, naming both lengths") {
+  auto trainer = qrecover::presets::optimized_trainer(1);
+  const auto refusal = [&](const auto& path) {
+    ToyRobot robot;
+    const std::string msg = qrecover_test::message_of<qrecover::InvalidParameter>(
+        [&] { trainer.run_episode(robot, path, EpisodeMode::train); });
+    CHECK(robot.starts.empty());  // refused before the robot was asked to start
+    return msg;
+  };
+  for (const double length : {1e-12, 2.9}) {
+    INFO(length);
+    CHECK_THAT(refusal(qrecover::Polyline({{0.0, 0.0}, {length, 0.0}})),
+               Contains("path length") && Contains("PassCriterion.window_m = 3 m"));
+  }
+  struct PointPath {  // a user's path type of no length at all
+    qrecover::PathError project(const qrecover::Pose2D& /*pose*/) const { return {}; }
+    double length() const { return 0.0; }
+  };
+  CHECK_THAT(refusal(PointPath{}), Contains("path length = 0"));
+}
+
+TEST_CASE("act() drives the learned policy in one's own control loop, as an evaluation does") {
+  auto trainer = qrecover::presets::optimized_trainer(5);
+  ToyRobot robot;
+  for (int i = 0; i < 4; ++i) {
+    trainer.run_episode(robot, line, EpisodeMode::train);
+  }
+  // A greedy evaluation and a hand-written loop around act() command the same, step by step.
+  auto twin = trainer;  // same table, same generator state
+  std::vector<qrecover::VelocityCommand> evaluated;
+  EpisodeRecord record;
+  trainer.run_episode(robot, line, EpisodeMode::evaluate, record,
+                      [&](const qrecover::StepEvent& e) { evaluated.push_back(e.command); });
+  ToyRobot own;
+  own.begin_episode({});
+  twin.begin_acting();
+  std::vector<qrecover::VelocityCommand> acted;
+  while (acted.size() < evaluated.size()) {
+    const qrecover::VelocityCommand cmd = twin.act(*own.pose(), line);
+    acted.push_back(cmd);
+    own.command(cmd);
+    own.wait_for_tick();
+  }
+  CHECK(acted == evaluated);
+  CHECK_THROWS_AS(twin.act({std::nan(""), 0.0, 0.0}, line), qrecover::InvalidInput);
 }

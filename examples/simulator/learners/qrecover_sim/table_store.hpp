@@ -2,7 +2,7 @@
 // qrecover/io/table_file.hpp: validated load, atomic save.
 #pragma once
 
-#include "qrecover_sim/learner_config.hpp"
+#include "qrecover/config/learner_config.hpp"
 
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/io/table_file.hpp"

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace qrecover::sim::stats {
+namespace qrecover::stats {
 
 /// Linear-interpolation quantile (the "type 7" of Hyndman & Fan, numpy's default) of an
 /// unsorted sample; q in [0, 1]. NaN for an empty sample.
@@ -78,4 +78,4 @@ inline Interval wilson_ci95(std::size_t successes, std::size_t n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
-}  // namespace qrecover::sim::stats
+}  // namespace qrecover::stats

@@ -6,9 +6,8 @@
 // come from flags.
 #pragma once
 
-#include "qrecover_sim/learner_config.hpp"
-
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/config/learner_config.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/learning/learning_rate.hpp"
@@ -21,7 +20,7 @@
 #include <cstdint>
 #include <utility>
 
-namespace qrecover::sim {
+namespace qrecover {
 
 using ConfigEncoder = AngleState<EdgeBinner<Dynamic>>;
 using ConfigActions = ActionSet<Dynamic>;
@@ -41,6 +40,7 @@ struct ConfigReward {
 template <class Explorer, class Rate>
 using ConfigTrainer = Trainer<Explorer, Rate, ConfigReward, ConfigEncoder, ConfigActions>;
 
+/// The trainer parameters a configuration and an episode definition give.
 inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSettings& episode,
                                     std::uint64_t seed) {
   TrainerParams p;
@@ -52,6 +52,7 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.guard.max_extreme_steps = config.recovery_steps;
   p.pass = episode.pass;
   p.record_steps = episode.record_steps;
+  p.control_period_s = episode.control_period_s;
   p.seed = seed;
   return p;
 }
@@ -100,4 +101,4 @@ decltype(auto) with_trainer(const LearnerConfig& config, const TrainerParams& pa
                                    std::forward<F>(f));
 }
 
-}  // namespace qrecover::sim
+}  // namespace qrecover

@@ -1,5 +1,6 @@
-// Named learner configurations ("basic", "optimized", ...) shared by qrecover-sim, the ROS
-// node and the tests, so a name means one thing everywhere. Every field can be overridden.
+// A learner described at run time: everything that defines it, in the units people use
+// (degrees, deg/s, metres). The named ones are in qrecover/config/presets.hpp; with_trainer
+// (qrecover/config/with_trainer.hpp) turns a description into a compile-time Trainer type.
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -14,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-namespace qrecover::sim {
+namespace qrecover {
 
 enum class ExplorerKind { random, least_visited, epsilon_greedy };
 enum class RateKind { constant, episode_decay, visit_count };
@@ -46,19 +47,25 @@ inline const char* to_string(RewardKind k) noexcept {
   return k == RewardKind::centred_bin ? "centred-bin" : "combined-angle";
 }
 
-/// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s.
+/// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s. The
+/// defaults are the seed report's state, actions and episode; the learning fields default to
+/// its basic learner (presets::basic()).
 struct LearnerConfig {
+  /// Written into table files and refused on resume when it differs.
   std::string name = "custom";
-  /// Combined-angle bin edges (deg, strictly increasing): n edges give n + 1 states.
+  /// Combined-angle bin edges (deg, strictly increasing): n edges give n + 1 states. The seed's
+  /// ten bins: below -20, 5-degree bins from -20 to 20, above 20.
   std::vector<double> bin_edges_deg{-20, -15, -10, -5, 0, 5, 10, 15, 20};
-  /// Turn rates to choose from (deg/s).
+  /// Turn rates to choose from (deg/s), each at speed_m_s.
   std::vector<double> actions_deg_s{-50, -25, -15, -5, 0, 5, 15, 25, 50};
   double speed_m_s = 0.2;    ///< forward speed of every action
-  double lookahead_m = 0.5;  ///< the combined angle's look-ahead distance
+  double lookahead_m = 0.5;  ///< the combined angle's look-ahead distance: atan2(xt, lookahead)
 
+  /// How training episodes choose: random (basic), least-visited (optimized), epsilon-greedy.
   ExplorerKind explorer = ExplorerKind::random;
   EpsilonSchedule epsilon{};  ///< used by epsilon-greedy only
 
+  /// Which alpha schedule the update uses; only the matching *_rate field below is read.
   RateKind rate = RateKind::episode_decay;
   ConstantRate constant_rate{0.1};
   /// The seed's hand decay, as we fix it: 0.5 for the first two training episodes, then 0.1
@@ -66,14 +73,18 @@ struct LearnerConfig {
   /// report only says "decreased periodically until it reached 0.1"; every second episode
   /// matches its rhythm of one evaluation per two training runs.
   EpisodeDecayRate decay_rate{0.5, 0.1, 0.1, 2};
+  /// alpha = max(alpha_min, 1 / (1 + n)^omega) for the n-th update of a pair.
   VisitCountRate visit_rate{1.0, 0.0};
 
-  double gamma = 0.0;
+  double gamma = 0.0;  ///< discount in [0, 1]; the seed's basic learner does not bootstrap
+  /// The recovery guard: after recovery_steps consecutive steps in an extreme bin it forces the
+  /// strongest turn back and nothing is learnt from those steps.
   bool recovery_enabled = true;
-  std::size_t recovery_steps = 3;  ///< consecutive extreme-bin steps before the guard acts
+  std::size_t recovery_steps = 3;
 
+  /// centred-bin: the seed's -|4.5 - new bin|; combined-angle: -|angle| / reward_scale_deg.
   RewardKind reward = RewardKind::centred_bin;
-  double reward_scale_deg = 5.0;  ///< combined-angle reward: -|angle| / scale
+  double reward_scale_deg = 5.0;
 
   /// Throws InvalidParameter naming the field (LearnerConfig.<field>) and its value.
   void validate() const {
@@ -117,48 +128,12 @@ struct LearnerConfig {
 
 /// What an episode is, independent of the learner.
 struct EpisodeSettings {
-  double episode_length_m = 4.0;
-  std::size_t max_steps = 300;
-  PassCriterion pass{};
-  bool record_steps = false;
+  double episode_length_m = 4.0;  ///< progress along the path at which an episode terminates
+  std::size_t max_steps = 300;    ///< decisions before an episode is truncated
+  PassCriterion pass{};           ///< when a greedy evaluation counts as driving the path
+  bool record_steps = true;       ///< keep every step in the EpisodeRecord
+  /// The robot's control period (s): with the speed, checks that max_steps can reach the goal.
+  double control_period_s = 0.2;
 };
 
-/// The seed's basic learner: random actions, alpha 0.5 lowered by hand to 0.1, no discount.
-inline LearnerConfig basic_config() {
-  LearnerConfig c;
-  c.name = "basic";
-  c.explorer = ExplorerKind::random;
-  c.rate = RateKind::episode_decay;
-  c.gamma = 0.0;
-  return c;
-}
-
-/// The seed's optimised learner: least-visited action, alpha = 1 / (1 + n), discount 0.5.
-inline LearnerConfig optimized_config() {
-  LearnerConfig c;
-  c.name = "optimized";
-  c.explorer = ExplorerKind::least_visited;
-  c.rate = RateKind::visit_count;
-  c.visit_rate = VisitCountRate{1.0, 0.0};
-  c.gamma = 0.5;
-  return c;
-}
-
-inline std::vector<std::string> learner_names() { return {"basic", "optimized"}; }
-
-/// The configuration called `name`; throws InvalidParameter listing the known names.
-inline LearnerConfig named_learner(std::string_view name) {
-  if (name == "basic") {
-    return basic_config();
-  }
-  if (name == "optimized") {
-    return optimized_config();
-  }
-  std::string known;
-  for (const std::string& n : learner_names()) {
-    known += known.empty() ? n : ", " + n;
-  }
-  detail::throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
-}
-
-}  // namespace qrecover::sim
+}  // namespace qrecover

@@ -1,0 +1,60 @@
+// The named learners: one source of truth for what "basic" and "optimized" mean, used by
+// qrecover-sim, the ROS node, the tests and the benchmarks. A name means one learner everywhere.
+//
+//   qrecover::LearnerConfig c = qrecover::presets::by_name("optimized");  // run-time sizes
+//   qrecover::with_trainer(c, params, [](auto& trainer) { ... });          // with_trainer.hpp
+//   auto trainer = qrecover::presets::optimized_trainer(42);  // fixed 10 x 9: seed_trainers.hpp
+#pragma once
+
+#include "qrecover/config/learner_config.hpp"
+#include "qrecover/error.hpp"
+#include "qrecover/learning/learning_rate.hpp"
+
+#include <fmt/format.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace qrecover::presets {
+
+/// The seed report's basic learner: random actions, alpha 0.5 lowered by hand to 0.1
+/// (LearnerConfig::decay_rate), no discount.
+inline LearnerConfig basic() {
+  LearnerConfig c;
+  c.name = "basic";
+  c.explorer = ExplorerKind::random;
+  c.rate = RateKind::episode_decay;
+  c.gamma = 0.0;
+  return c;
+}
+
+/// The seed report's optimised learner: least-visited action, alpha = 1 / (1 + n), discount 0.5.
+inline LearnerConfig optimized() {
+  LearnerConfig c;
+  c.name = "optimized";
+  c.explorer = ExplorerKind::least_visited;
+  c.rate = RateKind::visit_count;
+  c.visit_rate = VisitCountRate{1.0, 0.0};
+  c.gamma = 0.5;
+  return c;
+}
+
+inline std::vector<std::string> names() { return {"basic", "optimized"}; }
+
+/// The configuration called `name`; throws InvalidParameter listing the known names.
+inline LearnerConfig by_name(std::string_view name) {
+  if (name == "basic") {
+    return basic();
+  }
+  if (name == "optimized") {
+    return optimized();
+  }
+  std::string known;
+  for (const std::string& n : names()) {
+    known += known.empty() ? n : ", " + n;
+  }
+  detail::throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
+}
+
+}  // namespace qrecover::presets

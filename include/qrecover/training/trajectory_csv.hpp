@@ -1,0 +1,29 @@
+// The trajectory CSV that `qrecover-sim train --trajectory-csv` and the ROS node's
+// ~trajectory_csv write and the plot script reads: one row per step of every episode.
+#pragma once
+
+#include "qrecover/training/episode_record.hpp"
+
+#include <fmt/format.h>
+
+#include <iterator>
+#include <string>
+#include <string_view>
+
+namespace qrecover {
+
+inline constexpr std::string_view trajectory_csv_header =
+    "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track\n";
+
+/// Appends the rows of `record`'s steps (t: seconds since the episode began, at `period_s`).
+inline void append_trajectory_csv(std::string& csv, const EpisodeRecord& record, double period_s) {
+  const EpisodeSummary& s = record.summary;
+  for (const StepRecord& r : record.steps) {
+    fmt::format_to(std::back_inserter(csv),
+                   "{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{},{},{},{:.9g}\n", s.index,
+                   to_string(s.mode), r.step, static_cast<double>(r.step + 1) * period_s, r.pose.x,
+                   r.pose.y, r.pose.yaw, r.state, r.action, r.reward, r.cross_track);
+  }
+}
+
+}  // namespace qrecover
