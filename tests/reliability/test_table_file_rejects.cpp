@@ -240,7 +240,7 @@ TEST_CASE("malformed lines and unknown keys are refused") {
   expect_rejected(insert_line(text, "states:", "hyperparameter : 1"), at,
                   "hyperparameter name '' must be non-empty");
   expect_rejected(edit_line(text, "config:", "config:"), line_of(text, "config:"),
-                  "config name must be non-empty");
+                  "config name '' must be non-empty");
   expect_rejected(edit_line(text, "library_version:", "library_version:"),
                   line_of(text, "library_version:"), "library_version must be non-empty");
 }
@@ -264,7 +264,7 @@ TEST_CASE("counts and dimensions must be consistent") {
   expect_rejected(edit_line(text, "action 1:", "action 1: 0.2"), line_of(text, "action 1:"),
                   "action 1: expected 2 numbers");
   expect_rejected(edit_line(text, "bin_edges_rad:", "bin_edges_rad: -0.1 0.1 0.2"),
-                  line_of(text, "bin_edges_rad:"), "states: 6 is not a multiple of it");
+                  line_of(text, "bin_edges_rad:"), "6 states are not a multiple of it");
   expect_rejected(edit_line(text, "bin_edges_rad:", "bin_edges_rad: 0.1 0.1 0.2 0.3 0.4"),
                   line_of(text, "bin_edges_rad:"), "bin edge 1 = 0.1 is not greater than edge 0");
   // Without bin edges the state count is not tied to them.

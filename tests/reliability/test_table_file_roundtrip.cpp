@@ -93,6 +93,22 @@ void require_same_meta(const qrecover::io::TableMeta& a, const qrecover::io::Tab
   }
 }
 
+/// The running meta of a Trainer<> (seed encoder and actions), as a program resuming from a
+/// file would build it.
+qrecover::io::TableMeta trainer_meta(const qrecover::Trainer<>& trainer) {
+  qrecover::io::TableMeta meta;
+  meta.config_name = "optimized";
+  meta.state_count = trainer.table().states();
+  meta.action_count = trainer.table().actions();
+  const auto& edges = trainer.encoder().binner().edges();
+  meta.bin_edges_rad.assign(edges.begin(), edges.end());
+  const auto& commands = trainer.actions().commands();
+  meta.actions.assign(commands.begin(), commands.end());
+  meta.hyperparameters = {{"gamma", "0"}};
+  meta.training_episodes = trainer.training_episodes();
+  return meta;
+}
+
 }  // namespace
 
 TEST_CASE("CRC-32 matches the standard check values") {
@@ -109,7 +125,8 @@ TEST_CASE("a fixed-size seed table round-trips bit for bit, meta included") {
   fill_awkward(table, 11);
   qrecover::io::TableMeta meta = qrecover::testing::example_meta(10, 9);
   meta.state_count = 10;
-  meta.bin_edges_rad = qrecover::io::bin_edges_of(qrecover::seed_binner());
+  const auto binner = qrecover::seed_binner();
+  meta.bin_edges_rad.assign(binner.edges().begin(), binner.edges().end());
   qrecover::io::save_table(file, meta, table);
 
   const auto loaded = qrecover::io::load_table(file);
@@ -147,15 +164,14 @@ TEST_CASE("a table learnt by the trainer resumes exactly") {
   qrecover::Trainer<> trainer(qrecover::TrainerParams{});
   fill_awkward(trainer.table(), 13);
   trainer.set_training_episodes(57);
-  const auto meta = qrecover::io::make_table_meta(trainer, "optimized", {{"gamma", "0"}});
+  const auto meta = trainer_meta(trainer);
   CHECK(meta.bin_edges_rad.size() == 9);
   CHECK(meta.actions.size() == 9);
   qrecover::io::save_table(file, meta, trainer.table());
 
   qrecover::Trainer<> resumed(qrecover::TrainerParams{});
   const auto loaded = qrecover::io::load_table(file);
-  qrecover::io::require_compatible(
-      loaded.meta, qrecover::io::make_table_meta(resumed, "optimized", {{"gamma", "0"}}), file);
+  qrecover::io::require_compatible(loaded.meta, trainer_meta(resumed), file);
   qrecover::io::copy_table(loaded.table, resumed.table());
   resumed.set_training_episodes(loaded.meta.training_episodes);
   require_bit_identical(trainer.table(), resumed.table());
@@ -180,31 +196,31 @@ TEST_CASE("the saver refuses meta that does not describe the table, writing noth
   };
   auto meta = good;
   meta.actions.pop_back();
-  refused(meta, "TableMeta.actions has 2 entries but the table has 3 actions");
+  refused(meta, "the meta lists 2 actions, the table has 3");
   meta = good;
   meta.state_count = 5;
-  refused(meta, "TableMeta.state_count = 5 but the table has 6 states");
+  refused(meta, "the meta says 5 states, the table has 6");
   meta = good;
   meta.action_count = 4;
-  refused(meta, "TableMeta.action_count = 4");
+  refused(meta, "the meta says 4 actions, the table has 3");
   meta = good;
   meta.config_name = "";
-  refused(meta, "TableMeta.config_name");
+  refused(meta, "config name");
   meta = good;
   meta.config_name = "two\nlines";
-  refused(meta, "TableMeta.config_name");
+  refused(meta, "config name");
   meta = good;
   meta.bin_edges_rad = {0.2, 0.1};
-  refused(meta, "TableMeta.bin_edges_rad[1] = 0.1");
+  refused(meta, "bin edge 1 = 0.1 is not greater than edge 0 = 0.2");
   meta = good;
   meta.bin_edges_rad = {std::numeric_limits<double>::quiet_NaN()};
-  refused(meta, "TableMeta.bin_edges_rad[0] = nan");
+  refused(meta, "bin edge 0 = nan is not finite");
   meta = good;
   meta.bin_edges_rad = {0.0, 0.1, 0.2};
-  refused(meta, "6 states are not a multiple of the 4 angle bins");
+  refused(meta, "3 bin edges make 4 angle bins, but 6 states are not a multiple of it");
   meta = good;
   meta.actions[1].angular = std::numeric_limits<double>::infinity();
-  refused(meta, "TableMeta.actions[1] = (0.2, inf) is not finite");
+  refused(meta, "action 1 = (0.2, inf) is not finite");
   meta = good;
   meta.hyperparameters.emplace_back("gamma", "0.9");
   refused(meta, "hyperparameter 'gamma' is given twice");

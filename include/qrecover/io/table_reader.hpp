@@ -1,0 +1,393 @@
+// Reading a table file: parse_table checks every byte of a file held in memory, load_table
+// reads one from disk. The format is described in docs/reliability.md.
+#pragma once
+
+#include "qrecover/io/atomic_file.hpp"
+#include "qrecover/io/crc32.hpp"
+#include "qrecover/io/table_meta.hpp"
+#include "qrecover/io/table_text.hpp"
+#include "qrecover/version.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace qrecover::io {
+
+namespace detail {
+
+struct LineRecord {
+  std::size_t line = 0;
+  std::string_view value;
+};
+
+/// The lines of a file body, by key, with their line numbers for messages and duplicates.
+struct Records {
+  std::map<std::string_view, LineRecord> scalars;
+  std::map<std::string_view, LineRecord> hyperparameters;
+  std::vector<std::pair<std::string_view, LineRecord>> hyperparameter_order;
+  std::map<std::uint64_t, LineRecord> actions;
+  std::map<std::uint64_t, LineRecord> q_rows;
+  std::map<std::uint64_t, LineRecord> visit_rows;
+};
+
+inline constexpr std::string_view scalar_keys[] = {
+    "library_version", "config", "training_episodes", "states", "actions", "bin_edges_rad"};
+
+inline bool is_scalar_key(std::string_view key) {
+  for (const std::string_view k : scalar_keys) {
+    if (k == key) {
+      return true;
+    }
+  }
+  return false;
+}
+
+inline void read_record(std::string_view text, std::size_t line, const std::filesystem::path& file,
+                        Records& records) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string_view::npos) {
+    fail(file, line, fmt::format("expected 'key: value', found '{}'", excerpt(text)));
+  }
+  const std::string_view key = text.substr(0, colon);
+  std::string_view value = text.substr(colon + 1);
+  if (!value.empty()) {
+    if (value.front() != ' ') {
+      fail(file, line, fmt::format("expected a space after '{}:'", excerpt(key)));
+    }
+    value.remove_prefix(1);
+  }
+  const std::size_t space = key.find(' ');
+  const std::string_view word = key.substr(0, space);
+  const std::string_view argument =
+      space == std::string_view::npos ? std::string_view() : key.substr(space + 1);
+
+  auto insert_unique = [&](auto& map, auto map_key, std::string_view shown_key) {
+    const auto [it, inserted] = map.emplace(map_key, LineRecord{line, value});
+    if (!inserted) {
+      fail(file, line,
+           fmt::format("duplicate key '{}' (first given on line {})", excerpt(shown_key),
+                       it->second.line));
+    }
+  };
+  auto index_of = [&](std::string_view what) {
+    if (argument.empty()) {
+      fail(file, line, fmt::format("key '{}' needs an index, e.g. '{} 0:'", word, word));
+    }
+    return parse_count(argument, file, line, fmt::format("{} index", what));
+  };
+
+  if (is_scalar_key(word)) {
+    if (!argument.empty()) {
+      fail(file, line, fmt::format("unknown key '{}'", excerpt(key)));
+    }
+    insert_unique(records.scalars, word, key);
+  } else if (word == "hyperparameter") {  // the name is checked with the meta
+    insert_unique(records.hyperparameters, argument, key);
+    records.hyperparameter_order.emplace_back(argument, LineRecord{line, value});
+  } else if (word == "action") {
+    insert_unique(records.actions, index_of("action"), key);
+  } else if (word == "q") {
+    insert_unique(records.q_rows, index_of("state"), key);
+  } else if (word == "visits") {
+    insert_unique(records.visit_rows, index_of("state"), key);
+  } else {
+    fail(file, line, fmt::format("unknown key '{}'", excerpt(key)));
+  }
+}
+
+inline const LineRecord& require_scalar(const Records& records, std::string_view key,
+                                        const std::filesystem::path& file) {
+  const auto it = records.scalars.find(key);
+  if (it == records.scalars.end()) {
+    fail(file, 0, fmt::format("missing line '{}: ...'", key));
+  }
+  return it->second;
+}
+
+/// Checks that an indexed group holds exactly the indices 0 .. count-1.
+inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::uint64_t count,
+                         std::string_view key, std::string_view count_key,
+                         const std::filesystem::path& file) {
+  for (const auto& [index, record] : rows) {
+    if (index >= count) {
+      fail(file, record.line,
+           fmt::format("'{} {}' is out of range: the file declares {}: {}", key, index, count_key,
+                       count));
+    }
+  }
+  if (rows.size() != count) {  // indices are unique and < count, so some are missing
+    std::uint64_t expected = 0;
+    for (const auto& entry : rows) {
+      if (entry.first != expected) {
+        break;
+      }
+      ++expected;
+    }
+    fail(file, 0,
+         fmt::format("missing line '{} {}: ...' (the file declares {}: {})", key, expected,
+                     count_key, count));
+  }
+}
+
+/// The line of the record a meta problem comes from (0 when no one line is at fault).
+inline std::size_t line_of(const MetaProblem& problem, const Records& records,
+                           std::size_t config_line, std::size_t edges_line) {
+  switch (problem.field) {
+    case MetaField::config_name:
+      return config_line;
+    case MetaField::bin_edges:
+      return edges_line;
+    case MetaField::actions:
+      return records.actions.at(problem.index).line;
+    case MetaField::hyperparameters:
+      return records.hyperparameter_order.at(problem.index).second.line;
+    case MetaField::counts:
+      break;
+  }
+  return 0;
+}
+
+}  // namespace detail
+
+/// Parses and validates a whole table file held in memory; `file` only names it in errors.
+inline LoadedTable parse_table(std::string_view text, const std::filesystem::path& file) {
+  using detail::excerpt;
+  using detail::fail;
+  if (text.empty()) {
+    fail(file, 0, "the file is empty (0 bytes): not a Q-table file");
+  }
+  if (text.size() > table_file_max_bytes) {
+    fail(file, 0, fmt::format("the file is larger than {} bytes", table_file_max_bytes));
+  }
+
+  // 1. The header line says what the file is; nothing else is read from a file that is not ours.
+  const std::string_view first_line = text.substr(0, text.find('\n'));
+  const std::string_view magic_prefix = "qrecover-qtable ";
+  if (first_line.substr(0, magic_prefix.size()) != magic_prefix) {
+    fail(file, 1,
+         fmt::format("not a qrecover Q-table file: the first line should be '{} {}', found '{}'",
+                     table_file_magic, table_file_format_version, excerpt(first_line)));
+  }
+  {
+    const std::string_view version_text = first_line.substr(magic_prefix.size());
+    std::uint64_t version = 0;
+    const char* const end = version_text.data() + version_text.size();
+    const auto [ptr, ec] = std::from_chars(version_text.data(), end, version);
+    if (ec != std::errc() || ptr != end) {
+      fail(file, 1, fmt::format("format version '{}' is not an integer", excerpt(version_text)));
+    }
+    if (version != static_cast<std::uint64_t>(table_file_format_version)) {
+      fail(file, 1,
+           fmt::format("unsupported format version {}: this library ({}) reads version {}", version,
+                       version_string, table_file_format_version));
+    }
+  }
+
+  // 2. Split into lines; only printable ASCII and tabs belong in a table file.
+  std::vector<std::string_view> lines;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      lines.push_back(text.substr(line_start, i - line_start));
+      line_start = i + 1;
+      continue;
+    }
+    const std::size_t line = lines.size() + 1;
+    if (i - line_start >= table_file_max_line_bytes) {
+      fail(file, line, fmt::format("line is longer than {} bytes", table_file_max_line_bytes));
+    }
+    if (c == '\r') {
+      fail(file, line,
+           "carriage return (CR) byte: the file has Windows line endings or was damaged");
+    }
+    if ((c < 0x20 && c != '\t') || c >= 0x7f) {
+      fail(file, line,
+           fmt::format("binary byte 0x{:02x} at byte offset {}: a table file is plain text", c, i));
+    }
+  }
+  const bool ends_with_newline = line_start == text.size();
+  if (!ends_with_newline) {
+    lines.push_back(text.substr(line_start));
+  }
+
+  // 3. The checksum line comes last and covers every byte before it.
+  std::size_t crc_index = lines.size();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].substr(0, 6) == "crc32:") {
+      crc_index = i;
+      break;
+    }
+  }
+  if (crc_index == lines.size()) {
+    fail(file, lines.size(),
+         ends_with_newline
+             ? "truncated: the file ends without its checksum line 'crc32: ...'"
+             : "truncated: the file ends in the middle of a line, without its checksum line");
+  }
+  if (crc_index + 1 != lines.size()) {
+    fail(file, crc_index + 2,
+         fmt::format(
+             "trailing data after the checksum line (line {}): {} more bytes", crc_index + 1,
+             text.size() - static_cast<std::size_t>(lines[crc_index + 1].data() - text.data())));
+  }
+  const std::size_t crc_line = crc_index + 1;
+  const std::string_view crc_text = lines[crc_index];
+  if (!ends_with_newline) {
+    fail(file, crc_line, "truncated: the checksum line has no line end");
+  }
+  std::uint32_t stored_crc = 0;
+  {
+    const std::string_view digits = crc_text.substr(6);
+    bool ok = digits.size() == 9 && digits.front() == ' ';
+    for (std::size_t i = 1; ok && i < digits.size(); ++i) {
+      const char c = digits[i];
+      ok = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+    }
+    if (!ok) {
+      fail(file, crc_line,
+           fmt::format("malformed checksum line '{}': expected 'crc32: ' and 8 lowercase hex "
+                       "digits",
+                       excerpt(crc_text)));
+    }
+    std::from_chars(digits.data() + 1, digits.data() + digits.size(), stored_crc, 16);
+  }
+  const std::string_view body =
+      text.substr(0, static_cast<std::size_t>(crc_text.data() - text.data()));
+  const std::uint32_t actual_crc = crc32(body);
+  if (actual_crc != stored_crc) {
+    fail(file, crc_line,
+         fmt::format("checksum mismatch: the file says {:08x}, its contents give {:08x} (the file "
+                     "is damaged or was edited by hand)",
+                     stored_crc, actual_crc));
+  }
+
+  // 4. The records, each known key exactly once.
+  detail::Records records;
+  for (std::size_t i = 1; i < crc_index; ++i) {
+    const std::string_view line = lines[i];
+    if (line.empty() || line.front() == '#') {
+      continue;
+    }
+    detail::read_record(line, i + 1, file, records);
+  }
+
+  LoadedTable loaded{TableMeta{}, DynamicTable(1, 1)};
+  TableMeta& meta = loaded.meta;
+  {
+    const auto& r = detail::require_scalar(records, "library_version", file);
+    if (r.value.empty() || !detail::is_valid_text_value(r.value)) {
+      fail(file, r.line, "library_version must be non-empty");
+    }
+    meta.library_version = std::string(r.value);
+  }
+  const auto& config_record = detail::require_scalar(records, "config", file);
+  meta.config_name = std::string(config_record.value);
+  {
+    const auto& r = detail::require_scalar(records, "training_episodes", file);
+    meta.training_episodes =
+        static_cast<std::size_t>(detail::parse_count(r.value, file, r.line, "training_episodes"));
+  }
+  const auto& states_record = detail::require_scalar(records, "states", file);
+  const std::uint64_t states =
+      detail::parse_count(states_record.value, file, states_record.line, "states");
+  const auto& actions_record = detail::require_scalar(records, "actions", file);
+  const std::uint64_t actions =
+      detail::parse_count(actions_record.value, file, actions_record.line, "actions");
+  if (states == 0) {
+    fail(file, states_record.line, "states must be >= 1");
+  }
+  if (actions == 0) {
+    fail(file, actions_record.line, "actions must be >= 1");
+  }
+  // Every row must be present before anything is sized from these counts.
+  detail::require_rows(records.actions, actions, "action", "actions", file);
+  detail::require_rows(records.q_rows, states, "q", "states", file);
+  detail::require_rows(records.visit_rows, states, "visits", "states", file);
+  meta.state_count = static_cast<std::size_t>(states);
+  meta.action_count = static_cast<std::size_t>(actions);
+
+  const auto& edges_record = detail::require_scalar(records, "bin_edges_rad", file);
+  for (const std::string_view token : detail::split_blanks(edges_record.value)) {
+    meta.bin_edges_rad.push_back(detail::parse_finite(
+        token, file, edges_record.line, fmt::format("bin edge {}", meta.bin_edges_rad.size())));
+  }
+  for (const auto& [name, record] : records.hyperparameter_order) {
+    meta.hyperparameters.emplace_back(std::string(name), std::string(record.value));
+  }
+  for (const auto& [index, record] : records.actions) {
+    const auto tokens = detail::split_blanks(record.value);
+    if (tokens.size() != 2) {
+      fail(file, record.line,
+           fmt::format("action {}: expected 2 numbers (linear m/s, angular rad/s), found {}", index,
+                       tokens.size()));
+    }
+    meta.actions.push_back(VelocityCommand{
+        detail::parse_finite(tokens[0], file, record.line, fmt::format("action {} linear", index)),
+        detail::parse_finite(tokens[1], file, record.line,
+                             fmt::format("action {} angular", index))});
+  }
+  if (const std::optional<MetaProblem> problem =
+          find_meta_problem(meta, meta.state_count, meta.action_count)) {
+    fail(file, detail::line_of(*problem, records, config_record.line, edges_record.line),
+         problem->cause);
+  }
+
+  // Rows: count the numbers on every line first, so a bad count never sizes an allocation.
+  std::vector<std::vector<std::string_view>> q_tokens;
+  std::vector<std::vector<std::string_view>> visit_tokens;
+  q_tokens.reserve(records.q_rows.size());
+  visit_tokens.reserve(records.visit_rows.size());
+  auto collect = [&](const std::map<std::uint64_t, detail::LineRecord>& rows, std::string_view key,
+                     std::string_view what, std::vector<std::vector<std::string_view>>& out) {
+    for (const auto& [index, record] : rows) {
+      out.push_back(detail::split_blanks(record.value));
+      if (out.back().size() != actions) {
+        fail(file, record.line,
+             fmt::format("{} {}: expected {} {} (actions: {}), found {}", key, index, actions, what,
+                         actions, out.back().size()));
+      }
+    }
+  };
+  collect(records.q_rows, "q", "values", q_tokens);
+  collect(records.visit_rows, "visits", "counts", visit_tokens);
+
+  loaded.table = DynamicTable(meta.state_count, meta.action_count);
+  for (std::size_t s = 0; s < meta.state_count; ++s) {
+    const std::size_t q_line = records.q_rows.at(s).line;
+    const std::size_t visits_line = records.visit_rows.at(s).line;
+    for (std::size_t a = 0; a < meta.action_count; ++a) {
+      loaded.table.set_value(
+          s, a, detail::parse_finite(q_tokens[s][a], file, q_line, fmt::format("Q({}, {})", s, a)));
+      loaded.table.set_visits(s, a,
+                              detail::parse_count(visit_tokens[s][a], file, visits_line,
+                                                  fmt::format("visit count ({}, {})", s, a)));
+    }
+  }
+  return loaded;
+}
+
+/// Reads and validates a table file. Throws TableFileError naming the file, the line and the
+/// cause; the file is only read.
+inline LoadedTable load_table(const std::filesystem::path& file) {
+  std::string text;
+  try {
+    text = read_file(file, table_file_max_bytes);
+  } catch (const FileError& e) {
+    throw TableFileError(e.file(), e.line(), e.cause());
+  }
+  return parse_table(text, file);
+}
+
+}  // namespace qrecover::io
