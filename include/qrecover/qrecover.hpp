@@ -1,4 +1,4 @@
-// The one include a user needs.
+// The core: everything but file I/O, which is opt-in through qrecover/io.hpp.
 #pragma once
 
 #include "qrecover/version.hpp"
@@ -34,9 +34,5 @@
 #include "qrecover/training/episode_record.hpp"
 #include "qrecover/training/session.hpp"
 #include "qrecover/training/trainer.hpp"
-
-#include "qrecover/io/atomic_file.hpp"
-#include "qrecover/io/crc32.hpp"
-#include "qrecover/io/table_file.hpp"
 
 #include "qrecover/seed.hpp"

@@ -44,3 +44,14 @@ endfunction()
 if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.19)
   cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL qrecover_add_cli_reliability_test)
 endif()
+
+# The core header alone, compiled with only -I include (and the generated version header in the
+# build tree), Eigen and fmt: it must not see <fcntl.h>, <unistd.h> or <filesystem>.
+add_test(NAME reliability.umbrella_is_lean
+         COMMAND "${CMAKE_CXX_COMPILER}" -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror
+                 "-I${PROJECT_SOURCE_DIR}/include" "-I${PROJECT_BINARY_DIR}/include"
+                 "-I$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
+                 "-I$<JOIN:$<TARGET_PROPERTY:fmt::fmt,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
+                 "${CMAKE_CURRENT_SOURCE_DIR}/umbrella_is_lean.cpp"
+         COMMAND_EXPAND_LISTS)
+set_tests_properties(reliability.umbrella_is_lean PROPERTIES LABELS "reliability")

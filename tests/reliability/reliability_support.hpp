@@ -1,6 +1,7 @@
 // Shared helpers of the reliability tests: scratch directories and small example tables.
 #pragma once
 
+#include "qrecover/io.hpp"
 #include "qrecover/qrecover.hpp"
 
 #include <sys/wait.h>
