@@ -1,31 +1,52 @@
-// A child process saves new versions of a table in a loop and is killed with SIGKILL at random
-// moments; after every kill the file must load and hold the version the child last reported
-// saved, or the one after it (saved, killed before it could report), in full.
+// A save stopped at each of its steps (io::SaveStep), by _exit as a crash would stop it or by an
+// exception, leaves the file byte-identical to the old one or to the complete new one, and the
+// file loads. Which one is known exactly: the old bytes until the rename, the new ones after.
 #include "reliability_support.hpp"
 
 #include <catch2/catch.hpp>
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdint>
-#include <iostream>
 #include <string>
+#include <vector>
+
+using qrecover::io::SaveStep;
+using qrecover::testing::run_in_child;
+using qrecover::testing::ScratchDir;
+using qrecover::testing::slurp;
 
 namespace {
 
-constexpr std::size_t states = 400;
-constexpr std::size_t actions = 9;
+constexpr SaveStep all_steps[] = {SaveStep::temp_created, SaveStep::partly_written,
+                                  SaveStep::written,      SaveStep::synced,
+                                  SaveStep::renamed,      SaveStep::directory_synced};
+constexpr int stopped_exit_code = 42;
 
-/// Version v of the table: every entry depends on v, so a mix of two versions is detected.
+const char* name_of(SaveStep step) {
+  switch (step) {
+    case SaveStep::temp_created:
+      return "temp_created";
+    case SaveStep::partly_written:
+      return "partly_written";
+    case SaveStep::written:
+      return "written";
+    case SaveStep::synced:
+      return "synced";
+    case SaveStep::renamed:
+      return "renamed";
+    case SaveStep::directory_synced:
+      return "directory_synced";
+  }
+  return "?";
+}
+
+/// Version v of a table file: every entry and the episode count depend on v.
 qrecover::io::DynamicTable version_table(std::uint64_t v) {
-  qrecover::io::DynamicTable table(states, actions);
-  for (std::size_t s = 0; s < states; ++s) {
-    for (std::size_t a = 0; a < actions; ++a) {
-      table.set_value(s, a, static_cast<double>(v) * 1000.0 + static_cast<double>(s) + a / 64.0);
+  qrecover::io::DynamicTable table(6, 3);
+  for (std::size_t s = 0; s < table.states(); ++s) {
+    for (std::size_t a = 0; a < table.actions(); ++a) {
+      table.set_value(s, a, static_cast<double>(v) * 1000.0 + static_cast<double>(s) + a / 8.0);
       table.set_visits(s, a, v + s + a);
     }
   }
@@ -33,8 +54,7 @@ qrecover::io::DynamicTable version_table(std::uint64_t v) {
 }
 
 qrecover::io::TableMeta version_meta(std::uint64_t v) {
-  auto meta = qrecover::testing::example_meta(4, actions);
-  meta.state_count = states;
+  auto meta = qrecover::testing::example_meta(2, 3);
   meta.training_episodes = static_cast<std::size_t>(v);
   return meta;
 }
@@ -43,102 +63,118 @@ void save_version(const std::filesystem::path& file, std::uint64_t v) {
   qrecover::io::save_table(file, version_meta(v), version_table(v));
 }
 
-/// The loaded file's version, after checking that all of it belongs to that one version.
-std::uint64_t loaded_version(const std::filesystem::path& file) {
-  const auto loaded = qrecover::io::load_table(file);
-  const std::uint64_t v = loaded.meta.training_episodes;
-  const auto expected = version_table(v);
-  REQUIRE(loaded.table.states() == states);
-  REQUIRE(loaded.table.values() == expected.values());
-  REQUIRE(loaded.table.visit_counts() == expected.visit_counts());
-  return v;
+// The hooks are plain functions (the seam is a function pointer), so they read globals.
+SaveStep stop_at = SaveStep::temp_created;
+std::vector<SaveStep> steps_seen;
+
+void exit_at_stop(SaveStep step) {
+  if (step == stop_at) {
+    ::_exit(stopped_exit_code);  // no destructors, no cleanup: like a kill
+  }
 }
 
-void sleep_for_microseconds(double us) {
-  const auto ns = static_cast<long>(us * 1000.0);
-  ::timespec t{ns / 1000000000L, ns % 1000000000L};
-  while (::nanosleep(&t, &t) != 0) {
+struct SimulatedFailure {};
+
+void throw_at_stop(SaveStep step) {
+  if (step == stop_at) {
+    throw SimulatedFailure{};
   }
+}
+
+void record_step(SaveStep step) { steps_seen.push_back(step); }
+
+bool renamed_by(SaveStep step) {
+  return step == SaveStep::renamed || step == SaveStep::directory_synced;
+}
+
+/// The files in `dir` other than `file` (temporaries a stopped save left behind).
+std::vector<std::filesystem::path> others_in(const std::filesystem::path& dir,
+                                             const std::filesystem::path& file) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path() != file) {
+      out.push_back(entry.path());
+    }
+  }
+  return out;
 }
 
 }  // namespace
 
-TEST_CASE("SIGKILL at random moments during repeated saves never leaves the file unloadable") {
-  qrecover::testing::ScratchDir dir;
-  const auto file = dir / "table.qtable";
-  save_version(file, 0);
+TEST_CASE("a save passes through every step, in order") {
+  ScratchDir dir;
+  steps_seen.clear();
+  qrecover::io::save_step_hook = record_step;
+  save_version(dir / "table.qtable", 1);
+  qrecover::io::save_step_hook = nullptr;
+  CHECK(steps_seen == std::vector<SaveStep>(std::begin(all_steps), std::end(all_steps)));
+}
 
-  // Kill delays range over a few save durations, so kills land before, in and between saves.
-  const auto t0 = std::chrono::steady_clock::now();
-  for (std::uint64_t v = 1; v <= 5; ++v) {
-    save_version(file, v);
+TEST_CASE("a crash at any step of a save leaves the old file or the complete new one") {
+  for (const SaveStep step : all_steps) {
+    INFO("crash (_exit) at step " << name_of(step));
+    ScratchDir dir;
+    const auto file = dir / "table.qtable";
+    save_version(file, 1);
+    const std::string old_bytes = slurp(file);
+    const std::string new_bytes = qrecover::io::format_table(version_meta(2), version_table(2));
+    REQUIRE(old_bytes != new_bytes);
+
+    const auto child = run_in_child([&](std::string&) {
+      stop_at = step;
+      qrecover::io::save_step_hook = exit_at_stop;
+      save_version(file, 2);
+      return 1;  // the save finished without reaching `step`
+    });
+    INFO(child.message);
+    REQUIRE(child.exited_with(stopped_exit_code));
+
+    CHECK(slurp(file) == (renamed_by(step) ? new_bytes : old_bytes));
+    CHECK(qrecover::io::load_table(file).meta.training_episodes == (renamed_by(step) ? 2U : 1U));
+
+    // Before the rename the temporary is left behind; it is never the file that is loaded, and
+    // once fully written it is the complete new table (docs/reliability.md, recovering by hand).
+    const auto left = others_in(dir.path(), file);
+    CHECK(left.size() == (renamed_by(step) ? 0U : 1U));
+    for (const auto& temporary : left) {
+      const std::string held = slurp(temporary);
+      if (step == SaveStep::written || step == SaveStep::synced) {
+        CHECK(held == new_bytes);
+        CHECK_NOTHROW(qrecover::io::load_table(temporary));
+      } else {
+        CHECK(held.size() < new_bytes.size());
+        CHECK(new_bytes.compare(0, held.size(), held) == 0);
+        CHECK_THROWS_AS(qrecover::io::load_table(temporary), qrecover::io::TableFileError);
+      }
+    }
   }
-  const double save_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-      5.0;
-  std::uint64_t current = loaded_version(file);
-  REQUIRE(current == 5);
+}
 
-  constexpr int kills = 250;
-  qrecover::Rng rng(2024);
-  int found_previous = 0;
-  int found_next = 0;
-  int left_temporaries = 0;
-  for (int round = 0; round < kills; ++round) {
-    int fds[2];
-    REQUIRE(::pipe(fds) == 0);
-    const std::uint64_t first = current + 1;
-    const ::pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      ::close(fds[0]);
+TEST_CASE("a save that fails at any step removes its temporary and leaves a loadable file") {
+  for (const SaveStep step : all_steps) {
+    INFO("exception at step " << name_of(step));
+    ScratchDir dir;
+    const auto file = dir / "table.qtable";
+    save_version(file, 1);
+    const std::string old_bytes = slurp(file);
+    const std::string new_bytes = qrecover::io::format_table(version_meta(2), version_table(2));
+
+    const auto child = run_in_child([&](std::string& message) {
+      stop_at = step;
+      qrecover::io::save_step_hook = throw_at_stop;
       try {
-        for (std::uint64_t v = first;; ++v) {
-          save_version(file, v);
-          // Reported only once save_table has returned: then v is on disk for sure.
-          if (::write(fds[1], &v, sizeof v) != static_cast<::ssize_t>(sizeof v)) {
-            ::_exit(3);
-          }
-        }
-      } catch (...) {
-        ::_exit(4);  // never return into Catch from the child
+        save_version(file, 2);
+      } catch (const SimulatedFailure&) {
+        return stopped_exit_code;
       }
-    }
-    ::close(fds[1]);
-    sleep_for_microseconds(qrecover::uniform01(rng) * 3.0 * save_us);
-    REQUIRE(::kill(pid, SIGKILL) == 0);
-    int status = 0;
-    REQUIRE(::waitpid(pid, &status, 0) == pid);
-    REQUIRE(WIFSIGNALED(status));
+      message = "the save finished without reaching the step";
+      return 1;
+    });
+    INFO(child.message);
+    REQUIRE(child.exited_with(stopped_exit_code));
 
-    std::uint64_t reported = current;
-    std::uint64_t v = 0;
-    while (::read(fds[0], &v, sizeof v) == static_cast<::ssize_t>(sizeof v)) {
-      reported = v;
-    }
-    ::close(fds[0]);
-
-    INFO("round " << round << ": child last reported version " << reported);
-    std::uint64_t on_disk = 0;
-    REQUIRE_NOTHROW(on_disk = loaded_version(file));
-    REQUIRE((on_disk == reported || on_disk == reported + 1));
-    (on_disk == reported ? found_previous : found_next) += 1;
-    current = on_disk;
-
-    // A kill between creating the temporary file and renaming it leaves the temporary behind;
-    // it is never read, and removing it is safe.
-    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
-      if (entry.path() != file) {
-        ++left_temporaries;
-        std::filesystem::remove(entry.path());
-      }
-    }
+    CHECK(slurp(file) == (renamed_by(step) ? new_bytes : old_bytes));
+    CHECK_NOTHROW(qrecover::io::load_table(file));
+    CHECK(others_in(dir.path(), file).empty());
   }
-  std::cout << "crash test: " << kills << " kills, one save ~" << static_cast<long>(save_us)
-            << " us; file held the last reported version " << found_previous
-            << " times, the next one " << found_next << " times; " << left_temporaries
-            << " kills landed inside a save (temporary file left)\n";
-  CHECK(found_previous + found_next == kills);
-  // If no kill ever hit a save in progress, the test proved nothing: make that visible.
-  CHECK(left_temporaries > 0);
 }

@@ -4,12 +4,20 @@
 // renames it over the target and fsyncs the directory. rename() is atomic on POSIX file
 // systems, so at any instant (a kill, a power cut after the fsyncs) the target holds either
 // its old bytes or the new ones. On any error the target is untouched, the temporary file
-// is removed and a FileError names the file and the system's reason.
+// is removed and a FileError names the file and the system's reason. POSIX only.
 #pragma once
 
 #include "qrecover/error.hpp"
 
 #include <fmt/format.h>
+
+#if !defined(__unix__) && !defined(__APPLE__)
+#error "qrecover/io needs POSIX (open, fsync, rename, link): qrecover targets POSIX robots"
+#endif
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
@@ -19,16 +27,6 @@
 #include <string_view>
 #include <system_error>
 #include <utility>
-
-#if defined(__unix__) || defined(__APPLE__)
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-#define QRECOVER_IO_POSIX 1
-#else
-#include <fstream>
-#include <iterator>
-#endif
 
 namespace qrecover::io {
 
@@ -59,7 +57,28 @@ private:
   std::string cause_;
 };
 
+/// The steps of write_file_atomically (and, up to `synced`, of backup_file), in order.
+enum class SaveStep {
+  temp_created,    ///< the temporary file exists, empty
+  partly_written,  ///< the first half of the bytes is written
+  written,         ///< all bytes written, not yet fsynced
+  synced,          ///< the temporary file is fsynced and closed
+  renamed,         ///< renamed over the target, directory not yet fsynced
+  directory_synced,
+};
+
+/// Test seam: when set, called after each SaveStep, so that a test can throw or _exit there to
+/// see what a crash at that point leaves on disk. Null (do nothing) in real programs; tests
+/// that set it run the save in a forked child.
+inline void (*save_step_hook)(SaveStep) = nullptr;
+
 namespace detail {
+
+inline void reached(SaveStep step) {
+  if (save_step_hook != nullptr) {
+    save_step_hook(step);
+  }
+}
 
 inline std::string errno_text(int error) {
   return fmt::format("{} (errno {})", std::generic_category().message(error), error);
@@ -80,8 +99,6 @@ inline std::filesystem::path resolve_link(const std::filesystem::path& file) {
   }
   return file;
 }
-
-#if defined(QRECOVER_IO_POSIX)
 
 class UniqueFd {
 public:
@@ -180,21 +197,30 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
                     fmt::format("cannot {} temporary file '{}': {}; the existing file is unchanged",
                                 step, temp.path().string(), errno_text(error)));
   };
+  reached(SaveStep::temp_created);
   // Keep the permissions of the file being replaced (best effort: a failure only means the
   // new file gets the default ones).
   struct ::stat old_status {};
   if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0) {
     (void)::fchmod(temp.fd(), old_status.st_mode & 07777);
   }
-  if (const int error = write_all(temp.fd(), bytes); error != 0) {
+  // Two writes, so that a test can stop a save between them (see SaveStep).
+  const std::size_t half = bytes.size() / 2;
+  if (const int error = write_all(temp.fd(), bytes.substr(0, half)); error != 0) {
     fail("write", error);
   }
+  reached(SaveStep::partly_written);
+  if (const int error = write_all(temp.fd(), bytes.substr(half)); error != 0) {
+    fail("write", error);
+  }
+  reached(SaveStep::written);
   if (::fsync(temp.fd()) != 0) {
     fail("flush (fsync)", errno);
   }
   if (temp.close() != 0) {
     fail("close", errno);
   }
+  reached(SaveStep::synced);
 }
 
 /// Makes a rename or link in `dir` durable. File systems that cannot sync a directory
@@ -217,13 +243,10 @@ inline void sync_directory(const std::filesystem::path& dir,
   }
 }
 
-#endif  // QRECOVER_IO_POSIX
-
 }  // namespace detail
 
 /// Reads a whole file; refuses directories and files larger than `max_bytes`.
 inline std::string read_file(const std::filesystem::path& file, std::size_t max_bytes) {
-#if defined(QRECOVER_IO_POSIX)
   detail::UniqueFd fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) {
     throw FileError(file, 0, fmt::format("cannot open: {}", detail::errno_text(errno)));
@@ -253,31 +276,12 @@ inline std::string read_file(const std::filesystem::path& file, std::size_t max_
     }
     bytes.append(buffer, static_cast<std::size_t>(n));
   }
-#else
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) {
-    throw FileError(file, 0, "is a directory, not a file");
-  }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw FileError(file, 0, "cannot open");
-  }
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    throw FileError(file, 0, "cannot read");
-  }
-  if (bytes.size() > max_bytes) {
-    throw FileError(file, 0, fmt::format("is larger than {} bytes", max_bytes));
-  }
-  return bytes;
-#endif
 }
 
 /// Replaces `file` with `bytes` atomically and durably (see the top of this header).
 /// Throws FileError; then `file` is exactly as it was.
 inline void write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
   const std::filesystem::path target = detail::resolve_link(file);
-#if defined(QRECOVER_IO_POSIX)
   detail::TempFile temp(target, file);
   detail::fill_temp_file(temp, bytes, target.string(), file);
   if (::rename(temp.path().c_str(), target.c_str()) != 0) {
@@ -288,26 +292,9 @@ inline void write_file_atomically(const std::filesystem::path& file, std::string
                                 temp.path().string(), detail::errno_text(error)));
   }
   temp.release();
+  detail::reached(SaveStep::renamed);
   detail::sync_directory(detail::directory_of(target), file, "saved");
-#else
-  const std::filesystem::path temp = target.string() + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw FileError(file, 0, "cannot write the temporary file; the existing file is unchanged");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw FileError(file, 0, "cannot rename the temporary file over it; it is unchanged");
-  }
-#endif
+  detail::reached(SaveStep::directory_synced);
 }
 
 /// Keeps a copy of `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when
@@ -318,7 +305,6 @@ inline std::filesystem::path backup_file(const std::filesystem::path& file) {
   const std::string bytes = read_file(file, std::string::npos / 2);
   const std::filesystem::path target = detail::resolve_link(file);
   constexpr int max_backups = 1000;
-#if defined(QRECOVER_IO_POSIX)
   detail::TempFile temp(target, file);
   detail::fill_temp_file(temp, bytes, target.string(), file);
   for (int n = 0; n < max_backups; ++n) {
@@ -352,17 +338,6 @@ inline std::filesystem::path backup_file(const std::filesystem::path& file) {
         file, 0,
         fmt::format("cannot create backup '{}': {}", backup.string(), detail::errno_text(errno)));
   }
-#else
-  for (int n = 0; n < max_backups; ++n) {
-    const std::filesystem::path backup =
-        n == 0 ? std::filesystem::path(target.string() + ".bak")
-               : std::filesystem::path(fmt::format("{}.bak.{}", target.string(), n));
-    if (!std::filesystem::exists(backup)) {
-      write_file_atomically(backup, bytes);
-      return backup;
-    }
-  }
-#endif
   throw FileError(file, 0,
                   fmt::format("cannot create a backup: {}.bak and {}.bak.1 .. .{} all exist",
                               target.string(), target.string(), max_backups - 1));
