@@ -158,12 +158,8 @@ inline std::size_t line_of(const MetaProblem& problem, const Records& records,
   return 0;
 }
 
-}  // namespace detail
-
-/// Parses and validates a whole table file held in memory; `file` only names it in errors.
-inline LoadedTable parse_table(std::string_view text, const std::filesystem::path& file) {
-  using detail::excerpt;
-  using detail::fail;
+/// 1. The first line says what the file is; nothing else is read from a file that is not ours.
+inline void check_first_line(std::string_view text, const std::filesystem::path& file) {
   if (text.empty()) {
     fail(file, 0, "the file is empty (0 bytes): not a Q-table file");
   }
@@ -171,7 +167,6 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
     fail(file, 0, fmt::format("the file is larger than {} bytes", table_file_max_bytes));
   }
 
-  // 1. The header line says what the file is; nothing else is read from a file that is not ours.
   const std::string_view first_line = text.substr(0, text.find('\n'));
   const std::string_view magic_prefix = "qrecover-qtable ";
   if (first_line.substr(0, magic_prefix.size()) != magic_prefix) {
@@ -193,9 +188,17 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
                        version_string, table_file_format_version));
     }
   }
+}
 
-  // 2. Split into lines; only printable ASCII and tabs belong in a table file.
+struct Lines {
   std::vector<std::string_view> lines;
+  bool ends_with_newline = false;
+};
+
+/// 2. The lines; only printable ASCII and tabs belong in a table file.
+inline Lines split_lines(std::string_view text, const std::filesystem::path& file) {
+  Lines out;
+  std::vector<std::string_view>& lines = out.lines;
   std::size_t line_start = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
@@ -217,12 +220,19 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
            fmt::format("binary byte 0x{:02x} at byte offset {}: a table file is plain text", c, i));
     }
   }
-  const bool ends_with_newline = line_start == text.size();
-  if (!ends_with_newline) {
+  out.ends_with_newline = line_start == text.size();
+  if (!out.ends_with_newline) {
     lines.push_back(text.substr(line_start));
   }
 
-  // 3. The checksum line comes last and covers every byte before it.
+  return out;
+}
+
+/// 3. The checksum line comes last and covers every byte before it; returns its index.
+inline std::size_t check_checksum(std::string_view text, const Lines& split,
+                                  const std::filesystem::path& file) {
+  const std::vector<std::string_view>& lines = split.lines;
+  const bool ends_with_newline = split.ends_with_newline;
   std::size_t crc_index = lines.size();
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (lines[i].substr(0, 6) == "crc32:") {
@@ -273,38 +283,46 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
                      stored_crc, actual_crc));
   }
 
-  // 4. The records, each known key exactly once.
-  detail::Records records;
+  return crc_index;
+}
+
+/// 4. The records between the first line and the checksum, each known key exactly once.
+inline Records read_records(const std::vector<std::string_view>& lines, std::size_t crc_index,
+                            const std::filesystem::path& file) {
+  Records records;
   for (std::size_t i = 1; i < crc_index; ++i) {
     const std::string_view line = lines[i];
     if (line.empty() || line.front() == '#') {
       continue;
     }
-    detail::read_record(line, i + 1, file, records);
+    read_record(line, i + 1, file, records);
   }
 
-  LoadedTable loaded{TableMeta{}, DynamicTable(1, 1)};
-  TableMeta& meta = loaded.meta;
+  return records;
+}
+
+/// 5. What the table means, checked against the rules every meta keeps.
+inline TableMeta read_meta(const Records& records, const std::filesystem::path& file) {
+  TableMeta meta;
   {
-    const auto& r = detail::require_scalar(records, "library_version", file);
-    if (r.value.empty() || !detail::is_valid_text_value(r.value)) {
+    const auto& r = require_scalar(records, "library_version", file);
+    if (r.value.empty() || !is_valid_text_value(r.value)) {
       fail(file, r.line, "library_version must be non-empty");
     }
     meta.library_version = std::string(r.value);
   }
-  const auto& config_record = detail::require_scalar(records, "config", file);
+  const auto& config_record = require_scalar(records, "config", file);
   meta.config_name = std::string(config_record.value);
   {
-    const auto& r = detail::require_scalar(records, "training_episodes", file);
+    const auto& r = require_scalar(records, "training_episodes", file);
     meta.training_episodes =
-        static_cast<std::size_t>(detail::parse_count(r.value, file, r.line, "training_episodes"));
+        static_cast<std::size_t>(parse_count(r.value, file, r.line, "training_episodes"));
   }
-  const auto& states_record = detail::require_scalar(records, "states", file);
-  const std::uint64_t states =
-      detail::parse_count(states_record.value, file, states_record.line, "states");
-  const auto& actions_record = detail::require_scalar(records, "actions", file);
+  const auto& states_record = require_scalar(records, "states", file);
+  const std::uint64_t states = parse_count(states_record.value, file, states_record.line, "states");
+  const auto& actions_record = require_scalar(records, "actions", file);
   const std::uint64_t actions =
-      detail::parse_count(actions_record.value, file, actions_record.line, "actions");
+      parse_count(actions_record.value, file, actions_record.line, "actions");
   if (states == 0) {
     fail(file, states_record.line, "states must be >= 1");
   }
@@ -312,70 +330,87 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
     fail(file, actions_record.line, "actions must be >= 1");
   }
   // Every row must be present before anything is sized from these counts.
-  detail::require_rows(records.actions, actions, "action", "actions", file);
-  detail::require_rows(records.q_rows, states, "q", "states", file);
-  detail::require_rows(records.visit_rows, states, "visits", "states", file);
+  require_rows(records.actions, actions, "action", "actions", file);
+  require_rows(records.q_rows, states, "q", "states", file);
+  require_rows(records.visit_rows, states, "visits", "states", file);
   meta.state_count = static_cast<std::size_t>(states);
   meta.action_count = static_cast<std::size_t>(actions);
 
-  const auto& edges_record = detail::require_scalar(records, "bin_edges_rad", file);
-  for (const std::string_view token : detail::split_blanks(edges_record.value)) {
-    meta.bin_edges_rad.push_back(detail::parse_finite(
+  const auto& edges_record = require_scalar(records, "bin_edges_rad", file);
+  for (const std::string_view token : split_blanks(edges_record.value)) {
+    meta.bin_edges_rad.push_back(parse_finite(
         token, file, edges_record.line, fmt::format("bin edge {}", meta.bin_edges_rad.size())));
   }
   for (const auto& [name, record] : records.hyperparameter_order) {
     meta.hyperparameters.emplace_back(std::string(name), std::string(record.value));
   }
   for (const auto& [index, record] : records.actions) {
-    const auto tokens = detail::split_blanks(record.value);
+    const auto tokens = split_blanks(record.value);
     if (tokens.size() != 2) {
       fail(file, record.line,
            fmt::format("action {}: expected 2 numbers (linear m/s, angular rad/s), found {}", index,
                        tokens.size()));
     }
     meta.actions.push_back(VelocityCommand{
-        detail::parse_finite(tokens[0], file, record.line, fmt::format("action {} linear", index)),
-        detail::parse_finite(tokens[1], file, record.line,
-                             fmt::format("action {} angular", index))});
+        parse_finite(tokens[0], file, record.line, fmt::format("action {} linear", index)),
+        parse_finite(tokens[1], file, record.line, fmt::format("action {} angular", index))});
   }
   if (const std::optional<MetaProblem> problem =
           find_meta_problem(meta, meta.state_count, meta.action_count)) {
-    fail(file, detail::line_of(*problem, records, config_record.line, edges_record.line),
-         problem->cause);
+    fail(file, line_of(*problem, records, config_record.line, edges_record.line), problem->cause);
   }
 
+  return meta;
+}
+
+/// 6. The Q values and visit counts.
+inline DynamicTable read_rows(const Records& records, const TableMeta& meta,
+                              const std::filesystem::path& file) {
   // Rows: count the numbers on every line first, so a bad count never sizes an allocation.
   std::vector<std::vector<std::string_view>> q_tokens;
   std::vector<std::vector<std::string_view>> visit_tokens;
   q_tokens.reserve(records.q_rows.size());
   visit_tokens.reserve(records.visit_rows.size());
-  auto collect = [&](const std::map<std::uint64_t, detail::LineRecord>& rows, std::string_view key,
+  auto collect = [&](const std::map<std::uint64_t, LineRecord>& rows, std::string_view key,
                      std::string_view what, std::vector<std::vector<std::string_view>>& out) {
     for (const auto& [index, record] : rows) {
-      out.push_back(detail::split_blanks(record.value));
-      if (out.back().size() != actions) {
+      out.push_back(split_blanks(record.value));
+      if (out.back().size() != meta.action_count) {
         fail(file, record.line,
-             fmt::format("{} {}: expected {} {} (actions: {}), found {}", key, index, actions, what,
-                         actions, out.back().size()));
+             fmt::format("{} {}: expected {} {} (actions: {}), found {}", key, index,
+                         meta.action_count, what, meta.action_count, out.back().size()));
       }
     }
   };
   collect(records.q_rows, "q", "values", q_tokens);
   collect(records.visit_rows, "visits", "counts", visit_tokens);
 
-  loaded.table = DynamicTable(meta.state_count, meta.action_count);
+  DynamicTable table(meta.state_count, meta.action_count);
   for (std::size_t s = 0; s < meta.state_count; ++s) {
     const std::size_t q_line = records.q_rows.at(s).line;
     const std::size_t visits_line = records.visit_rows.at(s).line;
     for (std::size_t a = 0; a < meta.action_count; ++a) {
-      loaded.table.set_value(
-          s, a, detail::parse_finite(q_tokens[s][a], file, q_line, fmt::format("Q({}, {})", s, a)));
-      loaded.table.set_visits(s, a,
-                              detail::parse_count(visit_tokens[s][a], file, visits_line,
-                                                  fmt::format("visit count ({}, {})", s, a)));
+      table.set_value(s, a,
+                      parse_finite(q_tokens[s][a], file, q_line, fmt::format("Q({}, {})", s, a)));
+      table.set_visits(s, a,
+                       parse_count(visit_tokens[s][a], file, visits_line,
+                                   fmt::format("visit count ({}, {})", s, a)));
     }
   }
-  return loaded;
+  return table;
+}
+
+}  // namespace detail
+
+/// Parses and validates a whole table file held in memory; `file` only names it in errors.
+inline LoadedTable parse_table(std::string_view text, const std::filesystem::path& file) {
+  detail::check_first_line(text, file);
+  const detail::Lines lines = detail::split_lines(text, file);
+  const std::size_t crc_index = detail::check_checksum(text, lines, file);
+  const detail::Records records = detail::read_records(lines.lines, crc_index, file);
+  TableMeta meta = detail::read_meta(records, file);
+  DynamicTable table = detail::read_rows(records, meta, file);
+  return LoadedTable{std::move(meta), std::move(table)};
 }
 
 /// Reads and validates a table file. Throws TableFileError naming the file, the line and the
