@@ -178,3 +178,28 @@ TEST_CASE("a save that fails at any step removes its temporary and leaves a load
     CHECK(others_in(dir.path(), file).empty());
   }
 }
+
+TEST_CASE("a crash at any step of a backup leaves the file as it was and no partial backup") {
+  for (const SaveStep step :
+       {SaveStep::temp_created, SaveStep::partly_written, SaveStep::written, SaveStep::synced}) {
+    INFO("crash (_exit) at step " << name_of(step));
+    ScratchDir dir;
+    const auto file = dir / "table.qtable";
+    save_version(file, 1);
+    const std::string old_bytes = slurp(file);
+
+    const auto child = run_in_child([&](std::string&) {
+      stop_at = step;
+      qrecover::io::save_step_hook = exit_at_stop;
+      (void)qrecover::io::backup_file(file);
+      return 1;  // the backup finished without reaching `step`
+    });
+    INFO(child.message);
+    REQUIRE(child.exited_with(stopped_exit_code));
+    CHECK(slurp(file) == old_bytes);
+    CHECK_FALSE(std::filesystem::exists(dir / "table.qtable.bak"));
+    // The next backup still gets the first name and the whole file.
+    CHECK(qrecover::io::backup_file(file) == dir / "table.qtable.bak");
+    CHECK(slurp(dir / "table.qtable.bak") == old_bytes);
+  }
+}
