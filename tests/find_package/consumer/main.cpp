@@ -34,6 +34,8 @@ template <class TrainerT>
 qrecover::io::TableMeta meta_of(const TrainerT& trainer) {
   qrecover::io::TableMeta meta;
   meta.config_name = "optimized";
+  meta.state_count = trainer.table().states();
+  meta.action_count = trainer.table().actions();
   const auto& edges = trainer.encoder().binner().edges();
   meta.bin_edges_rad.assign(edges.begin(), edges.end());
   const auto& commands = trainer.actions().commands();
