@@ -205,8 +205,9 @@ struct LibraryChooser {
   LibraryChooser(std::size_t states, std::size_t actions)
       : table(std::make_unique<Table>(states, actions)) {
     copy_into(*table, tied_table(states, actions));
+    explorer.begin_episode(kEpisode);
   }
-  std::size_t operator()(std::size_t s) { return explorer.choose(*table, s, kEpisode, rng); }
+  std::size_t operator()(std::size_t s) { return explorer.choose(*table, s, rng); }
   std::uint64_t next_draw() { return rng(); }
 };
 

@@ -218,10 +218,11 @@ public:
         rng_(kSeed),
         noise_(make_noise(kSeed + 1)) {
     state_ = encoder_.encode(obs_).state;
+    explorer_.begin_episode(kEpisode);
   }
 
   void step() {
-    const std::size_t action = explorer_.choose(table_, state_, kEpisode, rng_);
+    const std::size_t action = explorer_.choose(table_, state_, rng_);
     // The environment updates the observation in place, as a robot's state would change:
     // copying a whole Observation per step stalls on store forwarding, which is no cost of
     // qrecover's.

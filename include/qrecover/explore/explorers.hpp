@@ -1,8 +1,15 @@
-// Explorers: which action to take in a state. Each is a small value type whose choose() takes
-// the table, the state, the number of completed training episodes and the caller's generator.
-// No virtual calls and at most the draws a choice needs.
+// Explorers: which action to take in a state. Each is a small value type with
+//
+//   void validate() const;                         throws InvalidParameter naming field and value
+//   void begin_episode(std::size_t episode);       before each episode, with the number of
+//                                                  completed training episodes
+//   std::size_t choose(const Table&, std::size_t state, G& rng) const;   on every step
+//
+// (the concept qrecover::Explorer). Schedules are evaluated in begin_episode(), once per
+// episode, so choose() does only the draws a choice needs. No virtual calls.
 #pragma once
 
+#include "qrecover/concepts.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/random.hpp"
 
@@ -10,29 +17,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
 
 namespace qrecover {
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-template <class E, class Table, class G>
-concept Explorer = requires(const E& e, const Table& table, std::size_t state, std::size_t episode,
-                            G& rng) {
-  { e.choose(table, state, episode, rng) } -> std::convertible_to<std::size_t>;
-  e.validate();
-};
-#endif
 
 /// Every action equally likely (the seed's basic exploration).
 struct UniformRandomExplorer {
   void validate() const {}
-  template <class Table, class G>
-  std::size_t choose(const Table& table, std::size_t /*state*/, std::size_t /*episode*/,
-                     G& rng) const noexcept {
+  void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t /*state*/, G& rng) const noexcept {
     return uniform_index(rng, static_cast<std::uint32_t>(table.actions()));
   }
 };
@@ -41,8 +34,9 @@ struct UniformRandomExplorer {
 /// exploration): every action is tried once before any is tried twice.
 struct LeastVisitedExplorer {
   void validate() const {}
-  template <class Table, class G>
-  std::size_t choose(const Table& table, std::size_t state, std::size_t /*episode*/, G& rng) const {
+  void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t state, G& rng) const {
     return table.least_visited_action(state, rng);
   }
 };
@@ -50,8 +44,9 @@ struct LeastVisitedExplorer {
 /// The best known action, ties broken at random (evaluation).
 struct GreedyExplorer {
   void validate() const {}
-  template <class Table, class G>
-  std::size_t choose(const Table& table, std::size_t state, std::size_t /*episode*/, G& rng) const {
+  void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t state, G& rng) const {
     return table.greedy_action(state, rng);
   }
 };
@@ -76,7 +71,8 @@ struct EpsilonSchedule {
   }
 };
 
-/// With probability epsilon(episode) a uniformly random action, otherwise the greedy one.
+/// With probability epsilon a uniformly random action, otherwise the greedy one; epsilon is
+/// schedule.epsilon(episode) for the episode begun last (episode 0 before any).
 struct EpsilonGreedyExplorer {
   EpsilonSchedule schedule{};
 
@@ -84,39 +80,22 @@ struct EpsilonGreedyExplorer {
   explicit EpsilonGreedyExplorer(EpsilonSchedule s) noexcept : schedule(s) {}
 
   void validate() const { schedule.validate(); }
-  template <class Table, class G>
-  std::size_t choose(const Table& table, std::size_t state, std::size_t episode, G& rng) const {
-    if (uniform01(rng) < epsilon(episode)) {
+  /// A change to `schedule` takes effect here.
+  void begin_episode(std::size_t training_episodes_before) noexcept {
+    epsilon_ = schedule.epsilon(training_episodes_before);
+  }
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t state, G& rng) const {
+    if (uniform01(rng) < epsilon_) {
       return uniform_index(rng, static_cast<std::uint32_t>(table.actions()));
     }
     return table.greedy_action(state, rng);
   }
-
-  /// schedule.epsilon(episode), kept for the last episode and schedule asked about: std::pow
-  /// on every step would cost more than the rest of the step. The cache makes one explorer
-  /// unsafe to share between threads (each trainer has its own).
-  double epsilon(std::size_t episode) const noexcept {
-    // epsilon is a pure function of these bits, so comparing bits is exact (and cheaper than
-    // three floating-point comparisons).
-    const Key key{episode, schedule.start, schedule.decay, schedule.min};
-    if (std::memcmp(&key, &cache_.key, sizeof(Key)) != 0) {
-      cache_ = {key, schedule.epsilon(episode)};
-    }
-    return cache_.epsilon;
-  }
+  /// The epsilon that choose() uses now.
+  double epsilon() const noexcept { return epsilon_; }
 
 private:
-  struct Key {
-    std::size_t episode;
-    double start, decay, min;
-  };
-  static_assert(sizeof(Key) == sizeof(std::size_t) + 3 * sizeof(double), "Key has no padding");
-  // Starts out holding a real entry (for an invalid schedule), so a hit is never stale.
-  struct Cache {
-    Key key{static_cast<std::size_t>(-1), -1.0, -1.0, -1.0};
-    double epsilon = EpsilonSchedule{-1.0, -1.0, -1.0}.epsilon(static_cast<std::size_t>(-1));
-  };
-  mutable Cache cache_{};
+  double epsilon_ = schedule.epsilon(0);
 };
 
 }  // namespace qrecover

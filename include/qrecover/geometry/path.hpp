@@ -4,6 +4,8 @@
 //   cross_track   > 0  the robot is to the LEFT of the path (the path lies to its right);
 //   heading_error > 0  the robot points counter-clockwise from the path direction;
 //   progress           arc length along the path of the closest point (m), < 0 before the start.
+//
+// Any type with these project() and length() is a path (the concept qrecover::Path).
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -15,10 +17,6 @@
 #include <limits>
 #include <utility>
 #include <vector>
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
 
 namespace qrecover {
 
@@ -135,14 +133,5 @@ private:
   std::vector<Segment> segments_;
   double length_ = 0.0;
 };
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-/// What the trainer needs of a path.
-template <class P>
-concept Path = requires(const P& path, const Pose2D& pose) {
-  { path.project(pose) } -> std::same_as<PathError>;
-  { path.length() } -> std::convertible_to<double>;
-};
-#endif
 
 }  // namespace qrecover

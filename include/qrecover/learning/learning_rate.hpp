@@ -1,5 +1,6 @@
 // Learning-rate schedules. Each gives alpha in (0, 1] from the number of completed training
-// episodes and the number of earlier updates of the (state, action) pair being updated.
+// episodes and the number of earlier updates of the (state, action) pair being updated
+// (the concept qrecover::LearningRate).
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -9,19 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
-
 namespace qrecover {
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-template <class R>
-concept LearningRate = requires(const R& r, std::size_t episode, std::uint64_t visits) {
-  { r.alpha(episode, visits) } -> std::convertible_to<double>;
-  r.validate();
-};
-#endif
 
 namespace detail {
 inline void require_alpha(double alpha, const char* name) {
@@ -73,12 +62,6 @@ struct VisitCountRate {
                               "VisitCountRate.omega", omega, "must be in (0, 1]");
     detail::require_parameter(std::isfinite(alpha_min) && alpha_min >= 0.0 && alpha_min <= 1.0,
                               "VisitCountRate.alpha_min", alpha_min, "must be in [0, 1]");
-  }
-  /// True when alpha(n) is exactly harmonic_alpha(n): omega = 1 and no floor (the seed's).
-  bool harmonic() const noexcept { return omega == 1.0 && alpha_min == 0.0; }
-  /// 1 / (1 + n): bit for bit what alpha() returns when harmonic() (max(0, x) is x for x > 0).
-  static double harmonic_alpha(std::uint64_t visits) noexcept {
-    return 1.0 / (1.0 + static_cast<double>(visits));
   }
   double alpha(std::size_t /*episode*/, std::uint64_t visits) const noexcept {
     const double n1 = 1.0 + static_cast<double>(visits);

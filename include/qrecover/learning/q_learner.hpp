@@ -1,13 +1,13 @@
 // The one-step Q-learning (Bellman) update.
 #pragma once
 
+#include "qrecover/concepts.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/learning/learning_rate.hpp"
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <type_traits>
 #include <utility>
 
 namespace qrecover {
@@ -31,7 +31,7 @@ struct Transition {
   bool terminated = false;
 };
 
-template <class Rate = VisitCountRate>
+template <QRECOVER_CONCEPT(LearningRate) Rate = VisitCountRate>
 class QLearner {
 public:
   explicit QLearner(QLearningParams params = {}, Rate rate = {})
@@ -42,15 +42,15 @@ public:
 
   /// Q(s,a) += alpha * (r + gamma * (terminated ? 0 : max_a' Q(s',a')) - Q(s,a)),
   /// with alpha from the schedule; counts the visit. Returns the TD error.
-  template <class Table>
+  template <QRECOVER_CONCEPT(ValueTable) Table>
   double update(Table& table, const Transition& t, std::size_t episode) const {
     const double bootstrap = t.terminated ? 0.0 : params_.gamma * table.max_value(t.next_state);
     auto entry = table.entry(t.state, t.action);  // both indices checked here, once
     const double old_value = entry.value();
     const double td_error = t.reward + bootstrap - old_value;
-    const double updated = old_value + alpha(episode, entry.visits()) * td_error;
-    // A non-finite reward makes `updated` non-finite too, so one test on the hot path covers
-    // both it and an overflow. A refused update leaves value and visit count as they were.
+    const double updated = old_value + rate_.alpha(episode, entry.visits()) * td_error;
+    // A non-finite reward makes `updated` non-finite too, so one test covers both it and an
+    // overflow. A refused update leaves value and visit count as they were.
     if (!entry.record_update(updated)) {
       throw_non_finite_update(t.reward, t.state, t.action, updated);
     }
@@ -61,33 +61,6 @@ public:
   const Rate& rate() const noexcept { return rate_; }
 
 private:
-  // A rate that can say it is exactly 1 / (1 + n) (VisitCountRate) and compute that alone.
-  template <class R, class = void>
-  struct has_harmonic : std::false_type {};
-  template <class R>
-  struct has_harmonic<R, std::void_t<decltype(std::declval<const R&>().harmonic()),
-                                     decltype(R::harmonic_alpha(std::uint64_t{}))>>
-      : std::true_type {};
-
-  static bool harmonic_of(const Rate& rate) noexcept {
-    if constexpr (has_harmonic<Rate>::value) {
-      return rate.harmonic();
-    } else {
-      return false;
-    }
-  }
-
-  // The rate cannot change after construction, so whether it is exactly 1 / (1 + n) is decided
-  // once: the common case then skips the rate's parameter tests on every update.
-  double alpha(std::size_t episode, std::uint64_t visits) const {
-    if constexpr (has_harmonic<Rate>::value) {
-      if (harmonic_) {
-        return Rate::harmonic_alpha(visits);
-      }
-    }
-    return rate_.alpha(episode, visits);
-  }
-
   // Scalars by value, out of the hot path: names the reward if it was the cause.
   [[noreturn]] static void throw_non_finite_update(double reward, std::size_t s, std::size_t a,
                                                    double updated) {
@@ -99,7 +72,6 @@ private:
 
   QLearningParams params_;
   Rate rate_;
-  bool harmonic_ = harmonic_of(rate_);  // after rate_: initialised from it
 };
 
 }  // namespace qrecover

@@ -1,4 +1,5 @@
-// Rewards: what a transition was worth. Any callable `double(const RewardInput&)` is a reward.
+// Rewards: what a transition was worth. Any callable `double(const RewardInput&)` is a reward
+// (the concept qrecover::Reward).
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -7,11 +8,6 @@
 
 #include <cmath>
 #include <cstddef>
-#include <type_traits>
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
 
 namespace qrecover {
 
@@ -22,11 +18,6 @@ struct RewardInput {
   std::size_t angle_bin_count = 0;
   std::size_t action = 0;  ///< the action that was taken
 };
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-template <class R>
-concept Reward = std::is_invocable_r_v<double, const R&, const RewardInput&>;
-#endif
 
 /// The seed's reward -|centre - new_bin| with centre (bins - 1) / 2 (4.5 for 10 bins): best
 /// when the combined angle lands in the two middle bins.

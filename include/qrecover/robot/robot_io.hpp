@@ -6,89 +6,59 @@
 //   bool begin_episode(const EpisodeStart&) reset or hand over before an episode; false to stop
 //
 // The trainer sends qrecover::stop_command when an episode ends, however it ends.
+// Under C++20 this is the concept qrecover::RobotIO (concepts.hpp); check_robot_io<R>() is the
+// C++17 check, with one message per missing member.
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/concepts.hpp"
+#include "qrecover/detail/detect.hpp"
 #include "qrecover/geometry/pose.hpp"
+#include "qrecover/robot/episode_start.hpp"
 
-#include <cstddef>
 #include <optional>
-#include <type_traits>
 #include <utility>
-
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
 
 namespace qrecover {
 
-enum class EpisodeMode { train, evaluate };
-
-inline const char* to_string(EpisodeMode mode) noexcept {
-  return mode == EpisodeMode::train ? "train" : "evaluate";
-}
-
-/// Told to the robot before an episode starts.
-struct EpisodeStart {
-  std::size_t index = 0;  ///< episodes started so far in this trainer (train and evaluate)
-  EpisodeMode mode = EpisodeMode::train;
-};
-
 namespace detail {
-template <class R, class = void>
-struct has_pose : std::false_type {};
 template <class R>
-struct has_pose<R, std::void_t<decltype(std::declval<R&>().pose())>>
-    : std::is_convertible<decltype(std::declval<R&>().pose()), std::optional<Pose2D>> {};
+using pose_t = decltype(std::declval<R&>().pose());
+template <class R>
+using command_t = decltype(std::declval<R&>().command(std::declval<const VelocityCommand&>()));
+template <class R>
+using wait_for_tick_t = decltype(std::declval<R&>().wait_for_tick());
+template <class R>
+using begin_episode_t =
+    decltype(std::declval<R&>().begin_episode(std::declval<const EpisodeStart&>()));
 
-template <class R, class = void>
-struct has_command : std::false_type {};
 template <class R>
-struct has_command<
-    R, std::void_t<decltype(std::declval<R&>().command(std::declval<const VelocityCommand&>()))>>
-    : std::true_type {};
-
-template <class R, class = void>
-struct has_wait_for_tick : std::false_type {};
+inline constexpr bool robot_has_pose = is_detected_convertible_v<std::optional<Pose2D>, pose_t, R>;
 template <class R>
-struct has_wait_for_tick<R, std::void_t<decltype(std::declval<R&>().wait_for_tick())>>
-    : std::is_convertible<decltype(std::declval<R&>().wait_for_tick()), bool> {};
-
-template <class R, class = void>
-struct has_begin_episode : std::false_type {};
+inline constexpr bool robot_has_command = is_detected_v<command_t, R>;
 template <class R>
-struct has_begin_episode<
-    R, std::void_t<decltype(std::declval<R&>().begin_episode(std::declval<const EpisodeStart&>()))>>
-    : std::is_convertible<
-          decltype(std::declval<R&>().begin_episode(std::declval<const EpisodeStart&>())), bool> {};
+inline constexpr bool robot_has_wait_for_tick = is_detected_convertible_v<bool, wait_for_tick_t, R>;
+template <class R>
+inline constexpr bool robot_has_begin_episode = is_detected_convertible_v<bool, begin_episode_t, R>;
 }  // namespace detail
 
-/// C++17 form of the RobotIO requirements.
+/// The RobotIO requirements as a C++17 value (what check_robot_io<R>() tests member by member).
 template <class R>
-inline constexpr bool is_robot_io_v = detail::has_pose<R>::value&& detail::has_command<R>::value&&
-    detail::has_wait_for_tick<R>::value&& detail::has_begin_episode<R>::value;
+inline constexpr bool is_robot_io_v = detail::robot_has_pose<R>&& detail::robot_has_command<R>&&
+    detail::robot_has_wait_for_tick<R>&& detail::robot_has_begin_episode<R>;
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-template <class R>
-concept RobotIO = requires(R& robot, const VelocityCommand& cmd, const EpisodeStart& start) {
-  { robot.pose() } -> std::convertible_to<std::optional<Pose2D>>;
-  robot.command(cmd);
-  { robot.wait_for_tick() } -> std::convertible_to<bool>;
-  { robot.begin_episode(start) } -> std::convertible_to<bool>;
-};
-#endif
-
-/// Fails compilation with one readable message per missing member.
-template <class R>
+/// Fails compilation for a type that is not a RobotIO: under C++20 through the concept, under
+/// C++17 with one readable message per missing member.
+template <QRECOVER_CONCEPT(RobotIO) R>
 constexpr bool check_robot_io() {
-  static_assert(detail::has_pose<R>::value,
+  static_assert(detail::robot_has_pose<R>,
                 "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose()`");
-  static_assert(detail::has_command<R>::value,
+  static_assert(detail::robot_has_command<R>,
                 "RobotIO: the robot type needs `void command(const qrecover::VelocityCommand&)`");
-  static_assert(detail::has_wait_for_tick<R>::value,
+  static_assert(detail::robot_has_wait_for_tick<R>,
                 "RobotIO: the robot type needs `bool wait_for_tick()`");
   static_assert(
-      detail::has_begin_episode<R>::value,
+      detail::robot_has_begin_episode<R>,
       "RobotIO: the robot type needs `bool begin_episode(const qrecover::EpisodeStart&)`");
   return true;
 }

@@ -6,7 +6,6 @@
 
 #include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
-#include "qrecover/finite.hpp"
 #include "qrecover/geometry/angles.hpp"
 
 #include <array>
@@ -58,7 +57,7 @@ public:
 
   /// Bin index of `value`; throws InvalidInput for NaN or infinity.
   std::size_t bin(double value) const {
-    if (!detail::finite_bits(value)) {
+    if (!std::isfinite(value)) {
       detail::throw_non_finite_bin_input(value);
     }
     std::size_t index = 0;

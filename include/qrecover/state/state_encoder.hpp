@@ -1,6 +1,8 @@
-// State encoders: from an Observation to a table row.
+// State encoders: from an Observation to a table row (the concept qrecover::StateEncoder), with
+// the combined angle binned by a qrecover::Binner.
 #pragma once
 
+#include "qrecover/concepts.hpp"
 #include "qrecover/dimension.hpp"
 #include "qrecover/state/edge_binner.hpp"
 #include "qrecover/state/observation.hpp"
@@ -10,33 +12,10 @@
 #include <type_traits>
 #include <utility>
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <concepts>
-#endif
-
 namespace qrecover {
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-/// Maps a scalar to a bin index.
-template <class B>
-concept Binner = requires(const B& b, double x) {
-  { B::static_bins } -> std::convertible_to<int>;
-  { b.bin_count() } -> std::convertible_to<std::size_t>;
-  { b.bin(x) } -> std::convertible_to<std::size_t>;
-};
-
-/// Maps an observation to a state index and its combined-angle bin.
-template <class E>
-concept StateEncoder = requires(const E& e, const Observation& obs) {
-  { E::static_states } -> std::convertible_to<int>;
-  { e.state_count() } -> std::convertible_to<std::size_t>;
-  { e.angle_bin_count() } -> std::convertible_to<std::size_t>;
-  { e.encode(obs) } -> std::same_as<EncodedState>;
-};
-#endif
-
 /// The seed's state: the bin of the combined angle alone.
-template <class AngleBinner = SeedBinner>
+template <QRECOVER_CONCEPT(Binner) AngleBinner = SeedBinner>
 class AngleState {
 public:
   static constexpr int static_states = AngleBinner::static_bins;
@@ -64,7 +43,7 @@ private:
 
 /// The combined-angle bin crossed with the previous action: with actuation latency the angle
 /// alone is not Markov, the command still in flight is part of the state.
-template <class AngleBinner = SeedBinner, int Actions = Dynamic>
+template <QRECOVER_CONCEPT(Binner) AngleBinner = SeedBinner, int Actions = Dynamic>
 class AngleAndPreviousActionState {
 public:
   using Product = ProductBinner<AngleBinner, IndexDimension<Actions>>;

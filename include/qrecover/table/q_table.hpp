@@ -5,9 +5,9 @@
 // so the max over a state's actions reads one cache line or two.
 #pragma once
 
+#include "qrecover/concepts.hpp"
 #include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
-#include "qrecover/finite.hpp"
 #include "qrecover/random.hpp"
 
 #include <Eigen/Core>
@@ -89,17 +89,11 @@ public:
     /// Stores `v` and counts one more visit if `v` is finite; otherwise leaves the entry as it
     /// was and returns false, so that no NaN ever stays in a table.
     bool record_update(double v) noexcept {
-      const double old_value = *value_;
-      const std::uint64_t old_visits = *visits_;
-      // Stored before the test, so that the stores need not wait for it (the next step's reads
-      // of this row wait for them); a refused value is taken back before anything reads it.
-      *value_ = v;
-      *visits_ = old_visits + 1;
-      if (!detail::finite_bits(v)) {
-        *value_ = old_value;
-        *visits_ = old_visits;
+      if (!std::isfinite(v)) {
         return false;
       }
+      *value_ = v;
+      ++*visits_;
       return true;
     }
 
@@ -142,7 +136,7 @@ public:
 
   /// An action with the largest Q(s, .); among exact ties one is drawn uniformly with `rng`
   /// (reservoir sampling: a draw happens only when a tie is met).
-  template <class G>
+  template <QRECOVER_CONCEPT(RandomGenerator) G>
   std::size_t greedy_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = values_.row(index(s));
@@ -166,7 +160,7 @@ public:
   }
 
   /// An action with the fewest visits in state s; ties drawn uniformly with `rng`.
-  template <class G>
+  template <QRECOVER_CONCEPT(RandomGenerator) G>
   std::size_t least_visited_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = visits_.row(index(s));

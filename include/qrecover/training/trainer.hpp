@@ -169,6 +169,8 @@ private:
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
+    explorer_.begin_episode(schedule_episode);
+    greedy_.begin_episode(schedule_episode);
     guard_.reset();
 
     // An observation still to be binned: the first one, or the one after a gap in the poses.
@@ -192,9 +194,9 @@ private:
       if (forced) {
         action = *forced;
       } else if (train) {
-        action = explorer_.choose(table_, encoded.state, schedule_episode, rng_);
+        action = explorer_.choose(table_, encoded.state, rng_);
       } else {
-        action = greedy_.choose(table_, encoded.state, schedule_episode, rng_);
+        action = greedy_.choose(table_, encoded.state, rng_);
       }
 
       robot.command(actions_[action]);

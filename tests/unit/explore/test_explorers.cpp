@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/explore/explorers.hpp>
 #include <qrecover/random.hpp>
 #include <qrecover/table/q_table.hpp>
@@ -11,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,14 +39,16 @@ Table table_with_best_action() {
   return t;
 }
 
+/// n choices in `state` during episode `episode`, begun on a copy of `explorer`.
 template <class Explorer>
-std::vector<std::size_t> choices(const Explorer& explorer, const Table& t, std::size_t state,
+std::vector<std::size_t> choices(Explorer explorer, const Table& t, std::size_t state,
                                  std::size_t episode, std::uint64_t seed, std::size_t n) {
+  explorer.begin_episode(episode);
   Rng rng(seed);
   std::vector<std::size_t> out;
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    out.push_back(explorer.choose(t, state, episode, rng));
+    out.push_back(explorer.choose(t, state, rng));
   }
   return out;
 }
@@ -63,17 +67,44 @@ EpsilonGreedyExplorer constant_epsilon(double epsilon) {
   e.schedule.start = epsilon;
   e.schedule.decay = 1.0;
   e.schedule.min = 0.0;
+  e.begin_episode(0);
   return e;
 }
 
 }  // namespace
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
+namespace {
+/// The explorer API of before begin_episode(): choose() took the episode.
+struct EpisodeArgumentExplorer {
+  void validate() const {}
+  template <class T, class G>
+  std::size_t choose(const T&, std::size_t, std::size_t, G&) const {
+    return 0;
+  }
+};
+/// A complete explorer but for begin_episode().
+struct NoBeginEpisodeExplorer {
+  void validate() const {}
+  template <class T, class G>
+  std::size_t choose(const T&, std::size_t, G&) const {
+    return 0;
+  }
+};
+}  // namespace
+using DynamicTable = qrecover::QTable<>;
 static_assert(qrecover::Explorer<UniformRandomExplorer, Table, Rng>);
 static_assert(qrecover::Explorer<LeastVisitedExplorer, Table, Rng>);
 static_assert(qrecover::Explorer<GreedyExplorer, Table, Rng>);
 static_assert(qrecover::Explorer<EpsilonGreedyExplorer, Table, Rng>);
+static_assert(qrecover::Explorer<EpsilonGreedyExplorer, DynamicTable, std::mt19937_64>);
 static_assert(!qrecover::Explorer<int, Table, Rng>);
+static_assert(!qrecover::Explorer<EpisodeArgumentExplorer, Table, Rng>);
+static_assert(!qrecover::Explorer<NoBeginEpisodeExplorer, Table, Rng>);
+static_assert(!qrecover::Explorer<GreedyExplorer, int, Rng>);             // not a table
+static_assert(!qrecover::Explorer<GreedyExplorer, Table, std::mt19937>);  // 32-bit draws
+static_assert(qrecover::ValueTable<Table> && qrecover::ValueTable<DynamicTable>);
+static_assert(qrecover::RandomGenerator<Rng> && !qrecover::RandomGenerator<int>);
 #endif
 
 TEST_CASE("least-visited tries every action once before repeating any (many seeds)") {
@@ -85,7 +116,7 @@ TEST_CASE("least-visited tries every action once before repeating any (many seed
     for (int round = 0; round < 3; ++round) {
       std::array<int, actions> seen{};
       for (std::size_t i = 0; i < actions; ++i) {
-        const std::size_t a = explorer.choose(t, 4, 0, rng);
+        const std::size_t a = explorer.choose(t, 4, rng);
         REQUIRE(a < actions);
         INFO("seed " << seed << " round " << round << " pick " << i << " action " << a);
         REQUIRE(seen[a] == 0);
@@ -256,12 +287,66 @@ TEST_CASE("explorers draw only from the caller's generator") {
   Rng b(8);
   const EpsilonGreedyExplorer e = constant_epsilon(0.3);
   for (int i = 0; i < 100; ++i) {
-    REQUIRE(e.choose(t, 2, 0, a) == e.choose(t, 2, 0, b));
+    REQUIRE(e.choose(t, 2, a) == e.choose(t, 2, b));
   }
   CHECK(a == b);
   // greedy draws nothing when a state's values are all distinct
   Rng c(8);
   const Rng before = c;
-  GreedyExplorer{}.choose(t, 2, 0, c);
+  GreedyExplorer{}.choose(t, 2, c);
   CHECK(c == before);
+}
+
+TEST_CASE("epsilon-greedy evaluates its schedule in begin_episode, for that episode") {
+  EpsilonGreedyExplorer e(EpsilonSchedule{0.8, 0.5, 0.05});
+  CHECK(e.epsilon() == 0.8);  // episode 0 before any begin_episode
+  for (const std::size_t episode : {3U, 3U, 0U, 1U, 10U, 2U}) {
+    e.begin_episode(episode);
+    REQUIRE(e.epsilon() == e.schedule.epsilon(episode));
+  }
+  // An edited schedule counts from the next episode on.
+  e.begin_episode(1);
+  e.schedule.start = 0.2;
+  CHECK(e.epsilon() == 0.4);
+  e.begin_episode(1);
+  CHECK(e.epsilon() == 0.1);
+}
+
+TEST_CASE("epsilon-greedy explores exactly when a draw falls below the episode's epsilon") {
+  Table t = table_with_best_action();  // best action 6 in state 2
+  EpsilonGreedyExplorer e;             // 0.3 * 0.85^episode, at least 0.02
+  Rng rng(2024);
+  Rng replay(2024);
+  std::size_t explored = 0;
+  std::size_t choices_made = 0;
+  for (const std::size_t episode : {0U, 1U, 5U, 2U, 30U}) {
+    e.begin_episode(episode);
+    const double epsilon = e.schedule.epsilon(episode);
+    for (int i = 0; i < 200; ++i) {
+      const std::size_t chosen = e.choose(t, 2, rng);
+      std::size_t expected = 6;
+      if (qrecover::uniform01(replay) < epsilon) {
+        expected = qrecover::uniform_index(replay, static_cast<std::uint32_t>(actions));
+        ++explored;
+      }
+      REQUIRE(chosen == expected);
+      REQUIRE(rng == replay);
+      ++choices_made;
+    }
+  }
+  // Both branches were taken, so the comparison with epsilon decided something.
+  CHECK(explored > 0);
+  CHECK(explored < choices_made);
+}
+
+TEST_CASE("begin_episode changes nothing for the explorers without a schedule") {
+  Table t = table_with_best_action();
+  t.set_visits(0, 2, 1);
+  const auto same_after_begin = [&](auto explorer) {
+    const auto before = choices(explorer, t, 0, 0, 5, 300);
+    CHECK(before == choices(explorer, t, 0, 1000, 5, 300));
+  };
+  same_after_begin(UniformRandomExplorer{});
+  same_after_begin(LeastVisitedExplorer{});
+  same_after_begin(GreedyExplorer{});
 }

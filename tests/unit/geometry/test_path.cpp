@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/error.hpp>
 #include <qrecover/geometry/path.hpp>
 
@@ -31,7 +32,7 @@ void check_error(const PathError& e, double cross_track, double heading_error, d
 }
 }  // namespace
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
 static_assert(qrecover::Path<StraightLine>);
 static_assert(qrecover::Path<Polyline>);
 #endif

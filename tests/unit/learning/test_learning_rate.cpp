@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/learning/learning_rate.hpp>
 #include <qrecover/random.hpp>
 
@@ -31,7 +32,7 @@ std::string validation_message(const Rate& rate) {
 
 }  // namespace
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
 static_assert(qrecover::LearningRate<ConstantRate>);
 static_assert(qrecover::LearningRate<EpisodeDecayRate>);
 static_assert(qrecover::LearningRate<VisitCountRate>);

@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/learning/reward.hpp>
@@ -37,7 +38,7 @@ RewardInput at_angle(double combined_angle_rad) {
 
 }  // namespace
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
 static_assert(qrecover::Reward<CentredBinReward>);
 static_assert(qrecover::Reward<CombinedAngleReward>);
 static_assert(!qrecover::Reward<int>);
@@ -108,7 +109,7 @@ TEST_CASE("a user lambda works as the trainer's reward") {
     return -std::fabs(in.next.error.cross_track);
   };
   using Reward = decltype(distance_penalty);
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
   static_assert(qrecover::Reward<Reward>);
 #endif
   qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate, Reward> trainer(

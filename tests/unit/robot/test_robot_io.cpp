@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/robot/robot_io.hpp>
 
 #include <catch2/catch.hpp>
@@ -105,7 +106,7 @@ static_assert(!is_robot_io_v<BeginReturningVoid>);
 static_assert(!is_robot_io_v<BeginWithoutArgument>);
 static_assert(!is_robot_io_v<int>);
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
 // The C++20 concept agrees with the trait on every case.
 template <class R>
 constexpr bool concept_agrees = qrecover::RobotIO<R> == is_robot_io_v<R>;

@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/error.hpp>
 #include <qrecover/random.hpp>
 #include <qrecover/state/edge_binner.hpp>
@@ -181,8 +182,7 @@ TEST_CASE("Bins never decrease as the value grows") {
   CHECK(previous == 9);
 }
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-#include <qrecover/state/state_encoder.hpp>
+#if QRECOVER_HAS_CONCEPTS
 static_assert(qrecover::Binner<SeedBinner>);
 static_assert(qrecover::Binner<EdgeBinner<>>);
 #endif

@@ -1,3 +1,4 @@
+#include <qrecover/concepts.hpp>
 #include <qrecover/error.hpp>
 #include <qrecover/state/observation.hpp>
 #include <qrecover/state/state_encoder.hpp>
@@ -31,7 +32,7 @@ static_assert(AngleState<>::static_states == 10);
 static_assert(AngleAndPreviousActionState<SeedBinner, 9>::static_states == 90);
 static_assert(AngleAndPreviousActionState<>::static_states == Dynamic);
 
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
 static_assert(qrecover::StateEncoder<AngleState<>>);
 static_assert(qrecover::StateEncoder<AngleState<qrecover::UniformBinner<>>>);
 static_assert(qrecover::StateEncoder<AngleAndPreviousActionState<SeedBinner, 9>>);

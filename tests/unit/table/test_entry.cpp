@@ -1,6 +1,5 @@
 // QTable::entry: one index check, then reads and a refusable write of a value and its count.
 #include <qrecover/error.hpp>
-#include <qrecover/finite.hpp>
 #include <qrecover/table/q_table.hpp>
 
 #include <catch2/catch.hpp>
@@ -10,10 +9,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <string>
-#include <vector>
 
 using Catch::Matchers::Contains;
 using qrecover_test::message_of;
@@ -98,38 +95,4 @@ TEMPLATE_TEST_CASE("entry() refuses an index out of range and names it", "",
   CHECK_THAT(message_of<qrecover::InvalidInput>(
                  [&] { t.entry(std::numeric_limits<std::size_t>::max(), 0); }),
              Contains("state index = 18446744073709551615"));
-}
-
-TEST_CASE("detail::finite_bits agrees with std::isfinite, also on NaN payloads and signs") {
-  using limits = std::numeric_limits<double>;
-  std::vector<double> values = {0.0,
-                                -0.0,
-                                1.0,
-                                -3.5,
-                                limits::max(),
-                                -limits::max(),
-                                limits::min(),
-                                limits::denorm_min(),
-                                -limits::denorm_min(),
-                                limits::infinity(),
-                                -limits::infinity(),
-                                limits::quiet_NaN(),
-                                -limits::quiet_NaN(),
-                                limits::signaling_NaN()};
-  // Every exponent with a few mantissas and both signs, so each bit of the test is exercised.
-  for (std::uint64_t exponent = 0; exponent <= 0x7FF; ++exponent) {
-    for (const std::uint64_t mantissa :
-         {std::uint64_t{0}, std::uint64_t{1}, std::uint64_t{0xFFFFFFFFFFFFF}}) {
-      for (const std::uint64_t sign : {std::uint64_t{0}, std::uint64_t{1}}) {
-        const std::uint64_t bits = (sign << 63U) | (exponent << 52U) | mantissa;
-        double x = 0.0;
-        std::memcpy(&x, &bits, sizeof x);
-        values.push_back(x);
-      }
-    }
-  }
-  for (const double x : values) {
-    INFO(x);
-    REQUIRE(qrecover::detail::finite_bits(x) == std::isfinite(x));
-  }
 }

@@ -1,6 +1,5 @@
-// The learner's fast paths give exactly the results of the general ones: VisitCountRate's
-// 1 / (1 + n) decided once at construction, and one index check per update through
-// QTable::entry.
+// QLearner::update, which checks the indices once through QTable::entry, gives exactly the
+// Bellman update written out with the checked accessors.
 #include <qrecover/error.hpp>
 #include <qrecover/learning/learning_rate.hpp>
 #include <qrecover/learning/q_learner.hpp>
@@ -34,15 +33,6 @@ std::uint64_t bits_of(double x) {
   return b;
 }
 
-/// VisitCountRate without harmonic(): the learner can only call alpha().
-struct OpaqueVisitCountRate {
-  VisitCountRate rate;
-  void validate() const { rate.validate(); }
-  double alpha(std::size_t episode, std::uint64_t visits) const noexcept {
-    return rate.alpha(episode, visits);
-  }
-};
-
 /// The Bellman update written out with rate.alpha() and the checked accessors.
 template <class Rate>
 void reference_update(Table& t, const Transition& tr, double gamma, const Rate& rate) {
@@ -66,38 +56,13 @@ bool same_bits(const Table& a, const Table& b) {
 
 }  // namespace
 
-TEST_CASE("VisitCountRate::harmonic holds exactly for omega 1 without a floor") {
-  CHECK(VisitCountRate{}.harmonic());
-  CHECK(VisitCountRate{1.0, 0.0}.harmonic());
-  CHECK_FALSE(VisitCountRate{0.5, 0.0}.harmonic());
-  CHECK_FALSE(VisitCountRate{1.0, 0.2}.harmonic());
-  CHECK_FALSE(VisitCountRate{1.0, 1e-300}.harmonic());
-  CHECK_FALSE(VisitCountRate{0.999999, 0.0}.harmonic());
-}
-
-TEST_CASE("harmonic_alpha is bit for bit VisitCountRate{}.alpha") {
-  const VisitCountRate rate{};
-  for (std::uint64_t n = 0; n < 100000; ++n) {
-    REQUIRE(bits_of(VisitCountRate::harmonic_alpha(n)) == bits_of(rate.alpha(0, n)));
-  }
-  for (const std::uint64_t n :
-       {std::uint64_t{1} << 53U, (std::uint64_t{1} << 53U) + 1, std::uint64_t{1} << 63U,
-        std::numeric_limits<std::uint64_t>::max()}) {
-    INFO(n);
-    REQUIRE(bits_of(VisitCountRate::harmonic_alpha(n)) == bits_of(rate.alpha(0, n)));
-    REQUIRE(VisitCountRate::harmonic_alpha(n) > 0.0);
-  }
-}
-
 TEST_CASE("QLearner<VisitCountRate> learns bit for bit what the general formula gives") {
   const double gamma = 0.5;
   for (const VisitCountRate rate :
        {VisitCountRate{1.0, 0.0}, VisitCountRate{0.6, 0.0}, VisitCountRate{1.0, 0.05}}) {
     INFO("omega " << rate.omega << ", alpha_min " << rate.alpha_min);
-    const QLearner<VisitCountRate> fast(QLearningParams{gamma}, rate);
-    const QLearner<OpaqueVisitCountRate> opaque(QLearningParams{gamma}, OpaqueVisitCountRate{rate});
+    const QLearner<VisitCountRate> learner(QLearningParams{gamma}, rate);
     Table a;
-    Table b;
     Table reference;
     qrecover::Rng script(77);
     for (int i = 0; i < 20000; ++i) {
@@ -105,11 +70,11 @@ TEST_CASE("QLearner<VisitCountRate> learns bit for bit what the general formula 
                           -static_cast<double>(qrecover::uniform_index(script, 5)),
                           qrecover::uniform_index(script, 6),
                           qrecover::uniform_index(script, 20) == 0};
-      const double td = fast.update(a, tr, 0);
-      REQUIRE(bits_of(td) == bits_of(opaque.update(b, tr, 0)));
+      const double bootstrap = tr.terminated ? 0.0 : gamma * reference.max_value(tr.next_state);
+      const double expected_td = tr.reward + bootstrap - reference.value(tr.state, tr.action);
+      REQUIRE(bits_of(learner.update(a, tr, 0)) == bits_of(expected_td));
       reference_update(reference, tr, gamma, rate);
     }
-    CHECK(same_bits(a, b));
     CHECK(same_bits(a, reference));
     CHECK(a.total_visits() == 20000);
   }
