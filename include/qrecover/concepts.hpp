@@ -30,12 +30,15 @@
 #define QRECOVER_HAS_CONCEPTS 0
 #endif
 
-/// In a template head, `template <QRECOVER_CONCEPT(Binner) B>` constrains B under C++20 and is
-/// `template <class B>` under C++17.
+// In a template head, `template <QRECOVER_CONCEPT(Binner) B>` constrains B under C++20 and is
+// `template <class B>` under C++17. After a template head, QRECOVER_REQUIRES(Explorer<E, T, G>)
+// is a requires-clause under C++20 (a constraint on several parameters) and nothing under C++17.
 #if QRECOVER_HAS_CONCEPTS
 #define QRECOVER_CONCEPT(...) __VA_ARGS__
+#define QRECOVER_REQUIRES(...) requires(__VA_ARGS__)
 #else
 #define QRECOVER_CONCEPT(...) class
+#define QRECOVER_REQUIRES(...)
 #endif
 
 #if QRECOVER_HAS_CONCEPTS

@@ -1,16 +1,43 @@
-# Compile-fail tests: a robot type that does not fit RobotIO must be rejected with a message
-# naming the missing member. Each source is an OBJECT library left out of "all"; its test builds it
-# and passes only when the build output contains the expected message.
-function(qrecover_add_compile_fail_test name source expected_regex)
+# Compile-fail tests: a component that does not fit its role must be rejected with a message
+# naming what is missing. Each source is an OBJECT library left out of "all"; its test builds it
+# and passes only when the build output matches one of the expected regular expressions.
+function(qrecover_add_compile_fail_test name source)
   add_library(${name} OBJECT EXCLUDE_FROM_ALL ${source})
   target_link_libraries(${name} PRIVATE qrecover::qrecover)
   add_test(NAME compile_fail.${name}
            COMMAND "${CMAKE_COMMAND}" --build "${PROJECT_BINARY_DIR}" --target ${name})
   set_tests_properties(compile_fail.${name} PROPERTIES
-    LABELS "compile_fail" PASS_REGULAR_EXPRESSION "${expected_regex}")
+    LABELS "compile_fail" PASS_REGULAR_EXPRESSION "${ARGN}")
 endfunction()
 
-qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
-  "RobotIO: the robot type needs `bool wait_for_tick\\(\\)`")
-qrecover_add_compile_fail_test(robot_wrong_pose_type wrong_pose_type.cpp
-  "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose\\(\\)`")
+# The same test as qrecover/concepts.hpp makes for QRECOVER_HAS_CONCEPTS.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles([=[
+#include <version>
+#if !(defined(__cpp_concepts) && __cpp_concepts >= 201907L && defined(__cpp_lib_concepts))
+#error "no concepts"
+#endif
+int main() { return 0; }
+]=] QRECOVER_COMPILE_FAIL_CONCEPTS)
+
+# In messages, GCC quotes with ‘’ or '' depending on the locale: quotes are matched by ".".
+if(QRECOVER_COMPILE_FAIL_CONCEPTS)
+  # C++20: the templates are constrained, so the compiler names the concept and the expression.
+  qrecover_add_compile_fail_test(robot_missing_wait_for_tick_concept missing_wait_for_tick.cpp
+    "satisfaction of .RobotIO<[A-Za-z]+>.*required expression .robot\\.wait_for_tick\\(\\). is invalid")
+  qrecover_add_compile_fail_test(robot_wrong_pose_type_concept wrong_pose_type.cpp
+    "satisfaction of .RobotIO<[A-Za-z]+>.*robot\\.pose\\(\\). does not satisfy return-type-requirement")
+  # Until Trainer is constrained by Explorer the call itself fails; then the concept does.
+  qrecover_add_compile_fail_test(explorer_without_begin_episode_concept
+    explorer_without_begin_episode.cpp
+    "satisfaction of .Explorer<.*required expression .m\\.begin_episode\\(n\\). is invalid"
+    "has no member named .begin_episode.")
+else()
+  # C++17: check_robot_io<R>() names the missing member in words.
+  qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
+    "RobotIO: the robot type needs `bool wait_for_tick\\(\\)`")
+  qrecover_add_compile_fail_test(robot_wrong_pose_type wrong_pose_type.cpp
+    "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose\\(\\)`")
+  qrecover_add_compile_fail_test(explorer_without_begin_episode explorer_without_begin_episode.cpp
+    "has no member named .begin_episode.")
+endif()
