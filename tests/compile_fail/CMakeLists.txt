@@ -20,18 +20,18 @@ check_cxx_source_compiles([=[
 int main() { return 0; }
 ]=] QRECOVER_COMPILE_FAIL_CONCEPTS)
 
-# In messages, GCC quotes with ‘’ or '' depending on the locale: quotes are matched by ".".
+# GCC quotes with ‘’ (several bytes) or '' depending on the locale: quotes match [^A-Za-z]*.
 if(QRECOVER_COMPILE_FAIL_CONCEPTS)
   # C++20: the templates are constrained, so the compiler names the concept and the expression.
   qrecover_add_compile_fail_test(robot_missing_wait_for_tick_concept missing_wait_for_tick.cpp
-    "satisfaction of .RobotIO<[A-Za-z]+>.*required expression .robot\\.wait_for_tick\\(\\). is invalid")
+    "satisfaction of [^A-Za-z]*RobotIO<[A-Za-z]+>.*required expression [^A-Za-z]*robot\\.wait_for_tick\\(\\)[^A-Za-z]* is invalid")
   qrecover_add_compile_fail_test(robot_wrong_pose_type_concept wrong_pose_type.cpp
-    "satisfaction of .RobotIO<[A-Za-z]+>.*robot\\.pose\\(\\). does not satisfy return-type-requirement")
+    "satisfaction of [^A-Za-z]*RobotIO<[A-Za-z]+>.*[^A-Za-z]robot\\.pose\\(\\)[^A-Za-z]* does not satisfy return-type-requirement")
   # Until Trainer is constrained by Explorer the call itself fails; then the concept does.
   qrecover_add_compile_fail_test(explorer_without_begin_episode_concept
     explorer_without_begin_episode.cpp
-    "satisfaction of .Explorer<.*required expression .m\\.begin_episode\\(n\\). is invalid"
-    "has no member named .begin_episode.")
+    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*m\\.begin_episode\\(n\\)[^A-Za-z]* is invalid"
+    "has no member named [^A-Za-z]*begin_episode[^A-Za-z]")
 else()
   # C++17: check_robot_io<R>() names the missing member in words.
   qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
@@ -39,5 +39,5 @@ else()
   qrecover_add_compile_fail_test(robot_wrong_pose_type wrong_pose_type.cpp
     "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose\\(\\)`")
   qrecover_add_compile_fail_test(explorer_without_begin_episode explorer_without_begin_episode.cpp
-    "has no member named .begin_episode.")
+    "has no member named [^A-Za-z]*begin_episode[^A-Za-z]")
 endif()
