@@ -229,6 +229,8 @@ private:
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
+    explorer_.begin_episode(schedule_episode);
+    greedy_.begin_episode(schedule_episode);
     guard_.reset();
 
     // The observation the next decision is made on, and whether it still needs binning: the
@@ -253,9 +255,9 @@ private:
       if (forced) {
         action = *forced;
       } else if (train) {
-        action = explorer_.choose(table_, encoded.state, schedule_episode, rng_);
+        action = explorer_.choose(table_, encoded.state, rng_);
       } else {
-        action = greedy_.choose(table_, encoded.state, schedule_episode, rng_);
+        action = greedy_.choose(table_, encoded.state, rng_);
       }
 
       robot.command(actions_[action]);
