@@ -15,7 +15,8 @@ endif()
 option(QRECOVER_BUILD_TESTS "Build qrecover's tests" ${QRECOVER_IS_TOP_LEVEL})
 option(QRECOVER_BUILD_EXAMPLES "Build the simulator and robot examples" ${QRECOVER_IS_TOP_LEVEL})
 option(QRECOVER_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${QRECOVER_IS_TOP_LEVEL})
-option(QRECOVER_INSTALL "Generate qrecover's install rules" ON)
+# Off under add_subdirectory: a parent project's install must not install qrecover too.
+option(QRECOVER_INSTALL "Generate qrecover's install rules" ${QRECOVER_IS_TOP_LEVEL})
 option(QRECOVER_WERROR "Treat warnings in qrecover's own code as errors" OFF)
 option(QRECOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -29,19 +30,19 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(QrecoverWarnings)
 include(QrecoverSanitizers)
+include(QrecoverVersionCheck)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 
-configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/include/qrecover/version.hpp" @ONLY)
+qrecover_check_version_header("${PROJECT_SOURCE_DIR}/include/qrecover/version.hpp")
 
 add_library(qrecover INTERFACE)
 add_library(qrecover::qrecover ALIAS qrecover)
 target_compile_features(qrecover INTERFACE cxx_std_17)
 target_include_directories(qrecover INTERFACE
   "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
-  "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>"
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 target_link_libraries(qrecover INTERFACE Eigen3::Eigen fmt::fmt)
 
@@ -50,8 +51,6 @@ if(QRECOVER_INSTALL)
   set(QRECOVER_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/qrecover")
   install(TARGETS qrecover EXPORT qrecoverTargets)
   install(DIRECTORY include/qrecover DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-  install(FILES "${PROJECT_BINARY_DIR}/include/qrecover/version.hpp"
-          DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/qrecover")
   install(EXPORT qrecoverTargets NAMESPACE qrecover:: DESTINATION "${QRECOVER_CMAKE_DIR}")
   configure_package_config_file(cmake/qrecoverConfig.cmake.in
     "${PROJECT_BINARY_DIR}/qrecoverConfig.cmake"

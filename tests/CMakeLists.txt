@@ -33,9 +33,33 @@ foreach(source IN LISTS QRECOVER_UNIT_TEST_SOURCES)
 endforeach()
 
 add_subdirectory(find_package)
+add_subdirectory(add_subdirectory)
 add_subdirectory(reliability)
 add_subdirectory(compile_fail)
 add_subdirectory(alloc)
+
+# include/ alone (no build-tree header) plus Eigen and fmt compiles the umbrella header: the
+# compiler is called directly, outside CMake's usage requirements.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(umbrella_flags "")
+  foreach(dependency Eigen3::Eigen fmt::fmt)
+    get_target_property(dirs ${dependency} INTERFACE_INCLUDE_DIRECTORIES)
+    foreach(dir IN LISTS dirs)
+      # -isystem /usr/include would break libstdc++'s #include_next.
+      if(dir AND NOT dir IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+        list(APPEND umbrella_flags -isystem "${dir}")
+      endif()
+    endforeach()
+  endforeach()
+  set(umbrella_source "${CMAKE_CURRENT_BINARY_DIR}/umbrella_include_only.cpp")
+  file(WRITE "${umbrella_source}"
+       "#include <qrecover/qrecover.hpp>\n"
+       "static_assert(qrecover::version_major >= 0);\n")
+  add_test(NAME packaging.umbrella_include_only
+    COMMAND "${CMAKE_CXX_COMPILER}" -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror
+            -I "${PROJECT_SOURCE_DIR}/include" ${umbrella_flags} "${umbrella_source}")
+  set_tests_properties(packaging.umbrella_include_only PROPERTIES LABELS "packaging")
+endif()
 
 # The Magni ROS tests (label `ros`), when the ROS packages are found (see examples/magni_ros).
 include("${PROJECT_SOURCE_DIR}/examples/magni_ros/cmake/QrecoverRosOption.cmake")

@@ -25,22 +25,15 @@ add_test(NAME reliability.fuzz_corpus_replay
          COMMAND reliability_fuzz_replay "${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/corpus")
 set_tests_properties(reliability.fuzz_corpus_replay PROPERTIES LABELS "reliability")
 
-# CLI-level checks of `qrecover-sim train --qtable` / `inspect`. The simulator is configured
-# after tests/, so the test is added at the end of the top-level directory, once it is known.
-set_property(GLOBAL PROPERTY qrecover_reliability_dir "${CMAKE_CURRENT_SOURCE_DIR}")
-function(qrecover_add_cli_reliability_test)
-  if(TARGET qrecover-sim)
-    find_program(QRECOVER_PYTHON3 python3)
-    get_property(dir GLOBAL PROPERTY qrecover_reliability_dir)
-    if(QRECOVER_PYTHON3)
-      add_test(NAME reliability.cli_table_file
-               COMMAND "${dir}/cli_table_file.sh" "$<TARGET_FILE:qrecover-sim>")
-      set_tests_properties(reliability.cli_table_file PROPERTIES LABELS "reliability" TIMEOUT 600)
-    else()
-      message(STATUS "reliability.cli_table_file needs python3: not added")
-    endif()
+# CLI-level checks of `qrecover-sim train --qtable` / `inspect`. The examples are configured
+# before tests/, so qrecover-sim is known here when it is built.
+if(TARGET qrecover-sim)
+  find_program(QRECOVER_PYTHON3 python3)
+  if(QRECOVER_PYTHON3)
+    add_test(NAME reliability.cli_table_file
+             COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_table_file.sh" "$<TARGET_FILE:qrecover-sim>")
+    set_tests_properties(reliability.cli_table_file PROPERTIES LABELS "reliability" TIMEOUT 600)
+  else()
+    message(STATUS "reliability.cli_table_file needs python3: not added")
   endif()
-endfunction()
-if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.19)
-  cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL qrecover_add_cli_reliability_test)
 endif()
