@@ -247,7 +247,10 @@ void LearnerFlags::add_to(CLI::App& app) {
                                  "in an extreme bin [default 3]")
                       ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
                       ->group(g);
-  no_recovery_opt_ = app.add_flag("--no-recovery", "Turn the recovery guard off")->group(g);
+  // The help text is set apart: as C++20, add_flag(name, "literal") is ambiguous in CLI11 2.1
+  // (a char array is constructible from an integer there, so the flag-with-default overload fits).
+  no_recovery_opt_ =
+      app.add_flag("--no-recovery")->description("Turn the recovery guard off")->group(g);
   eps_start_opt_ = app.add_option("--epsilon-start", eps_start_,
                                   "Epsilon-greedy: epsilon = max(min, start * decay^episode)")
                        ->check(number_in(0, 1))
