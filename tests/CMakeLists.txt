@@ -61,6 +61,12 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_tests_properties(packaging.umbrella_include_only PROPERTIES LABELS "packaging")
 endif()
 
+# cmake_minimum_required says 3.16 (Ubuntu 20.04 on the robots): no newer CMake features.
+add_test(NAME packaging.cmake_3_16
+         COMMAND "${CMAKE_COMMAND}" "-DROOT=${PROJECT_SOURCE_DIR}"
+                 -P "${PROJECT_SOURCE_DIR}/cmake/CheckCMake316.cmake")
+set_tests_properties(packaging.cmake_3_16 PROPERTIES LABELS "packaging")
+
 # The Magni ROS tests (label `ros`), when the ROS packages are found (see examples/magni_ros).
 include("${PROJECT_SOURCE_DIR}/examples/magni_ros/cmake/QrecoverRosOption.cmake")
 if(QRECOVER_BUILD_ROS AND QRECOVER_BUILD_EXAMPLES)
