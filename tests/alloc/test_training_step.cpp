@@ -243,17 +243,17 @@ TEST_CASE("10,000 training steps on a toy robot allocate nothing after warm-up")
     qrecover::TrainerParams params = qrecover::trainer_params(qrecover::presets::basic(), {}, 8);
     params.record_steps = false;
     qrecover::presets::BasicTrainer trainer(params, qrecover::seed_actions(),
-                                         qrecover::UniformRandomExplorer{},
-                                         qrecover::EpisodeDecayRate{});
+                                            qrecover::UniformRandomExplorer{},
+                                            qrecover::EpisodeDecayRate{});
     BiasedUnicycle robot(8);
     check_no_allocation(count_training(trainer, robot, path, kSteps), kSteps);
   }
   SECTION("epsilon-greedy over a latency-augmented state, sizes known only at run time") {
     using Encoder = qrecover::AngleAndPreviousActionState<qrecover::EdgeBinner<qrecover::Dynamic>,
                                                           qrecover::Dynamic>;
-    using TrainerT = qrecover::Trainer<qrecover::EpsilonGreedyExplorer, qrecover::VisitCountRate,
-                                       qrecover::CentredBinReward, Encoder,
-                                       qrecover::ActionSet<qrecover::Dynamic>>;
+    using TrainerT = qrecover::Trainer<qrecover::Components<
+        qrecover::ActionSet<qrecover::Dynamic>, qrecover::EpsilonGreedyExplorer,
+        qrecover::VisitCountRate, qrecover::CentredBinReward, Encoder>>;
     const auto edges = qrecover::seed_binner().edges();
     const auto actions = qrecover::ActionSet<qrecover::Dynamic>::from_angular_deg(
         qrecover::seed_turn_rates_deg_s, 0.2);

@@ -23,7 +23,10 @@ struct Robot {
 }  // namespace
 
 void train_once() {
-  qrecover::Trainer<ExplorerWithoutBeginEpisode> trainer(qrecover::TrainerParams{});
+  struct Mine : qrecover::DefaultComponents {
+    using Explorer = ExplorerWithoutBeginEpisode;
+  };
+  qrecover::Trainer<Mine> trainer(qrecover::TrainerParams{});
   Robot robot;
   qrecover::EpisodeRecord record;
   trainer.run_episode(robot, qrecover::StraightLine::from_pose({}), qrecover::EpisodeMode::train,

@@ -19,10 +19,8 @@
 
 namespace qrecover::presets {
 
-using BasicTrainer = Trainer<UniformRandomExplorer, EpisodeDecayRate, CentredBinReward,
-                             AngleState<SeedBinner>, SeedActionSet>;
-using OptimizedTrainer = Trainer<LeastVisitedExplorer, VisitCountRate, CentredBinReward,
-                                 AngleState<SeedBinner>, SeedActionSet>;
+using BasicTrainer = Trainer<Components<SeedActionSet, UniformRandomExplorer, EpisodeDecayRate>>;
+using OptimizedTrainer = Trainer<Components<SeedActionSet, LeastVisitedExplorer, VisitCountRate>>;
 
 inline BasicTrainer basic_trainer(std::uint64_t random_seed = 0, double speed_m_s = 0.2,
                                   const EpisodeSettings& episode = {}) {

@@ -38,7 +38,8 @@ struct ConfigReward {
 };
 
 template <class Explorer, class Rate>
-using ConfigTrainer = Trainer<Explorer, Rate, ConfigReward, ConfigEncoder, ConfigActions>;
+using ConfigTrainer =
+    Trainer<Components<ConfigActions, Explorer, Rate, ConfigReward, ConfigEncoder>>;
 
 /// The trainer parameters a configuration and an episode definition give.
 inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSettings& episode,

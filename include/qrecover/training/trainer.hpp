@@ -4,6 +4,8 @@
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/concepts.hpp"
+#include "qrecover/detail/detect.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/geometry/combined_angle.hpp"
@@ -23,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 #include <utility>
 
 namespace qrecover {
@@ -55,20 +58,53 @@ struct TrainerParams {
   }
 };
 
-template <class ExplorerT = LeastVisitedExplorer, class RateT = VisitCountRate,
-          class RewardT = CentredBinReward, class EncoderT = AngleState<>,
-          class ActionsT = SeedActionSet, class Generator = Rng>
-class Trainer {
-public:
+/// The trainer's components, each a type with a default (the seed's optimised learner). To swap
+/// one alone, derive and override it:
+///
+///   struct Mine : qrecover::DefaultComponents { using Explorer = qrecover::EpsilonGreedyExplorer;
+///   }; qrecover::Trainer<Mine> trainer(params, qrecover::seed_actions(), {epsilon_schedule});
+///
+/// The constructor takes the component values in this order, each defaulted.
+struct DefaultComponents {
+  using Actions = SeedActionSet;          ///< the velocity commands (ActionSet<N>)
+  using Explorer = LeastVisitedExplorer;  ///< how training episodes choose
+  using Rate = VisitCountRate;            ///< the learning-rate schedule
+  using Reward = CentredBinReward;        ///< what a transition is worth
+  using Encoder = AngleState<>;           ///< from an observation to a table row
+  using Generator = Rng;                  ///< every random draw, from TrainerParams::seed
+};
+
+/// The same, from positional types, for a one-line alias (the order of DefaultComponents).
+template <class ActionsT, class ExplorerT, class RateT, class RewardT = CentredBinReward,
+          class EncoderT = AngleState<>, class GeneratorT = Rng>
+struct Components {
+  using Actions = ActionsT;
   using Explorer = ExplorerT;
   using Rate = RateT;
   using Reward = RewardT;
   using Encoder = EncoderT;
-  using Actions = ActionsT;
+  using Generator = GeneratorT;
+};
+
+template <class C = DefaultComponents>
+QRECOVER_REQUIRES(LearningRate<typename C::Rate>&& Reward<typename C::Reward>&&
+                      StateEncoder<typename C::Encoder>&& RandomGenerator<typename C::Generator>&&
+                          Explorer<typename C::Explorer,
+                                   QTable<C::Encoder::static_states, C::Actions::static_actions>,
+                                   typename C::Generator>)
+class Trainer {
+public:
+  using Actions = typename C::Actions;
+  using Explorer = typename C::Explorer;
+  using Rate = typename C::Rate;
+  using Reward = typename C::Reward;
+  using Encoder = typename C::Encoder;
+  using Generator = typename C::Generator;
   using Table = QTable<Encoder::static_states, Actions::static_actions>;
 
-  explicit Trainer(TrainerParams params, Actions actions = seed_actions(), Explorer explorer = {},
-                   Rate rate = {}, Reward reward = {}, Encoder encoder = Encoder{})
+  explicit Trainer(TrainerParams params, Actions actions = default_actions(),
+                   Explorer explorer = {}, Rate rate = {}, Reward reward = {},
+                   Encoder encoder = Encoder{})
       : params_(validated(params)),
         actions_(std::move(actions)),
         explorer_(std::move(explorer)),
@@ -79,7 +115,7 @@ public:
         table_(encoder_.state_count(), actions_.size()),
         rng_(params_.seed) {
     explorer_.validate();
-    if constexpr (has_validate<Reward>::value) {
+    if constexpr (detail::has_validate_v<Reward>) {
       reward_.validate();
     }
     require_reachable_goal();
@@ -88,7 +124,8 @@ public:
   /// Runs one episode into `out` (its step buffer is reused: no allocation after the first).
   /// `on_step(const StepEvent&)` sees every step as it is taken (telemetry, plots); it must not
   /// throw for the robot's sake, though the robot is stopped if it does.
-  template <class Robot, class PathT, class OnStep = IgnoreSteps>
+  template <QRECOVER_CONCEPT(RobotIO) Robot, QRECOVER_CONCEPT(Path) PathT,
+            class OnStep = IgnoreSteps>
   const EpisodeSummary& run_episode(Robot& robot, const PathT& path, EpisodeMode mode,
                                     EpisodeRecord& out, OnStep&& on_step = {}) {
     static_assert(check_robot_io<Robot>());
@@ -123,7 +160,7 @@ public:
   }
 
   /// Convenience form that returns a fresh record (allocates; prefer the overload above in loops).
-  template <class Robot, class PathT>
+  template <QRECOVER_CONCEPT(RobotIO) Robot, QRECOVER_CONCEPT(Path) PathT>
   EpisodeRecord run_episode(Robot& robot, const PathT& path, EpisodeMode mode) {
     EpisodeRecord record;
     run_episode(robot, path, mode, record);
@@ -142,8 +179,7 @@ public:
     const EncodedState encoded = encoder_.encode(observation_of(pose, path, acting_previous_));
     const std::optional<std::size_t> forced =
         guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
-    acting_previous_ =
-        forced ? *forced : greedy_.choose(table_, encoded.state, training_episodes_, rng_);
+    acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
     return actions_[acting_previous_];
   }
   /// Forgets what act() carried from the previous call (guard count, previous action).
@@ -168,12 +204,6 @@ public:
   std::size_t episodes_started() const noexcept { return episodes_started_; }
 
 private:
-  template <class T, class = void>
-  struct has_validate : std::false_type {};
-  template <class T>
-  struct has_validate<T, std::void_t<decltype(std::declval<const T&>().validate())>>
-      : std::true_type {};
-
   /// Sends stop_command when an episode ends, by any path (including an exception).
   template <class Robot>
   struct StopOnExit {
@@ -188,6 +218,13 @@ private:
     }
     Robot& robot;
   };
+
+  /// Only the seed's nine actions have a default; other action sets must be passed.
+  static Actions default_actions() {
+    static_assert(std::is_same_v<Actions, SeedActionSet>,
+                  "Trainer: pass the actions; only SeedActionSet defaults (to seed_actions())");
+    return seed_actions();
+  }
 
   static const TrainerParams& validated(const TrainerParams& p) {
     p.validate();

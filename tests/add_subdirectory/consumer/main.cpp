@@ -1,10 +1,10 @@
 // A project that builds qrecover as a subdirectory: the seed's optimised trainer learns to
 // drive a straight line on a cart whose turn rate is off by a constant +12 deg/s.
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
 #include <qrecover/robot/robot_io.hpp>
-#include <qrecover/seed.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/version.hpp>
 
@@ -43,15 +43,15 @@ private:
 
 int main() {
   static_assert(qrecover::is_robot_io_v<DriftingCart>);
-  auto trainer = qrecover::seed::optimized_trainer(3);
+  auto trainer = qrecover::presets::optimized_trainer(3);
   DriftingCart cart;
   qrecover::SessionParams session;
-  session.training_episodes = 6;
+  session.episodes = 6;
   session.eval_every = 3;
   const auto result = qrecover::run_session(trainer, cart, qrecover::StraightLine::from_pose({}),
-                                            session, [](const qrecover::EpisodeRecord&) {});
+                                            session, [](const qrecover::SessionEvent&) {});
   std::printf("qrecover %s as a subdirectory: %zu training episodes, %zu evaluations\n",
               qrecover::version_string, result.training_episodes, result.evaluations);
-  const bool ok = !result.aborted && result.training_episodes == 6 && result.evaluations == 2;
+  const bool ok = !result.aborted() && result.training_episodes == 6 && result.evaluations == 2;
   return ok ? 0 : 1;
 }

@@ -2,10 +2,10 @@
 // before issue 9 gave (with its epsilon cache, harmonic fast path, integer finiteness test and
 // store-then-undo update). Expected values: this file's runs, compiled against commit 53eaff4
 // (g++ 12.2, -O3 and -O0 gave the same) and printed; no value here comes from the new code.
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/explore/explorers.hpp>
 #include <qrecover/learning/learning_rate.hpp>
 #include <qrecover/learning/reward.hpp>
-#include <qrecover/seed.hpp>
 #include <qrecover/state/state_encoder.hpp>
 #include <qrecover/training/trainer.hpp>
 
@@ -70,14 +70,24 @@ Run train(TrainerT trainer, std::uint64_t seed) {
   return {fingerprint(trainer.table()), trainer.table().total_visits()};
 }
 
-Run optimized(std::uint64_t seed) { return train(qrecover::seed::optimized_trainer(seed), seed); }
-Run basic(std::uint64_t seed) { return train(qrecover::seed::basic_trainer(seed), seed); }
+Run optimized(std::uint64_t seed) {
+  return train(qrecover::presets::optimized_trainer(seed), seed);
+}
+// The old seed::basic_trainer lowered alpha every episode (the golden values are from it);
+// presets::basic() lowers it every second one.
+Run basic(std::uint64_t seed) {
+  return train(qrecover::presets::BasicTrainer(
+                   qrecover::trainer_params(qrecover::presets::basic(), {}, seed),
+                   qrecover::seed_actions(), {}, qrecover::EpisodeDecayRate{0.5, 0.1, 0.1, 1}),
+               seed);
+}
 
 Run epsilon_greedy(std::uint64_t seed) {
   using namespace qrecover;
   using Encoder = AngleAndPreviousActionState<SeedBinner, 9>;
-  using T = Trainer<EpsilonGreedyExplorer, VisitCountRate, CombinedAngleReward, Encoder>;
-  TrainerParams p = seed::optimized_params(seed);
+  using T = Trainer<Components<SeedActionSet, EpsilonGreedyExplorer, VisitCountRate,
+                               CombinedAngleReward, Encoder>>;
+  TrainerParams p = trainer_params(presets::optimized(), {}, seed);
   return train(T(p, seed_actions(), EpsilonGreedyExplorer(EpsilonSchedule{0.6, 0.8, 0.05}),
                  VisitCountRate{0.7, 0.02}, CombinedAngleReward{}, Encoder(seed_binner(), 9)),
                seed);

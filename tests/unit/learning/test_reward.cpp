@@ -1,8 +1,8 @@
 #include <qrecover/concepts.hpp>
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/learning/reward.hpp>
-#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/training/trainer.hpp>
 
 #include <catch2/catch.hpp>
@@ -108,12 +108,16 @@ TEST_CASE("a user lambda works as the trainer's reward") {
     ++calls;
     return -std::fabs(in.next.error.cross_track);
   };
-  using Reward = decltype(distance_penalty);
+  using Penalty = decltype(distance_penalty);
 #if QRECOVER_HAS_CONCEPTS
-  static_assert(qrecover::Reward<Reward>);
+  static_assert(qrecover::Reward<Penalty>);
 #endif
-  qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate, Reward> trainer(
-      qrecover::trainer_params(qrecover::presets::optimized(), {}, 3), qrecover::seed_actions(), {}, {}, distance_penalty);
+  struct Penalised : qrecover::DefaultComponents {
+    using Reward = Penalty;
+  };
+  qrecover::Trainer<Penalised> trainer(
+      qrecover::trainer_params(qrecover::presets::optimized(), {}, 3), qrecover::seed_actions(), {},
+      {}, distance_penalty);
 
   qrecover_test::ToyRobot robot;
   const qrecover::StraightLine line({0.0, 0.0}, 0.0);

@@ -449,8 +449,8 @@ TEST_CASE("an exception from a component still leaves the robot stopped") {
     }
     return 0.0;
   };
-  qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
-                    decltype(failing_reward)>
+  qrecover::Trainer<qrecover::Components<qrecover::SeedActionSet, qrecover::LeastVisitedExplorer,
+                                         qrecover::VisitCountRate, decltype(failing_reward)>>
       trainer(optimized_params(1), qrecover::seed_actions(), {}, {}, failing_reward);
   ToyRobot robot;
   CHECK_THROWS_WITH(trainer.run_episode(robot, line, EpisodeMode::train), "reward failed");
@@ -463,8 +463,8 @@ TEST_CASE("a non-finite reward is an error in every mode, naming the reward") {
     const auto nan_reward = [](const qrecover::RewardInput& in) {
       return in.next.error.progress > 1.0 ? nan_value : -1.0;
     };
-    qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
-                      decltype(nan_reward)>
+    qrecover::Trainer<qrecover::Components<qrecover::SeedActionSet, qrecover::LeastVisitedExplorer,
+                                           qrecover::VisitCountRate, decltype(nan_reward)>>
         trainer(optimized_params(1), qrecover::seed_actions(), {}, {}, nan_reward);
     ToyRobot robot;
     const std::string msg = qrecover_test::message_of<qrecover::InvalidInput>(
@@ -563,8 +563,10 @@ TEST_CASE("the schedules see the training episodes completed before, and visits 
   };
   RecordingRate rate;
   const std::shared_ptr<Calls> calls = rate.calls;
-  qrecover::Trainer<qrecover::LeastVisitedExplorer, RecordingRate> trainer(
-      optimized_params(14), qrecover::seed_actions(), {}, rate);
+  struct Recording : qrecover::DefaultComponents {
+    using Rate = RecordingRate;
+  };
+  qrecover::Trainer<Recording> trainer(optimized_params(14), qrecover::seed_actions(), {}, rate);
   ToyRobot robot;
   std::vector<EpisodeRecord> records;
   for (const EpisodeMode mode :
@@ -683,15 +685,18 @@ TEST_CASE("bad trainer parameters are refused, naming the parameter and value") 
   CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
                qrecover::EpsilonGreedyExplorer e;
                e.schedule.start = 1.5;
-               qrecover::Trainer<qrecover::EpsilonGreedyExplorer> t(TrainerParams{},
-                                                                    qrecover::seed_actions(), e);
+               struct Epsilon : qrecover::DefaultComponents {
+                 using Explorer = qrecover::EpsilonGreedyExplorer;
+               };
+               qrecover::Trainer<Epsilon> t(TrainerParams{}, qrecover::seed_actions(), e);
              }),
              Contains("EpsilonSchedule.start = 1.5"));
   CHECK_THAT(qrecover_test::message_of<qrecover::InvalidParameter>([] {
-               qrecover::Trainer<qrecover::LeastVisitedExplorer, qrecover::VisitCountRate,
-                                 qrecover::CombinedAngleReward>
-                   t(TrainerParams{}, qrecover::seed_actions(), {}, {},
-                     qrecover::CombinedAngleReward{0.0});
+               struct Continuous : qrecover::DefaultComponents {
+                 using Reward = qrecover::CombinedAngleReward;
+               };
+               qrecover::Trainer<Continuous> t(TrainerParams{}, qrecover::seed_actions(), {}, {},
+                                               qrecover::CombinedAngleReward{0.0});
              }),
              Contains("CombinedAngleReward.scale_rad = 0"));
 }
