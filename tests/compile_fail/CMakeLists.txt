@@ -27,11 +27,10 @@ if(QRECOVER_COMPILE_FAIL_CONCEPTS)
     "satisfaction of [^A-Za-z]*RobotIO<[A-Za-z]+>.*required expression [^A-Za-z]*robot\\.wait_for_tick\\(\\)[^A-Za-z]* is invalid")
   qrecover_add_compile_fail_test(robot_wrong_pose_type_concept wrong_pose_type.cpp
     "satisfaction of [^A-Za-z]*RobotIO<[A-Za-z]+>.*[^A-Za-z]robot\\.pose\\(\\)[^A-Za-z]* does not satisfy return-type-requirement")
-  # Until Trainer is constrained by Explorer the call itself fails; then the concept does.
+  # Trainer is constrained by Explorer: the concept is named, not a missing member deep inside.
   qrecover_add_compile_fail_test(explorer_without_begin_episode_concept
     explorer_without_begin_episode.cpp
-    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*m\\.begin_episode\\(n\\)[^A-Za-z]* is invalid"
-    "has no member named [^A-Za-z]*begin_episode[^A-Za-z]")
+    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*m\\.begin_episode\\(n\\)[^A-Za-z]* is invalid")
 else()
   # C++17: check_robot_io<R>() names the missing member in words.
   qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
