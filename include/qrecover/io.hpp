@@ -1,8 +1,9 @@
-// File I/O, opt-in: table files (validated load, atomic save, compatibility checks), atomic
+// File I/O, opt-in: trained learners and table files (validated load, atomic save, compatibility checks), atomic
 // file replacement and backups, CRC-32. Needs POSIX. The core (qrecover/qrecover.hpp) does
 // not include it.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/crc32.hpp"
+#include "qrecover/io/learner_file.hpp"
 #include "qrecover/io/table_file.hpp"

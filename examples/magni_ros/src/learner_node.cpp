@@ -8,13 +8,12 @@
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
-#include <qrecover_sim/table_store.hpp>
-
 #include <qrecover/config/presets.hpp>
 #include <qrecover/config/with_trainer.hpp>
 
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>
+#include <qrecover/io/learner_file.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
 #include <qrecover/training/trajectory_csv.hpp>
@@ -242,14 +241,17 @@ bool began(const EpisodeSummary& s) {
 template <class TrainerT>
 int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry) {
   if (!p.qtable_path.empty() && p.force_new) {
-    if (const auto backup = sim::backup_existing_table(p.qtable_path)) {
+    if (const auto backup = io::backup_existing_table(p.qtable_path)) {
       ROS_WARN("qrecover: ~force_new: kept the old table as %s; starting empty",
                backup->string().c_str());
     }
   } else if (!p.qtable_path.empty()) {
-    if (sim::load_table_into(p.qtable_path, p.config, trainer)) {
+    if (const auto restored = io::load_learner(p.qtable_path, p.config, trainer)) {
       ROS_INFO("qrecover: resumed from %s (%zu training episodes)", p.qtable_path.c_str(),
-               trainer.training_episodes());
+               restored->training_episodes);
+      for (const std::string& note : restored->notes) {
+        ROS_WARN("qrecover: %s", note.c_str());
+      }
     } else {
       ROS_INFO("qrecover: no table at %s yet; starting empty", p.qtable_path.c_str());
     }
@@ -284,7 +286,7 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
       io::write_file_atomically(p.trajectory_csv, csv);
     }
     if (s.mode == EpisodeMode::train && !p.qtable_path.empty()) {
-      sim::save_table_from(p.qtable_path, p.config, trainer);
+      io::save_learner(p.qtable_path, p.config, trainer);
     }
     return MagniRobotIO::ok();
   };

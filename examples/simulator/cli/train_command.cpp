@@ -1,10 +1,10 @@
 #include "commands.hpp"
-#include "qrecover_sim/table_store.hpp"
 
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/io/atomic_file.hpp"
+#include "qrecover/io/learner_file.hpp"
 #include "qrecover/training/session.hpp"
 #include "qrecover/training/trajectory_csv.hpp"
 
@@ -42,12 +42,17 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                                               derive_seed(o.seed, 0, learner_stream));
   return with_trainer(config, params, [&](auto& trainer) {
     if (!o.qtable.empty() && o.force_new) {
-      if (const auto backup = backup_existing_table(o.qtable)) {
+      if (const auto backup = io::backup_existing_table(o.qtable)) {
         fmt::print("--force-new: kept the old table as {}; starting fresh\n", backup->string());
       }
-    } else if (!o.qtable.empty() && load_table_into(o.qtable, config, trainer)) {
-      fmt::print("loaded {} ({} training episodes so far)\n", o.qtable,
-                 trainer.training_episodes());
+    } else if (!o.qtable.empty()) {
+      if (const auto restored = io::load_learner(o.qtable, config, trainer)) {
+        fmt::print("loaded {} ({} training episodes so far)\n", o.qtable,
+                   restored->training_episodes);
+        for (const std::string& note : restored->notes) {
+          fmt::print("note: {}\n", note);
+        }
+      }
     }
     if (!o.quiet) {
       fmt::print("training '{}' for {} episodes, seed {}, greedy evaluation every {}{}\n",
@@ -71,7 +76,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                       scenario.pass_window_m);
       }
       if (!o.qtable.empty()) {
-        save_table_from(o.qtable, config, trainer);
+        io::save_learner(o.qtable, config, trainer);
       }
     };
     SessionParams session;

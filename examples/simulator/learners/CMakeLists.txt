@@ -1,4 +1,4 @@
-# The PI baseline and the table files of a learner configuration (header-only), shared by
+# The PI baseline (header-only), shared by
 # qrecover-sim, the ROS node and the tests.
 add_library(qrecover_sim_learners INTERFACE)
 target_include_directories(qrecover_sim_learners INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")

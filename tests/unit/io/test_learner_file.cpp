@@ -1,0 +1,180 @@
+// One call to save a trained learner, one to restore it; what defines it is in the file and a
+// table that means something else is refused naming the difference.
+#include <qrecover/config/presets.hpp>
+#include <qrecover/config/with_trainer.hpp>
+#include <qrecover/io/learner_file.hpp>
+
+#include <catch2/catch.hpp>
+
+#include "support/qrecover_test/toy_robot.hpp"
+
+#include <unistd.h>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+using qrecover::LearnerConfig;
+
+namespace {
+
+fs::path temp_file(const char* name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("qrecover-learner-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / name;
+  fs::remove(file);
+  return file;
+}
+
+std::string contents(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+qrecover::TrainerParams params_of(const LearnerConfig& c) {
+  return qrecover::trainer_params(c, {}, 11);
+}
+
+/// Trains `c` for a few episodes on the toy robot and saves it to `file`.
+void train_and_save(const LearnerConfig& c, const fs::path& file, std::size_t episodes = 3) {
+  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
+    qrecover_test::ToyRobot robot;
+    const qrecover::StraightLine line({0.0, 0.0}, 0.0);
+    for (std::size_t i = 0; i < episodes; ++i) {
+      trainer.run_episode(robot, line, qrecover::EpisodeMode::train);
+    }
+    qrecover::io::save_learner(file, c, trainer);
+    return 0;
+  });
+}
+
+}  // namespace
+
+TEST_CASE("save_learner and load_learner round-trip table, visits and training episodes") {
+  const fs::path file = temp_file("roundtrip.qtable");
+  const LearnerConfig c = qrecover::presets::optimized();
+  train_and_save(c, file);
+  qrecover::with_trainer(c, params_of(c), [&](auto& saved) {
+    // the same training again, to compare with what the file restores
+    qrecover_test::ToyRobot robot;
+    const qrecover::StraightLine line({0.0, 0.0}, 0.0);
+    for (int i = 0; i < 3; ++i) {
+      saved.run_episode(robot, line, qrecover::EpisodeMode::train);
+    }
+    return qrecover::with_trainer(c, params_of(c), [&](auto& fresh) {
+      const auto restored = qrecover::io::load_learner(file, c, fresh);
+      REQUIRE(restored.has_value());
+      CHECK(restored->training_episodes == 3);
+      CHECK(restored->notes.empty());
+      CHECK(fresh.training_episodes() == 3);
+      CHECK(fresh.table().values() == saved.table().values());
+      CHECK(fresh.table().visit_counts() == saved.table().visit_counts());
+      return 0;
+    });
+  });
+}
+
+TEST_CASE("load_learner without a file restores nothing and leaves the trainer as it was") {
+  const LearnerConfig c = qrecover::presets::basic();
+  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
+    CHECK_FALSE(qrecover::io::load_learner(temp_file("absent.qtable"), c, trainer).has_value());
+    CHECK(trainer.training_episodes() == 0);
+    CHECK(trainer.table().total_visits() == 0);
+    return 0;
+  });
+}
+
+TEST_CASE("every hyperparameter of the config is in the file") {
+  LearnerConfig c = qrecover::presets::optimized();
+  c.explorer = qrecover::ExplorerKind::epsilon_greedy;
+  c.epsilon = {0.4, 0.8, 0.05};
+  c.reward = qrecover::RewardKind::combined_angle;
+  c.reward_scale_deg = 2.5;
+  const fs::path file = temp_file("hyper.qtable");
+  train_and_save(c, file, 1);
+  const std::string text = contents(file);
+  for (const char* expected :
+       {"epsilon-greedy", "epsilon_start", "0.4", "epsilon_decay", "epsilon_min", "visit-count",
+        "omega", "alpha_min", "gamma", "lookahead_m", "combined-angle", "reward_scale_deg", "2.5",
+        "recovery_steps"}) {
+    INFO(expected);
+    CHECK_THAT(text, Contains(expected));
+  }
+}
+
+TEST_CASE("a table that means something else is refused, naming the difference") {
+  const fs::path file = temp_file("meaning.qtable");
+  const LearnerConfig saved = qrecover::presets::optimized();
+  train_and_save(saved, file);
+  const std::string before = contents(file);
+
+  const auto refusal = [&](LearnerConfig other) {
+    return qrecover::with_trainer(other, params_of(other), [&](auto& trainer) {
+      std::string message;
+      try {
+        qrecover::io::load_learner(file, other, trainer);
+      } catch (const qrecover::io::TableFileError& e) {
+        message = e.what();
+      }
+      CHECK(trainer.training_episodes() == 0);  // untouched
+      CHECK(trainer.table().total_visits() == 0);
+      return message;
+    });
+  };
+  LearnerConfig edges = saved;
+  edges.bin_edges_deg[4] = 1.0;
+  CHECK_THAT(refusal(edges), Contains(file.string()) && Contains("bin edge 4"));
+  LearnerConfig actions = saved;
+  actions.actions_deg_s.back() = 45.0;
+  CHECK_THAT(refusal(actions), Contains("action 8"));
+  CHECK_THAT(refusal(qrecover::presets::basic()), Contains("config 'optimized'"));
+  CHECK(contents(file) == before);  // the file is never modified
+}
+
+TEST_CASE("other hyperparameters load, with a note naming each difference") {
+  const fs::path file = temp_file("notes.qtable");
+  const LearnerConfig saved = qrecover::presets::optimized();
+  train_and_save(saved, file);
+  LearnerConfig tuned = saved;
+  tuned.gamma = 0.9;
+  tuned.visit_rate.alpha_min = 0.1;
+  qrecover::with_trainer(tuned, params_of(tuned), [&](auto& trainer) {
+    const auto restored = qrecover::io::load_learner(file, tuned, trainer);
+    REQUIRE(restored.has_value());
+    REQUIRE(restored->notes.size() == 2);
+    CHECK_THAT(restored->notes[0] + restored->notes[1],
+               Contains("gamma was 0.5 in the file, is 0.9 now") &&
+                   Contains("alpha_min was 0 in the file, is 0.1 now"));
+    return 0;
+  });
+}
+
+TEST_CASE("a config that does not describe the trainer is refused on save and on load") {
+  const fs::path file = temp_file("describe.qtable");
+  const LearnerConfig c = qrecover::presets::optimized();
+  LearnerConfig other = c;
+  other.gamma = 0.25;
+  other.actions_deg_s[0] = -45.0;
+  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
+    const auto message = [&](auto&& call) {
+      try {
+        call();
+      } catch (const qrecover::io::TableFileError& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    CHECK_THAT(message([&] { qrecover::io::save_learner(file, other, trainer); }),
+               Contains("does not describe this trainer") && Contains("gamma is 0.25") &&
+                   Contains("action 0"));
+    CHECK_FALSE(fs::exists(file));
+    qrecover::io::save_learner(file, c, trainer);
+    CHECK_THAT(message([&] { qrecover::io::load_learner(file, other, trainer); }),
+               Contains("does not describe this trainer"));
+    return 0;
+  });
+}
