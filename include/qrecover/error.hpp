@@ -27,8 +27,9 @@ public:
   using Error::Error;
 };
 
-namespace detail {
+// For validate() members, qrecover's and a user's own components alike.
 
+/// Throws InvalidParameter: "invalid parameter <name> = <value>: <rule>".
 template <class Value>
 [[noreturn]] void throw_invalid_parameter(std::string_view name, const Value& value,
                                           std::string_view rule) {
@@ -43,11 +44,11 @@ void require_parameter(bool ok, std::string_view name, const Value& value, std::
   }
 }
 
-// `value` by value: a reference would make every hot-path caller spill it to the stack.
+/// Throws InvalidInput: "invalid input <what> = <value>: <rule>". `value` by value: a reference
+/// would make every hot-path caller spill it to the stack.
 template <class Value>
 [[noreturn]] void throw_invalid_input(std::string_view what, Value value, std::string_view rule) {
   throw InvalidInput(fmt::format("invalid input {} = {}: {}", what, value, rule));
 }
 
-}  // namespace detail
 }  // namespace qrecover

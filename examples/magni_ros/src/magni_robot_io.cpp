@@ -53,8 +53,8 @@ EpisodeReset episode_reset_from_string(const std::string& name) {
   if (name == "operator") {
     return EpisodeReset::operator_;
   }
-  qrecover::detail::throw_invalid_parameter("episode_reset", name,
-                                            "must be one of shuttle | service | operator");
+  qrecover::throw_invalid_parameter("episode_reset", name,
+                                    "must be one of shuttle | service | operator");
 }
 
 MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
@@ -90,16 +90,14 @@ MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
 }
 
 void MagniIOParams::validate() const {
-  qrecover::detail::require_parameter(!odom_frame.empty(), "odom_frame", odom_frame,
-                                      "must not be empty");
-  qrecover::detail::require_parameter(!base_frame.empty(), "base_frame", base_frame,
-                                      "must not be empty");
-  qrecover::detail::require_parameter(std::isfinite(stale_timeout_s) && stale_timeout_s > 0.0,
-                                      "stale_timeout_s", stale_timeout_s, "must be > 0");
-  qrecover::detail::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
-                                      "control_period_s", control_period_s, "must be > 0");
-  qrecover::detail::require_parameter(std::isfinite(poll_period_s) && poll_period_s > 0.0,
-                                      "poll_period_s", poll_period_s, "must be > 0");
+  qrecover::require_parameter(!odom_frame.empty(), "odom_frame", odom_frame, "must not be empty");
+  qrecover::require_parameter(!base_frame.empty(), "base_frame", base_frame, "must not be empty");
+  qrecover::require_parameter(std::isfinite(stale_timeout_s) && stale_timeout_s > 0.0,
+                              "stale_timeout_s", stale_timeout_s, "must be > 0");
+  qrecover::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
+                              "control_period_s", control_period_s, "must be > 0");
+  qrecover::require_parameter(std::isfinite(poll_period_s) && poll_period_s > 0.0, "poll_period_s",
+                              poll_period_s, "must be > 0");
   limits.validate();
   handicap.validate();
 }

@@ -59,9 +59,9 @@ struct Job {
 }  // namespace
 
 ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& progress) {
-  detail::require_parameter(o.seeds >= 1, "--seeds", o.seeds, "must be >= 1");
-  detail::require_parameter(o.max_episodes >= 1, "--max-episodes", o.max_episodes, "must be >= 1");
-  detail::require_parameter(o.eval_every >= 1, "--eval-every", o.eval_every, "must be >= 1");
+  require_parameter(o.seeds >= 1, "--seeds", o.seeds, "must be >= 1");
+  require_parameter(o.max_episodes >= 1, "--max-episodes", o.max_episodes, "must be >= 1");
+  require_parameter(o.eval_every >= 1, "--eval-every", o.eval_every, "must be >= 1");
   for (const LearnerConfig& c : o.configs) {
     c.validate();
   }

@@ -55,8 +55,7 @@ public:
     } else {
       // A plain if around a [[noreturn]] throw, so the compiler sees the copy stays in bounds.
       if (commands.size() != commands_.size()) {
-        detail::throw_invalid_parameter("ActionSet.size()", commands.size(),
-                                        fmt::format("must be {}", N));
+        throw_invalid_parameter("ActionSet.size()", commands.size(), fmt::format("must be {}", N));
       }
       std::size_t i = 0;
       for (const auto& c : commands) {
@@ -74,8 +73,8 @@ public:
       commands.resize(angular_deg_s.size());
     } else {
       if (angular_deg_s.size() != commands.size()) {
-        detail::throw_invalid_parameter("ActionSet.angular_deg_s.size()", angular_deg_s.size(),
-                                        fmt::format("must be {}", N));
+        throw_invalid_parameter("ActionSet.angular_deg_s.size()", angular_deg_s.size(),
+                                fmt::format("must be {}", N));
       }
     }
     std::size_t i = 0;
@@ -89,7 +88,7 @@ public:
   const VelocityCommand& operator[](std::size_t i) const noexcept { return commands_[i]; }
   const VelocityCommand& at(std::size_t i) const {
     if (i >= commands_.size()) {
-      detail::throw_invalid_input("action index", i, fmt::format("must be < {}", size()));
+      throw_invalid_input("action index", i, fmt::format("must be < {}", size()));
     }
     return commands_[i];
   }
@@ -104,14 +103,14 @@ public:
 
 private:
   void validate() {
-    detail::require_parameter(!commands_.empty(), "ActionSet.size()", commands_.size(),
-                              "must hold at least one action");
+    require_parameter(!commands_.empty(), "ActionSet.size()", commands_.size(),
+                      "must hold at least one action");
     for (std::size_t i = 0; i < commands_.size(); ++i) {
       const VelocityCommand& c = commands_[i];
-      detail::require_parameter(std::isfinite(c.linear), fmt::format("ActionSet[{}].linear", i),
-                                c.linear, "must be finite");
-      detail::require_parameter(std::isfinite(c.angular), fmt::format("ActionSet[{}].angular", i),
-                                c.angular, "must be finite");
+      require_parameter(std::isfinite(c.linear), fmt::format("ActionSet[{}].linear", i), c.linear,
+                        "must be finite");
+      require_parameter(std::isfinite(c.angular), fmt::format("ActionSet[{}].angular", i),
+                        c.angular, "must be finite");
       if (c.angular < commands_[clockwise_].angular) {
         clockwise_ = i;
       }

@@ -88,38 +88,37 @@ struct LearnerConfig {
 
   /// Throws InvalidParameter naming the field (LearnerConfig.<field>) and its value.
   void validate() const {
-    detail::require_parameter(!bin_edges_deg.empty(), "LearnerConfig.bin_edges_deg.size()",
-                              bin_edges_deg.size(), "needs at least 1 edge (2 states)");
+    require_parameter(!bin_edges_deg.empty(), "LearnerConfig.bin_edges_deg.size()",
+                      bin_edges_deg.size(), "needs at least 1 edge (2 states)");
     for (std::size_t i = 0; i < bin_edges_deg.size(); ++i) {
-      detail::require_parameter(
-          std::isfinite(bin_edges_deg[i]) && std::fabs(bin_edges_deg[i]) < 180.0,
-          fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
-          "must be finite and within (-180, 180)");
+      require_parameter(std::isfinite(bin_edges_deg[i]) && std::fabs(bin_edges_deg[i]) < 180.0,
+                        fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
+                        "must be finite and within (-180, 180)");
       if (i > 0) {
-        detail::require_parameter(bin_edges_deg[i] > bin_edges_deg[i - 1],
-                                  fmt::format("LearnerConfig.bin_edges_deg[{}]", i),
-                                  bin_edges_deg[i], "edges must be strictly increasing");
+        require_parameter(bin_edges_deg[i] > bin_edges_deg[i - 1],
+                          fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
+                          "edges must be strictly increasing");
       }
     }
-    detail::require_parameter(!actions_deg_s.empty(), "LearnerConfig.actions_deg_s.size()",
-                              actions_deg_s.size(), "needs at least 1 action");
+    require_parameter(!actions_deg_s.empty(), "LearnerConfig.actions_deg_s.size()",
+                      actions_deg_s.size(), "needs at least 1 action");
     for (std::size_t i = 0; i < actions_deg_s.size(); ++i) {
-      detail::require_parameter(std::isfinite(actions_deg_s[i]),
-                                fmt::format("LearnerConfig.actions_deg_s[{}]", i), actions_deg_s[i],
-                                "must be finite");
+      require_parameter(std::isfinite(actions_deg_s[i]),
+                        fmt::format("LearnerConfig.actions_deg_s[{}]", i), actions_deg_s[i],
+                        "must be finite");
     }
-    detail::require_parameter(std::isfinite(speed_m_s) && speed_m_s > 0.0,
-                              "LearnerConfig.speed_m_s", speed_m_s, "must be > 0");
-    detail::require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0,
-                              "LearnerConfig.lookahead_m", lookahead_m, "must be > 0");
+    require_parameter(std::isfinite(speed_m_s) && speed_m_s > 0.0, "LearnerConfig.speed_m_s",
+                      speed_m_s, "must be > 0");
+    require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0, "LearnerConfig.lookahead_m",
+                      lookahead_m, "must be > 0");
     epsilon.validate();
     constant_rate.validate();
     decay_rate.validate();
     visit_rate.validate();
-    detail::require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0,
-                              "LearnerConfig.gamma", gamma, "must be in [0, 1]");
-    detail::require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
-                              "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
+    require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "LearnerConfig.gamma",
+                      gamma, "must be in [0, 1]");
+    require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
+                      "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
   }
 
   std::size_t state_count() const noexcept { return bin_edges_deg.size() + 1; }

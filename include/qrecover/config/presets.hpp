@@ -54,7 +54,7 @@ inline LearnerConfig by_name(std::string_view name) {
   for (const std::string& n : names()) {
     known += known.empty() ? n : ", " + n;
   }
-  detail::throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
+  throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
 }
 
 }  // namespace qrecover::presets

@@ -58,13 +58,12 @@ struct EpsilonSchedule {
   double min = 0.02;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(start) && start >= 0.0 && start <= 1.0,
-                              "EpsilonSchedule.start", start, "must be in [0, 1]");
-    detail::require_parameter(std::isfinite(decay) && decay > 0.0 && decay <= 1.0,
-                              "EpsilonSchedule.decay", decay, "must be in (0, 1]");
-    detail::require_parameter(std::isfinite(min) && min >= 0.0 && min <= start,
-                              "EpsilonSchedule.min", min,
-                              fmt::format("must be in [0, start = {}]", start));
+    require_parameter(std::isfinite(start) && start >= 0.0 && start <= 1.0, "EpsilonSchedule.start",
+                      start, "must be in [0, 1]");
+    require_parameter(std::isfinite(decay) && decay > 0.0 && decay <= 1.0, "EpsilonSchedule.decay",
+                      decay, "must be in (0, 1]");
+    require_parameter(std::isfinite(min) && min >= 0.0 && min <= start, "EpsilonSchedule.min", min,
+                      fmt::format("must be in [0, start = {}]", start));
   }
   double epsilon(std::size_t episode) const noexcept {
     return std::max(min, start * std::pow(decay, static_cast<double>(episode)));

@@ -17,8 +17,8 @@ struct CombinedAngle {
   double lookahead_m = 0.5;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0,
-                              "CombinedAngle.lookahead_m", lookahead_m, "must be > 0");
+    require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0, "CombinedAngle.lookahead_m",
+                      lookahead_m, "must be > 0");
   }
 
   double operator()(const PathError& error) const noexcept {

@@ -33,10 +33,9 @@ class StraightLine {
 public:
   StraightLine() = default;
   StraightLine(Point2D origin, double heading) : origin_(origin), heading_(wrap_angle(heading)) {
-    detail::require_parameter(is_finite(origin), "StraightLine.origin.x/y",
-                              fmt::format("({}, {})", origin.x, origin.y), "must be finite");
-    detail::require_parameter(std::isfinite(heading), "StraightLine.heading", heading,
-                              "must be finite");
+    require_parameter(is_finite(origin), "StraightLine.origin.x/y",
+                      fmt::format("({}, {})", origin.x, origin.y), "must be finite");
+    require_parameter(std::isfinite(heading), "StraightLine.heading", heading, "must be finite");
     dir_x_ = std::cos(heading_);
     dir_y_ = std::sin(heading_);
   }
@@ -69,23 +68,22 @@ private:
 class Polyline {
 public:
   explicit Polyline(std::vector<Point2D> waypoints) : points_(std::move(waypoints)) {
-    detail::require_parameter(points_.size() >= 2, "Polyline.waypoints.size()", points_.size(),
-                              "needs at least 2 waypoints");
+    require_parameter(points_.size() >= 2, "Polyline.waypoints.size()", points_.size(),
+                      "needs at least 2 waypoints");
     segments_.reserve(points_.size() - 1);
     double arc = 0.0;
     for (std::size_t i = 0; i < points_.size(); ++i) {
-      detail::require_parameter(is_finite(points_[i]), fmt::format("Polyline.waypoints[{}]", i),
-                                fmt::format("({}, {})", points_[i].x, points_[i].y),
-                                "must be finite");
+      require_parameter(is_finite(points_[i]), fmt::format("Polyline.waypoints[{}]", i),
+                        fmt::format("({}, {})", points_[i].x, points_[i].y), "must be finite");
       if (i == 0) {
         continue;
       }
       const double dx = points_[i].x - points_[i - 1].x;
       const double dy = points_[i].y - points_[i - 1].y;
       const double len = std::hypot(dx, dy);
-      detail::require_parameter(len > 0.0, fmt::format("Polyline.waypoints[{}]", i),
-                                fmt::format("({}, {})", points_[i].x, points_[i].y),
-                                "repeats the previous waypoint");
+      require_parameter(len > 0.0, fmt::format("Polyline.waypoints[{}]", i),
+                        fmt::format("({}, {})", points_[i].x, points_[i].y),
+                        "repeats the previous waypoint");
       segments_.push_back({dx / len, dy / len, wrap_angle(std::atan2(dy, dx)), len, arc});
       arc += len;
     }

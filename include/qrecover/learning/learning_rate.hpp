@@ -38,12 +38,12 @@ struct EpisodeDecayRate {
   void validate() const {
     detail::require_alpha(start, "EpisodeDecayRate.start");
     detail::require_alpha(end, "EpisodeDecayRate.end");
-    detail::require_parameter(end <= start, "EpisodeDecayRate.end", end,
-                              fmt::format("must be <= start = {}", start));
-    detail::require_parameter(std::isfinite(decrement) && decrement >= 0.0,
-                              "EpisodeDecayRate.decrement", decrement, "must be >= 0");
-    detail::require_parameter(every_episodes >= 1, "EpisodeDecayRate.every_episodes",
-                              every_episodes, "must be >= 1");
+    require_parameter(end <= start, "EpisodeDecayRate.end", end,
+                      fmt::format("must be <= start = {}", start));
+    require_parameter(std::isfinite(decrement) && decrement >= 0.0, "EpisodeDecayRate.decrement",
+                      decrement, "must be >= 0");
+    require_parameter(every_episodes >= 1, "EpisodeDecayRate.every_episodes", every_episodes,
+                      "must be >= 1");
   }
   double alpha(std::size_t episode, std::uint64_t /*visits*/) const noexcept {
     const auto steps = static_cast<double>(episode / every_episodes);
@@ -58,10 +58,10 @@ struct VisitCountRate {
   double alpha_min = 0.0;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(omega) && omega > 0.0 && omega <= 1.0,
-                              "VisitCountRate.omega", omega, "must be in (0, 1]");
-    detail::require_parameter(std::isfinite(alpha_min) && alpha_min >= 0.0 && alpha_min <= 1.0,
-                              "VisitCountRate.alpha_min", alpha_min, "must be in [0, 1]");
+    require_parameter(std::isfinite(omega) && omega > 0.0 && omega <= 1.0, "VisitCountRate.omega",
+                      omega, "must be in (0, 1]");
+    require_parameter(std::isfinite(alpha_min) && alpha_min >= 0.0 && alpha_min <= 1.0,
+                      "VisitCountRate.alpha_min", alpha_min, "must be in [0, 1]");
   }
   double alpha(std::size_t /*episode*/, std::uint64_t visits) const noexcept {
     const double n1 = 1.0 + static_cast<double>(visits);

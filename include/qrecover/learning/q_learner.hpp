@@ -16,8 +16,8 @@ struct QLearningParams {
   double gamma = 0.0;  ///< discount in [0, 1]; 0 is the seed's basic setting
 
   void validate() const {
-    detail::require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0,
-                              "QLearningParams.gamma", gamma, "must be in [0, 1]");
+    require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "QLearningParams.gamma",
+                      gamma, "must be in [0, 1]");
   }
 };
 
@@ -65,9 +65,9 @@ private:
   [[noreturn]] static void throw_non_finite_update(double reward, std::size_t s, std::size_t a,
                                                    double updated) {
     if (!std::isfinite(reward)) {
-      detail::throw_invalid_input("reward", reward, "must be finite");
+      throw_invalid_input("reward", reward, "must be finite");
     }
-    detail::throw_invalid_input(fmt::format("Q({}, {})", s, a), updated, "must be finite");
+    throw_invalid_input(fmt::format("Q({}, {})", s, a), updated, "must be finite");
   }
 
   QLearningParams params_;

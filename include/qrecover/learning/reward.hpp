@@ -34,8 +34,8 @@ struct CombinedAngleReward {
   double scale_rad = deg_to_rad(5.0);
 
   void validate() const {
-    detail::require_parameter(std::isfinite(scale_rad) && scale_rad > 0.0,
-                              "CombinedAngleReward.scale_rad", scale_rad, "must be > 0");
+    require_parameter(std::isfinite(scale_rad) && scale_rad > 0.0, "CombinedAngleReward.scale_rad",
+                      scale_rad, "must be > 0");
   }
   double operator()(const RewardInput& in) const noexcept {
     return -std::fabs(in.next.combined_angle) / scale_rad;

@@ -73,8 +73,8 @@ private:
     if constexpr (Bins == Dynamic) {
       edges_.assign(first, last);
     } else {
-      detail::require_parameter(count == edges_.size(), "EdgeBinner.edges.size()", count,
-                                fmt::format("must be {} for {} bins", edges_.size(), Bins));
+      require_parameter(count == edges_.size(), "EdgeBinner.edges.size()", count,
+                        fmt::format("must be {} for {} bins", edges_.size(), Bins));
       // Bounded by the array too: the compiler cannot tie `count` to the range.
       std::size_t i = 0;
       for (It it = first; it != last && i < edges_.size(); ++it) {
@@ -84,17 +84,17 @@ private:
     validate();
   }
   void validate() const {
-    detail::require_parameter(!edges_.empty(), "EdgeBinner.edges.size()", edges_.size(),
-                              "needs at least 1 edge");
+    require_parameter(!edges_.empty(), "EdgeBinner.edges.size()", edges_.size(),
+                      "needs at least 1 edge");
     for (std::size_t i = 0; i < edges_.size(); ++i) {
-      detail::require_parameter(std::isfinite(edges_[i]), fmt::format("EdgeBinner.edges[{}]", i),
-                                edges_[i], "must be finite");
+      require_parameter(std::isfinite(edges_[i]), fmt::format("EdgeBinner.edges[{}]", i), edges_[i],
+                        "must be finite");
       if (i > 0) {
-        detail::require_parameter(edges_[i] > edges_[i - 1], fmt::format("EdgeBinner.edges[{}]", i),
-                                  edges_[i],
-                                  fmt::format("must be greater than edges[{}] = {} (edges must "
-                                              "be strictly increasing)",
-                                              i - 1, edges_[i - 1]));
+        require_parameter(edges_[i] > edges_[i - 1], fmt::format("EdgeBinner.edges[{}]", i),
+                          edges_[i],
+                          fmt::format("must be greater than edges[{}] = {} (edges must "
+                                      "be strictly increasing)",
+                                      i - 1, edges_[i - 1]));
       }
     }
   }

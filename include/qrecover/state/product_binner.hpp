@@ -16,17 +16,16 @@ public:
   static constexpr int static_bins = Count;
 
   explicit IndexDimension(std::size_t count = Count == Dynamic ? 0 : Count) : count_(count) {
-    detail::require_parameter(count >= 1, "IndexDimension.count", count, "must be >= 1");
+    require_parameter(count >= 1, "IndexDimension.count", count, "must be >= 1");
     if constexpr (Count != Dynamic) {
-      detail::require_parameter(count == static_cast<std::size_t>(Count), "IndexDimension.count",
-                                count, fmt::format("must equal the compile-time count {}", Count));
+      require_parameter(count == static_cast<std::size_t>(Count), "IndexDimension.count", count,
+                        fmt::format("must equal the compile-time count {}", Count));
     }
   }
   std::size_t bin_count() const noexcept { return count_; }
   std::size_t bin(std::size_t index) const {
     if (index >= count_) {
-      detail::throw_invalid_input("IndexDimension index", index,
-                                  fmt::format("must be < {}", count_));
+      throw_invalid_input("IndexDimension index", index, fmt::format("must be < {}", count_));
     }
     return index;
   }
@@ -57,8 +56,7 @@ public:
   /// state >= bin_count().
   std::pair<std::size_t, std::size_t> split(std::size_t state) const {
     if (state >= bin_count()) {
-      detail::throw_invalid_input("ProductBinner state", state,
-                                  fmt::format("must be < {}", bin_count()));
+      throw_invalid_input("ProductBinner state", state, fmt::format("must be < {}", bin_count()));
     }
     return {state / inner_.bin_count(), state % inner_.bin_count()};
   }

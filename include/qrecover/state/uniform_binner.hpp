@@ -20,17 +20,17 @@ public:
 
   UniformBinner(double lo, double hi, std::size_t bins = Bins == Dynamic ? 0 : Bins)
       : lo_(lo), hi_(hi), bins_(bins) {
-    detail::require_parameter(std::isfinite(lo), "UniformBinner.lo", lo, "must be finite");
-    detail::require_parameter(std::isfinite(hi) && hi > lo, "UniformBinner.hi", hi,
-                              fmt::format("must be finite and greater than lo = {}", lo));
-    detail::require_parameter(bins >= 1, "UniformBinner.bins", bins, "must be >= 1");
+    require_parameter(std::isfinite(lo), "UniformBinner.lo", lo, "must be finite");
+    require_parameter(std::isfinite(hi) && hi > lo, "UniformBinner.hi", hi,
+                      fmt::format("must be finite and greater than lo = {}", lo));
+    require_parameter(bins >= 1, "UniformBinner.bins", bins, "must be >= 1");
     if constexpr (Bins != Dynamic) {
-      detail::require_parameter(bins == static_cast<std::size_t>(Bins), "UniformBinner.bins", bins,
-                                fmt::format("must equal the compile-time count {}", Bins));
+      require_parameter(bins == static_cast<std::size_t>(Bins), "UniformBinner.bins", bins,
+                        fmt::format("must equal the compile-time count {}", Bins));
     }
     width_ = (hi - lo) / static_cast<double>(bins);
     // hi - lo can overflow, and a tiny range over many bins can underflow to zero width.
-    detail::require_parameter(
+    require_parameter(
         std::isfinite(width_) && width_ > 0.0, "UniformBinner width (hi - lo) / bins", width_,
         fmt::format("must be finite and > 0 (lo = {}, hi = {}, bins = {})", lo, hi, bins));
   }

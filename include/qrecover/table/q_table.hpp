@@ -35,16 +35,15 @@ public:
   QTable() : QTable(States == Dynamic ? 0 : States, Actions == Dynamic ? 0 : Actions) {}
 
   QTable(std::size_t states, std::size_t actions) {
-    detail::require_parameter(states >= 1, "QTable.states", states, "must be >= 1");
-    detail::require_parameter(actions >= 1, "QTable.actions", actions, "must be >= 1");
+    require_parameter(states >= 1, "QTable.states", states, "must be >= 1");
+    require_parameter(actions >= 1, "QTable.actions", actions, "must be >= 1");
     if constexpr (States != Dynamic) {
-      detail::require_parameter(states == static_cast<std::size_t>(States), "QTable.states", states,
-                                fmt::format("must equal the compile-time size {}", States));
+      require_parameter(states == static_cast<std::size_t>(States), "QTable.states", states,
+                        fmt::format("must equal the compile-time size {}", States));
     }
     if constexpr (Actions != Dynamic) {
-      detail::require_parameter(actions == static_cast<std::size_t>(Actions), "QTable.actions",
-                                actions,
-                                fmt::format("must equal the compile-time size {}", Actions));
+      require_parameter(actions == static_cast<std::size_t>(Actions), "QTable.actions", actions,
+                        fmt::format("must equal the compile-time size {}", Actions));
     }
     values_.setZero(static_cast<Eigen::Index>(states), static_cast<Eigen::Index>(actions));
     visits_.setZero(static_cast<Eigen::Index>(states), static_cast<Eigen::Index>(actions));
@@ -61,7 +60,7 @@ public:
   void set_value(std::size_t s, std::size_t a, double v) {
     check(s, a);
     if (!std::isfinite(v)) {
-      detail::throw_invalid_input(fmt::format("Q({}, {})", s, a), v, "must be finite");
+      throw_invalid_input(fmt::format("Q({}, {})", s, a), v, "must be finite");
     }
     values_(index(s), index(a)) = v;
   }
@@ -211,9 +210,9 @@ private:
   }
   [[noreturn]] void throw_bad_index(std::size_t s, std::size_t a) const {
     if (s >= states()) {
-      detail::throw_invalid_input("state index", s, fmt::format("must be < {}", states()));
+      throw_invalid_input("state index", s, fmt::format("must be < {}", states()));
     }
-    detail::throw_invalid_input("action index", a, fmt::format("must be < {}", actions()));
+    throw_invalid_input("action index", a, fmt::format("must be < {}", actions()));
   }
 
   Values values_;

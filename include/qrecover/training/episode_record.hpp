@@ -61,10 +61,10 @@ struct PassCriterion {
   double tolerance_m = 0.05;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(window_m) && window_m > 0.0, "PassCriterion.window_m",
-                              window_m, "must be > 0");
-    detail::require_parameter(std::isfinite(tolerance_m) && tolerance_m > 0.0,
-                              "PassCriterion.tolerance_m", tolerance_m, "must be > 0");
+    require_parameter(std::isfinite(window_m) && window_m > 0.0, "PassCriterion.window_m", window_m,
+                      "must be > 0");
+    require_parameter(std::isfinite(tolerance_m) && tolerance_m > 0.0, "PassCriterion.tolerance_m",
+                      tolerance_m, "must be > 0");
   }
 };
 
@@ -136,8 +136,8 @@ struct EpisodeRecord {
   std::vector<StepRecord> steps;  ///< empty unless TrainerParams::record_steps
 };
 
-namespace detail {
-/// Running cross-track statistics, without storing the steps.
+/// Running cross-track statistics of an episode, without storing its steps (the trainer and
+/// any controller judged by the same PassCriterion, e.g. the simulator's PI baseline).
 class CrossTrackStats {
 public:
   void reset(double window_start_m) noexcept {
@@ -171,6 +171,5 @@ private:
   std::size_t count_ = 0;
   std::size_t window_count_ = 0;
 };
-}  // namespace detail
 
 }  // namespace qrecover

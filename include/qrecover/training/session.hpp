@@ -31,7 +31,7 @@ struct SessionParams {
   std::optional<std::size_t> damage_change_after;
 
   void validate() const {
-    detail::require_parameter(episodes >= 1, "SessionParams.episodes", episodes, "must be >= 1");
+    require_parameter(episodes >= 1, "SessionParams.episodes", episodes, "must be >= 1");
   }
 };
 

@@ -46,11 +46,11 @@ struct TrainerParams {
   double control_period_s = 0.2;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(episode_length_m) && episode_length_m > 0.0,
-                              "TrainerParams.episode_length_m", episode_length_m, "must be > 0");
-    detail::require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
-    detail::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
-                              "TrainerParams.control_period_s", control_period_s, "must be > 0");
+    require_parameter(std::isfinite(episode_length_m) && episode_length_m > 0.0,
+                      "TrainerParams.episode_length_m", episode_length_m, "must be > 0");
+    require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
+    require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
+                      "TrainerParams.control_period_s", control_period_s, "must be > 0");
     angle.validate();
     learning.validate();
     guard.validate();
@@ -150,7 +150,7 @@ public:
       ++training_episodes_;  // schedules see the episodes completed *before* this one
     }
     const double goal = std::min(params_.episode_length_m, static_cast<double>(path.length()));
-    detail::CrossTrackStats stats;
+    CrossTrackStats stats;
     stats.reset(goal - params_.pass.window_m);
     summary.end = run_steps(robot, path, goal, out, stats, on_step);
     stats.write(summary);
@@ -172,9 +172,8 @@ public:
   template <class PathT>
   VelocityCommand act(const Pose2D& pose, const PathT& path) {
     if (!is_finite(pose)) {
-      detail::throw_invalid_input("Trainer::act pose",
-                                  fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw),
-                                  "must be finite");
+      throw_invalid_input("Trainer::act pose",
+                          fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
     const EncodedState encoded = encoder_.encode(observation_of(pose, path, acting_previous_));
     const std::optional<std::size_t> forced =
@@ -236,7 +235,7 @@ private:
   void require_path_fits(const PathT& path) const {
     const double length = static_cast<double>(path.length());
     if (!(length >= params_.pass.window_m)) {
-      detail::throw_invalid_parameter(
+      throw_invalid_parameter(
           "path length", length,
           fmt::format("must be at least the pass window PassCriterion.window_m = {} m",
                       params_.pass.window_m));
@@ -252,7 +251,7 @@ private:
     const double reach =
         static_cast<double>(params_.max_steps) * params_.control_period_s * fastest;
     if (!(reach >= params_.episode_length_m)) {
-      detail::throw_invalid_parameter(
+      throw_invalid_parameter(
           "TrainerParams.max_steps", params_.max_steps,
           fmt::format("cannot reach episode_length_m = {} m: {} steps of {} s at {} m/s cover {} m",
                       params_.episode_length_m, params_.max_steps, params_.control_period_s,
@@ -262,7 +261,7 @@ private:
 
   template <class Robot, class PathT, class OnStep>
   EpisodeEnd run_steps(Robot& robot, const PathT& path, double goal, EpisodeRecord& out,
-                       detail::CrossTrackStats& stats, OnStep& on_step) {
+                       CrossTrackStats& stats, OnStep& on_step) {
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
@@ -318,7 +317,7 @@ private:
       const double reward =
           reward_(RewardInput{*next, next_encoded, encoder_.angle_bin_count(), action});
       if (!std::isfinite(reward)) {  // in every mode: no NaN reaches the summary either
-        detail::throw_invalid_input("reward", reward, "must be finite");
+        throw_invalid_input("reward", reward, "must be finite");
       }
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;

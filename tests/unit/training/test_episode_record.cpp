@@ -1,5 +1,5 @@
-#include <qrecover/geometry/path.hpp>
 #include <qrecover/config/seed_trainers.hpp>
+#include <qrecover/geometry/path.hpp>
 #include <qrecover/training/episode_record.hpp>
 
 #include <catch2/catch.hpp>
@@ -49,7 +49,7 @@ TEST_CASE("PassCriterion rejects non-positive or NaN values, naming them") {
 }
 
 TEST_CASE("cross-track statistics over all steps and over the window") {
-  qrecover::detail::CrossTrackStats stats;
+  qrecover::CrossTrackStats stats;
   stats.reset(1.0);
   EpisodeSummary s;
   stats.write(s);

@@ -17,10 +17,10 @@ struct VelocityLimits {
   double max_angular_rad_s = 2.0;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(max_linear_m_s) && max_linear_m_s > 0.0,
-                              "max_linear_m_s", max_linear_m_s, "must be finite and > 0");
-    detail::require_parameter(std::isfinite(max_angular_rad_s) && max_angular_rad_s > 0.0,
-                              "max_angular_rad_s", max_angular_rad_s, "must be finite and > 0");
+    require_parameter(std::isfinite(max_linear_m_s) && max_linear_m_s > 0.0, "max_linear_m_s",
+                      max_linear_m_s, "must be finite and > 0");
+    require_parameter(std::isfinite(max_angular_rad_s) && max_angular_rad_s > 0.0,
+                      "max_angular_rad_s", max_angular_rad_s, "must be finite and > 0");
   }
 };
 
@@ -32,12 +32,12 @@ struct Handicap {
   double wheel_separation_m = 0.33;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(bias_rad_s), "handicap_bias_deg_s",
-                              rad_to_deg(bias_rad_s), "must be finite");
-    detail::require_parameter(std::isfinite(motor_ratio) && motor_ratio > 0.0,
-                              "handicap_motor_ratio", motor_ratio, "must be finite and > 0");
-    detail::require_parameter(std::isfinite(wheel_separation_m) && wheel_separation_m > 0.0,
-                              "wheel_separation_m", wheel_separation_m, "must be finite and > 0");
+    require_parameter(std::isfinite(bias_rad_s), "handicap_bias_deg_s", rad_to_deg(bias_rad_s),
+                      "must be finite");
+    require_parameter(std::isfinite(motor_ratio) && motor_ratio > 0.0, "handicap_motor_ratio",
+                      motor_ratio, "must be finite and > 0");
+    require_parameter(std::isfinite(wheel_separation_m) && wheel_separation_m > 0.0,
+                      "wheel_separation_m", wheel_separation_m, "must be finite and > 0");
   }
   bool active() const noexcept { return bias_rad_s != 0.0 || motor_ratio != 1.0; }
 };

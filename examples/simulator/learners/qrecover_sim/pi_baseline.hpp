@@ -25,10 +25,10 @@ struct PiGains {
   double limit_deg_s = 50.0;
 
   void validate() const {
-    detail::require_parameter(std::isfinite(kp) && kp >= 0.0, "PiGains.kp", kp, "must be >= 0");
-    detail::require_parameter(std::isfinite(ki) && ki >= 0.0, "PiGains.ki", ki, "must be >= 0");
-    detail::require_parameter(std::isfinite(limit_deg_s) && limit_deg_s > 0.0,
-                              "PiGains.limit_deg_s", limit_deg_s, "must be > 0");
+    require_parameter(std::isfinite(kp) && kp >= 0.0, "PiGains.kp", kp, "must be >= 0");
+    require_parameter(std::isfinite(ki) && ki >= 0.0, "PiGains.ki", ki, "must be >= 0");
+    require_parameter(std::isfinite(limit_deg_s) && limit_deg_s > 0.0, "PiGains.limit_deg_s",
+                      limit_deg_s, "must be > 0");
   }
 };
 
@@ -38,8 +38,8 @@ class PiController {
 public:
   PiController(PiGains gains, double period_s) : gains_(gains), period_s_(period_s) {
     gains_.validate();
-    detail::require_parameter(std::isfinite(period_s) && period_s > 0.0, "PiController.period_s",
-                              period_s, "must be > 0");
+    require_parameter(std::isfinite(period_s) && period_s > 0.0, "PiController.period_s", period_s,
+                      "must be > 0");
     limit_ = deg_to_rad(gains_.limit_deg_s);
   }
 
@@ -93,7 +93,7 @@ EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
     return summary;
   }
   const double goal = std::min(s.episode_length_m, static_cast<double>(path.length()));
-  detail::CrossTrackStats stats;
+  CrossTrackStats stats;
   stats.reset(goal - s.pass.window_m);
   summary.end = EpisodeEnd::truncated;
   std::optional<Pose2D> pose = robot.pose();

@@ -44,7 +44,7 @@ struct DamageParams {
   /// Same, naming fields `<prefix>.<field>` (e.g. "SimParams.damage").
   void validate_as(std::string_view prefix) const {
     const auto fail = [prefix](std::string_view field, auto value, std::string_view rule) {
-      detail::throw_invalid_parameter(fmt::format("{}.{}", prefix, field), value, rule);
+      throw_invalid_parameter(fmt::format("{}.{}", prefix, field), value, rule);
     };
     if (!std::isfinite(bias_rad_s)) {
       fail("bias_rad_s", bias_rad_s, "must be finite");

@@ -30,8 +30,8 @@ struct DiffDriveParams {
   void validate_as(std::string_view prefix) const {
     const auto positive = [prefix](double value, std::string_view field) {
       if (!(std::isfinite(value) && value > 0.0)) {
-        detail::throw_invalid_parameter(fmt::format("{}.{}", prefix, field), value,
-                                        "must be finite and > 0");
+        throw_invalid_parameter(fmt::format("{}.{}", prefix, field), value,
+                                "must be finite and > 0");
       }
     };
     positive(wheel_separation_m, "wheel_separation_m");

@@ -42,21 +42,18 @@ struct SimParams {
   std::uint64_t seed = 0;  ///< seeds the random start and all noise
 
   void validate() const {
-    detail::require_parameter(std::isfinite(period_s) && period_s > 0.0, "SimParams.period_s",
-                              period_s, "must be finite and > 0");
-    detail::require_parameter(std::isfinite(start.x), "SimParams.start.x", start.x,
-                              "must be finite");
-    detail::require_parameter(std::isfinite(start.y), "SimParams.start.y", start.y,
-                              "must be finite");
-    detail::require_parameter(std::isfinite(start.yaw), "SimParams.start.yaw", start.yaw,
-                              "must be finite");
-    detail::require_parameter(
-        std::isfinite(start_bounds.lateral_m) && start_bounds.lateral_m >= 0.0,
-        "SimParams.start_bounds.lateral_m", start_bounds.lateral_m, "must be finite and >= 0");
-    detail::require_parameter(std::isfinite(start_bounds.yaw_rad) && start_bounds.yaw_rad >= 0.0 &&
-                                  start_bounds.yaw_rad <= pi,
-                              "SimParams.start_bounds.yaw_rad", start_bounds.yaw_rad,
-                              "must be finite and in [0, pi]");
+    require_parameter(std::isfinite(period_s) && period_s > 0.0, "SimParams.period_s", period_s,
+                      "must be finite and > 0");
+    require_parameter(std::isfinite(start.x), "SimParams.start.x", start.x, "must be finite");
+    require_parameter(std::isfinite(start.y), "SimParams.start.y", start.y, "must be finite");
+    require_parameter(std::isfinite(start.yaw), "SimParams.start.yaw", start.yaw, "must be finite");
+    require_parameter(std::isfinite(start_bounds.lateral_m) && start_bounds.lateral_m >= 0.0,
+                      "SimParams.start_bounds.lateral_m", start_bounds.lateral_m,
+                      "must be finite and >= 0");
+    require_parameter(std::isfinite(start_bounds.yaw_rad) && start_bounds.yaw_rad >= 0.0 &&
+                          start_bounds.yaw_rad <= pi,
+                      "SimParams.start_bounds.yaw_rad", start_bounds.yaw_rad,
+                      "must be finite and in [0, pi]");
     robot.validate_as("SimParams.robot");
     damage.validate_as("SimParams.damage");
     if (change) {
@@ -87,9 +84,8 @@ public:
   /// Holds `cmd` (clamped to the robot's limits) until the next command.
   void command(const VelocityCommand& cmd) {
     if (!std::isfinite(cmd.linear) || !std::isfinite(cmd.angular)) {
-      detail::throw_invalid_input("SimRobot.command (linear, angular)",
-                                  fmt::format("({}, {})", cmd.linear, cmd.angular),
-                                  "must be finite");
+      throw_invalid_input("SimRobot.command (linear, angular)",
+                          fmt::format("({}, {})", cmd.linear, cmd.angular), "must be finite");
     }
     held_ = {clamp_abs(cmd.linear, params_.robot.max_linear_m_s),
              clamp_abs(cmd.angular, params_.robot.max_angular_rad_s)};
@@ -157,9 +153,8 @@ public:
   /// time 0.
   void reset_to(const Pose2D& pose) {
     if (!is_finite(pose)) {
-      detail::throw_invalid_input("SimRobot.reset_to pose (x, y, yaw)",
-                                  fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw),
-                                  "must be finite");
+      throw_invalid_input("SimRobot.reset_to pose (x, y, yaw)",
+                          fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
     true_pose_ = {pose.x, pose.y, wrap_angle(pose.yaw)};
     odometry_pose_ = true_pose_;
