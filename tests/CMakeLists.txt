@@ -6,6 +6,15 @@ target_link_libraries(qrecover_catch_main PUBLIC Catch2::Catch2 qrecover::qrecov
 target_include_directories(qrecover_catch_main PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_features(qrecover_catch_main PUBLIC cxx_std_17)
 
+# Counting replacements of the global operator new and delete (qrecover_test/counting_allocator.hpp),
+# for the executables that count heap allocations. OBJECT, not STATIC: a static library's
+# member is linked only if the program names something in it, and the replacements must be
+# linked whether or not a test calls the counter.
+add_library(qrecover_counting_allocator OBJECT support/counting_allocator.cpp)
+target_include_directories(qrecover_counting_allocator PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_features(qrecover_counting_allocator PUBLIC cxx_std_17)
+qrecover_set_warnings(qrecover_counting_allocator)
+
 # qrecover_add_test(<name> <source> [LABELS l...]) -> an executable and a ctest test <name>.
 function(qrecover_add_test name source)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})

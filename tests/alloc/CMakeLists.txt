@@ -1,7 +1,12 @@
-# Heap-allocation counting: the test replaces the global operator new and delete, so it is an
-# executable of its own. It trains in the simulator too, so it needs the simulator model.
+# Heap-allocation counting: the counting allocator replaces the global operator new and delete
+# for the whole executable, so these tests are an executable of their own. They train in the
+# simulator and on the experiment path (the CLI's header-only scenario.hpp), so they need the
+# simulator model.
 if(TARGET qrecover_sim_model)
   qrecover_add_test(alloc.training_step test_training_step.cpp LABELS alloc)
+  target_link_libraries(alloc.training_step PRIVATE qrecover_counting_allocator)
+  target_include_directories(alloc.training_step PRIVATE
+    "${PROJECT_SOURCE_DIR}/examples/simulator/cli")
 else()
   message(STATUS "qrecover: alloc.training_step needs the simulator model (QRECOVER_BUILD_EXAMPLES)")
 endif()

@@ -1,6 +1,11 @@
-// After warm-up, training steps allocate nothing: every global allocation function is replaced
-// by a counting one, and 10,000 training steps through qrecover::Trainer must count zero, on a
-// toy robot and on the simulator. A control section shows that the counter does count.
+// After warm-up, training steps allocate nothing. The counting allocator of tests/support
+// replaces every global allocation function; 10,000 training steps through qrecover::Trainer
+// must count zero, on a toy robot and on the simulator, as must stepping the damaged simulator
+// itself and the experiment path (Scenario, with_trainer). A control section shows that the
+// counter does count.
+#include "scenario.hpp"
+#include "support/qrecover_test/counting_allocator.hpp"
+
 #include <qrecover/qrecover.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
@@ -9,55 +14,17 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <memory>
 #include <new>
 #include <optional>
 #include <string>
 #include <vector>
 
+using qrecover_test::AllocationCounts;
+using qrecover_test::start_counting;
+using qrecover_test::stop_counting;
+
 namespace {
-
-// Counted only between start_counting() and stop_counting(), so Catch2's own allocations
-// elsewhere do not matter. Single-threaded test: plain counters suffice.
-bool counting = false;
-std::size_t allocations = 0;
-std::size_t deallocations = 0;
-
-void start_counting() {
-  allocations = 0;
-  deallocations = 0;
-  counting = true;
-}
-void stop_counting() { counting = false; }
-
-void* counted_alloc(std::size_t size, std::size_t alignment) noexcept {
-  if (counting) {
-    ++allocations;
-  }
-  if (size == 0) {
-    size = 1;
-  }
-  if (alignment <= alignof(std::max_align_t)) {
-    return std::malloc(size);
-  }
-  // aligned_alloc wants a size that is a multiple of the alignment.
-  return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
-}
-void* counted_alloc_or_throw(std::size_t size, std::size_t alignment) {
-  if (void* p = counted_alloc(size, alignment)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void counted_free(void* p) noexcept {
-  if (p != nullptr && counting) {
-    ++deallocations;
-  }
-  std::free(p);
-}
-
-constexpr std::size_t plain = alignof(std::max_align_t);
 
 /// Keeps the compiler from proving a pointer unused and eliding its allocation.
 template <class T>
@@ -66,42 +33,6 @@ void escape(T* p) {
 }
 
 }  // namespace
-
-// Every replaceable global allocation and deallocation function ([new.delete]).
-void* operator new(std::size_t n) { return counted_alloc_or_throw(n, plain); }
-void* operator new[](std::size_t n) { return counted_alloc_or_throw(n, plain); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, plain);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, plain);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc_or_throw(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc_or_throw(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
-  counted_free(p);
-}
 
 namespace {
 
@@ -167,9 +98,9 @@ Counted count_training(TrainerT& trainer, Robot& robot, const PathT& path, std::
       break;  // the robot stopped: fail below rather than loop forever
     }
   }
-  stop_counting();
-  c.allocations = allocations;
-  c.deallocations = deallocations;
+  const AllocationCounts counts = stop_counting();
+  c.allocations = counts.allocations;
+  c.deallocations = counts.deallocations;
   return c;
 }
 
@@ -198,13 +129,13 @@ qrecover::sim::SimParams damaged_sim(std::uint64_t seed) {
 }  // namespace
 
 TEST_CASE("the counter counts every form of allocation in a control section") {
+  // Counts are read into locals and checked after counting stops: a CHECK may allocate.
   start_counting();
   {
     int* volatile one = new int(1);
     delete one;
   }
-  CHECK(allocations == 1);
-  CHECK(deallocations == 1);
+  const AllocationCounts single = qrecover_test::allocation_counts();
   {
     int* volatile many = new int[16];
     delete[] many;
@@ -217,18 +148,29 @@ TEST_CASE("the counter counts every form of allocation in a control section") {
     delete wide;
     Wide* volatile wides = new Wide[3];
     delete[] wides;
+    Wide* volatile quiet_wide = new (std::nothrow) Wide{};
+    delete quiet_wide;
   }
-  CHECK(allocations == 5);
-  CHECK(deallocations == 5);
+  const AllocationCounts forms = qrecover_test::allocation_counts();
   {
     std::vector<double> v(100, 1.0);
     escape(v.data());
     auto owned = std::make_unique<std::string>(64, 'x');
     escape(owned.get());
   }
-  stop_counting();
-  CHECK(allocations == 8);  // vector buffer, unique_ptr's string, the string's buffer
-  CHECK(deallocations == 8);
+  const AllocationCounts library = stop_counting();
+  CHECK(single.allocations == 1);
+  CHECK(single.deallocations == 1);
+  CHECK(forms.allocations == 6);
+  CHECK(forms.deallocations == 6);
+  CHECK(library.allocations == 9);  // vector buffer, unique_ptr's string, the string's buffer
+  CHECK(library.deallocations == 9);
+  // Stopped means stopped.
+  {
+    int* volatile after = new int(3);
+    delete after;
+  }
+  CHECK(qrecover_test::allocation_counts().allocations == 9);
 }
 
 TEST_CASE("10,000 training steps on a toy robot allocate nothing after warm-up") {
@@ -273,4 +215,57 @@ TEST_CASE("10,000 training steps in the damaged simulator allocate nothing after
   const qrecover::StraightLine path = robot.path();
   auto trainer = qrecover::presets::optimized_trainer(11);
   check_no_allocation(count_training(trainer, robot, path, kSteps), kSteps);
+}
+
+TEST_CASE("stepping a fully damaged, noisy, delayed, ramping simulator allocates nothing") {
+  qrecover::sim::SimParams p = damaged_sim(12);
+  p.robot.acceleration_limits = true;
+  p.damage.wheel_radius_scale = 0.98;
+  p.damage.odom_yaw_drift_rad_per_m = 0.01;
+  p.damage.latency_steps = 3;
+  p.change = qrecover::sim::DamageChange{2, p.damage};
+  p.change->after.latency_steps = 5;
+  qrecover::sim::SimRobot robot(p);
+
+  // No warm-up: episode resets, the damage change and the growing latency queue count too.
+  double sum = 0.0;
+  start_counting();
+  for (std::size_t episode = 0; episode < 6; ++episode) {
+    robot.begin_episode({episode, qrecover::EpisodeMode::train});
+    for (int step = 0; step < 200; ++step) {
+      robot.command({0.2, step % 3 == 0 ? 0.3 : -0.2});
+      robot.wait_for_tick();
+      sum += robot.pose()->x;
+    }
+  }
+  const AllocationCounts c = stop_counting();
+  CHECK(robot.active_damage().latency_steps == 5);  // the change happened
+  CHECK(std::isfinite(sum));
+  CHECK(c.allocations == 0);
+  CHECK(c.deallocations == 0);
+}
+
+TEST_CASE("training and evaluating on the experiment path allocate nothing after warm-up") {
+  // What `qrecover-sim experiment` runs: the CLI's Scenario, a trainer from with_trainer.
+  const qrecover::sim::Scenario scenario;
+  qrecover::sim::SimRobot robot(scenario.sim_params(3));
+  const qrecover::LearnerConfig config = qrecover::presets::optimized();
+  const qrecover::TrainerParams params =
+      qrecover::trainer_params(config, scenario.episode_settings(false), 3);
+  qrecover::with_trainer(config, params, [&](auto& trainer) {
+    qrecover::EpisodeRecord record;
+    const auto path = qrecover::sim::Scenario::path();
+    trainer.run_episode(robot, path, qrecover::EpisodeMode::train, record);  // warm-up
+    std::size_t steps = 0;
+    start_counting();
+    for (int i = 0; i < 5; ++i) {
+      steps += trainer.run_episode(robot, path, qrecover::EpisodeMode::train, record).steps;
+      steps += trainer.run_episode(robot, path, qrecover::EpisodeMode::evaluate, record).steps;
+    }
+    const AllocationCounts c = stop_counting();
+    CHECK(steps > 900);
+    CHECK(record.summary.steps > 90);  // the last, greedy episode drove
+    CHECK(c.allocations == 0);
+    CHECK(c.deallocations == 0);
+  });
 }

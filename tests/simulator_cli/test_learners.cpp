@@ -12,44 +12,11 @@
 
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
+#include <cstdint>
 #include <set>
 #include <type_traits>
-
-namespace {
-std::atomic<long> allocations{0};
-
-// Out of line, so the compiler does not pair the malloc inside new with a free it cannot see.
-[[gnu::noinline]] void* counted_malloc(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-[[gnu::noinline]] void counted_free(void* p) noexcept { std::free(p); }
-}  // namespace
-
-// Counts every heap allocation of the test program. All non-aligned forms are replaced, so a
-// block is never freed by another allocator than the one that made it (ASan checks that).
-void* operator new(std::size_t size) {
-  if (void* p = counted_malloc(size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_free(p); }
+#include <vector>
 
 using namespace qrecover;
 using namespace qrecover::sim;
@@ -124,27 +91,6 @@ TEST_CASE("with_trainer builds the concrete trainer the configuration names", "[
     CHECK(trainer.params().learning.gamma == 0.25);
     CHECK(trainer.params().angle.lookahead_m == 0.8);
     CHECK(trainer.actions()[2].angular == Approx(deg_to_rad(20.0)));
-  });
-}
-
-TEST_CASE("a training episode on the simulator allocates nothing", "[learners]") {
-  Scenario scenario;
-  SimRobot robot(scenario.sim_params(3));
-  const LearnerConfig c = presets::optimized();
-  with_trainer(c, trainer_params(c, scenario.episode_settings(false), 3), [&](auto& trainer) {
-    EpisodeRecord record;
-    trainer.run_episode(robot, Scenario::path(), EpisodeMode::train, record);
-    const long before = allocations.load();
-    for (int i = 0; i < 5; ++i) {
-      trainer.run_episode(robot, Scenario::path(), EpisodeMode::train, record);
-      trainer.run_episode(robot, Scenario::path(), EpisodeMode::evaluate, record);
-    }
-    CHECK(allocations.load() == before);
-    CHECK(record.summary.steps > 90);
-    // Control: the counter does count.
-    const std::vector<double> probe(16, 1.0);
-    CHECK(allocations.load() > before);
-    CHECK(probe.size() == 16);
   });
 }
 
