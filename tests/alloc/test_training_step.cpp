@@ -32,10 +32,6 @@ void escape(T* p) {
   asm volatile("" : : "g"(p) : "memory");
 }
 
-}  // namespace
-
-namespace {
-
 /// A minimal RobotIO that allocates nothing itself: an exact unicycle whose turn rate is
 /// biased (the damage), starting each episode a little off the path.
 class BiasedUnicycle {
