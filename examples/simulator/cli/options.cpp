@@ -48,12 +48,8 @@ LearnerConfig named_learner_or_throw(const std::string& name) {
   try {
     return presets::by_name(name);
   } catch (const InvalidParameter&) {
-    std::string known;
-    for (const std::string& n : presets::names()) {
-      known += known.empty() ? n : ", " + n;
-    }
-    throw CLI::ValidationError("--config",
-                               fmt::format("unknown configuration '{}' (known: {})", name, known));
+    throw CLI::ValidationError("--config", fmt::format("unknown configuration '{}' (known: {})",
+                                                       name, presets::names_joined()));
   }
 }
 
@@ -209,12 +205,12 @@ void LearnerFlags::add_to(CLI::App& app) {
                        ->check(number_in(0, 100, true))
                        ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
-                      ->check(CLI::IsMember({"random", "least-visited", "epsilon-greedy"}))
+                      ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
   rate_opt_ = app.add_option("--rate", rate_,
                              "Learning-rate schedule (the alpha flags below pick one by "
                              "themselves)")
-                  ->check(CLI::IsMember({"constant", "episode-decay", "visit-count"}))
+                  ->check(CLI::IsMember(kind_names<RateKind>()))
                   ->group(g);
   alpha_opt_ = app.add_option("--alpha", alpha_, "Constant learning rate (selects --rate constant)")
                    ->check(number_in(0, 1, true))
@@ -266,7 +262,7 @@ void LearnerFlags::add_to(CLI::App& app) {
   reward_opt_ = app.add_option("--reward", reward_,
                                "centred-bin: -|centre - new bin| (the seed's); combined-angle: "
                                "-|angle| / --reward-scale-deg")
-                    ->check(CLI::IsMember({"centred-bin", "combined-angle"}))
+                    ->check(CLI::IsMember(kind_names<RewardKind>()))
                     ->group(g);
   reward_scale_opt_ =
       app.add_option("--reward-scale-deg", reward_scale_, "Combined-angle reward scale (deg)")
@@ -306,9 +302,7 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
     c.lookahead_m = lookahead_;
   }
   if (explorer_opt_->count() > 0) {
-    c.explorer = explorer_ == "random"          ? ExplorerKind::random
-                 : explorer_ == "least-visited" ? ExplorerKind::least_visited
-                                                : ExplorerKind::epsilon_greedy;
+    c.explorer = *parse_kind<ExplorerKind>(explorer_);  // CLI11 checked the name
   }
   if (alpha_opt_->count() > 0) {
     c.constant_rate.value = alpha_;
@@ -334,9 +328,7 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
     c.rate = RateKind::visit_count;
   }
   if (rate_opt_->count() > 0) {
-    c.rate = rate_ == "constant"        ? RateKind::constant
-             : rate_ == "episode-decay" ? RateKind::episode_decay
-                                        : RateKind::visit_count;
+    c.rate = *parse_kind<RateKind>(rate_);
   }
   set_if(gamma_opt_, c.gamma, gamma_);
   set_if(recovery_opt_, c.recovery_steps, recovery_steps_);
@@ -347,7 +339,7 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   set_if(eps_decay_opt_, c.epsilon.decay, eps_decay_);
   set_if(eps_min_opt_, c.epsilon.min, eps_min_);
   if (reward_opt_->count() > 0) {
-    c.reward = reward_ == "combined-angle" ? RewardKind::combined_angle : RewardKind::centred_bin;
+    c.reward = *parse_kind<RewardKind>(reward_);
   }
   set_if(reward_scale_opt_, c.reward_scale_deg, reward_scale_);
   // Cross-field rules the named configuration and the flags must satisfy together.

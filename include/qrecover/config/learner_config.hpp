@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,30 +22,60 @@ enum class ExplorerKind { random, least_visited, epsilon_greedy };
 enum class RateKind { constant, episode_decay, visit_count };
 enum class RewardKind { centred_bin, combined_angle };
 
-inline const char* to_string(ExplorerKind k) noexcept {
-  switch (k) {
-    case ExplorerKind::random:
-      return "random";
-    case ExplorerKind::least_visited:
-      return "least-visited";
-    case ExplorerKind::epsilon_greedy:
-      return "epsilon-greedy";
+/// A kind and the name the command line, the ROS parameters and table files use for it.
+template <class Kind>
+struct KindName {
+  Kind kind;
+  const char* name;
+};
+
+// One list per kind: printing, parsing and the lists of choices all read it.
+inline constexpr KindName<ExplorerKind> explorer_kind_names[] = {
+    {ExplorerKind::random, "random"},
+    {ExplorerKind::least_visited, "least-visited"},
+    {ExplorerKind::epsilon_greedy, "epsilon-greedy"}};
+inline constexpr KindName<RateKind> rate_kind_names[] = {{RateKind::constant, "constant"},
+                                                         {RateKind::episode_decay, "episode-decay"},
+                                                         {RateKind::visit_count, "visit-count"}};
+inline constexpr KindName<RewardKind> reward_kind_names[] = {
+    {RewardKind::centred_bin, "centred-bin"}, {RewardKind::combined_angle, "combined-angle"}};
+
+inline constexpr const auto& names_of(ExplorerKind /*tag*/) noexcept { return explorer_kind_names; }
+inline constexpr const auto& names_of(RateKind /*tag*/) noexcept { return rate_kind_names; }
+inline constexpr const auto& names_of(RewardKind /*tag*/) noexcept { return reward_kind_names; }
+
+template <class Kind>
+const char* kind_name(Kind kind) noexcept {
+  for (const KindName<Kind>& entry : names_of(Kind{})) {
+    if (entry.kind == kind) {
+      return entry.name;
+    }
   }
   return "?";
 }
-inline const char* to_string(RateKind k) noexcept {
-  switch (k) {
-    case RateKind::constant:
-      return "constant";
-    case RateKind::episode_decay:
-      return "episode-decay";
-    case RateKind::visit_count:
-      return "visit-count";
+inline const char* to_string(ExplorerKind k) noexcept { return kind_name(k); }
+inline const char* to_string(RateKind k) noexcept { return kind_name(k); }
+inline const char* to_string(RewardKind k) noexcept { return kind_name(k); }
+
+/// The kind called `name`; nullopt when no kind is.
+template <class Kind>
+std::optional<Kind> parse_kind(std::string_view name) noexcept {
+  for (const KindName<Kind>& entry : names_of(Kind{})) {
+    if (name == entry.name) {
+      return entry.kind;
+    }
   }
-  return "?";
+  return std::nullopt;
 }
-inline const char* to_string(RewardKind k) noexcept {
-  return k == RewardKind::centred_bin ? "centred-bin" : "combined-angle";
+
+/// Every name of a kind, in declaration order.
+template <class Kind>
+std::vector<std::string> kind_names() {
+  std::vector<std::string> out;
+  for (const KindName<Kind>& entry : names_of(Kind{})) {
+    out.emplace_back(entry.name);
+  }
+  return out;
 }
 
 /// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s. The

@@ -42,6 +42,15 @@ inline LearnerConfig optimized() {
 
 inline std::vector<std::string> names() { return {"basic", "optimized"}; }
 
+/// "basic, optimized": the names for a message.
+inline std::string names_joined() {
+  std::string joined;
+  for (const std::string& n : names()) {
+    joined += joined.empty() ? n : ", " + n;
+  }
+  return joined;
+}
+
 /// The configuration called `name`; throws InvalidParameter listing the known names.
 inline LearnerConfig by_name(std::string_view name) {
   if (name == "basic") {
@@ -50,11 +59,7 @@ inline LearnerConfig by_name(std::string_view name) {
   if (name == "optimized") {
     return optimized();
   }
-  std::string known;
-  for (const std::string& n : names()) {
-    known += known.empty() ? n : ", " + n;
-  }
-  throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", known));
+  throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", names_joined()));
 }
 
 }  // namespace qrecover::presets

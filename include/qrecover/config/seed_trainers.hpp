@@ -22,20 +22,27 @@ namespace qrecover::presets {
 using BasicTrainer = Trainer<Components<SeedActionSet, UniformRandomExplorer, EpisodeDecayRate>>;
 using OptimizedTrainer = Trainer<Components<SeedActionSet, LeastVisitedExplorer, VisitCountRate>>;
 
+namespace detail {
+/// A fixed-size trainer from a preset: its parameters, the seed's actions at `speed_m_s`, and
+/// the preset's rate (the member `rate` of LearnerConfig).
+template <class TrainerT, class Rate>
+TrainerT seed_trainer(LearnerConfig c, Rate LearnerConfig::*rate, std::uint64_t random_seed,
+                      double speed_m_s, const EpisodeSettings& episode) {
+  c.speed_m_s = speed_m_s;
+  return TrainerT(trainer_params(c, episode, random_seed), seed_actions(speed_m_s), {}, c.*rate);
+}
+}  // namespace detail
+
 inline BasicTrainer basic_trainer(std::uint64_t random_seed = 0, double speed_m_s = 0.2,
                                   const EpisodeSettings& episode = {}) {
-  LearnerConfig c = basic();
-  c.speed_m_s = speed_m_s;
-  return BasicTrainer(trainer_params(c, episode, random_seed), seed_actions(speed_m_s),
-                      UniformRandomExplorer{}, c.decay_rate);
+  return detail::seed_trainer<BasicTrainer>(basic(), &LearnerConfig::decay_rate, random_seed,
+                                            speed_m_s, episode);
 }
 
 inline OptimizedTrainer optimized_trainer(std::uint64_t random_seed = 0, double speed_m_s = 0.2,
                                           const EpisodeSettings& episode = {}) {
-  LearnerConfig c = optimized();
-  c.speed_m_s = speed_m_s;
-  return OptimizedTrainer(trainer_params(c, episode, random_seed), seed_actions(speed_m_s),
-                          LeastVisitedExplorer{}, c.visit_rate);
+  return detail::seed_trainer<OptimizedTrainer>(optimized(), &LearnerConfig::visit_rate,
+                                                random_seed, speed_m_s, episode);
 }
 
 }  // namespace qrecover::presets

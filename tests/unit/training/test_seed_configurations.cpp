@@ -1,4 +1,5 @@
-// The seed report's two configurations (qrecover/config/seed_trainers.hpp), through the umbrella header.
+// The seed report's two configurations (qrecover/config/seed_trainers.hpp), through the umbrella
+// header.
 #include <qrecover/qrecover.hpp>
 
 #include <catch2/catch.hpp>
@@ -6,6 +7,8 @@
 #include "support/qrecover_test/toy_robot.hpp"
 
 #include <cstddef>
+#include <iterator>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -62,6 +65,48 @@ TEST_CASE("the seed argument seeds the trainer") {
   };
   CHECK(first_actions(presets::basic_trainer(3)) == first_actions(presets::basic_trainer(3)));
   CHECK(first_actions(presets::basic_trainer(3)) != first_actions(presets::basic_trainer(4)));
-  CHECK(first_actions(presets::optimized_trainer(3)) == first_actions(presets::optimized_trainer(3)));
-  CHECK(first_actions(presets::optimized_trainer(3)) != first_actions(presets::optimized_trainer(4)));
+  CHECK(first_actions(presets::optimized_trainer(3)) ==
+        first_actions(presets::optimized_trainer(3)));
+  CHECK(first_actions(presets::optimized_trainer(3)) !=
+        first_actions(presets::optimized_trainer(4)));
+}
+
+TEST_CASE("every kind has one name, and the name parses back to it") {
+  const auto round_trip = [](auto kind_tag) {
+    using Kind = decltype(kind_tag);
+    const std::vector<std::string> names = qrecover::kind_names<Kind>();
+    CHECK(names.size() == std::size(qrecover::names_of(Kind{})));
+    for (const auto& entry : qrecover::names_of(Kind{})) {
+      INFO(entry.name);
+      CHECK(std::string(qrecover::to_string(entry.kind)) == entry.name);
+      CHECK(qrecover::parse_kind<Kind>(entry.name) == entry.kind);
+    }
+    CHECK_FALSE(qrecover::parse_kind<Kind>("no-such-kind").has_value());
+  };
+  round_trip(qrecover::ExplorerKind{});
+  round_trip(qrecover::RateKind{});
+  round_trip(qrecover::RewardKind{});
+  CHECK(qrecover::kind_names<qrecover::ExplorerKind>() ==
+        std::vector<std::string>{"random", "least-visited", "epsilon-greedy"});
+}
+
+TEST_CASE("the fixed-size seed trainers and the named configurations are the same learners") {
+  const qrecover::LearnerConfig basic = qrecover::presets::basic();
+  const auto b = qrecover::presets::basic_trainer(1);
+  CHECK(b.learner().rate().every_episodes == basic.decay_rate.every_episodes);
+  CHECK(b.learner().rate().start == basic.decay_rate.start);
+  CHECK(b.params().learning.gamma == basic.gamma);
+  const qrecover::LearnerConfig optimized = qrecover::presets::optimized();
+  const auto o = qrecover::presets::optimized_trainer(1);
+  CHECK(o.params().learning.gamma == optimized.gamma);
+  CHECK(o.learner().rate().omega == optimized.visit_rate.omega);
+  const auto edges = qrecover::seed_binner().edges();
+  REQUIRE(static_cast<std::size_t>(edges.size()) == basic.bin_edges_deg.size());
+  for (std::size_t i = 0; i < basic.bin_edges_deg.size(); ++i) {
+    CHECK(edges[static_cast<Eigen::Index>(i)] ==
+          Approx(qrecover::deg_to_rad(basic.bin_edges_deg[i])));
+  }
+  for (std::size_t a = 0; a < basic.actions_deg_s.size(); ++a) {
+    CHECK(b.actions()[a].angular == Approx(qrecover::deg_to_rad(basic.actions_deg_s[a])));
+  }
 }
