@@ -30,35 +30,20 @@ struct ToyRobot {
   }
 };
 
-template <class TrainerT>
-qrecover::io::TableMeta meta_of(const TrainerT& trainer) {
-  qrecover::io::TableMeta meta;
-  meta.config_name = "optimized";
-  meta.state_count = trainer.table().states();
-  meta.action_count = trainer.table().actions();
-  const auto& edges = trainer.encoder().binner().edges();
-  meta.bin_edges_rad.assign(edges.begin(), edges.end());
-  const auto& commands = trainer.actions().commands();
-  meta.actions.assign(commands.begin(), commands.end());
-  meta.hyperparameters = {{"seed", "7"}};
-  meta.training_episodes = trainer.training_episodes();
-  return meta;
-}
-
-/// Saves the trainer's table, loads it into a fresh trainer; true if both tables are equal.
+/// Saves the trainer, restores it into a fresh one in one call each; true if nothing changed.
 template <class TrainerT>
 bool round_trip(const TrainerT& trainer) {
   const std::filesystem::path file =
       std::filesystem::temp_directory_path() /
       ("qrecover-consumer-" + std::to_string(__cplusplus) + ".qtable");
-  qrecover::io::save_table(file, meta_of(trainer), trainer.table());
-  const qrecover::io::LoadedTable loaded = qrecover::io::load_table(file);
+  const qrecover::LearnerConfig config = qrecover::presets::optimized();
+  qrecover::io::save_learner(file, config, trainer);
   auto resumed = qrecover::presets::optimized_trainer(8);
-  qrecover::io::require_compatible(loaded.meta, meta_of(resumed), file);
-  qrecover::io::copy_table(loaded.table, resumed.table());
+  const auto restored = qrecover::io::load_learner(file, config, resumed);
   std::error_code ignored;
   std::filesystem::remove(file, ignored);
-  return loaded.meta.training_episodes == trainer.training_episodes() &&
+  return restored && restored->notes.empty() &&
+         resumed.training_episodes() == trainer.training_episodes() &&
          resumed.table().values() == trainer.table().values() &&
          resumed.table().visit_counts() == trainer.table().visit_counts() &&
          trainer.table().total_visits() > 0;
@@ -67,7 +52,7 @@ bool round_trip(const TrainerT& trainer) {
 }  // namespace
 
 int main() {
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
+#if QRECOVER_HAS_CONCEPTS
   static_assert(qrecover::RobotIO<ToyRobot>);
 #endif
   static_assert(qrecover::is_robot_io_v<ToyRobot>);

@@ -278,10 +278,6 @@ private:
   bool change_applied_ = false;
 };
 
-static_assert(is_robot_io_v<SimRobot>, "SimRobot must satisfy qrecover's RobotIO");
-static_assert(check_robot_io<SimRobot>());
-#if defined(__cpp_concepts) && __cpp_concepts >= 201907L
-static_assert(RobotIO<SimRobot>);
-#endif
+static_assert(check_robot_io<SimRobot>());  // the RobotIO concept under C++20
 
 }  // namespace qrecover::sim
