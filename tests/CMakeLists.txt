@@ -60,14 +60,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
       endif()
     endforeach()
   endforeach()
-  set(umbrella_source "${CMAKE_CURRENT_BINARY_DIR}/umbrella_include_only.cpp")
-  file(WRITE "${umbrella_source}"
-       "#include <qrecover/qrecover.hpp>\n"
-       "static_assert(qrecover::version_major >= 0);\n")
-  add_test(NAME packaging.umbrella_include_only
+  # The core header with -I include alone (no build-tree header), Eigen and fmt: it compiles
+  # and sees none of <fcntl.h>, <unistd.h>, <filesystem> (file I/O is opt-in).
+  add_test(NAME packaging.umbrella_is_lean
     COMMAND "${CMAKE_CXX_COMPILER}" -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror
-            -I "${PROJECT_SOURCE_DIR}/include" ${umbrella_flags} "${umbrella_source}")
-  set_tests_properties(packaging.umbrella_include_only PROPERTIES LABELS "packaging")
+            -I "${PROJECT_SOURCE_DIR}/include" ${umbrella_flags}
+            "${CMAKE_CURRENT_SOURCE_DIR}/reliability/umbrella_is_lean.cpp")
+  set_tests_properties(packaging.umbrella_is_lean PROPERTIES LABELS "packaging;reliability")
 endif()
 
 # cmake_minimum_required says 3.16 (Ubuntu 20.04 on the robots): no newer CMake features.

@@ -37,14 +37,3 @@ if(TARGET qrecover-sim)
     message(STATUS "reliability.cli_table_file needs python3: not added")
   endif()
 endif()
-
-# The core header alone, compiled with only -I include (and the generated version header in the
-# build tree), Eigen and fmt: it must not see <fcntl.h>, <unistd.h> or <filesystem>.
-add_test(NAME reliability.umbrella_is_lean
-         COMMAND "${CMAKE_CXX_COMPILER}" -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror
-                 "-I${PROJECT_SOURCE_DIR}/include" "-I${PROJECT_BINARY_DIR}/include"
-                 "-I$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
-                 "-I$<JOIN:$<TARGET_PROPERTY:fmt::fmt,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
-                 "${CMAKE_CURRENT_SOURCE_DIR}/umbrella_is_lean.cpp"
-         COMMAND_EXPAND_LISTS)
-set_tests_properties(reliability.umbrella_is_lean PROPERTIES LABELS "reliability")

@@ -1,5 +1,5 @@
-// Compiled (not run) by the test reliability.umbrella_is_lean, with only the library's include
-// directories, Eigen and fmt: the core header must compile alone and pull in no file I/O.
+// Compiled (not run) by the test packaging.umbrella_is_lean, with only -I include,
+// Eigen and fmt: the core header must compile alone and pull in no file I/O.
 // Each #error below is what the test reports when qrecover/qrecover.hpp includes io/ again.
 #include <qrecover/qrecover.hpp>
 
@@ -12,5 +12,7 @@
 #if defined(_GLIBCXX_FILESYSTEM)
 #error "qrecover/qrecover.hpp pulls in <filesystem>: file I/O belongs in qrecover/io.hpp"
 #endif
+
+static_assert(qrecover::version_major >= 0, "the checked-in version header is found");
 
 int main() { return qrecover::QTable<2, 3>().states() == 2 ? 0 : 1; }
