@@ -61,8 +61,10 @@ struct TrainerParams {
 /// The trainer's components, each a type with a default (the seed's optimised learner). To swap
 /// one alone, derive and override it:
 ///
-///   struct Mine : qrecover::DefaultComponents { using Explorer = qrecover::EpsilonGreedyExplorer;
-///   }; qrecover::Trainer<Mine> trainer(params, qrecover::seed_actions(), {epsilon_schedule});
+///   struct Mine : qrecover::DefaultComponents {
+///     using Explorer = qrecover::EpsilonGreedyExplorer;
+///   };
+///   qrecover::Trainer<Mine> trainer(params, qrecover::seed_actions(), {epsilon_schedule});
 ///
 /// The constructor takes the component values in this order, each defaulted.
 struct DefaultComponents {
