@@ -77,13 +77,14 @@ struct TrainingRun {
   qrecover::sim::SimRobot robot{damaged_sim()};
   qrecover::StraightLine path = robot.path();
   qrecover::presets::OptimizedTrainer trainer{params(), qrecover::seed_actions(),
-                                           qrecover::LeastVisitedExplorer{},
-                                           qrecover::VisitCountRate{}};
+                                              qrecover::LeastVisitedExplorer{},
+                                              qrecover::VisitCountRate{}};
   qrecover::EpisodeRecord record;
   std::size_t steps = 0;
 
   static qrecover::TrainerParams params() {
-    qrecover::TrainerParams p = qrecover::trainer_params(qrecover::presets::optimized(), {}, kSimSeed);
+    qrecover::TrainerParams p =
+        qrecover::trainer_params(qrecover::presets::optimized(), {}, kSimSeed);
     p.record_steps = false;
     return p;
   }

@@ -1,6 +1,6 @@
-// File I/O, opt-in: trained learners and table files (validated load, atomic save, compatibility checks), atomic
-// file replacement and backups, CRC-32. Needs POSIX. The core (qrecover/qrecover.hpp) does
-// not include it.
+// File I/O, opt-in: trained learners and table files (validated load, atomic save, compatibility
+// checks), atomic file replacement and backups, CRC-32. Needs POSIX. The core
+// (qrecover/qrecover.hpp) does not include it.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
