@@ -2,11 +2,12 @@
 // on one scenario, spread over threads, summarised with the metrics of docs/metrics.md.
 #pragma once
 
-#include "qrecover/training/statistics.hpp"
 #include "scenario.hpp"
 
-#include "qrecover/config/learner_config.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
+
+#include "qrecover/config/learner_config.hpp"
+#include "qrecover/training/statistics.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 
