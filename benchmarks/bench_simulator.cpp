@@ -24,7 +24,7 @@ qrecover::sim::SimParams damaged_sim() {
   qrecover::sim::SimParams p;
   p.damage.bias_rad_s = qrecover::deg_to_rad(-10.0);
   p.damage.motor_ratio = 0.95;
-  p.damage.latency_steps = 1;
+  p.damage.latency_s = p.period_s;
   p.damage.turn_noise_rad_s = 0.01;
   p.damage.pose_noise_m = 0.002;
   p.random_start = true;

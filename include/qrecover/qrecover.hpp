@@ -8,6 +8,7 @@
 #include "qrecover/random.hpp"
 
 #include "qrecover/geometry/angles.hpp"
+#include "qrecover/geometry/arc.hpp"
 #include "qrecover/geometry/combined_angle.hpp"
 #include "qrecover/geometry/path.hpp"
 #include "qrecover/geometry/pose.hpp"
@@ -28,6 +29,7 @@
 
 #include "qrecover/explore/explorers.hpp"
 
+#include "qrecover/robot/command_latency.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
 

@@ -114,7 +114,7 @@ qrecover::sim::SimParams damaged_sim(std::uint64_t seed) {
   qrecover::sim::SimParams p;
   p.damage.bias_rad_s = -0.17;
   p.damage.motor_ratio = 0.9;
-  p.damage.latency_steps = 2;
+  p.damage.latency_s = 0.4;
   p.damage.turn_noise_rad_s = 0.02;
   p.damage.pose_noise_m = 0.005;
   p.random_start = true;
@@ -218,9 +218,9 @@ TEST_CASE("stepping a fully damaged, noisy, delayed, ramping simulator allocates
   p.robot.acceleration_limits = true;
   p.damage.wheel_radius_scale = 0.98;
   p.damage.odom_yaw_drift_rad_per_m = 0.01;
-  p.damage.latency_steps = 3;
+  p.damage.latency_s = 0.6;
   p.change = qrecover::sim::DamageChange{2, p.damage};
-  p.change->after.latency_steps = 5;
+  p.change->after.latency_s = 1.0;
   qrecover::sim::SimRobot robot(p);
 
   // No warm-up: episode resets, the damage change and the growing latency queue count too.
@@ -235,7 +235,7 @@ TEST_CASE("stepping a fully damaged, noisy, delayed, ramping simulator allocates
     }
   }
   const AllocationCounts c = stop_counting();
-  CHECK(robot.active_damage().latency_steps == 5);  // the change happened
+  CHECK(robot.active_damage().latency_s == 1.0);  // the change happened
   CHECK(std::isfinite(sum));
   CHECK(c.allocations == 0);
   CHECK(c.deallocations == 0);

@@ -164,11 +164,14 @@ TEST_CASE("the scenario maps flags onto the simulator", "[experiment]") {
   s.bias_after_deg_s = -5.0;
   const SimParams p = s.sim_params(9);
   CHECK(p.damage.bias_rad_s == Approx(deg_to_rad(15.0)));
-  CHECK(p.damage.latency_steps == 2);
+  CHECK(p.damage.latency_s == 2 * s.period_s);  // whole periods, exactly
   REQUIRE(p.change.has_value());
   CHECK(p.change->at_training_episode == 7);
   CHECK(p.change->after.bias_rad_s == Approx(deg_to_rad(-5.0)));
-  CHECK(p.change->after.latency_steps == 2);
+  CHECK(p.change->after.latency_s == 2 * s.period_s);
+  s.latency_steps = 0;
+  s.latency_s = 0.13;
+  CHECK(s.sim_params(9).damage.latency_s == 0.13);
   const SimParams final_damage = s.sim_params(9, true);
   CHECK(final_damage.damage.bias_rad_s == Approx(deg_to_rad(-5.0)));
   CHECK_FALSE(final_damage.change.has_value());

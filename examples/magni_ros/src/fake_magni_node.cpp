@@ -72,7 +72,7 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   d.odom_yaw_drift_rad_per_m =
       deg_to_rad(magni::number_param(pnh, "odom_yaw_drift_deg_per_m", 0.0, -90.0, 90.0));
   const double latency_s = magni::number_param(pnh, "latency_s", 0.0, 0.0, 5.0);
-  d.latency_steps = static_cast<std::size_t>(std::lround(latency_s * f.rate_hz));
+  d.latency_s = latency_s;
   d.turn_noise_rad_s = deg_to_rad(magni::number_param(pnh, "turn_noise_deg_s", 0.0, 0.0, 180.0));
   d.pose_noise_m = magni::number_param(pnh, "pose_noise_m", 0.0, 0.0, 1.0);
   s.robot.acceleration_limits = magni::param_or<bool>(pnh, "acceleration_limits", false);

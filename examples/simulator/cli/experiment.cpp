@@ -312,6 +312,7 @@ nlohmann::json scenario_json(const Scenario& s) {
   j["wheel_radius_scale"] = s.wheel_radius_scale;
   j["odom_yaw_drift_deg_per_m"] = s.odom_yaw_drift_deg_per_m;
   j["latency_steps"] = s.latency_steps;
+  j["latency_s"] = s.latency();
   j["turn_noise_deg_s"] = s.turn_noise_deg_s;
   j["pose_noise_m"] = s.pose_noise_m;
   j["magni_limits"] = s.magni_limits;
@@ -339,6 +340,10 @@ nlohmann::json config_json(const LearnerConfig& c) {
   j["actions_deg_s"] = c.actions_deg_s;
   j["speed_m_s"] = c.speed_m_s;
   j["lookahead_m"] = c.lookahead_m;
+  j["state"] = to_string(c.state);
+  j["latency_s"] = c.latency_s;
+  j["predict_state"] = c.predict_state;
+  j["delay_reward"] = c.delay_reward;
   j["explorer"] = to_string(c.explorer);
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};

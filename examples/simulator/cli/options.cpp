@@ -101,9 +101,16 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->check(number_in(-360, 360))
       ->capture_default_str()
       ->group(damage);
-  app.add_option("--latency-steps", s.latency_steps, "Commands act this many control periods late")
-      ->check(CLI::Range(std::size_t{0}, DamageParams::max_latency_steps))
+  auto* latency_steps = app.add_option("--latency-steps", s.latency_steps,
+                                       "Commands act this many control periods late")
+                            ->check(CLI::Range(std::size_t{0}, SimParams::max_latency_periods))
+                            ->capture_default_str()
+                            ->group(damage);
+  app.add_option("--latency-s", s.latency_s,
+                 "Commands act this many seconds late (any value: a command can change mid-period)")
+      ->check(number_in(0, DamageParams::max_latency_s))
       ->capture_default_str()
+      ->excludes(latency_steps)
       ->group(damage);
   app.add_option("--turn-noise-deg-s", s.turn_noise_deg_s,
                  "Standard deviation of Gaussian noise on the executed turn rate (deg/s)")
@@ -204,6 +211,26 @@ void LearnerFlags::add_to(CLI::App& app) {
                                   "Look-ahead distance of the combined angle (m) [default 0.5]")
                        ->check(number_in(0, 100, true))
                        ->group(g);
+  state_opt_ = app.add_option("--state", state_,
+                              "angle: the combined-angle bin (the seed's); angle-previous-action: "
+                              "the bin crossed with the action commanded before")
+                   ->check(CLI::IsMember(kind_names<StateKind>()))
+                   ->group(g);
+  known_latency_opt_ =
+      app.add_option("--known-latency-s", known_latency_,
+                     "The latency the learner is told (s), as a step test on the robot would "
+                     "measure it [default: the simulated latency]")
+          ->check(number_in(0, 10))
+          ->group(g);
+  predict_state_opt_ =
+      app.add_option("--predict-state", predict_state_,
+                     "true: bin the angle of the pose predicted through the commands in flight "
+                     "(nominal kinematics)")
+          ->group(g);
+  delay_reward_opt_ = app.add_option("--delay-reward", delay_reward_,
+                                     "true: reward a decision with the measurement taken once its "
+                                     "command has acted")
+                          ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
                       ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
@@ -301,8 +328,11 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   if (lookahead_opt_->count() > 0) {
     c.lookahead_m = lookahead_;
   }
+  if (state_opt_->count() > 0) {
+    c.state = *parse_kind<StateKind>(state_);  // CLI11 checked the name
+  }
   if (explorer_opt_->count() > 0) {
-    c.explorer = *parse_kind<ExplorerKind>(explorer_);  // CLI11 checked the name
+    c.explorer = *parse_kind<ExplorerKind>(explorer_);
   }
   if (alpha_opt_->count() > 0) {
     c.constant_rate.value = alpha_;
@@ -342,6 +372,9 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
     c.reward = *parse_kind<RewardKind>(reward_);
   }
   set_if(reward_scale_opt_, c.reward_scale_deg, reward_scale_);
+  c.latency_s = known_latency_opt_->count() > 0 ? known_latency_ : scenario.latency();
+  set_if(predict_state_opt_, c.predict_state, predict_state_);
+  set_if(delay_reward_opt_, c.delay_reward, delay_reward_);
   // Cross-field rules the named configuration and the flags must satisfy together.
   if (c.decay_rate.end > c.decay_rate.start) {
     throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",

@@ -48,8 +48,9 @@ private:
   double omega_ = 1.0, alpha_min_ = 0.0, gamma_ = 0.0;
   std::size_t recovery_steps_ = 3;
   double eps_start_ = 0.3, eps_decay_ = 0.85, eps_min_ = 0.02;
-  std::string explorer_, rate_, reward_;
-  double reward_scale_ = 5.0;
+  std::string explorer_, rate_, reward_, state_;
+  double reward_scale_ = 5.0, known_latency_ = 0.0;
+  bool predict_state_ = false, delay_reward_ = false;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -57,7 +58,9 @@ private:
   CLI::Option *alpha_min_opt_ = nullptr, *gamma_opt_ = nullptr, *recovery_opt_ = nullptr;
   CLI::Option *no_recovery_opt_ = nullptr, *eps_start_opt_ = nullptr, *eps_decay_opt_ = nullptr;
   CLI::Option *eps_min_opt_ = nullptr, *explorer_opt_ = nullptr, *rate_opt_ = nullptr;
-  CLI::Option *reward_opt_ = nullptr, *reward_scale_opt_ = nullptr;
+  CLI::Option *reward_opt_ = nullptr, *reward_scale_opt_ = nullptr, *state_opt_ = nullptr;
+  CLI::Option *known_latency_opt_ = nullptr, *predict_state_opt_ = nullptr;
+  CLI::Option* delay_reward_opt_ = nullptr;
 };
 
 /// PI baseline gains.

@@ -21,7 +21,8 @@ struct Scenario {
   double motor_ratio = 1.0;
   double wheel_radius_scale = 1.0;
   double odom_yaw_drift_deg_per_m = 0.0;
-  std::size_t latency_steps = 0;
+  std::size_t latency_steps = 0;  ///< whole control periods of latency (--latency-steps)
+  double latency_s = 0.0;         ///< latency in seconds (--latency-s); excludes latency_steps
   double turn_noise_deg_s = 0.0;
   double pose_noise_m = 0.0;
   bool magni_limits = false;
@@ -57,13 +58,18 @@ struct Scenario {
     return e;
   }
 
+  /// How late commands act (s): latency_s, or latency_steps whole periods.
+  double latency() const noexcept {
+    return latency_steps > 0 ? static_cast<double>(latency_steps) * period_s : latency_s;
+  }
+
   DamageParams damage(double bias) const {
     DamageParams d;
     d.bias_rad_s = deg_to_rad(bias);
     d.motor_ratio = motor_ratio;
     d.wheel_radius_scale = wheel_radius_scale;
     d.odom_yaw_drift_rad_per_m = deg_to_rad(odom_yaw_drift_deg_per_m);
-    d.latency_steps = latency_steps;
+    d.latency_s = latency();
     d.turn_noise_rad_s = deg_to_rad(turn_noise_deg_s);
     d.pose_noise_m = pose_noise_m;
     return d;

@@ -21,6 +21,7 @@ namespace qrecover {
 enum class ExplorerKind { random, least_visited, epsilon_greedy };
 enum class RateKind { constant, episode_decay, visit_count };
 enum class RewardKind { centred_bin, combined_angle };
+enum class StateKind { angle, angle_and_previous_action };
 
 /// A kind and the name the command line, the ROS parameters and table files use for it.
 template <class Kind>
@@ -40,9 +41,13 @@ inline constexpr KindName<RateKind> rate_kind_names[] = {{RateKind::constant, "c
 inline constexpr KindName<RewardKind> reward_kind_names[] = {
     {RewardKind::centred_bin, "centred-bin"}, {RewardKind::combined_angle, "combined-angle"}};
 
+inline constexpr KindName<StateKind> state_kind_names[] = {
+    {StateKind::angle, "angle"}, {StateKind::angle_and_previous_action, "angle-previous-action"}};
+
 inline constexpr const auto& names_of(ExplorerKind /*tag*/) noexcept { return explorer_kind_names; }
 inline constexpr const auto& names_of(RateKind /*tag*/) noexcept { return rate_kind_names; }
 inline constexpr const auto& names_of(RewardKind /*tag*/) noexcept { return reward_kind_names; }
+inline constexpr const auto& names_of(StateKind /*tag*/) noexcept { return state_kind_names; }
 
 template <class Kind>
 const char* kind_name(Kind kind) noexcept {
@@ -56,6 +61,7 @@ const char* kind_name(Kind kind) noexcept {
 inline const char* to_string(ExplorerKind k) noexcept { return kind_name(k); }
 inline const char* to_string(RateKind k) noexcept { return kind_name(k); }
 inline const char* to_string(RewardKind k) noexcept { return kind_name(k); }
+inline const char* to_string(StateKind k) noexcept { return kind_name(k); }
 
 /// The kind called `name`; nullopt when no kind is.
 template <class Kind>
@@ -91,6 +97,15 @@ struct LearnerConfig {
   std::vector<double> actions_deg_s{-50, -25, -15, -5, 0, 5, 15, 25, 50};
   double speed_m_s = 0.2;    ///< forward speed of every action
   double lookahead_m = 0.5;  ///< the combined angle's look-ahead distance: atan2(xt, lookahead)
+  /// angle: the seed's, the bin alone; angle-previous-action: the bin crossed with the action
+  /// commanded before (the exact Markov state under one period of latency, action_count times
+  /// the table).
+  StateKind state = StateKind::angle;
+  /// How late the robot acts on a command (s), as a step test measures it on the robot; what the
+  /// two switches below do with it is TrainerParams::latency_s's. 0: no latency handling.
+  double latency_s = 0.0;
+  bool predict_state = false;  ///< bin the angle predicted through the commands in flight
+  bool delay_reward = false;   ///< reward with the measurement taken once the command acted
 
   /// How training episodes choose: random (basic), least-visited (optimized), epsilon-greedy.
   ExplorerKind explorer = ExplorerKind::random;
@@ -142,6 +157,8 @@ struct LearnerConfig {
                       speed_m_s, "must be > 0");
     require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0, "LearnerConfig.lookahead_m",
                       lookahead_m, "must be > 0");
+    require_parameter(std::isfinite(latency_s) && latency_s >= 0.0, "LearnerConfig.latency_s",
+                      latency_s, "must be >= 0");
     epsilon.validate();
     constant_rate.validate();
     decay_rate.validate();
@@ -152,7 +169,10 @@ struct LearnerConfig {
                       "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
   }
 
-  std::size_t state_count() const noexcept { return bin_edges_deg.size() + 1; }
+  std::size_t angle_bin_count() const noexcept { return bin_edges_deg.size() + 1; }
+  std::size_t state_count() const noexcept {
+    return state == StateKind::angle ? angle_bin_count() : angle_bin_count() * action_count();
+  }
   std::size_t action_count() const noexcept { return actions_deg_s.size(); }
 };
 

@@ -22,8 +22,30 @@
 
 namespace qrecover {
 
-using ConfigEncoder = AngleState<EdgeBinner<Dynamic>>;
 using ConfigActions = ActionSet<Dynamic>;
+
+/// The state kind is a run-time switch inside one encoder type, as the reward kind is below.
+class ConfigEncoder {
+public:
+  static constexpr int static_states = Dynamic;
+
+  ConfigEncoder(StateKind kind, EdgeBinner<Dynamic> binner, std::size_t action_count)
+      : kind_(kind), angle_(binner), with_previous_(std::move(binner), action_count) {}
+
+  std::size_t state_count() const noexcept {
+    return kind_ == StateKind::angle ? angle_.state_count() : with_previous_.state_count();
+  }
+  std::size_t angle_bin_count() const noexcept { return angle_.angle_bin_count(); }
+  EncodedState encode(const Observation& obs) const {
+    return kind_ == StateKind::angle ? angle_.encode(obs) : with_previous_.encode(obs);
+  }
+  StateKind kind() const noexcept { return kind_; }
+
+private:
+  StateKind kind_;
+  AngleState<EdgeBinner<Dynamic>> angle_;
+  AngleAndPreviousActionState<EdgeBinner<Dynamic>> with_previous_;
+};
 
 /// The reward kind is a run-time switch inside one reward type: a predictable branch per step
 /// instead of twice the Trainer instantiations (and compile time).
@@ -54,6 +76,9 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.pass = episode.pass;
   p.record_steps = episode.record_steps;
   p.control_period_s = episode.control_period_s;
+  p.latency_s = config.latency_s;
+  p.predict_state = config.predict_state;
+  p.delay_reward = config.delay_reward;
   p.seed = seed;
   return p;
 }
@@ -66,7 +91,8 @@ decltype(auto) make_and_call(const LearnerConfig& c, const TrainerParams& p, Exp
   const ConfigReward reward{c.reward, CombinedAngleReward{deg_to_rad(c.reward_scale_deg)}};
   ConfigTrainer<Explorer, Rate> trainer(
       p, ConfigActions::from_angular_deg(c.actions_deg_s, c.speed_m_s), std::move(explorer),
-      std::move(rate), reward, ConfigEncoder(edge_binner_from_degrees(c.bin_edges_deg)));
+      std::move(rate), reward,
+      ConfigEncoder(c.state, edge_binner_from_degrees(c.bin_edges_deg), c.action_count()));
   return std::forward<F>(f)(trainer);
 }
 

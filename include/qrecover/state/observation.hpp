@@ -9,9 +9,11 @@
 namespace qrecover {
 
 struct Observation {
-  Pose2D pose;                      ///< as reported by the robot (odometry frame)
-  PathError error;                  ///< pose relative to the path
-  double combined_angle = 0.0;      ///< rad, see CombinedAngle
+  Pose2D pose;      ///< as reported by the robot (odometry frame)
+  PathError error;  ///< pose relative to the path
+  /// rad, see CombinedAngle; of the pose predicted through the commands in flight when the
+  /// trainer predicts (TrainerParams::predict_latency_s > 0)
+  double combined_angle = 0.0;
   std::size_t previous_action = 0;  ///< action commanded before this tick
 };
 

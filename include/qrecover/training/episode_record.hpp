@@ -79,7 +79,7 @@ struct StepRecord {
   double combined_angle = 0.0;  ///< rad, after the step
   double progress = 0.0;        ///< m, after the step
   bool guarded = false;         ///< forced by the recovery guard
-  bool learned = false;         ///< the table was updated from this step
+  bool learned = false;         ///< the table was updated at this step (see StepEvent::reward)
 };
 
 /// What one step computed, as the trainer's per-step observer sees it. The references live
@@ -93,10 +93,12 @@ struct StepEvent {
   const VelocityCommand& command;  ///< what was sent for `action`
   const Observation& next;         ///< after the tick
   EncodedState next_state;
+  /// The reward of this step's decision; with TrainerParams::delay_reward and latency, that of
+  /// the decision whose command this step's measurement shows (0 before the first).
   double reward = 0.0;
-  double td_error = 0.0;  ///< of the update; 0 when nothing was learnt
+  double td_error = 0.0;  ///< of the update made at this step; 0 when nothing was learnt
   bool guarded = false;   ///< forced by the recovery guard
-  bool learned = false;   ///< the table was updated from this step
+  bool learned = false;   ///< the table was updated at this step
   bool terminated = false;
 };
 

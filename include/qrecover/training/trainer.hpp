@@ -14,6 +14,7 @@
 #include "qrecover/learning/q_learner.hpp"
 #include "qrecover/learning/reward.hpp"
 #include "qrecover/random.hpp"
+#include "qrecover/robot/command_latency.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/state/state_encoder.hpp"
@@ -44,6 +45,23 @@ struct TrainerParams {
   /// The robot's control period (s). With the actions' forward speed it tells whether
   /// max_steps can reach episode_length_m at all; a cap that cannot is refused up front.
   double control_period_s = 0.2;
+  /// How late the robot acts on a command (s), as a step test measures it. With latency the
+  /// measured angle is not the one the next command acts on, and the next measurement does not
+  /// show the command's effect yet: the angle alone is not Markov. The two switches below handle
+  /// it; with latency_s = 0 both are no-ops. At most max_predicted_periods control periods.
+  double latency_s = 0.0;
+  /// Bin the combined angle of the pose predicted through the commands still in flight, with
+  /// nominal kinematics and no knowledge of the damage (model-based prediction, as a Smith
+  /// predictor does): the table stays the size of the undelayed one.
+  bool predict_state = true;
+  /// Reward a decision with the measurement taken once its command has acted, ceil(latency_s /
+  /// control_period_s) steps later, instead of with the next (predicted) state: the prediction
+  /// does not know the damage, so rewarding it would learn to centre the prediction, not the
+  /// robot. The update waits for that measurement; the last decisions of an episode, whose
+  /// measurement never comes, learn nothing.
+  bool delay_reward = true;
+  /// The longest latency, in control periods: the trainer keeps this many commands and one more.
+  static constexpr std::size_t max_predicted_periods = 7;
 
   void validate() const {
     require_parameter(std::isfinite(episode_length_m) && episode_length_m > 0.0,
@@ -51,6 +69,12 @@ struct TrainerParams {
     require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
     require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
                       "TrainerParams.control_period_s", control_period_s, "must be > 0");
+    require_parameter(
+        std::isfinite(latency_s) && latency_s >= 0.0 &&
+            LatencySplit::of(latency_s, control_period_s).periods <= max_predicted_periods,
+        "TrainerParams.latency_s", latency_s,
+        fmt::format("must be >= 0 and at most {} control periods of {} s", max_predicted_periods,
+                    control_period_s));
     angle.validate();
     learning.validate();
     guard.validate();
@@ -115,7 +139,9 @@ public:
         encoder_(std::move(encoder)),
         guard_(params_.guard),
         table_(encoder_.state_count(), actions_.size()),
-        rng_(params_.seed) {
+        rng_(params_.seed),
+        latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
+        reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0) {
     explorer_.validate();
     if constexpr (detail::has_validate_v<Reward>) {
       reward_.validate();
@@ -181,12 +207,15 @@ public:
     const std::optional<std::size_t> forced =
         guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
     acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
+    sent_.push(actions_[acting_previous_]);
     return actions_[acting_previous_];
   }
-  /// Forgets what act() carried from the previous call (guard count, previous action).
+  /// Forgets what act() carried from the previous call (guard count, previous action, commands
+  /// in flight: the robot is at rest).
   void begin_acting() noexcept {
     guard_.reset();
     acting_previous_ = actions_.neutral();
+    sent_.clear();
   }
 
   const Table& table() const noexcept { return table_; }
@@ -205,6 +234,14 @@ public:
   std::size_t episodes_started() const noexcept { return episodes_started_; }
 
 private:
+  /// A decision whose reward is still to be measured.
+  struct PendingUpdate {
+    std::size_t state = 0;
+    std::size_t action = 0;
+    std::size_t next_state = 0;
+    bool learn = false;
+  };
+
   /// Sends stop_command when an episode ends, by any path (including an exception).
   template <class Robot>
   struct StopOnExit {
@@ -270,6 +307,8 @@ private:
     explorer_.begin_episode(schedule_episode);
     greedy_.begin_episode(schedule_episode);
     guard_.reset();
+    sent_.clear();  // an episode starts at rest
+    pending_.clear(PendingUpdate{});
 
     // The observation the next decision is made on, and whether it still needs binning: the
     // first one, or the one after a gap in the poses. Every other step starts in the previous
@@ -298,7 +337,7 @@ private:
         action = greedy_.choose(table_, encoded.state, rng_);
       }
 
-      robot.command(actions_[action]);
+      send(robot, actions_[action]);
       if (!robot.wait_for_tick()) {
         summary.abort_reason = AbortReason::shutdown;
         return EpisodeEnd::aborted;
@@ -316,33 +355,52 @@ private:
       }
 
       const EncodedState next_encoded = encoder_.encode(*next);
-      const double reward =
-          reward_(RewardInput{*next, next_encoded, encoder_.angle_bin_count(), action});
-      if (!std::isfinite(reward)) {  // in every mode: no NaN reaches the summary either
-        throw_invalid_input("reward", reward, "must be finite");
-      }
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;
+      double reward = 0.0;
       double td_error = 0.0;
-      if (learn) {
-        td_error = learner_.update(
-            table_, Transition{encoded.state, action, reward, next_encoded.state, terminated},
-            schedule_episode);
+      bool updated =
+          false;  // the table learnt at this step (with a reward delay: an older decision)
+      if (reward_delay_ == 0) {
+        reward =
+            checked_reward(RewardInput{*next, next_encoded, encoder_.angle_bin_count(), action});
+        if (learn) {
+          td_error = learner_.update(
+              table_, Transition{encoded.state, action, reward, next_encoded.state, terminated},
+              schedule_episode);
+          updated = true;
+        }
+      } else {
+        // This step's measurement shows the command of reward_delay_ steps ago in full.
+        pending_.push(PendingUpdate{encoded.state, action, next_encoded.state, learn});
+        if (pending_.size() > reward_delay_) {
+          const PendingUpdate& due = pending_.ago(reward_delay_);
+          Observation measured = *next;
+          measured.combined_angle = params_.angle(measured.error);
+          reward = checked_reward(RewardInput{measured, encoder_.encode(measured),
+                                              encoder_.angle_bin_count(), due.action});
+          if (due.learn) {
+            td_error = learner_.update(
+                table_, Transition{due.state, due.action, reward, due.next_state, false},
+                schedule_episode);
+            updated = true;
+          }
+        }
       }
 
       ++summary.steps;
       summary.guarded_steps += forced ? 1U : 0U;
-      summary.learned_steps += learn ? 1U : 0U;
+      summary.learned_steps += updated ? 1U : 0U;
       summary.total_reward += reward;
       summary.progress_m = next->error.progress;
       stats.add(next->error.cross_track, next->error.progress);
       if (params_.record_steps) {
         out.steps.push_back(StepRecord{step, next->pose, encoded.state, action, reward,
                                        next->error.cross_track, next->combined_angle,
-                                       next->error.progress, forced.has_value(), learn});
+                                       next->error.progress, forced.has_value(), updated});
       }
       on_step(StepEvent{step, summary.mode, *current, encoded, action, actions_[action], *next,
-                        next_encoded, reward, td_error, forced.has_value(), learn, terminated});
+                        next_encoded, reward, td_error, forced.has_value(), updated, terminated});
       if (terminated) {
         return EpisodeEnd::terminated;
       }
@@ -350,6 +408,21 @@ private:
       encoded = next_encoded;
     }
     return EpisodeEnd::truncated;
+  }
+
+  double checked_reward(const RewardInput& in) const {
+    const double reward = reward_(in);
+    if (!std::isfinite(reward)) {  // in every mode: no NaN reaches the summary either
+      throw_invalid_input("reward", reward, "must be finite");
+    }
+    return reward;
+  }
+
+  /// Every command goes through here: the prediction needs the commands in flight.
+  template <class Robot>
+  void send(Robot& robot, const VelocityCommand& command) {
+    robot.command(command);
+    sent_.push(command);
   }
 
   template <class Robot, class PathT>
@@ -368,7 +441,10 @@ private:
     Observation obs;
     obs.pose = pose;
     obs.error = path.project(pose);
-    obs.combined_angle = params_.angle(obs.error);
+    obs.combined_angle = params_.predict_state && !latency_.none()
+                             ? params_.angle(path.project(
+                                   predict_pose(pose, sent_, latency_, params_.control_period_s)))
+                             : params_.angle(obs.error);
     obs.previous_action = previous_action;
     return obs;
   }
@@ -377,14 +453,14 @@ private:
   /// when it does not within max_stale_ticks ticks or the robot shuts down.
   template <class Robot, class PathT>
   std::optional<Observation> wait_for_observation(Robot& robot, const PathT& path,
-                                                  EpisodeSummary& summary) const {
+                                                  EpisodeSummary& summary) {
     std::size_t stale = 0;
     for (;;) {
       std::optional<Observation> obs = observe(robot, path, actions_.neutral());
       if (obs) {
         return obs;
       }
-      robot.command(stop_command);
+      send(robot, stop_command);
       ++summary.stale_ticks;
       if (++stale > params_.max_stale_ticks) {
         summary.abort_reason = AbortReason::stale_pose;
@@ -410,6 +486,11 @@ private:
   std::size_t training_episodes_ = 0;
   std::size_t episodes_started_ = 0;
   std::size_t acting_previous_ = actions_.neutral();
+  LatencySplit latency_;
+  std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
+  CommandHistory<TrainerParams::max_predicted_periods + 1> sent_;
+  /// Decisions waiting for their reward (delay_reward), newest first.
+  RecentValues<PendingUpdate, TrainerParams::max_predicted_periods + 2> pending_;
 };
 
 }  // namespace qrecover

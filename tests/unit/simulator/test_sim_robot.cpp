@@ -43,7 +43,7 @@ static_assert(qrecover::is_robot_io_v<SimRobot>);
 TEST_CASE("latency delays every command by exactly k periods") {
   for (std::size_t k : {1U, 2U, 5U}) {
     SimParams p;
-    p.damage.latency_steps = k;
+    p.damage.latency_s = static_cast<double>(k) * p.period_s;
     SimRobot robot(p);
     robot.command({0.0, 1.0});
     for (std::size_t tick = 1; tick <= k; ++tick) {
@@ -63,9 +63,40 @@ TEST_CASE("latency delays every command by exactly k periods") {
   }
 }
 
+TEST_CASE("a latency between periods splits each period between two commands") {
+  SimParams p;
+  p.damage.latency_s = 0.25;  // 1 period and 0.05 s
+  SimRobot robot(p);
+  robot.command({0.0, 1.0});
+  robot.wait_for_tick();
+  CHECK(robot.true_pose().yaw == 0.0);
+  robot.command({0.0, -1.0});
+  robot.wait_for_tick();  // the first command acts for the last 0.15 s
+  CHECK(robot.true_pose().yaw == Approx(0.15));
+  robot.wait_for_tick();  // the first for 0.05 s, the second for 0.15 s
+  CHECK(robot.true_pose().yaw == Approx(0.15 + 0.05 - 0.15));
+  robot.wait_for_tick();  // the second for a whole period
+  CHECK(robot.true_pose().yaw == Approx(0.05 - 0.2));
+
+  SECTION("the whole move is the commands' integral, shifted by the latency") {
+    SimParams q;
+    q.damage.latency_s = 0.13;
+    SimRobot late(q);
+    late.command({0.2, 0.5});
+    for (int i = 0; i < 10; ++i) {
+      late.wait_for_tick();
+    }
+    late.command(qrecover::stop_command);
+    late.wait_for_tick();
+    // 2 s of commands minus the 0.13 s not yet acted at the end of the tenth period, plus
+    // the 0.13 s that act at the start of the eleventh.
+    CHECK(late.true_pose().yaw == Approx(0.5 * 2.0));
+  }
+}
+
 TEST_CASE("a new episode empties the latency queue") {
   SimParams p;
-  p.damage.latency_steps = 3;
+  p.damage.latency_s = 0.6;
   SimRobot robot(p);
   drive(robot, 0.2, 1.0, 2);  // two turning commands queued
   robot.begin_episode(EpisodeStart{0, EpisodeMode::train});
@@ -206,7 +237,7 @@ TEST_CASE("a damage change applies from the given training episode; evaluations 
   qrecover::sim::DamageChange change;
   change.at_training_episode = 2;
   change.after.bias_rad_s = 0.3;
-  change.after.latency_steps = 4;
+  change.after.latency_s = 0.8;
   p.change = change;
   SimRobot robot(p);
   std::size_t index = 0;
@@ -222,7 +253,7 @@ TEST_CASE("a damage change applies from the given training episode; evaluations 
   CHECK(begin(EpisodeMode::evaluate) == -0.1);
   CHECK_FALSE(robot.damage_change_applied());
   CHECK(begin(EpisodeMode::train) == 0.3);  // 2: changed
-  CHECK(robot.active_damage().latency_steps == 4);
+  CHECK(robot.active_damage().latency_s == 0.8);
   CHECK(begin(EpisodeMode::evaluate) == 0.3);
   CHECK(begin(EpisodeMode::train) == 0.3);
   CHECK(robot.training_episodes_begun() == 4);
@@ -284,9 +315,15 @@ TEST_CASE("invalid parameters throw InvalidParameter naming the field and value"
     p.damage.pose_noise_m = -1.0;
     CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.pose_noise_m"));
     p.damage.pose_noise_m = 0.0;
-    p.damage.latency_steps = 1000000;
-    CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_steps = 1000000"));
-    p.damage.latency_steps = 0;
+    p.damage.latency_s = -0.1;
+    CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_s = -0.1"));
+    p.damage.latency_s = 50.0;  // 250 periods of 0.2 s: fits
+    CHECK_NOTHROW(SimRobot(p));
+    p.period_s = 0.01;  // 5000 periods: more than the ring holds
+    CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_s = 50") &&
+                                       Contains("at most 1000 control periods"));
+    p.period_s = 0.2;
+    p.damage.latency_s = 0.0;
     p.robot.wheel_separation_m = 0.0;
     CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.robot.wheel_separation_m = 0"));
     p.robot.wheel_separation_m = 0.33;

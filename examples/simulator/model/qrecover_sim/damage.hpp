@@ -28,14 +28,14 @@ namespace qrecover::sim {
 
 /// Composable damage; the defaults are an undamaged robot.
 struct DamageParams {
-  /// Longest actuation latency accepted (in control periods).
-  static constexpr std::size_t max_latency_steps = 1000;
+  /// Longest actuation latency accepted (s); SimParams also bounds it in control periods.
+  static constexpr double max_latency_s = 60.0;
 
   double bias_rad_s = 0.0;          ///< constant angular-velocity offset (the seed's handicap)
   double motor_ratio = 1.0;         ///< right wheel turns at ratio x commanded
   double wheel_radius_scale = 1.0;  ///< right wheel's true radius / nominal (flat tyre)
   double odom_yaw_drift_rad_per_m = 0.0;  ///< reported yaw drifts from the truth per metre
-  std::size_t latency_steps = 0;          ///< commands act this many control periods late
+  double latency_s = 0.0;                 ///< commands act this late (any value, not only periods)
   double turn_noise_rad_s = 0.0;          ///< Gaussian std-dev on the executed turn rate
   double pose_noise_m = 0.0;              ///< Gaussian std-dev on reported x and y
 
@@ -58,8 +58,8 @@ struct DamageParams {
     if (!std::isfinite(odom_yaw_drift_rad_per_m)) {
       fail("odom_yaw_drift_rad_per_m", odom_yaw_drift_rad_per_m, "must be finite");
     }
-    if (latency_steps > max_latency_steps) {
-      fail("latency_steps", latency_steps, fmt::format("must be <= {}", max_latency_steps));
+    if (!(std::isfinite(latency_s) && latency_s >= 0.0 && latency_s <= max_latency_s)) {
+      fail("latency_s", latency_s, fmt::format("must be finite and in [0, {}]", max_latency_s));
     }
     if (!(std::isfinite(turn_noise_rad_s) && turn_noise_rad_s >= 0.0)) {
       fail("turn_noise_rad_s", turn_noise_rad_s, "must be finite and >= 0");

@@ -1,9 +1,10 @@
-// Differential-drive geometry and limits (Magni defaults), and exact integration of a constant
-// body velocity over an interval.
+// Differential-drive geometry and limits (Magni defaults) and acceleration ramps; the exact arc
+// of a constant velocity is qrecover::integrate_arc (qrecover/geometry/arc.hpp).
 #pragma once
 
 #include <qrecover/error.hpp>
 #include <qrecover/geometry/angles.hpp>
+#include <qrecover/geometry/arc.hpp>
 #include <qrecover/geometry/pose.hpp>
 
 #include <algorithm>
@@ -49,31 +50,6 @@ struct BodyVelocity {
   double linear = 0.0;
   double angular = 0.0;
 };
-
-/// sin(x) / x. For |x| < 0.1 (every turn of the seed's actions in one period) a Taylor
-/// polynomial: its first omitted term, x^10 / 11!, is below 3e-18, so it is exact to double
-/// precision and saves a sin() call; beyond it, sin(x) / x.
-inline double sinc(double x) noexcept {
-  if (std::fabs(x) < 0.1) {
-    const double x2 = x * x;
-    return 1.0 +
-           x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362880.0))));
-  }
-  return std::sin(x) / x;
-}
-
-/// Moves `pose` along the exact arc of a constant (v, w) held for `dt` seconds.
-///
-/// The displacement is the arc's chord: length v dt sinc(w dt / 2), pointing along the heading
-/// at mid-interval. This form has no 1/w, so it loses nothing when the arc is (nearly) straight.
-inline void integrate_arc(Pose2D& pose, double v, double w, double dt) noexcept {
-  const double half_turn = 0.5 * w * dt;
-  const double chord = v * dt * sinc(half_turn);
-  const double mid_heading = pose.yaw + half_turn;
-  pose.x += chord * std::cos(mid_heading);
-  pose.y += chord * std::sin(mid_heading);
-  pose.yaw = wrap_angle(pose.yaw + 2.0 * half_turn);
-}
 
 inline double clamp_abs(double value, double limit) noexcept {
   return std::clamp(value, -limit, limit);

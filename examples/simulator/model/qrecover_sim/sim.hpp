@@ -1,7 +1,7 @@
 // The simulator model in one include.
 #pragma once
 
-#include "qrecover_sim/command_delay.hpp"
+#include <qrecover/robot/command_latency.hpp>
 #include "qrecover_sim/damage.hpp"
 #include "qrecover_sim/diff_drive.hpp"
 #include "qrecover_sim/gaussian.hpp"

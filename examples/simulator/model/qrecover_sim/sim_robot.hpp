@@ -4,7 +4,6 @@
 // damage.hpp and docs/simulator.md for what each damage does to either.
 #pragma once
 
-#include "qrecover_sim/command_delay.hpp"
 #include "qrecover_sim/damage.hpp"
 #include "qrecover_sim/diff_drive.hpp"
 #include "qrecover_sim/gaussian.hpp"
@@ -15,6 +14,7 @@
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
 #include <qrecover/random.hpp>
+#include <qrecover/robot/command_latency.hpp>
 #include <qrecover/robot/robot_io.hpp>
 
 #include <algorithm>
@@ -32,6 +32,9 @@ struct StartBounds {
 };
 
 struct SimParams {
+  /// Longest latency in control periods: the command ring holds this many and two more.
+  static constexpr std::size_t max_latency_periods = 1000;
+
   DiffDriveParams robot;
   DamageParams damage;
   std::optional<DamageChange> change;
@@ -56,9 +59,17 @@ struct SimParams {
                       "must be finite and in [0, pi]");
     robot.validate_as("SimParams.robot");
     damage.validate_as("SimParams.damage");
+    require_latency_fits(damage, "SimParams.damage.latency_s");
     if (change) {
       change->after.validate_as("SimParams.change.after");
+      require_latency_fits(change->after, "SimParams.change.after.latency_s");
     }
+  }
+
+  void require_latency_fits(const DamageParams& d, std::string_view field) const {
+    require_parameter(
+        LatencySplit::of(d.latency_s, period_s).periods <= max_latency_periods, field, d.latency_s,
+        fmt::format("must be at most {} control periods of {} s", max_latency_periods, period_s));
   }
 };
 
@@ -69,9 +80,6 @@ public:
         path_(StraightLine::from_pose(params_.start)),
         start_rng_(stream_seed(params_.seed, 1)),
         noise_rng_(stream_seed(params_.seed, 2)) {
-    // All latency storage is allocated here, so a scheduled damage change allocates nothing.
-    delay_.reserve(std::max(params_.damage.latency_steps,
-                            params_.change ? params_.change->after.latency_steps : 0));
     apply_damage(params_.damage);
     reset_to(params_.start);
   }
@@ -92,15 +100,16 @@ public:
   }
 
   /// Advances one control period. Always true: a simulator never shuts down.
+  /// With latency k T + f the period starts with the command sent k + 1 ticks ago for f
+  /// seconds and ends with the one sent k ticks ago (the latest when k = 0).
   bool wait_for_tick() noexcept {
-    const VelocityCommand due = delay_.push(held_);
+    sent_.push(held_);
     const double turn_noise =
         damage_.turn_noise_rad_s > 0.0 ? damage_.turn_noise_rad_s * gaussian_(noise_rng_) : 0.0;
-    if (params_.robot.acceleration_limits) {
-      advance_ramped(due, turn_noise);
-    } else {
-      advance(due.linear, due.angular, turn_noise, params_.period_s);
+    if (latency_.fraction_s > 0.0) {
+      drive_for(sent_.ago(latency_.periods + 1), turn_noise, latency_.fraction_s);
     }
+    drive_for(sent_.ago(latency_.periods), turn_noise, params_.period_s - latency_.fraction_s);
     ++ticks_;
     draw_pose_noise();
     return true;
@@ -142,10 +151,11 @@ public:
   StraightLine path() const noexcept { return path_; }
   const SimParams& params() const noexcept { return params_; }
 
-  /// Replaces the active damage now (the ROS fake node). Keeps queued commands unless the
-  /// latency changes; may allocate only when the latency grows beyond any seen before.
+  /// Replaces the active damage now (the ROS fake node). The commands already sent keep their
+  /// place: a new latency acts on them too.
   void set_damage(const DamageParams& damage) {
     damage.validate();
+    params_.require_latency_fits(damage, "DamageParams.latency_s");
     apply_damage(damage);
   }
 
@@ -163,7 +173,7 @@ public:
     odometry_velocity_ = {};
     ramp_ = {};
     held_ = stop_command;
-    delay_.clear();
+    sent_.clear();
     ticks_ = 0;
     draw_pose_noise();
   }
@@ -181,11 +191,16 @@ private:
   }
 
   void apply_damage(const DamageParams& damage) {
-    const bool latency_changed = damage.latency_steps != delay_.delay();
     damage_ = damage;
     drive_.configure(params_.robot, damage_);
-    if (latency_changed) {
-      delay_.set_delay(damage_.latency_steps);
+    latency_ = LatencySplit::of(damage_.latency_s, params_.period_s);
+  }
+
+  void drive_for(const VelocityCommand& cmd, double turn_noise, double dt) noexcept {
+    if (params_.robot.acceleration_limits) {
+      advance_ramped(cmd, turn_noise, dt);
+    } else {
+      advance(cmd.linear, cmd.angular, turn_noise, dt);
     }
   }
 
@@ -212,11 +227,11 @@ private:
     integrate_arc(odometry_pose_, odometry_velocity_.linear, odometry_velocity_.angular, dt);
   }
 
-  /// With acceleration limits the commanded velocity ramps toward `target`; the ramp is cut into
-  /// sub-steps of at most accel_substep_s, each an exact arc at the ramp's exact mean velocity.
-  void advance_ramped(const VelocityCommand& target, double turn_noise) noexcept {
+  /// With acceleration limits the commanded velocity ramps toward `target` for `dt` seconds; the
+  /// ramp is cut into sub-steps of at most accel_substep_s, each an exact arc at the ramp's exact
+  /// mean velocity.
+  void advance_ramped(const VelocityCommand& target, double turn_noise, double dt) noexcept {
     const DiffDriveParams& r = params_.robot;
-    const double dt = params_.period_s;
     const Ramp linear{ramp_.linear, target.linear, r.max_linear_accel_m_s2};
     const Ramp angular{ramp_.angular, target.angular, r.max_angular_accel_rad_s2};
     const double ramp_time = std::min(std::max(linear.duration(), angular.duration()), dt);
@@ -259,7 +274,9 @@ private:
   StraightLine path_;
   DamageParams damage_;
   DamagedDrive drive_;
-  CommandDelay delay_;
+  /// Every command sent, newest first: the latency picks from it.
+  CommandHistory<SimParams::max_latency_periods + 2> sent_;
+  LatencySplit latency_;
   Rng start_rng_;
   Rng noise_rng_;
   GaussianSampler gaussian_;
