@@ -92,6 +92,7 @@ concept ValueTable = requires(const T& t, T& m, std::size_t s, std::size_t a, do
   { t.actions() } -> std::convertible_to<std::size_t>;
   { t.max_value(s) } -> std::convertible_to<double>;
   { t.greedy_action(s, rng) } -> std::convertible_to<std::size_t>;
+  { t.greedy_tried_action(s, rng) } -> std::convertible_to<std::size_t>;
   { t.least_visited_action(s, rng) } -> std::convertible_to<std::size_t>;
   { m.entry(s, a).value() } -> std::convertible_to<double>;
   { m.entry(s, a).visits() } -> std::convertible_to<std::uint64_t>;

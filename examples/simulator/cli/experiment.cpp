@@ -344,6 +344,9 @@ nlohmann::json config_json(const LearnerConfig& c) {
   j["latency_s"] = c.latency_s;
   j["predict_state"] = c.predict_state;
   j["delay_reward"] = c.delay_reward;
+  j["greedy_after_passes"] = c.greedy_after_passes;
+  j["restore_best"] = c.restore_best;
+  j["exploit_tried_only"] = c.exploit_tried_only;
   j["explorer"] = to_string(c.explorer);
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};

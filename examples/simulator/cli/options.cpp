@@ -231,6 +231,20 @@ void LearnerFlags::add_to(CLI::App& app) {
                                      "true: reward a decision with the measurement taken once its "
                                      "command has acted")
                           ->group(g);
+  greedy_after_opt_ =
+      app.add_option("--greedy-after-passes", greedy_after_,
+                     "After this many passing evaluations in a row, train greedily until one "
+                     "fails (0: always explore)")
+          ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+          ->group(g);
+  restore_best_opt_ = app.add_option("--restore-best", restore_best_,
+                                     "true: when an evaluation fails, go back once to the table "
+                                     "of the best passing evaluation")
+                          ->group(g);
+  tried_only_opt_ = app.add_option("--exploit-tried-only", tried_only_,
+                                   "true: greedy choices pick among the actions already tried "
+                                   "in the state")
+                        ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
                       ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
@@ -375,6 +389,9 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   c.latency_s = known_latency_opt_->count() > 0 ? known_latency_ : scenario.latency();
   set_if(predict_state_opt_, c.predict_state, predict_state_);
   set_if(delay_reward_opt_, c.delay_reward, delay_reward_);
+  set_if(greedy_after_opt_, c.greedy_after_passes, greedy_after_);
+  set_if(restore_best_opt_, c.restore_best, restore_best_);
+  set_if(tried_only_opt_, c.exploit_tried_only, tried_only_);
   // Cross-field rules the named configuration and the flags must satisfy together.
   if (c.decay_rate.end > c.decay_rate.start) {
     throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",

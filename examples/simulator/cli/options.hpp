@@ -50,7 +50,8 @@ private:
   double eps_start_ = 0.3, eps_decay_ = 0.85, eps_min_ = 0.02;
   std::string explorer_, rate_, reward_, state_;
   double reward_scale_ = 5.0, known_latency_ = 0.0;
-  bool predict_state_ = false, delay_reward_ = false;
+  bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
+  std::size_t greedy_after_ = 0;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -60,7 +61,8 @@ private:
   CLI::Option *eps_min_opt_ = nullptr, *explorer_opt_ = nullptr, *rate_opt_ = nullptr;
   CLI::Option *reward_opt_ = nullptr, *reward_scale_opt_ = nullptr, *state_opt_ = nullptr;
   CLI::Option *known_latency_opt_ = nullptr, *predict_state_opt_ = nullptr;
-  CLI::Option* delay_reward_opt_ = nullptr;
+  CLI::Option *delay_reward_opt_ = nullptr, *greedy_after_opt_ = nullptr;
+  CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
 };
 
 /// PI baseline gains.

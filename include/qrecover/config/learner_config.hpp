@@ -128,6 +128,14 @@ struct LearnerConfig {
   bool recovery_enabled = true;
   std::size_t recovery_steps = 3;
 
+  /// After this many passing evaluations in a row training acts greedily until one fails; 0:
+  /// always explore. restore_best: go back once to the best evaluated table when an evaluation
+  /// fails (ConvergenceParams).
+  std::size_t greedy_after_passes = 0;
+  bool restore_best = false;
+  /// Greedy choices pick among the actions already tried in a state (TrainerParams).
+  bool exploit_tried_only = false;
+
   /// centred-bin: the seed's -|4.5 - new bin|; combined-angle: -|angle| / reward_scale_deg.
   RewardKind reward = RewardKind::centred_bin;
   double reward_scale_deg = 5.0;

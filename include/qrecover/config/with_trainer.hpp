@@ -76,6 +76,9 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.pass = episode.pass;
   p.record_steps = episode.record_steps;
   p.control_period_s = episode.control_period_s;
+  p.convergence.greedy_after_passes = config.greedy_after_passes;
+  p.convergence.restore_best = config.restore_best;
+  p.exploit_tried_only = config.exploit_tried_only;
   p.latency_s = config.latency_s;
   p.predict_state = config.predict_state;
   p.delay_reward = config.delay_reward;

@@ -41,13 +41,16 @@ struct LeastVisitedExplorer {
   }
 };
 
-/// The best known action, ties broken at random (evaluation).
+/// The best known action, ties broken at random (evaluation). tried_only: the best among the
+/// actions updated at least once in the state (QTable::greedy_tried_action).
 struct GreedyExplorer {
+  bool tried_only = false;
+
   void validate() const {}
   void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
   template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
   std::size_t choose(const Table& table, std::size_t state, G& rng) const {
-    return table.greedy_action(state, rng);
+    return tried_only ? table.greedy_tried_action(state, rng) : table.greedy_action(state, rng);
   }
 };
 

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <limits>
 
 namespace qrecover {
 
@@ -139,23 +141,25 @@ public:
   std::size_t greedy_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = values_.row(index(s));
-    std::size_t best = 0;
-    double best_value = row(0);
-    std::uint32_t ties = 1;
-    for (Eigen::Index a = 1; a < row.size(); ++a) {
-      const double v = row(a);
-      if (v > best_value) {
-        best_value = v;
-        best = static_cast<std::size_t>(a);
-        ties = 1;
-      } else if (v == best_value) {
-        ++ties;
-        if (uniform_index(rng, ties) == 0) {
-          best = static_cast<std::size_t>(a);
-        }
-      }
+    return best_action(
+        row.size(), [&row](Eigen::Index a) { return row(a); }, std::greater<>{}, rng);
+  }
+
+  /// The largest Q(s, .) among the actions updated at least once in s (all of them when none
+  /// was): what was learnt, not an initial value. With optimistic initial values the plain
+  /// greedy choice would try an untried action, exploring when it should exploit.
+  template <QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t greedy_tried_action(std::size_t s, G& rng) const {
+    check_state(s);
+    const auto row = values_.row(index(s));
+    const auto visits = visits_.row(index(s));
+    if ((visits.array() == 0).all()) {
+      return greedy_action(s, rng);
     }
-    return best;
+    constexpr double untried = -std::numeric_limits<double>::infinity();
+    return best_action(
+        row.size(), [&](Eigen::Index a) { return visits(a) > 0 ? row(a) : untried; },
+        std::greater<>{}, rng);
   }
 
   /// An action with the fewest visits in state s; ties drawn uniformly with `rng`.
@@ -163,23 +167,8 @@ public:
   std::size_t least_visited_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = visits_.row(index(s));
-    std::size_t best = 0;
-    std::uint64_t fewest = row(0);
-    std::uint32_t ties = 1;
-    for (Eigen::Index a = 1; a < row.size(); ++a) {
-      const std::uint64_t n = row(a);
-      if (n < fewest) {
-        fewest = n;
-        best = static_cast<std::size_t>(a);
-        ties = 1;
-      } else if (n == fewest) {
-        ++ties;
-        if (uniform_index(rng, ties) == 0) {
-          best = static_cast<std::size_t>(a);
-        }
-      }
-    }
-    return best;
+    return best_action(
+        row.size(), [&row](Eigen::Index a) { return row(a); }, std::less<>{}, rng);
   }
 
   const Values& values() const noexcept { return values_; }
@@ -195,6 +184,29 @@ public:
 
 private:
   static Eigen::Index index(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
+
+  /// The action whose key(a) is best under `better`; exact ties drawn uniformly with `rng`
+  /// (reservoir sampling: a draw happens only when a tie is met).
+  template <class Key, class Better, class G>
+  static std::size_t best_action(Eigen::Index n, Key key, Better better, G& rng) {
+    std::size_t best = 0;
+    auto best_key = key(0);
+    std::uint32_t ties = 1;
+    for (Eigen::Index a = 1; a < n; ++a) {
+      const auto k = key(a);
+      if (better(k, best_key)) {
+        best_key = k;
+        best = static_cast<std::size_t>(a);
+        ties = 1;
+      } else if (k == best_key) {
+        ++ties;
+        if (uniform_index(rng, ties) == 0) {
+          best = static_cast<std::size_t>(a);
+        }
+      }
+    }
+    return best;
+  }
   // The checks stay tiny so they inline into every accessor: the compiler then sees the
   // [[noreturn]] throw guard the access (and GCC's -Warray-bounds stays quiet on constant
   // out-of-range indices); the formatting lives out of line.

@@ -31,6 +31,18 @@
 
 namespace qrecover {
 
+/// What the trainer does with its own greedy evaluations: a learner that has driven the path
+/// should stop disturbing what it learnt, and go back to learning when it no longer drives it.
+struct ConvergenceParams {
+  /// After this many passing evaluations in a row, training episodes act greedily (they still
+  /// learn) until an evaluation fails; 0: always explore.
+  std::size_t greedy_after_passes = 0;
+  /// Keep a copy of the table of the best passing evaluation (lowest RMS); when a later
+  /// evaluation fails, go back to it, once: the copy is then dropped, so a robot whose damage
+  /// changed learns on instead of returning to a stale table. One table copy per improvement.
+  bool restore_best = false;
+};
+
 struct TrainerParams {
   double episode_length_m = 4.0;  ///< progress at which an episode terminates (the goal)
   std::size_t max_steps = 300;    ///< decisions before an episode is truncated
@@ -40,6 +52,10 @@ struct TrainerParams {
   QLearningParams learning{};
   RecoveryGuardParams guard{};
   PassCriterion pass{};
+  ConvergenceParams convergence{};
+  /// Greedy choices (evaluation, act(), converged training) pick among the actions already
+  /// tried in the state: an initial value is not knowledge (GreedyExplorer::tried_only).
+  bool exploit_tried_only = false;
   bool record_steps = true;  ///< keep every step in EpisodeRecord::steps
   std::uint64_t seed = 0;    ///< seeds every random choice of the trainer
   /// The robot's control period (s). With the actions' forward speed it tells whether
@@ -137,6 +153,7 @@ public:
         learner_(params_.learning, std::move(rate)),
         reward_(std::move(reward)),
         encoder_(std::move(encoder)),
+        greedy_{params_.exploit_tried_only},
         guard_(params_.guard),
         table_(encoder_.state_count(), actions_.size()),
         rng_(params_.seed),
@@ -184,8 +201,14 @@ public:
     stats.write(summary);
     summary.passed = summary.end == EpisodeEnd::terminated && summary.window_steps > 0 &&
                      summary.window_max_abs_cross_track_m < params_.pass.tolerance_m;
+    if (mode == EpisodeMode::evaluate && summary.end != EpisodeEnd::aborted) {
+      follow_evaluation(summary);
+    }
     return summary;
   }
+
+  /// True while training episodes explore (see ConvergenceParams::greedy_after_passes).
+  bool exploring() const noexcept { return passes_in_a_row_ < greedy_after_passes(); }
 
   /// Convenience form that returns a fresh record (allocates; prefer the overload above in loops).
   template <QRECOVER_CONCEPT(RobotIO) Robot, QRECOVER_CONCEPT(Path) PathT>
@@ -304,6 +327,7 @@ private:
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
+    const bool explore = exploring();
     explorer_.begin_episode(schedule_episode);
     greedy_.begin_episode(schedule_episode);
     guard_.reset();
@@ -331,7 +355,7 @@ private:
       std::size_t action = 0;
       if (forced) {
         action = *forced;
-      } else if (train) {
+      } else if (train && explore) {
         action = explorer_.choose(table_, encoded.state, rng_);
       } else {
         action = greedy_.choose(table_, encoded.state, rng_);
@@ -410,6 +434,33 @@ private:
     return EpisodeEnd::truncated;
   }
 
+  std::size_t greedy_after_passes() const noexcept {
+    const std::size_t k = params_.convergence.greedy_after_passes;
+    return k == 0 ? static_cast<std::size_t>(-1) : k;
+  }
+
+  /// Convergence bookkeeping after an evaluation (ConvergenceParams).
+  void follow_evaluation(const EpisodeSummary& s) {
+    if (s.passed) {
+      ++passes_in_a_row_;
+      const double rms = evaluation_rms_m(s);
+      if (params_.convergence.restore_best && (!best_table_ || rms < best_rms_m_)) {
+        if (best_table_) {
+          *best_table_ = table_;
+        } else {
+          best_table_.emplace(table_);
+        }
+        best_rms_m_ = rms;
+      }
+      return;
+    }
+    passes_in_a_row_ = 0;
+    if (best_table_) {
+      table_ = *best_table_;
+      best_table_.reset();
+    }
+  }
+
   double checked_reward(const RewardInput& in) const {
     const double reward = reward_(in);
     if (!std::isfinite(reward)) {  // in every mode: no NaN reaches the summary either
@@ -479,13 +530,16 @@ private:
   QLearner<Rate> learner_;
   Reward reward_;
   Encoder encoder_;
-  GreedyExplorer greedy_{};
+  GreedyExplorer greedy_;
   RecoveryGuard guard_;
   Table table_;
   Generator rng_;
   std::size_t training_episodes_ = 0;
   std::size_t episodes_started_ = 0;
   std::size_t acting_previous_ = actions_.neutral();
+  std::size_t passes_in_a_row_ = 0;  ///< of this trainer's evaluations
+  std::optional<Table> best_table_;  ///< ConvergenceParams::restore_best
+  double best_rms_m_ = 0.0;
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
   CommandHistory<TrainerParams::max_predicted_periods + 1> sent_;

@@ -101,6 +101,33 @@ TEMPLATE_TEST_CASE("max_value and greedy_action find the best action", "[table]"
   CHECK(rng == before);
 }
 
+TEMPLATE_TEST_CASE("greedy_tried_action ignores actions never updated", "[table]", Fixed,
+                   DynamicTable, FixedStates, FixedActions) {
+  TestType table(4, 3);
+  Rng rng(1);
+  // Untried actions keep their initial 0, above every learnt (negative) value.
+  table.set_value(0, 1, -2.0);
+  table.set_visits(0, 1, 1);
+  table.set_value(0, 2, -0.5);
+  table.set_visits(0, 2, 3);
+  CHECK(table.greedy_action(0, rng) == 0);  // the untried 0 wins the plain greedy choice
+  CHECK(table.greedy_tried_action(0, rng) == 2);
+  SECTION("a state with nothing tried falls back to the plain greedy choice") {
+    table.set_value(1, 2, 1.0);
+    CHECK(table.greedy_tried_action(1, rng) == 2);
+  }
+  SECTION("ties among tried actions are drawn at random, untried ones never") {
+    table.set_value(0, 1, -0.5);
+    std::size_t picked[3] = {0, 0, 0};
+    for (int i = 0; i < 200; ++i) {
+      ++picked[table.greedy_tried_action(0, rng)];
+    }
+    CHECK(picked[0] == 0);
+    CHECK(picked[1] > 50);
+    CHECK(picked[2] > 50);
+  }
+}
+
 TEMPLATE_TEST_CASE("least_visited_action finds the fewest visits", "[table]", Fixed, DynamicTable,
                    FixedStates, FixedActions) {
   TestType table(4, 3);
