@@ -24,7 +24,9 @@ std::string config_help() {
   }
   return "Named learner configuration (" + names +
          "); basic = the seed's random actions, alpha 0.5 lowered by 0.1 every 2 training "
-         "episodes to 0.1, gamma 0; optimized = least-visited action, alpha = 1/(1+n), gamma 0.5";
+         "episodes to 0.1, gamma 0; optimized = least-visited action, alpha = 1/(1+n), gamma 0.5; "
+         "best = ours (docs/results.md): optimistic epsilon-greedy, greedy among tried actions, "
+         "combined-angle reward, latency handled by prediction and a delayed reward";
 }
 
 }  // namespace
@@ -89,7 +91,7 @@ int main(int argc, char** argv) {
       "episodes; the metrics are defined in docs/metrics.md");
   experiment_cmd
       ->add_option("--config", experiment_flags.configs,
-                   config_help() + "; repeat for several [default: basic and optimized]")
+                   config_help() + "; repeat for several [default: all of them]")
       ->take_all();
   experiment_cmd->add_option("--seeds", experiment.seeds, "Seeds (independent runs) per config")
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))
@@ -152,7 +154,7 @@ int main(int argc, char** argv) {
       }
       experiment.scenario = experiment_scenario.scenario();
       if (experiment_flags.configs.empty()) {
-        experiment_flags.configs = {"basic", "optimized"};
+        experiment_flags.configs = qrecover::presets::names();
       }
       for (const std::string& name : experiment_flags.configs) {
         experiment.configs.push_back(

@@ -40,7 +40,31 @@ inline LearnerConfig optimized() {
   return c;
 }
 
-inline std::vector<std::string> names() { return {"basic", "optimized"}; }
+/// Our recommended learner (docs/results.md justifies every choice with an ablation):
+/// - epsilon-greedy from 0.2 (x0.85 per episode, floor 0.02) on tables that start at 0, above
+///   every value the negative reward gives: untried actions look best, so greedy choices try
+///   them first (optimistic initial values);
+/// - greedy choices among tried actions only: the optimism explores, it does not drive;
+/// - alpha = 1 / (1 + n) with no floor: every sample averaged, noise does not move old values;
+/// - the continuous combined-angle reward: no tie between the two middle bins;
+/// - with latency (latency_s, measured on the robot), the state predicted through the commands
+///   in flight and the reward taken once the command has acted.
+inline LearnerConfig best() {
+  LearnerConfig c;
+  c.name = "best";
+  c.explorer = ExplorerKind::epsilon_greedy;
+  c.epsilon = EpsilonSchedule{0.2, 0.85, 0.02};
+  c.rate = RateKind::visit_count;
+  c.visit_rate = VisitCountRate{1.0, 0.0};
+  c.gamma = 0.5;
+  c.reward = RewardKind::combined_angle;
+  c.predict_state = true;
+  c.delay_reward = true;
+  c.exploit_tried_only = true;
+  return c;
+}
+
+inline std::vector<std::string> names() { return {"basic", "optimized", "best"}; }
 
 /// "basic, optimized": the names for a message.
 inline std::string names_joined() {
@@ -58,6 +82,9 @@ inline LearnerConfig by_name(std::string_view name) {
   }
   if (name == "optimized") {
     return optimized();
+  }
+  if (name == "best") {
+    return best();
   }
   throw_invalid_parameter("config", name, fmt::format("unknown; known names: {}", names_joined()));
 }
