@@ -50,7 +50,12 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s"
   "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command"
   "nodes: shuttle and operator resets start each episode on a line"
-  "nodes: a damaged table is refused untouched until force_new keeps it as a backup")
+  "nodes: a damaged table is refused untouched until force_new keeps it as a backup"
+  "nodes: with /use_sim_time and no /clock a fresh pose still gives zero /cmd_vel"
+  "nodes: a /clock frozen mid-episode with a fresh pose gives zero /cmd_vel within 0.5 s"
+  "nodes: unwritable outputs stop the learner before the robot moves"
+  "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
+  "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
 find_package(nlohmann_json 3 REQUIRED)
@@ -73,9 +78,14 @@ qrecover_set_warnings(test_command_shaping)
 add_test(NAME ros.command_shaping COMMAND test_command_shaping)
 set_tests_properties(ros.command_shaping PROPERTIES LABELS "ros;unit")
 
-# sim_learn.launch under roslaunch (python3-roslaunch), end to end.
+# sim_learn.launch under roslaunch (python3-roslaunch), end to end; and every node parameter an
+# argument of both launch files (roslaunch --dump-params: nothing runs, no master).
 find_program(QRECOVER_ROSLAUNCH roslaunch)
 if(QRECOVER_ROSLAUNCH)
+  add_test(NAME ros.launch_arguments
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/launch_args_test.py"
+                   "${PROJECT_SOURCE_DIR}/examples/magni_ros")
+  set_tests_properties(ros.launch_arguments PROPERTIES LABELS "ros" TIMEOUT 120)
   add_test(NAME ros.sim_learn_launch
            COMMAND "${QRECOVER_NETNS}" "${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh"
                    "${PROJECT_SOURCE_DIR}/examples/magni_ros"

@@ -17,12 +17,15 @@ export ROS_PACKAGE_PATH="$(dirname "$pkg_dir")" CMAKE_PREFIX_PATH="$tmp/prefix"
 export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1 ROS_HOME="$tmp/home"
 export ROS_LOG_DIR="$tmp/home/log"
 
+# The learner's one line per episode (the JSON goes to /qrecover/episode).
+count() { grep -c "$1" "$2" || true; }
+
 status=0
 timeout -s INT -k 10 180 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
   episodes:=2 eval_every:=2 bias_deg_s:=-10 qtable_path:="$tmp/sim.qtable" \
   > "$tmp/launch.log" 2>&1 || status=$?
-episodes=$(grep -c '"mode":"train"' "$tmp/launch.log" || true)
-evaluations=$(grep -c '"mode":"evaluate"' "$tmp/launch.log" || true)
+episodes=$(count 'qrecover: training episode ' "$tmp/launch.log")
+evaluations=$(count 'qrecover: evaluation [0-9]* \(passed\|failed\)' "$tmp/launch.log")
 if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
    [ ! -s "$tmp/sim.qtable" ]; then
   echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations"
@@ -30,3 +33,18 @@ if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
   exit 1
 fi
 echo "sim_learn.launch: 2 training episodes and 1 evaluation, table saved, launch ended"
+
+# mode:=evaluate reaches the node: evaluations only, and the table stays byte for byte.
+cp "$tmp/sim.qtable" "$tmp/before.qtable"
+timeout -s INT -k 10 120 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
+  mode:=evaluate episodes:=2 qtable_path:="$tmp/sim.qtable" > "$tmp/eval.log" 2>&1 || status=$?
+episodes=$(count 'qrecover: training episode ' "$tmp/eval.log")
+evaluations=$(count 'qrecover: evaluation [0-9]* \(passed\|failed\)' "$tmp/eval.log")
+if [ "$status" -ne 0 ] || [ "$episodes" -ne 0 ] || [ "$evaluations" -ne 2 ] ||
+   ! cmp -s "$tmp/before.qtable" "$tmp/sim.qtable"; then
+  echo "mode:=evaluate: roslaunch exit $status, $episodes training episodes, $evaluations evaluations"
+  cmp "$tmp/before.qtable" "$tmp/sim.qtable" || true
+  tail -40 "$tmp/eval.log"
+  exit 1
+fi
+echo "sim_learn.launch mode:=evaluate: 2 evaluations, the table byte for byte as it was"

@@ -3,10 +3,12 @@
 // 0.5 s, SIGINT leaves zero velocity, and the path and marker topics carry messages.
 // One test case per process (ctest runs each alone, inside a private network namespace).
 #include "qrecover_ros_test/harness.hpp"
+#include "qrecover_ros_test/pose_source.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/table_file.hpp>
 
 #include <geometry_msgs/Twist.h>
@@ -414,4 +416,195 @@ TEST_CASE("nodes: a damaged table is refused untouched until force_new keeps it 
   CHECK(bytes_of(table.string() + ".bak") == damaged);
   const qrecover::io::LoadedTable fresh = qrecover::io::load_table(table);
   CHECK(fresh.meta.training_episodes == 1);
+}
+
+namespace {
+/// The stopped-clock cases: a learner on a shuttle line (no reset service needed) whose only
+/// pose source is `source`'s /odom, fresh all the time.
+void start_clocked_learner(World& w) {
+  w.start_learner(
+      {"_episode_reset:=shuttle", "_use_tf:=false", "_episodes:=100", "_eval_every:=0"});
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+}  // namespace
+
+TEST_CASE("nodes: with /use_sim_time and no /clock a fresh pose still gives zero /cmd_vel",
+          "[ros]") {
+  World w(/*sim_time=*/true);  // and nobody publishes /clock: a roscore left from a sim run
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
+  start_clocked_learner(w);
+  REQUIRE(wait_until([&] { return !w.probe->cmds().empty(); }, 20.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  const std::vector<Cmd> cmds = w.probe->cmds();
+  // Whatever moved was followed by a zero within 0.5 s, and nothing moved after it.
+  for (const Cmd& c : cmds) {
+    if (!c.zero()) {
+      const ZeroAfter z = zero_after(cmds, c.at);
+      REQUIRE(z.first_zero_s);
+      CHECK(*z.first_zero_s < 0.5);
+      CHECK(z.moving_after == 0);
+    }
+  }
+  CHECK(cmds.back().zero());
+  CHECK(has(w.learner.log_text(), "ROS time has not moved"));
+  CHECK(w.learner.running());  // it waits for the clock
+}
+
+TEST_CASE("nodes: a /clock frozen mid-episode with a fresh pose gives zero /cmd_vel within 0.5 s",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false, /*clock=*/true);
+  start_clocked_learner(w);
+  REQUIRE(moving_for(*w.probe, 1.0));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  source.pause_clock(true);  // /odom stays fresh
+  const Clock::time_point frozen = Clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const ZeroAfter z = zero_after(w.probe->cmds(), frozen);
+  REQUIRE(z.first_zero_s);
+  INFO("first zero " << *z.first_zero_s << " s after the clock froze");
+  CHECK(*z.first_zero_s < 0.5);
+  CHECK(z.moving_after == 0);
+  CHECK(w.probe->cmds().back().zero());
+  CHECK(has(w.learner.log_text(), "ROS time has not moved"));
+  REQUIRE(w.learner.running());
+
+  // The clock runs again: so does the learner.
+  const std::size_t before = w.probe->cmds().size();
+  source.pause_clock(false);
+  CHECK(wait_until(
+      [&] {
+        const std::vector<Cmd> cmds = w.probe->cmds();
+        return cmds.size() > before && !cmds.back().zero();
+      },
+      5.0));
+}
+
+namespace {
+std::size_t moving_count(Probe& probe) {
+  std::size_t n = 0;
+  for (const Cmd& c : probe.cmds()) {
+    n += c.zero() ? 0 : 1;
+  }
+  return n;
+}
+
+/// Starts the learner with `args`, expects it to exit non-zero within 20 s without moving the
+/// robot, and returns its log.
+std::string refused_before_moving(World& w, std::vector<std::string> args, const std::string& log) {
+  const std::size_t moved = moving_count(*w.probe);
+  w.start_learner(std::move(args), log);
+  const std::optional<int> status = w.learner.wait_exit(20.0);
+  REQUIRE(status);
+  CHECK(*status != 0);
+  CHECK(moving_count(*w.probe) == moved);
+  return w.learner.log_text();
+}
+}  // namespace
+
+TEST_CASE("nodes: unwritable outputs stop the learner before the robot moves", "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+  const std::filesystem::path blocker = w.dir.path() / "a_file";
+  std::ofstream(blocker) << "not a folder\n";
+
+  const std::string table_log = refused_before_moving(
+      w, {"_qtable_path:=" + (blocker / "magni.qtable").string(), "_episodes:=1"}, "l1.log");
+  CHECK(has(table_log, "qtable_path"));
+  CHECK(has(table_log, (blocker / "magni.qtable").string()));
+  const std::string csv_log = refused_before_moving(
+      w, {"_trajectory_csv:=" + (blocker / "run.csv").string(), "_episodes:=1"}, "l2.log");
+  CHECK(has(csv_log, "trajectory_csv"));
+
+  // Missing folders (a fresh ~/.ros) are made before the first episode.
+  const std::filesystem::path table = w.dir.path() / "new" / "deeper" / "magni.qtable";
+  const std::filesystem::path csv = w.dir.path() / "other" / "run.csv";
+  w.start_learner({"_qtable_path:=" + table.string(), "_trajectory_csv:=" + csv.string(),
+                   "_episodes:=1", "_eval_every:=0", "_episode_length_m:=1.0"},
+                  "l3.log");
+  const std::optional<int> status = w.learner.wait_exit(60.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  CHECK(std::filesystem::is_regular_file(table));
+  CHECK(std::filesystem::is_regular_file(csv));
+}
+
+TEST_CASE(
+    "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+
+  const std::string fraction = refused_before_moving(w, {"_episodes:=2.5"}, "l1.log");
+  CHECK(has(fraction, "/qrecover_magni_node/episodes = 2.5"));
+  CHECK(has(fraction, "whole number"));
+  // Not a list: the message says how to give one.
+  const std::string not_list = refused_before_moving(w, {"_bin_edges_deg:=5,-5"}, "l2.log");
+  CHECK(has(not_list, "bin_edges_deg"));
+  CHECK(has(not_list, "_bin_edges_deg:='[-5, 5]'"));
+
+  // A list on the command line arrives as a string, and is read as the list it says.
+  const std::filesystem::path table = w.dir.path() / "magni.qtable";
+  w.start_learner({"_bin_edges_deg:=[-5,5]", "_qtable_path:=" + table.string(), "_episodes:=1",
+                   "_eval_every:=0", "_episode_length_m:=1.0"},
+                  "l3.log");
+  const std::optional<int> status = w.learner.wait_exit(60.0);
+  REQUIRE(status);
+  REQUIRE(*status == 0);
+  const qrecover::io::LoadedTable loaded = qrecover::io::load_table(table);
+  REQUIRE(loaded.meta.bin_edges_rad.size() == 2);
+  CHECK(loaded.meta.bin_edges_rad[0] == Approx(qrecover::deg_to_rad(-5.0)));
+  CHECK(loaded.meta.bin_edges_rad[1] == Approx(qrecover::deg_to_rad(5.0)));
+
+  // Resuming under other hyperparameters works, and says what differs.
+  w.start_learner({"_bin_edges_deg:=[-5, 5]", "_qtable_path:=" + table.string(), "_episodes:=1",
+                   "_eval_every:=0", "_episode_length_m:=1.0", "_gamma:=0.3", "_lookahead_m:=0.7",
+                   "_recovery_enabled:=false"},
+                  "l4.log");
+  const std::optional<int> resumed = w.learner.wait_exit(60.0);
+  REQUIRE(resumed);
+  CHECK(*resumed == 0);
+  const std::string notes = w.learner.log_text();
+  CHECK(has(notes, "gamma was"));
+  CHECK(has(notes, "lookahead_m was"));
+  CHECK(has(notes, "recovery_steps was"));
+}
+
+TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+
+  // Another node (this test) publishes /cmd_vel while the learner drives.
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  REQUIRE(moving_for(*w.probe, 1.0));
+  ros::Publisher other = w.nh->advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  REQUIRE(wait_until([&] { return other.getNumSubscribers() >= 2; }, 10.0));
+  geometry_msgs::Twist twist;
+  twist.linear.x = 0.1;
+  other.publish(twist);  // one message is enough
+  other.shutdown();
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status != 0);
+  CHECK(has(w.learner.log_text(), "another node (/qrecover_nodes_test) publishes /cmd_vel"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(w.probe->cmds().back().zero());
+
+  // A second learner under the same name: roscpp shuts the first down, which must not pass for
+  // a normal end.
+  const std::size_t moved = moving_count(*w.probe);
+  w.start_learner({"_episodes:=100", "_eval_every:=0"}, "first.log");
+  REQUIRE(wait_until([&] { return moving_count(*w.probe) > moved + 5; }, 30.0));
+  Process second({"qrecover_magni_node", "_episodes:=100", "_eval_every:=0"},
+                 w.dir.path() / "second.log");
+  const std::optional<int> first = w.learner.wait_exit(20.0);
+  REQUIRE(first);
+  CHECK(*first != 0);
+  CHECK(has(w.learner.log_text(), "shut this node down from outside"));
+  second.stop();
 }

@@ -1,36 +1,59 @@
 <!-- The learner on a real Magni (its motor node already running: magni_bringup base.launch).
      Clear floor, e-stop in reach, slow speed first. See docs/magni.md.
      roslaunch qrecover_magni magni_learn.launch episode_reset:=operator handicap_bias_deg_s:=-10
-     rosservice call /qrecover_magni_node/start_episode   (operator reset: once per episode) -->
+     Every parameter of qrecover_magni_node is an argument; empty means config/learner.yaml's
+     value. Lists as text: bin_edges_deg:='[-5, 5]'. -->
 <launch>
   <arg name="config" default="optimized"/>
-  <arg name="episode_reset" default="operator"/>  <!-- operator | shuttle -->
+  <!-- learner (empty: the named config's value) -->
+  <arg name="gamma" default=""/>
+  <arg name="lookahead_m" default=""/>
+  <arg name="bin_edges_deg" default=""/>
+  <arg name="actions_deg_s" default=""/>
+  <arg name="recovery_enabled" default=""/>
+  <arg name="recovery_steps" default=""/>
+  <!-- session -->
+  <arg name="mode" default=""/>
   <arg name="episodes" default="10"/>
-  <arg name="eval_every" default="2"/>
-  <arg name="speed" default="0.2"/>
-  <arg name="episode_length_m" default="4.0"/>
-  <arg name="handicap_bias_deg_s" default="0.0"/>
-  <arg name="handicap_motor_ratio" default="1.0"/>
+  <arg name="eval_every" default=""/>
+  <arg name="stop_when_passed" default=""/>
+  <arg name="episode_length_m" default=""/>
+  <arg name="max_steps" default=""/>
+  <arg name="pass_window_m" default=""/>
+  <arg name="pass_tolerance_m" default=""/>
+  <arg name="control_period_s" default=""/>
+  <arg name="speed" default=""/>
+  <arg name="seed" default=""/>
+  <!-- files -->
   <arg name="qtable_path" default="$(env HOME)/.ros/qrecover_magni.qtable"/>
+  <arg name="force_new" default=""/>
   <arg name="trajectory_csv" default=""/>
+  <!-- safety and the robot -->
+  <arg name="stale_timeout_s" default=""/>
+  <arg name="max_linear_m_s" default=""/>
+  <arg name="max_angular_rad_s" default=""/>
+  <arg name="odom_frame" default=""/>
+  <arg name="base_frame" default=""/>
+  <arg name="odom_topic" default=""/>
+  <arg name="cmd_vel_topic" default=""/>
+  <arg name="use_tf" default=""/>
+  <arg name="use_odom" default=""/>
+  <!-- software handicap -->
+  <arg name="handicap_bias_deg_s" default=""/>
+  <arg name="handicap_motor_ratio" default=""/>
+  <arg name="wheel_separation_m" default=""/>
+  <!-- episode reset -->
+  <arg name="episode_reset" default="operator"/>
+  <arg name="reset_service" default=""/>
+  <arg name="path_x" default=""/>
+  <arg name="path_y" default=""/>
+  <arg name="path_heading_deg" default=""/>
+  <arg name="shuttle_turn_rate_rad_s" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
-  <arg name="bag_prefix" default="qrecover_magni"/>
+  <arg name="bag_prefix" default="qrecover_magni"/>  <!-- relative: under ROS_HOME (~/.ros) -->
 
-  <node pkg="qrecover_magni" type="qrecover_magni_node" name="qrecover_magni_node"
-        output="screen" required="true">
-    <rosparam command="load" file="$(find qrecover_magni)/config/learner.yaml"/>
-    <param name="config" value="$(arg config)"/>
-    <param name="episode_reset" value="$(arg episode_reset)"/>
-    <param name="episodes" value="$(arg episodes)"/>
-    <param name="eval_every" value="$(arg eval_every)"/>
-    <param name="speed" value="$(arg speed)"/>
-    <param name="episode_length_m" value="$(arg episode_length_m)"/>
-    <param name="handicap_bias_deg_s" value="$(arg handicap_bias_deg_s)"/>
-    <param name="handicap_motor_ratio" value="$(arg handicap_motor_ratio)"/>
-    <param name="qtable_path" value="$(arg qtable_path)"/>
-    <param name="trajectory_csv" value="$(arg trajectory_csv)"/>
-  </node>
+  <include file="$(find qrecover_magni)/launch/learner_node.launch.xml" pass_all_args="true"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find qrecover_magni)/rviz/qrecover.rviz"/>

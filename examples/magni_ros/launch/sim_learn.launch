@@ -1,44 +1,83 @@
 <!-- The fake Magni and the learner, on a simulated clock.
-     roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true -->
+     roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true
+     Every parameter of both nodes is an argument (seed, odom_frame and base_frame go to both);
+     empty means the config file's value. No table is saved unless qtable_path:= is given. -->
 <launch>
   <arg name="config" default="optimized"/>
-  <arg name="episodes" default="30"/>
-  <arg name="eval_every" default="2"/>
-  <arg name="bias_deg_s" default="-10.0"/>
-  <arg name="motor_ratio" default="1.0"/>
-  <arg name="latency_s" default="0.0"/>
-  <arg name="time_scale" default="1.0"/>
-  <arg name="seed" default="0"/>
+  <!-- learner (empty: the named config's value) -->
+  <arg name="gamma" default=""/>
+  <arg name="lookahead_m" default=""/>
+  <arg name="bin_edges_deg" default=""/>
+  <arg name="actions_deg_s" default=""/>
+  <arg name="recovery_enabled" default=""/>
+  <arg name="recovery_steps" default=""/>
+  <!-- session -->
+  <arg name="mode" default=""/>
+  <arg name="episodes" default=""/>
+  <arg name="eval_every" default=""/>
+  <arg name="stop_when_passed" default=""/>
+  <arg name="episode_length_m" default=""/>
+  <arg name="max_steps" default=""/>
+  <arg name="pass_window_m" default=""/>
+  <arg name="pass_tolerance_m" default=""/>
+  <arg name="control_period_s" default=""/>
+  <arg name="speed" default=""/>
+  <arg name="seed" default=""/>
+  <!-- files -->
   <arg name="qtable_path" default=""/>
+  <arg name="force_new" default=""/>
   <arg name="trajectory_csv" default=""/>
+  <!-- safety and the robot -->
+  <arg name="stale_timeout_s" default=""/>
+  <arg name="max_linear_m_s" default=""/>
+  <arg name="max_angular_rad_s" default=""/>
+  <arg name="odom_frame" default=""/>
+  <arg name="base_frame" default=""/>
+  <arg name="odom_topic" default=""/>
+  <arg name="cmd_vel_topic" default=""/>
+  <arg name="use_tf" default=""/>
+  <arg name="use_odom" default=""/>
+  <!-- software handicap -->
+  <arg name="handicap_bias_deg_s" default=""/>
+  <arg name="handicap_motor_ratio" default=""/>
+  <arg name="wheel_separation_m" default=""/>
+  <!-- episode reset -->
+  <arg name="episode_reset" default="service"/>
+  <arg name="reset_service" default="/qrecover_fake_magni/reset"/>
+  <arg name="path_x" default=""/>
+  <arg name="path_y" default=""/>
+  <arg name="path_heading_deg" default=""/>
+  <arg name="shuttle_turn_rate_rad_s" default=""/>
+  <!-- the fake Magni (empty: config/fake_magni.yaml's value) -->
+  <arg name="rate_hz" default=""/>
+  <arg name="time_scale" default=""/>
+  <arg name="cmd_timeout_s" default=""/>
+  <arg name="acceleration_limits" default=""/>
+  <!-- its damage -->
+  <arg name="bias_deg_s" default="-10.0"/>
+  <arg name="motor_ratio" default=""/>
+  <arg name="wheel_radius_scale" default=""/>
+  <arg name="odom_yaw_drift_deg_per_m" default=""/>
+  <arg name="latency_s" default=""/>
+  <arg name="turn_noise_deg_s" default=""/>
+  <arg name="pose_noise_m" default=""/>
+  <!-- its start -->
+  <arg name="start_x" default=""/>
+  <arg name="start_y" default=""/>
+  <arg name="start_yaw_deg" default=""/>
+  <arg name="random_start" default=""/>
+  <arg name="start_lateral_m" default=""/>
+  <arg name="start_yaw_spread_deg" default=""/>
+  <arg name="base_link_frame" default=""/>
+  <arg name="publish_tf" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
-  <arg name="bag_prefix" default="qrecover_sim"/>
+  <arg name="bag_prefix" default="qrecover_sim"/>  <!-- relative: under ROS_HOME (~/.ros) -->
 
   <param name="/use_sim_time" value="true"/>
 
-  <node pkg="qrecover_magni" type="qrecover_fake_magni" name="qrecover_fake_magni"
-        output="screen" required="true">
-    <rosparam command="load" file="$(find qrecover_magni)/config/fake_magni.yaml"/>
-    <param name="bias_deg_s" value="$(arg bias_deg_s)"/>
-    <param name="motor_ratio" value="$(arg motor_ratio)"/>
-    <param name="latency_s" value="$(arg latency_s)"/>
-    <param name="time_scale" value="$(arg time_scale)"/>
-    <param name="seed" value="$(arg seed)"/>
-  </node>
-
-  <node pkg="qrecover_magni" type="qrecover_magni_node" name="qrecover_magni_node"
-        output="screen" required="true">
-    <rosparam command="load" file="$(find qrecover_magni)/config/learner.yaml"/>
-    <param name="config" value="$(arg config)"/>
-    <param name="episodes" value="$(arg episodes)"/>
-    <param name="eval_every" value="$(arg eval_every)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="qtable_path" value="$(arg qtable_path)"/>
-    <param name="trajectory_csv" value="$(arg trajectory_csv)"/>
-    <param name="episode_reset" value="service"/>
-    <param name="reset_service" value="/qrecover_fake_magni/reset"/>
-  </node>
+  <include file="$(find qrecover_magni)/launch/fake_magni.launch.xml" pass_all_args="true"/>
+  <include file="$(find qrecover_magni)/launch/learner_node.launch.xml" pass_all_args="true"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find qrecover_magni)/rviz/qrecover.rviz"/>

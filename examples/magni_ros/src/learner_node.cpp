@@ -26,15 +26,20 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -60,6 +65,36 @@ struct NodeParams {
 std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& name,
                                const std::vector<double>& fallback) {
   return magni::param_or<std::vector<double>>(pnh, name, fallback);
+}
+
+/// Creates the folder of an output file and proves that a file can be written there now, so
+/// that a wrong path stops the node before the robot moves, not after the first episode.
+void require_writable(const ros::NodeHandle& pnh, const std::string& name,
+                      const std::string& file) {
+  if (file.empty()) {
+    return;
+  }
+  const fs::path target(file);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) {
+    magni::throw_bad_param(
+        pnh, name, file,
+        fmt::format("cannot create its folder {}: {}", folder.string(), ec.message()));
+  }
+  if (fs::is_directory(target, ec)) {
+    magni::throw_bad_param(pnh, name, file, "is a folder, not a file");
+  }
+  std::string probe = (folder / ".qrecover-write-test-XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) {
+    magni::throw_bad_param(
+        pnh, name, file,
+        fmt::format("cannot write in its folder {}: {}", folder.string(), std::strerror(errno)));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 NodeParams read_params(const ros::NodeHandle& pnh) {
@@ -96,6 +131,10 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
     ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
   }
+  if (p.mode == EpisodeMode::train) {  // evaluate only reads the table
+    require_writable(pnh, "qtable_path", p.qtable_path);
+  }
+  require_writable(pnh, "trajectory_csv", p.trajectory_csv);
   return p;
 }
 
@@ -221,9 +260,30 @@ std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes,
   return j.dump();
 }
 
+/// The one line a person reads per episode; the JSON topic carries the rest.
+std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
+                         const std::optional<std::size_t>& learned_after) {
+  const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
+  if (s.mode == EpisodeMode::train) {
+    return fmt::format(
+        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm", s.index,
+        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm);
+  }
+  const std::string learned =
+      learned_after ? fmt::format("learned after {} training episodes", *learned_after)
+                    : std::string("not learned yet");
+  return fmt::format("evaluation {} {}: {}, RMS {} mm{}", s.index, s.passed ? "passed" : "failed",
+                     learned, rms_mm,
+                     s.end == EpisodeEnd::terminated ? "" : fmt::format(" ({})", to_string(s.end)));
+}
+
 void report_latency(const MagniRobotIO& io) {
   const auto& a = io.pose_to_command_s();
   const auto& b = io.tick_to_command_s();
+  if (a.empty() || b.empty()) {
+    ROS_INFO("qrecover: no motion command was sent, so there is no latency to report");
+    return;
+  }
   const std::string line = fmt::format(
       "qrecover latency over {} commands: pose arrival -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms; "
       "tick -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms",
@@ -280,7 +340,8 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     }
     const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name);
     telemetry.end(record, json);
-    ROS_INFO("qrecover: %s", json.c_str());
+    ROS_INFO("qrecover: %s",
+             episode_line(s, trainer.training_episodes(), event.session.episodes_to_learn).c_str());
     if (!p.trajectory_csv.empty()) {
       append_trajectory_csv(csv, record, io.params().control_period_s);
       io::write_file_atomically(p.trajectory_csv, csv);
@@ -302,6 +363,19 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
 
   io.stop_and_flush();
   report_latency(io);
+  if (const std::optional<std::string> fault = io.fault()) {
+    ROS_ERROR("qrecover: %s; stopped after %zu episodes", fault->c_str(), done);
+    return 3;
+  }
+  if (!MagniRobotIO::stop_requested() && !ros::ok()) {
+    // Not asked by a signal: roscpp was told to shut down, most often by the master because
+    // another node registered under this name (roscpp's "Reason given" line above says).
+    ROS_ERROR(
+        "qrecover: roscpp shut this node down from outside (another node started as %s?); "
+        "stopped after %zu episodes",
+        ros::this_node::getName().c_str(), done);
+    return 4;
+  }
   if (MagniRobotIO::stop_requested()) {
     ROS_INFO("qrecover: stopped on request after %zu episodes", done);
   }

@@ -109,6 +109,7 @@ bool MagniRobotIO::ok() { return !stop_requested() && ros::ok(); }
 MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParams params)
     : params_(std::move(params)), nh_(std::move(nh)), pnh_(std::move(pnh)) {
   params_.validate();
+  clock_moved_ = ros::WallTime::now();
   pose_to_command_s_.reserve(latency_capacity);
   tick_to_command_s_.reserve(latency_capacity);
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>(params_.cmd_vel_topic, 10);
@@ -118,9 +119,17 @@ MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParam
         ros::VoidPtr(), &odom_queue_);
     options.transport_hints = ros::TransportHints().tcpNoDelay();
     odom_sub_ = nh_.subscribe(options);
-    odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
-    odom_spinner_->start();
   }
+  {
+    ros::SubscribeOptions options;
+    options.initByFullCallbackType<const ros::MessageEvent<geometry_msgs::Twist const>&>(
+        params_.cmd_vel_topic, 20,
+        boost::bind(&MagniRobotIO::on_cmd_vel, this, boost::placeholders::_1));
+    options.callback_queue = &odom_queue_;
+    cmd_watch_sub_ = nh_.subscribe(options);
+  }
+  odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
+  odom_spinner_->start();
   if (params_.use_tf) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(5.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
@@ -152,6 +161,40 @@ void MagniRobotIO::on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
   const std::lock_guard<std::mutex> lock(odom_mutex_);
   odom_ = s;
 }
+
+void MagniRobotIO::on_cmd_vel(const ros::MessageEvent<geometry_msgs::Twist const>& event) {
+  if (!driving_ || event.getPublisherName() == ros::this_node::getName()) {
+    return;
+  }
+  const std::lock_guard<std::mutex> lock(odom_mutex_);
+  if (foreign_driver_.empty()) {
+    foreign_driver_ = event.getPublisherName();
+  }
+}
+
+void MagniRobotIO::check_cross_talk() {
+  if (fault_) {
+    return;
+  }
+  std::string other;
+  {
+    const std::lock_guard<std::mutex> lock(odom_mutex_);
+    other = foreign_driver_;
+  }
+  if (other.empty()) {
+    return;
+  }
+  // Two drivers on one robot (a second learner, a teleop): neither knows what the robot does.
+  fault_ = fmt::format(
+      "another node ({}) publishes {} while this one drives: one node may drive "
+      "the robot at a time",
+      other, nh_.resolveName(params_.cmd_vel_topic));
+  ROS_ERROR("qrecover: %s; stopping", fault_->c_str());
+  publish(stop_command);
+  request_stop();
+}
+
+std::optional<std::string> MagniRobotIO::fault() const { return fault_; }
 
 bool MagniRobotIO::on_start_episode(std_srvs::Trigger::Request& /*req*/,
                                     std_srvs::Trigger::Response& res) {
@@ -226,9 +269,12 @@ void MagniRobotIO::publish(const VelocityCommand& cmd) {
   last_sent_ = cmd;
 }
 
+bool MagniRobotIO::may_move() { return ok() && !clock_stopped_ && pose_fresh(); }
+
 void MagniRobotIO::command(const VelocityCommand& cmd) {
-  // Never move on a stale pose, whatever was asked.
-  if (cmd == stop_command || !ok() || !pose_fresh()) {
+  check_cross_talk();
+  // Never move on a stale pose or a stopped clock, whatever was asked.
+  if (cmd == stop_command || !may_move()) {
     publish(stop_command);
     return;
   }
@@ -244,7 +290,33 @@ void MagniRobotIO::command(const VelocityCommand& cmd) {
 
 void MagniRobotIO::restart_schedule() {
   last_now_ = ros::Time::now();
+  clock_moved_ = ros::WallTime::now();
   next_tick_ = last_now_ + ros::Duration(params_.control_period_s);
+}
+
+void MagniRobotIO::watch_clock(const ros::Time& now, const ros::WallTime& wall) {
+  if (now != last_now_) {
+    clock_moved_ = wall;
+    if (clock_stopped_) {
+      ROS_WARN("qrecover: ROS time moves again after %.2f s of wall time; resuming",
+               (wall - clock_stopped_at_).toSec());
+      clock_stopped_ = false;
+    }
+    return;
+  }
+  // No tick can come while ROS time stands still (a sim clock that is silent or frozen), so a
+  // fresh pose must not keep the last command alive: the robot would drive on unattended.
+  if (!clock_stopped_ && (wall - clock_moved_).toSec() > params_.stale_timeout_s) {
+    clock_stopped_ = true;
+    clock_stopped_at_ = wall;
+    publish(stop_command);
+    ROS_WARN(
+        "qrecover: ROS time has not moved for %.2f s of wall time (%s): zero velocity, "
+        "waiting for the clock",
+        (wall - clock_moved_).toSec(),
+        ros::Time::isSimTime() ? "/use_sim_time is true and /clock is silent or frozen"
+                               : "the system clock stands still");
+  }
 }
 
 bool MagniRobotIO::wait_for_tick() {
@@ -252,6 +324,7 @@ bool MagniRobotIO::wait_for_tick() {
   const ros::WallDuration poll(params_.poll_period_s);
   ros::WallTime last_zero{};
   for (;;) {
+    check_cross_talk();
     if (!ok()) {
       publish(stop_command);
       return false;
@@ -259,17 +332,18 @@ bool MagniRobotIO::wait_for_tick() {
     ros::spinOnce();
     const bool fresh = pose_fresh();
     const ros::WallTime wall = ros::WallTime::now();
-    if (!fresh && (last_sent_ != stop_command || last_zero.isZero() ||
-                   (wall - last_zero).toSec() >= params_.control_period_s)) {
-      publish(stop_command);  // the safety stop: do not wait for the tick to say so
-      last_zero = wall;
-    }
     const ros::Time now = ros::Time::now();
     if (now < last_now_) {  // time jumped back (simulator restarted): start a new schedule
       restart_schedule();
       break;
     }
+    watch_clock(now, wall);
     last_now_ = now;
+    if ((!fresh || clock_stopped_) && (last_sent_ != stop_command || last_zero.isZero() ||
+                                       (wall - last_zero).toSec() >= params_.control_period_s)) {
+      publish(stop_command);  // the safety stop: do not wait for the tick to say so
+      last_zero = wall;
+    }
     if (now >= next_tick_) {
       break;
     }
@@ -373,6 +447,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     return true;
   }
   // Turn on the spot to face back along the line, then drive it the other way.
+  driving_ = true;
   const double target = wrap_angle(path_.heading() + pi);
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
@@ -414,6 +489,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
 }
 
 bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
+  driving_ = false;  // between episodes anyone may move the robot (an operator's teleop)
   publish(stop_command);
   if (!wait_for_fresh_pose()) {
     return false;
@@ -435,6 +511,7 @@ bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
     return false;
   }
   have_path_ = true;
+  driving_ = true;
   ++episodes_begun_;
   restart_schedule();
   last_tick_wall_ = ros::WallTime::now();

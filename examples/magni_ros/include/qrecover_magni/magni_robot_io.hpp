@@ -3,13 +3,15 @@
 //   pose          tf2 lookup odom_frame -> base_frame, /odom (nav_msgs/Odometry) as fallback
 //   command       geometry_msgs/Twist on /cmd_vel: handicap, then the Magni's limits
 //   wait_for_tick one control period of ROS time (so it follows /use_sim_time), but never
-//                 longer than one period of WALL time once the pose has gone stale
+//                 longer than one period of WALL time once the pose has gone stale; a ROS
+//                 clock that stands still for stale_timeout_s of wall time stops the robot
 //   begin_episode the episode reset: shuttle, service or operator
 //
 // Safety: a pose not refreshed within stale_timeout_s of wall-clock time, or not finite, is no
 // pose: pose() returns nullopt (the trainer then stops and learns nothing from the step) and
 // the node publishes zero velocity, even in the middle of a wait. A stop request (SIGINT,
-// SIGTERM, ros::shutdown) makes every wait return and publishes zero velocity.
+// SIGTERM, ros::shutdown) makes every wait return and publishes zero velocity. Another node
+// publishing on /cmd_vel while this one drives stops the robot and the node (fault()).
 //
 // Include this only from C++17 translation units (Debian's message headers break C++20).
 #pragma once
@@ -20,6 +22,7 @@
 #include <qrecover/geometry/pose.hpp>
 #include <qrecover/robot/robot_io.hpp>
 
+#include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -28,6 +31,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <atomic>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -105,6 +109,8 @@ public:
   const VelocityCommand& last_sent() const noexcept { return last_sent_; }
   /// True while a fresh, finite pose is available.
   bool pose_fresh();
+  /// Why the IO stopped the robot and the node on its own (another node drove /cmd_vel), if it did.
+  std::optional<std::string> fault() const;
 
   /// Wall-clock seconds from the arrival of the pose a command was computed from to the
   /// publication of that command, one sample per command (capacity fixed at construction).
@@ -120,6 +126,9 @@ public:
 
 private:
   void on_odom(const nav_msgs::Odometry::ConstPtr& msg);
+  void on_cmd_vel(const ros::MessageEvent<geometry_msgs::Twist const>& event);
+  /// Stops everything when another node has published /cmd_vel while this one drives.
+  void check_cross_talk();
   bool on_start_episode(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void refresh_tf();
   std::optional<PoseSample> freshest();
@@ -131,18 +140,29 @@ private:
   bool reset_by_operator();
   bool reset_by_shuttle(const EpisodeStart& start);
   void restart_schedule();
+  /// Notes when ROS time last moved; past stale_timeout_s of wall time without a move the
+  /// clock counts as stopped: zero velocity and a warning, until it moves again.
+  void watch_clock(const ros::Time& now, const ros::WallTime& wall);
+  /// A fresh pose, a running clock and no stop request.
+  bool may_move();
 
   MagniIOParams params_;
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
   ros::Publisher cmd_pub_;
 
-  // /odom arrives on its own queue and thread, so its arrival time is taken when it arrives.
+  // /odom (and the watch on /cmd_vel) arrive on their own queue and thread, so the arrival
+  // time of a pose is taken when it arrives.
   ros::CallbackQueue odom_queue_;
   ros::Subscriber odom_sub_;
   std::unique_ptr<ros::AsyncSpinner> odom_spinner_;
   std::mutex odom_mutex_;
   PoseSample odom_{};
+  // Our own /cmd_vel, watched on the same thread: one robot, one driver.
+  ros::Subscriber cmd_watch_sub_;
+  std::atomic<bool> driving_{false};
+  std::string foreign_driver_;  ///< guarded by odom_mutex_
+  std::optional<std::string> fault_;
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -157,6 +177,9 @@ private:
   ros::Time next_tick_{};
   ros::Time last_now_{};
   ros::WallTime last_tick_wall_{};
+  ros::WallTime clock_moved_{};  ///< when ROS time last changed
+  ros::WallTime clock_stopped_at_{};
+  bool clock_stopped_ = false;
   ros::WallTime used_pose_seen_{};
   bool fresh_pose_used_ = false;
   VelocityCommand last_sent_ = stop_command;

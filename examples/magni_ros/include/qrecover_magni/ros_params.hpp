@@ -9,8 +9,10 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace qrecover::magni {
@@ -24,7 +26,7 @@ inline const char* type_name<double>() {
 }
 template <>
 inline const char* type_name<int>() {
-  return "an integer";
+  return "a whole number";
 }
 template <>
 inline const char* type_name<bool>() {
@@ -48,6 +50,87 @@ inline std::string describe(const ros::NodeHandle& nh, const std::string& name) 
   raw.write(out);
   return out.str();
 }
+
+inline std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t");
+  return first == std::string::npos ? std::string()
+                                    : s.substr(first, s.find_last_not_of(" \t") - first + 1);
+}
+
+/// "[5, -5]" as numbers: `_name:=[5,-5]` on the command line arrives as a string, and so does a
+/// launch file's <param value="[5,-5]">.
+inline bool parse_number_list(const std::string& text, std::vector<double>& out) {
+  const std::string t = trim(text);
+  if (t.size() < 2 || t.front() != '[' || t.back() != ']') {
+    return false;
+  }
+  out.clear();
+  const std::string inner = trim(t.substr(1, t.size() - 2));
+  if (inner.empty()) {
+    return true;
+  }
+  std::istringstream items(inner);
+  for (std::string item; std::getline(items, item, ',');) {
+    item = trim(item);
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size()) {
+      return false;
+    }
+    out.push_back(v);
+  }
+  return true;
+}
+
+// The parameter server's value as T, strictly: roscpp's own getParam rounds 2.5 to an integer
+// 3 and never reads a list from a string, so the conversion is done here, once.
+inline bool convert(XmlRpc::XmlRpcValue& v, double& out) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+    out = static_cast<double>(v);
+    return true;
+  }
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+    out = static_cast<int>(v);
+    return true;
+  }
+  return false;
+}
+inline bool convert(XmlRpc::XmlRpcValue& v, int& out) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) {
+    return false;
+  }
+  out = static_cast<int>(v);
+  return true;
+}
+inline bool convert(XmlRpc::XmlRpcValue& v, bool& out) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) {
+    return false;
+  }
+  out = static_cast<bool>(v);
+  return true;
+}
+inline bool convert(XmlRpc::XmlRpcValue& v, std::string& out) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) {
+    return false;
+  }
+  out = static_cast<std::string>(v);
+  return true;
+}
+inline bool convert(XmlRpc::XmlRpcValue& v, std::vector<double>& out) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    return parse_number_list(static_cast<std::string>(v), out);
+  }
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray) {
+    return false;
+  }
+  out.assign(static_cast<std::size_t>(v.size()), 0.0);
+  for (int i = 0; i < v.size(); ++i) {
+    if (!convert(v[i], out[static_cast<std::size_t>(i)])) {
+      return false;
+    }
+  }
+  return true;
+}
 }  // namespace detail
 
 [[noreturn]] inline void throw_bad_param(const ros::NodeHandle& nh, const std::string& name,
@@ -62,10 +145,15 @@ T param_or(const ros::NodeHandle& nh, const std::string& name, const T& fallback
   if (!nh.hasParam(name)) {
     return fallback;
   }
+  XmlRpc::XmlRpcValue raw;
   T value{};
-  if (!nh.getParam(name, value)) {
-    throw_bad_param(nh, name, detail::describe(nh, name),
-                    std::string("must be ") + detail::type_name<T>());
+  if (!nh.getParam(name, raw) || !detail::convert(raw, value)) {
+    std::string rule = std::string("must be ") + detail::type_name<T>();
+    if constexpr (std::is_same_v<T, std::vector<double>>) {
+      rule += fmt::format(
+          " such as [-5, 5] (command line: _{0}:='[-5, 5]'; roslaunch: {0}:='[-5, 5]')", name);
+    }
+    throw_bad_param(nh, name, detail::describe(nh, name), rule);
   }
   return value;
 }

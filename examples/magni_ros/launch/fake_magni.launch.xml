@@ -1,0 +1,30 @@
+<!-- The fake Magni with every parameter as a launch argument: included by sim_learn.launch with
+     pass_all_args. An empty argument leaves the parameter at config/fake_magni.yaml's value. -->
+<launch>
+  <node pkg="qrecover_magni" type="qrecover_fake_magni" name="qrecover_fake_magni"
+        output="screen" required="true">
+    <rosparam command="load" file="$(find qrecover_magni)/config/fake_magni.yaml"/>
+    <param name="rate_hz" value="$(arg rate_hz)" unless="$(eval arg('rate_hz') == '')"/>
+    <param name="time_scale" value="$(arg time_scale)" unless="$(eval arg('time_scale') == '')"/>
+    <param name="cmd_timeout_s" value="$(arg cmd_timeout_s)" unless="$(eval arg('cmd_timeout_s') == '')"/>
+    <param name="acceleration_limits" value="$(arg acceleration_limits)" unless="$(eval arg('acceleration_limits') == '')"/>
+    <param name="bias_deg_s" value="$(arg bias_deg_s)" unless="$(eval arg('bias_deg_s') == '')"/>
+    <param name="motor_ratio" value="$(arg motor_ratio)" unless="$(eval arg('motor_ratio') == '')"/>
+    <param name="wheel_radius_scale" value="$(arg wheel_radius_scale)" unless="$(eval arg('wheel_radius_scale') == '')"/>
+    <param name="odom_yaw_drift_deg_per_m" value="$(arg odom_yaw_drift_deg_per_m)" unless="$(eval arg('odom_yaw_drift_deg_per_m') == '')"/>
+    <param name="latency_s" value="$(arg latency_s)" unless="$(eval arg('latency_s') == '')"/>
+    <param name="turn_noise_deg_s" value="$(arg turn_noise_deg_s)" unless="$(eval arg('turn_noise_deg_s') == '')"/>
+    <param name="pose_noise_m" value="$(arg pose_noise_m)" unless="$(eval arg('pose_noise_m') == '')"/>
+    <param name="start_x" value="$(arg start_x)" unless="$(eval arg('start_x') == '')"/>
+    <param name="start_y" value="$(arg start_y)" unless="$(eval arg('start_y') == '')"/>
+    <param name="start_yaw_deg" value="$(arg start_yaw_deg)" unless="$(eval arg('start_yaw_deg') == '')"/>
+    <param name="random_start" value="$(arg random_start)" unless="$(eval arg('random_start') == '')"/>
+    <param name="start_lateral_m" value="$(arg start_lateral_m)" unless="$(eval arg('start_lateral_m') == '')"/>
+    <param name="start_yaw_spread_deg" value="$(arg start_yaw_spread_deg)" unless="$(eval arg('start_yaw_spread_deg') == '')"/>
+    <param name="seed" value="$(arg seed)" unless="$(eval arg('seed') == '')"/>
+    <param name="odom_frame" type="str" value="$(arg odom_frame)" unless="$(eval arg('odom_frame') == '')"/>
+    <param name="base_frame" type="str" value="$(arg base_frame)" unless="$(eval arg('base_frame') == '')"/>
+    <param name="base_link_frame" type="str" value="$(arg base_link_frame)" unless="$(eval arg('base_link_frame') == '')"/>
+    <param name="publish_tf" value="$(arg publish_tf)" unless="$(eval arg('publish_tf') == '')"/>
+  </node>
+</launch>

@@ -1,0 +1,48 @@
+<!-- The learner node with every parameter as a launch argument: included by magni_learn.launch
+     and sim_learn.launch with pass_all_args, which declare every argument used here. An empty
+     argument leaves the parameter at config/learner.yaml's value (or the named config's). -->
+<launch>
+  <node pkg="qrecover_magni" type="qrecover_magni_node" name="qrecover_magni_node"
+        output="screen" required="true">
+    <rosparam command="load" file="$(find qrecover_magni)/config/learner.yaml"/>
+    <param name="config" type="str" value="$(arg config)" unless="$(eval arg('config') == '')"/>
+    <param name="mode" type="str" value="$(arg mode)" unless="$(eval arg('mode') == '')"/>
+    <param name="episodes" value="$(arg episodes)" unless="$(eval arg('episodes') == '')"/>
+    <param name="eval_every" value="$(arg eval_every)" unless="$(eval arg('eval_every') == '')"/>
+    <param name="stop_when_passed" value="$(arg stop_when_passed)" unless="$(eval arg('stop_when_passed') == '')"/>
+    <param name="episode_length_m" value="$(arg episode_length_m)" unless="$(eval arg('episode_length_m') == '')"/>
+    <param name="max_steps" value="$(arg max_steps)" unless="$(eval arg('max_steps') == '')"/>
+    <param name="pass_window_m" value="$(arg pass_window_m)" unless="$(eval arg('pass_window_m') == '')"/>
+    <param name="pass_tolerance_m" value="$(arg pass_tolerance_m)" unless="$(eval arg('pass_tolerance_m') == '')"/>
+    <param name="control_period_s" value="$(arg control_period_s)" unless="$(eval arg('control_period_s') == '')"/>
+    <param name="speed" value="$(arg speed)" unless="$(eval arg('speed') == '')"/>
+    <param name="seed" value="$(arg seed)" unless="$(eval arg('seed') == '')"/>
+    <param name="qtable_path" type="str" value="$(arg qtable_path)" unless="$(eval arg('qtable_path') == '')"/>
+    <param name="force_new" value="$(arg force_new)" unless="$(eval arg('force_new') == '')"/>
+    <param name="trajectory_csv" type="str" value="$(arg trajectory_csv)" unless="$(eval arg('trajectory_csv') == '')"/>
+    <param name="gamma" value="$(arg gamma)" unless="$(eval arg('gamma') == '')"/>
+    <param name="lookahead_m" value="$(arg lookahead_m)" unless="$(eval arg('lookahead_m') == '')"/>
+    <param name="bin_edges_deg" value="$(arg bin_edges_deg)" unless="$(eval arg('bin_edges_deg') == '')"/>
+    <param name="actions_deg_s" value="$(arg actions_deg_s)" unless="$(eval arg('actions_deg_s') == '')"/>
+    <param name="recovery_enabled" value="$(arg recovery_enabled)" unless="$(eval arg('recovery_enabled') == '')"/>
+    <param name="recovery_steps" value="$(arg recovery_steps)" unless="$(eval arg('recovery_steps') == '')"/>
+    <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>
+    <param name="max_linear_m_s" value="$(arg max_linear_m_s)" unless="$(eval arg('max_linear_m_s') == '')"/>
+    <param name="max_angular_rad_s" value="$(arg max_angular_rad_s)" unless="$(eval arg('max_angular_rad_s') == '')"/>
+    <param name="handicap_bias_deg_s" value="$(arg handicap_bias_deg_s)" unless="$(eval arg('handicap_bias_deg_s') == '')"/>
+    <param name="handicap_motor_ratio" value="$(arg handicap_motor_ratio)" unless="$(eval arg('handicap_motor_ratio') == '')"/>
+    <param name="wheel_separation_m" value="$(arg wheel_separation_m)" unless="$(eval arg('wheel_separation_m') == '')"/>
+    <param name="odom_frame" type="str" value="$(arg odom_frame)" unless="$(eval arg('odom_frame') == '')"/>
+    <param name="base_frame" type="str" value="$(arg base_frame)" unless="$(eval arg('base_frame') == '')"/>
+    <param name="odom_topic" type="str" value="$(arg odom_topic)" unless="$(eval arg('odom_topic') == '')"/>
+    <param name="cmd_vel_topic" type="str" value="$(arg cmd_vel_topic)" unless="$(eval arg('cmd_vel_topic') == '')"/>
+    <param name="use_tf" value="$(arg use_tf)" unless="$(eval arg('use_tf') == '')"/>
+    <param name="use_odom" value="$(arg use_odom)" unless="$(eval arg('use_odom') == '')"/>
+    <param name="episode_reset" type="str" value="$(arg episode_reset)" unless="$(eval arg('episode_reset') == '')"/>
+    <param name="reset_service" type="str" value="$(arg reset_service)" unless="$(eval arg('reset_service') == '')"/>
+    <param name="path_x" value="$(arg path_x)" unless="$(eval arg('path_x') == '')"/>
+    <param name="path_y" value="$(arg path_y)" unless="$(eval arg('path_y') == '')"/>
+    <param name="path_heading_deg" value="$(arg path_heading_deg)" unless="$(eval arg('path_heading_deg') == '')"/>
+    <param name="shuttle_turn_rate_rad_s" value="$(arg shuttle_turn_rate_rad_s)" unless="$(eval arg('shuttle_turn_rate_rad_s') == '')"/>
+  </node>
+</launch>

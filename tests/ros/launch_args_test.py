@@ -1,0 +1,52 @@
+#!/usr/bin/python3
+"""Every parameter the nodes read is an argument of the launch files that start them, and each
+argument reaches its node's parameter. roslaunch --dump-params resolves the launch files
+without starting anything. Usage: launch_args_test.py <package dir>"""
+import os
+import re
+import subprocess
+import sys
+
+import yaml
+
+pkg = os.path.abspath(sys.argv[1])
+
+
+def node_params(*sources):
+    """The private parameters the node's sources read (every reader takes pnh and the name)."""
+    names = set()
+    for source in sources:
+        with open(os.path.join(pkg, "src", source)) as f:
+            names |= set(re.findall(r'(?:param_or<[^>]*>|_param)\(\s*pnh,\s*"(\w+)"', f.read()))
+    return names
+
+
+learner = node_params("learner_node.cpp", "magni_robot_io.cpp")
+fake = node_params("fake_magni_node.cpp")
+assert len(learner) > 30 and len(fake) > 15, (learner, fake)
+launches = {
+    "magni_learn.launch": {"qrecover_magni_node": learner},
+    "sim_learn.launch": {"qrecover_magni_node": learner, "qrecover_fake_magni": fake},
+}
+env = dict(os.environ, ROS_PACKAGE_PATH=os.path.dirname(pkg))
+failures = []
+for launch, nodes in launches.items():
+    names = sorted(set().union(*nodes.values()))
+    # A value no default has, per argument; roslaunch drops an undeclared argument silently.
+    run = subprocess.run(
+        ["roslaunch", "--dump-params", "qrecover_magni", launch] + [f"{n}:=given_{n}" for n in names],
+        env=env, capture_output=True, text=True, timeout=120)
+    if run.returncode != 0:
+        failures.append(f"{launch}: roslaunch --dump-params failed: {run.stderr.strip()}")
+        continue
+    params = yaml.safe_load(run.stdout) or {}
+    for node, node_names in nodes.items():
+        for name in sorted(node_names):
+            got = params.get(f"/{node}/{name}")
+            if got != f"given_{name}":
+                failures.append(f"{launch}: {name}:=given_{name} gives /{node}/{name} = {got!r}")
+for failure in failures:
+    print(failure)
+if failures:
+    sys.exit(1)
+print(f"every argument reaches its node: {len(learner)} learner and {len(fake)} fake Magni parameters")
