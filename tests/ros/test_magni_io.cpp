@@ -176,6 +176,7 @@ TEST_CASE("magni_io: a non-finite pose is no pose and gives zero velocity", "[ro
 
   source.set_odom({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
   REQUIRE(wait_until([&] { return !io.pose(); }, 5.0));
+  CHECK(io.why_no_pose() == "the pose from /odom is not finite (x nan, y 0, yaw 0)");
   const std::size_t before = recorder.all().size();
   io.command({0.2, 0.1});
   REQUIRE(wait_until([&] { return recorder.all().size() > before; }, 5.0));
@@ -185,6 +186,9 @@ TEST_CASE("magni_io: a non-finite pose is no pose and gives zero velocity", "[ro
   source.set_odom({0.0, 0.0, std::numeric_limits<double>::infinity()});
   ros::WallDuration(0.1).sleep();
   CHECK_FALSE(io.pose());
+  CHECK(io.why_no_pose().find("is not finite") != std::string::npos);
+  source.pause_odom(true);
+  REQUIRE(wait_until([&] { return io.why_no_pose().find("no pose newer than") == 0; }, 5.0));
 }
 
 TEST_CASE("magni_io: tf is preferred and /odom is the fallback", "[ros]") {

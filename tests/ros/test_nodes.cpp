@@ -583,10 +583,15 @@ TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same na
   w.start_learner({"_episodes:=100", "_eval_every:=0"});
   REQUIRE(moving_for(*w.probe, 1.0));
   ros::Publisher other = w.nh->advertise<geometry_msgs::Twist>("cmd_vel", 10);
-  REQUIRE(wait_until([&] { return other.getNumSubscribers() >= 2; }, 10.0));
   geometry_msgs::Twist twist;
   twist.linear.x = 0.1;
-  other.publish(twist);  // one message is enough
+  // Until the learner says it saw us (connections take a moment); its zeros come after.
+  CHECK(wait_until(
+      [&] {
+        other.publish(twist);
+        return has(w.learner.log_text(), "another node");
+      },
+      10.0));
   other.shutdown();
   const std::optional<int> status = w.learner.wait_exit(10.0);
   REQUIRE(status);

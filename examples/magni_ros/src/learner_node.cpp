@@ -370,10 +370,11 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   if (!MagniRobotIO::stop_requested() && !ros::ok()) {
     // Not asked by a signal: roscpp was told to shut down, most often by the master because
     // another node registered under this name (roscpp's "Reason given" line above says).
-    ROS_ERROR(
-        "qrecover: roscpp shut this node down from outside (another node started as %s?); "
-        "stopped after %zu episodes",
-        ros::this_node::getName().c_str(), done);
+    // rosconsole is down with roscpp, hence stderr.
+    std::fprintf(stderr,
+                 "qrecover_magni_node: roscpp shut this node down from outside (another node "
+                 "started as %s?); stopped after %zu episodes\n",
+                 ros::this_node::getName().c_str(), done);
     return 4;
   }
   if (MagniRobotIO::stop_requested()) {

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <limits>
 
 namespace qrecover::magni {
 
@@ -27,6 +28,19 @@ double yaw_of(double x, double y, double z, double w) {
 bool finite_quaternion(double x, double y, double z, double w) {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && std::isfinite(w) &&
          (x * x + y * y + z * z + w * w) > 1e-12;
+}
+
+/// A pose from /odom or tf, seen now; yaw is NaN when the orientation is not usable.
+template <class Position, class Orientation>
+PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& stamp) {
+  PoseSample s;
+  s.seen = ros::WallTime::now();
+  s.stamp = stamp;
+  s.pose = {p.x, p.y,
+            finite_quaternion(q.x, q.y, q.z, q.w) ? yaw_of(q.x, q.y, q.z, q.w)
+                                                  : std::numeric_limits<double>::quiet_NaN()};
+  s.valid = is_finite(s.pose);
+  return s;
 }
 
 }  // namespace
@@ -150,14 +164,8 @@ MagniRobotIO::~MagniRobotIO() {
 }
 
 void MagniRobotIO::on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
-  const auto& p = msg->pose.pose.position;
-  const auto& q = msg->pose.pose.orientation;
-  PoseSample s;
-  s.seen = ros::WallTime::now();
-  s.stamp = msg->header.stamp;
-  s.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
-  s.pose = {p.x, p.y, s.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
-  s.valid = s.valid && is_finite(s.pose);
+  const PoseSample s =
+      sample_of(msg->pose.pose.position, msg->pose.pose.orientation, msg->header.stamp);
   const std::lock_guard<std::mutex> lock(odom_mutex_);
   odom_ = s;
 }
@@ -216,17 +224,11 @@ void MagniRobotIO::refresh_tf() {
   }
   // A transform counts as new when its stamp changes; its age runs from when we first saw it.
   if (tf_.seen.isZero() || t.header.stamp != tf_.stamp) {
-    const auto& p = t.transform.translation;
-    const auto& q = t.transform.rotation;
-    tf_.stamp = t.header.stamp;
-    tf_.seen = ros::WallTime::now();
-    tf_.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
-    tf_.pose = {p.x, p.y, tf_.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
-    tf_.valid = tf_.valid && is_finite(tf_.pose);
+    tf_ = sample_of(t.transform.translation, t.transform.rotation, t.header.stamp);
   }
 }
 
-std::optional<PoseSample> MagniRobotIO::freshest() {
+std::optional<PoseSample> MagniRobotIO::latest(std::string* source) {
   refresh_tf();
   const ros::WallTime now = ros::WallTime::now();
   const auto fresh = [&](const PoseSample& s) {
@@ -234,7 +236,10 @@ std::optional<PoseSample> MagniRobotIO::freshest() {
   };
   // tf first; a fresh but invalid tf pose is no pose, whatever /odom says (same source).
   if (params_.use_tf && fresh(tf_)) {
-    return tf_.valid ? std::optional<PoseSample>(tf_) : std::nullopt;
+    if (source != nullptr) {
+      *source = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+    }
+    return tf_;
   }
   if (params_.use_odom) {
     PoseSample odom;
@@ -243,10 +248,32 @@ std::optional<PoseSample> MagniRobotIO::freshest() {
       odom = odom_;
     }
     if (fresh(odom)) {
-      return odom.valid ? std::optional<PoseSample>(odom) : std::nullopt;
+      if (source != nullptr) {
+        *source = nh_.resolveName(params_.odom_topic);
+      }
+      return odom;
     }
   }
   return std::nullopt;
+}
+
+std::optional<PoseSample> MagniRobotIO::freshest() {
+  const std::optional<PoseSample> s = latest(nullptr);
+  return s && s->valid ? s : std::nullopt;
+}
+
+std::string MagniRobotIO::why_no_pose() {
+  std::string source;
+  if (const std::optional<PoseSample> s = latest(&source)) {
+    if (!s->valid) {
+      return fmt::format("the pose from {} is not finite (x {}, y {}, yaw {})", source, s->pose.x,
+                         s->pose.y, s->pose.yaw);
+    }
+    return "the pose is fresh";
+  }
+  return fmt::format("no pose newer than {} s of wall time from tf {} -> {}{}",
+                     params_.stale_timeout_s, params_.odom_frame, params_.base_frame,
+                     params_.use_odom ? " or " + nh_.resolveName(params_.odom_topic) : "");
 }
 
 bool MagniRobotIO::pose_fresh() { return freshest().has_value(); }
@@ -258,6 +285,15 @@ std::optional<Pose2D> MagniRobotIO::pose() {
     return std::nullopt;
   }
   used_pose_seen_ = s->seen;
+  // Faster than the robot can drive: moved by hand, or the odometry (the fake Magni) restarted.
+  const double max_step_m = 2.0 * params_.limits.max_linear_m_s * params_.control_period_s + 0.1;
+  if (last_pose_ && std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y) > max_step_m) {
+    ROS_WARN(
+        "qrecover: the pose jumped %.2f m between two ticks (robot moved or odometry "
+        "restarted): this episode's line no longer matches the robot",
+        std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y));
+  }
+  last_pose_ = s->pose;
   return s->pose;
 }
 
@@ -339,6 +375,10 @@ bool MagniRobotIO::wait_for_tick() {
     }
     watch_clock(now, wall);
     last_now_ = now;
+    if (had_pose_ && !fresh) {
+      ROS_WARN("qrecover: %s: zero velocity", why_no_pose().c_str());
+    }
+    had_pose_ = fresh;
     if ((!fresh || clock_stopped_) && (last_sent_ != stop_command || last_zero.isZero() ||
                                        (wall - last_zero).toSec() >= params_.control_period_s)) {
       publish(stop_command);  // the safety stop: do not wait for the tick to say so
@@ -385,9 +425,7 @@ bool MagniRobotIO::wait_for_fresh_pose() {
       return true;
     }
     if ((ros::WallTime::now() - warned).toSec() > 5.0) {
-      ROS_WARN("qrecover: no fresh pose (tf %s -> %s%s); holding still", params_.odom_frame.c_str(),
-               params_.base_frame.c_str(),
-               params_.use_odom ? (", " + nh_.resolveName(params_.odom_topic)).c_str() : "");
+      ROS_WARN("qrecover: %s; holding still", why_no_pose().c_str());
       warned = ros::WallTime::now();
     }
     if (!idle_wall(0.02)) {
@@ -489,7 +527,8 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
 }
 
 bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
-  driving_ = false;  // between episodes anyone may move the robot (an operator's teleop)
+  driving_ = false;    // between episodes anyone may move the robot (an operator's teleop)
+  last_pose_.reset();  // a reset moves the robot
   publish(stop_command);
   if (!wait_for_fresh_pose()) {
     return false;
@@ -512,6 +551,7 @@ bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
   }
   have_path_ = true;
   driving_ = true;
+  last_pose_.reset();
   ++episodes_begun_;
   restart_schedule();
   last_tick_wall_ = ros::WallTime::now();

@@ -109,6 +109,8 @@ public:
   const VelocityCommand& last_sent() const noexcept { return last_sent_; }
   /// True while a fresh, finite pose is available.
   bool pose_fresh();
+  /// For a person: why there is no usable pose (none fresh, or not finite).
+  std::string why_no_pose();
   /// Why the IO stopped the robot and the node on its own (another node drove /cmd_vel), if it did.
   std::optional<std::string> fault() const;
 
@@ -131,7 +133,11 @@ private:
   void check_cross_talk();
   bool on_start_episode(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void refresh_tf();
+  /// The newest pose within stale_timeout_s (tf first), valid or not, and where it came from.
+  std::optional<PoseSample> latest(std::string* source);
+  /// The same, when valid.
   std::optional<PoseSample> freshest();
+
   void publish(const VelocityCommand& cmd);
   /// Publishes zero while waiting `seconds` of wall time (or until a stop request).
   bool idle_wall(double seconds);
@@ -180,6 +186,8 @@ private:
   ros::WallTime clock_moved_{};  ///< when ROS time last changed
   ros::WallTime clock_stopped_at_{};
   bool clock_stopped_ = false;
+  bool had_pose_ = false;            ///< at the last poll of a wait: warn once per loss
+  std::optional<Pose2D> last_pose_;  ///< the previous pose() of this episode: warn on a jump
   ros::WallTime used_pose_seen_{};
   bool fresh_pose_used_ = false;
   VelocityCommand last_sent_ = stop_command;
