@@ -5,6 +5,7 @@
 #include "qrecover_ros_test/harness.hpp"
 #include "qrecover_ros_test/pose_source.hpp"
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -599,6 +600,26 @@ TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same na
   CHECK(has(w.learner.log_text(), "another node (/qrecover_nodes_test) publishes /cmd_vel"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   CHECK(w.probe->cmds().back().zero());
+
+  // A second learner under another name on the same table: refused before it moves, naming the
+  // first one's pid; the first drives on.
+  const std::string table = (w.dir.path() / "magni.qtable").string();
+  w.start_learner({"_episodes:=100", "_eval_every:=0", "_qtable_path:=" + table}, "owner.log");
+  const std::size_t episodes_before = w.probe->episodes().size();
+  REQUIRE(wait_until([&] { return w.probe->episodes().size() > episodes_before; }, 30.0));
+  {
+    Process second(
+        {"qrecover_magni_node", "__name:=second_learner", "_episodes:=1", "_qtable_path:=" + table},
+        w.dir.path() / "second_table.log");
+    const std::optional<int> refused = second.wait_exit(20.0);
+    REQUIRE(refused);
+    CHECK(*refused != 0);
+    CHECK(has(second.log_text(), fmt::format("in use by another process (pid {})",
+                                             static_cast<long>(w.learner.pid()))));
+  }
+  const std::size_t moved_before = moving_count(*w.probe);
+  CHECK(wait_until([&] { return moving_count(*w.probe) > moved_before + 5; }, 10.0));
+  CHECK(w.learner.running());
 
   // A second learner under the same name: roscpp shuts the first down, which must not pass for
   // a normal end.

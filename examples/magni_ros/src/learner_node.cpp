@@ -14,6 +14,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>
 #include <qrecover/io/learner_file.hpp>
+#include <qrecover/io/table_lock.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
 #include <qrecover/training/trajectory_csv.hpp>
@@ -387,6 +388,12 @@ int run_node() {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   NodeParams p = read_params(pnh);
+  // One trainer per table, held until the node exits: a second learner on the same file stops
+  // here, before it moves the robot, naming the holder's pid.
+  std::optional<io::TableLock> table_lock;
+  if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {
+    table_lock = io::TableLock::acquire(p.qtable_path);
+  }
   const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
   p.episode.control_period_s = io_params.control_period_s;
   const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
