@@ -26,9 +26,12 @@ timeout -s INT -k 10 180 roslaunch qrecover_magni sim_learn.launch time_scale:=1
   > "$tmp/launch.log" 2>&1 || status=$?
 episodes=$(count 'qrecover: training episode ' "$tmp/launch.log")
 evaluations=$(count 'qrecover: evaluation [0-9]* \(passed\|failed\)' "$tmp/launch.log")
+# A normal finish ends the launch quietly: no "REQUIRED process [...] has died!".
+required=$(count 'REQUIRED process' "$tmp/launch.log")
 if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
-   [ ! -s "$tmp/sim.qtable" ]; then
-  echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations"
+   [ ! -s "$tmp/sim.qtable" ] || [ "$required" -ne 0 ]; then
+  echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations," \
+       "$required REQUIRED lines"
   tail -40 "$tmp/launch.log"
   exit 1
 fi

@@ -35,6 +35,8 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -320,7 +322,8 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   const CurrentPath path{&io};
   std::string csv(trajectory_csv_header);
   bool learned = false;
-  std::size_t done = 0;
+  std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
+  bool cut_short = false;
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
@@ -336,6 +339,7 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
       return MagniRobotIO::ok();  // retried while the node runs
     }
     ++done;
+    cut_short = s.end == EpisodeEnd::aborted && s.abort_reason == AbortReason::shutdown;
     if (s.mode == EpisodeMode::evaluate) {
       learned = s.passed;
     }
@@ -360,12 +364,15 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   session.stop_after_passes = p.stop_when_passed ? 1 : 0;
   session.retries_after_refusal = std::numeric_limits<std::size_t>::max();
   EpisodeRecord record;
-  run_session(trainer, io, path, session, record, on_episode, on_step);
+  const SessionResult result = run_session(trainer, io, path, session, record, on_episode, on_step);
+  const std::string episodes_run =
+      fmt::format("{} episodes ({} training, {} evaluations{})", done, result.training_episodes,
+                  result.evaluations, cut_short ? ", and one cut short" : "");
 
   io.stop_and_flush();
   report_latency(io);
   if (const std::optional<std::string> fault = io.fault()) {
-    ROS_ERROR("qrecover: %s; stopped after %zu episodes", fault->c_str(), done);
+    ROS_ERROR("qrecover: %s; stopped after %s", fault->c_str(), episodes_run.c_str());
     return 3;
   }
   if (!MagniRobotIO::stop_requested() && !ros::ok()) {
@@ -374,12 +381,14 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     // rosconsole is down with roscpp, hence stderr.
     std::fprintf(stderr,
                  "qrecover_magni_node: roscpp shut this node down from outside (another node "
-                 "started as %s?); stopped after %zu episodes\n",
-                 ros::this_node::getName().c_str(), done);
+                 "started as %s?); stopped after %s\n",
+                 ros::this_node::getName().c_str(), episodes_run.c_str());
     return 4;
   }
   if (MagniRobotIO::stop_requested()) {
-    ROS_INFO("qrecover: stopped on request after %zu episodes", done);
+    ROS_INFO("qrecover: stopped on request after %s", episodes_run.c_str());
+  } else {
+    ROS_INFO("qrecover: done after %s", episodes_run.c_str());
   }
   return 0;
 }
@@ -406,6 +415,23 @@ int run_node() {
                       [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
 }
 
+/// Under roslaunch, a finished learner ends the launch as Ctrl-C would: roslaunch then stops every
+/// node in order, instead of announcing a "REQUIRED process has died" when the required
+/// learner exits normally. Returns once roslaunch has asked this node to stop (or after 5 s).
+void end_parent_launch() {
+  const pid_t parent = ::getppid();
+  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline");
+  const std::string text((std::istreambuf_iterator<char>(cmdline)),
+                         std::istreambuf_iterator<char>());
+  if (text.find("roslaunch") == std::string::npos || ::kill(parent, SIGINT) != 0) {
+    return;  // not started by roslaunch (rosrun, a test, a launch-prefix wrapper)
+  }
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
+  while (!MagniRobotIO::stop_requested() && ros::WallTime::now() < end) {
+    ros::WallDuration(0.02).sleep();
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -419,6 +445,9 @@ int main(int argc, char** argv) {
     ROS_FATAL("qrecover_magni_node: %s", e.what());
     std::fprintf(stderr, "qrecover_magni_node: %s\n", e.what());
     status = 2;
+  }
+  if (status == 0) {
+    end_parent_launch();
   }
   ros::shutdown();
   return status;
