@@ -441,14 +441,17 @@ TEST_CASE("nodes: with /use_sim_time and no /clock a fresh pose still gives zero
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   const std::vector<Cmd> cmds = w.probe->cmds();
   // Whatever moved was followed by a zero within 0.5 s, and nothing moved after it.
+  double longest_s = 0.0;
   for (const Cmd& c : cmds) {
     if (!c.zero()) {
       const ZeroAfter z = zero_after(cmds, c.at);
       REQUIRE(z.first_zero_s);
-      CHECK(*z.first_zero_s < 0.5);
+      longest_s = std::max(longest_s, *z.first_zero_s);
       CHECK(z.moving_after == 0);
     }
   }
+  INFO("longest motion before a zero " << longest_s << " s");
+  CHECK(longest_s < 0.5);
   CHECK(cmds.back().zero());
   CHECK(has(w.learner.log_text(), "ROS time has not moved"));
   CHECK(w.learner.running());  // it waits for the clock
