@@ -55,7 +55,8 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: a /clock frozen mid-episode with a fresh pose gives zero /cmd_vel within 0.5 s"
   "nodes: unwritable outputs stop the learner before the robot moves"
   "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
-  "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)")
+  "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
+  "nodes: a pose that jumps mid-episode is warned")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
 find_package(nlohmann_json 3 REQUIRED)

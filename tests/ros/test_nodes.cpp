@@ -637,3 +637,12 @@ TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same na
   CHECK(has(w.learner.log_text(), "shut this node down from outside"));
   second.stop();
 }
+
+TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {
+  World w(/*sim_time=*/false);
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
+  start_clocked_learner(w);  // a shuttle line, /odom only
+  REQUIRE(moving_for(*w.probe, 0.5));
+  source.set_odom({5.0, 2.0, 0.5});  // 4 m away at once: carried back, or the odometry restarted
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "the pose jumped 4.00 m"); }, 5.0));
+}

@@ -271,9 +271,12 @@ std::string MagniRobotIO::why_no_pose() {
     }
     return "the pose is fresh";
   }
-  return fmt::format("no pose newer than {} s of wall time from tf {} -> {}{}",
-                     params_.stale_timeout_s, params_.odom_frame, params_.base_frame,
-                     params_.use_odom ? " or " + nh_.resolveName(params_.odom_topic) : "");
+  const std::string tf = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+  const std::string odom = nh_.resolveName(params_.odom_topic);
+  return fmt::format("no pose newer than {} s of wall time from {}", params_.stale_timeout_s,
+                     params_.use_tf && params_.use_odom ? tf + " or " + odom
+                     : params_.use_tf                   ? tf
+                                                        : odom);
 }
 
 bool MagniRobotIO::pose_fresh() { return freshest().has_value(); }
@@ -287,11 +290,13 @@ std::optional<Pose2D> MagniRobotIO::pose() {
   used_pose_seen_ = s->seen;
   // Faster than the robot can drive: moved by hand, or the odometry (the fake Magni) restarted.
   const double max_step_m = 2.0 * params_.limits.max_linear_m_s * params_.control_period_s + 0.1;
-  if (last_pose_ && std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y) > max_step_m) {
+  const double step_m =
+      last_pose_ ? std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y) : 0.0;
+  if (step_m > max_step_m) {
     ROS_WARN(
         "qrecover: the pose jumped %.2f m between two ticks (robot moved or odometry "
         "restarted): this episode's line no longer matches the robot",
-        std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y));
+        step_m);
   }
   last_pose_ = s->pose;
   return s->pose;
