@@ -14,6 +14,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>
 #include <qrecover/io/learner_file.hpp>
+#include <qrecover/io/table_lock.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
 #include <qrecover/training/trajectory_csv.hpp>
@@ -26,15 +27,22 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -60,6 +68,36 @@ struct NodeParams {
 std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& name,
                                const std::vector<double>& fallback) {
   return magni::param_or<std::vector<double>>(pnh, name, fallback);
+}
+
+/// Creates the folder of an output file and proves that a file can be written there now, so
+/// that a wrong path stops the node before the robot moves, not after the first episode.
+void require_writable(const ros::NodeHandle& pnh, const std::string& name,
+                      const std::string& file) {
+  if (file.empty()) {
+    return;
+  }
+  const fs::path target(file);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) {
+    magni::throw_bad_param(
+        pnh, name, file,
+        fmt::format("cannot create its folder {}: {}", folder.string(), ec.message()));
+  }
+  if (fs::is_directory(target, ec)) {
+    magni::throw_bad_param(pnh, name, file, "is a folder, not a file");
+  }
+  std::string probe = (folder / ".qrecover-write-test-XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) {
+    magni::throw_bad_param(
+        pnh, name, file,
+        fmt::format("cannot write in its folder {}: {}", folder.string(), std::strerror(errno)));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 NodeParams read_params(const ros::NodeHandle& pnh) {
@@ -96,6 +134,10 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
     ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
   }
+  if (p.mode == EpisodeMode::train) {  // evaluate only reads the table
+    require_writable(pnh, "qtable_path", p.qtable_path);
+  }
+  require_writable(pnh, "trajectory_csv", p.trajectory_csv);
   return p;
 }
 
@@ -221,9 +263,30 @@ std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes,
   return j.dump();
 }
 
+/// The one line a person reads per episode; the JSON topic carries the rest.
+std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
+                         const std::optional<std::size_t>& learned_after) {
+  const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
+  if (s.mode == EpisodeMode::train) {
+    return fmt::format(
+        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm", s.index,
+        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm);
+  }
+  const std::string learned =
+      learned_after ? fmt::format("learned after {} training episodes", *learned_after)
+                    : std::string("not learned yet");
+  return fmt::format("evaluation {} {}: {}, RMS {} mm{}", s.index, s.passed ? "passed" : "failed",
+                     learned, rms_mm,
+                     s.end == EpisodeEnd::terminated ? "" : fmt::format(" ({})", to_string(s.end)));
+}
+
 void report_latency(const MagniRobotIO& io) {
   const auto& a = io.pose_to_command_s();
   const auto& b = io.tick_to_command_s();
+  if (a.empty() || b.empty()) {
+    ROS_INFO("qrecover: no motion command was sent, so there is no latency to report");
+    return;
+  }
   const std::string line = fmt::format(
       "qrecover latency over {} commands: pose arrival -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms; "
       "tick -> cmd_vel p50 {:.3f} ms p99 {:.3f} ms",
@@ -259,7 +322,8 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   const CurrentPath path{&io};
   std::string csv(trajectory_csv_header);
   bool learned = false;
-  std::size_t done = 0;
+  std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
+  bool cut_short = false;
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
@@ -275,12 +339,14 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
       return MagniRobotIO::ok();  // retried while the node runs
     }
     ++done;
+    cut_short = s.end == EpisodeEnd::aborted && s.abort_reason == AbortReason::shutdown;
     if (s.mode == EpisodeMode::evaluate) {
       learned = s.passed;
     }
     const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name);
     telemetry.end(record, json);
-    ROS_INFO("qrecover: %s", json.c_str());
+    ROS_INFO("qrecover: %s",
+             episode_line(s, trainer.training_episodes(), event.session.episodes_to_learn).c_str());
     if (!p.trajectory_csv.empty()) {
       append_trajectory_csv(csv, record, io.params().control_period_s);
       io::write_file_atomically(p.trajectory_csv, csv);
@@ -298,12 +364,31 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   session.stop_after_passes = p.stop_when_passed ? 1 : 0;
   session.retries_after_refusal = std::numeric_limits<std::size_t>::max();
   EpisodeRecord record;
-  run_session(trainer, io, path, session, record, on_episode, on_step);
+  const SessionResult result = run_session(trainer, io, path, session, record, on_episode, on_step);
+  const std::string episodes_run =
+      fmt::format("{} episodes ({} training, {} evaluations{})", done, result.training_episodes,
+                  result.evaluations, cut_short ? ", and one cut short" : "");
 
   io.stop_and_flush();
   report_latency(io);
+  if (const std::optional<std::string> fault = io.fault()) {
+    ROS_ERROR("qrecover: %s; stopped after %s", fault->c_str(), episodes_run.c_str());
+    return 3;
+  }
+  if (!MagniRobotIO::stop_requested() && !ros::ok()) {
+    // Not asked by a signal: roscpp was told to shut down, most often by the master because
+    // another node registered under this name (roscpp's "Reason given" line above says).
+    // rosconsole is down with roscpp, hence stderr.
+    std::fprintf(stderr,
+                 "qrecover_magni_node: roscpp shut this node down from outside (another node "
+                 "started as %s?); stopped after %s\n",
+                 ros::this_node::getName().c_str(), episodes_run.c_str());
+    return 4;
+  }
   if (MagniRobotIO::stop_requested()) {
-    ROS_INFO("qrecover: stopped on request after %zu episodes", done);
+    ROS_INFO("qrecover: stopped on request after %s", episodes_run.c_str());
+  } else {
+    ROS_INFO("qrecover: done after %s", episodes_run.c_str());
   }
   return 0;
 }
@@ -312,6 +397,12 @@ int run_node() {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   NodeParams p = read_params(pnh);
+  // One trainer per table, held until the node exits: a second learner on the same file stops
+  // here, before it moves the robot, naming the holder's pid.
+  std::optional<io::TableLock> table_lock;
+  if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {
+    table_lock = io::TableLock::acquire(p.qtable_path);
+  }
   const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
   p.episode.control_period_s = io_params.control_period_s;
   const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
@@ -322,6 +413,23 @@ int run_node() {
            io_params.control_period_s, p.config.speed_m_s);
   return with_trainer(p.config, tp,
                       [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
+}
+
+/// Under roslaunch, a finished learner ends the launch as Ctrl-C would: roslaunch then stops every
+/// node in order, instead of announcing a "REQUIRED process has died" when the required
+/// learner exits normally. Returns once roslaunch has asked this node to stop (or after 5 s).
+void end_parent_launch() {
+  const pid_t parent = ::getppid();
+  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline");
+  const std::string text((std::istreambuf_iterator<char>(cmdline)),
+                         std::istreambuf_iterator<char>());
+  if (text.find("roslaunch") == std::string::npos || ::kill(parent, SIGINT) != 0) {
+    return;  // not started by roslaunch (rosrun, a test, a launch-prefix wrapper)
+  }
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
+  while (!MagniRobotIO::stop_requested() && ros::WallTime::now() < end) {
+    ros::WallDuration(0.02).sleep();
+  }
 }
 
 }  // namespace
@@ -337,6 +445,9 @@ int main(int argc, char** argv) {
     ROS_FATAL("qrecover_magni_node: %s", e.what());
     std::fprintf(stderr, "qrecover_magni_node: %s\n", e.what());
     status = 2;
+  }
+  if (status == 0) {
+    end_parent_launch();
   }
   ros::shutdown();
   return status;

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <limits>
 
 namespace qrecover::magni {
 
@@ -27,6 +28,19 @@ double yaw_of(double x, double y, double z, double w) {
 bool finite_quaternion(double x, double y, double z, double w) {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && std::isfinite(w) &&
          (x * x + y * y + z * z + w * w) > 1e-12;
+}
+
+/// A pose from /odom or tf, seen now; yaw is NaN when the orientation is not usable.
+template <class Position, class Orientation>
+PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& stamp) {
+  PoseSample s;
+  s.seen = ros::WallTime::now();
+  s.stamp = stamp;
+  s.pose = {p.x, p.y,
+            finite_quaternion(q.x, q.y, q.z, q.w) ? yaw_of(q.x, q.y, q.z, q.w)
+                                                  : std::numeric_limits<double>::quiet_NaN()};
+  s.valid = is_finite(s.pose);
+  return s;
 }
 
 }  // namespace
@@ -109,6 +123,7 @@ bool MagniRobotIO::ok() { return !stop_requested() && ros::ok(); }
 MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParams params)
     : params_(std::move(params)), nh_(std::move(nh)), pnh_(std::move(pnh)) {
   params_.validate();
+  clock_moved_ = ros::WallTime::now();
   pose_to_command_s_.reserve(latency_capacity);
   tick_to_command_s_.reserve(latency_capacity);
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>(params_.cmd_vel_topic, 10);
@@ -118,9 +133,17 @@ MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParam
         ros::VoidPtr(), &odom_queue_);
     options.transport_hints = ros::TransportHints().tcpNoDelay();
     odom_sub_ = nh_.subscribe(options);
-    odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
-    odom_spinner_->start();
   }
+  {
+    ros::SubscribeOptions options;
+    options.initByFullCallbackType<const ros::MessageEvent<geometry_msgs::Twist const>&>(
+        params_.cmd_vel_topic, 20,
+        boost::bind(&MagniRobotIO::on_cmd_vel, this, boost::placeholders::_1));
+    options.callback_queue = &odom_queue_;
+    cmd_watch_sub_ = nh_.subscribe(options);
+  }
+  odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
+  odom_spinner_->start();
   if (params_.use_tf) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(5.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
@@ -141,17 +164,45 @@ MagniRobotIO::~MagniRobotIO() {
 }
 
 void MagniRobotIO::on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
-  const auto& p = msg->pose.pose.position;
-  const auto& q = msg->pose.pose.orientation;
-  PoseSample s;
-  s.seen = ros::WallTime::now();
-  s.stamp = msg->header.stamp;
-  s.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
-  s.pose = {p.x, p.y, s.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
-  s.valid = s.valid && is_finite(s.pose);
+  const PoseSample s =
+      sample_of(msg->pose.pose.position, msg->pose.pose.orientation, msg->header.stamp);
   const std::lock_guard<std::mutex> lock(odom_mutex_);
   odom_ = s;
 }
+
+void MagniRobotIO::on_cmd_vel(const ros::MessageEvent<geometry_msgs::Twist const>& event) {
+  if (!driving_ || event.getPublisherName() == ros::this_node::getName()) {
+    return;
+  }
+  const std::lock_guard<std::mutex> lock(odom_mutex_);
+  if (foreign_driver_.empty()) {
+    foreign_driver_ = event.getPublisherName();
+  }
+}
+
+void MagniRobotIO::check_cross_talk() {
+  if (fault_) {
+    return;
+  }
+  std::string other;
+  {
+    const std::lock_guard<std::mutex> lock(odom_mutex_);
+    other = foreign_driver_;
+  }
+  if (other.empty()) {
+    return;
+  }
+  // Two drivers on one robot (a second learner, a teleop): neither knows what the robot does.
+  fault_ = fmt::format(
+      "another node ({}) publishes {} while this one drives: one node may drive "
+      "the robot at a time",
+      other, nh_.resolveName(params_.cmd_vel_topic));
+  ROS_ERROR("qrecover: %s; stopping", fault_->c_str());
+  publish(stop_command);
+  request_stop();
+}
+
+std::optional<std::string> MagniRobotIO::fault() const { return fault_; }
 
 bool MagniRobotIO::on_start_episode(std_srvs::Trigger::Request& /*req*/,
                                     std_srvs::Trigger::Response& res) {
@@ -173,17 +224,11 @@ void MagniRobotIO::refresh_tf() {
   }
   // A transform counts as new when its stamp changes; its age runs from when we first saw it.
   if (tf_.seen.isZero() || t.header.stamp != tf_.stamp) {
-    const auto& p = t.transform.translation;
-    const auto& q = t.transform.rotation;
-    tf_.stamp = t.header.stamp;
-    tf_.seen = ros::WallTime::now();
-    tf_.valid = std::isfinite(p.x) && std::isfinite(p.y) && finite_quaternion(q.x, q.y, q.z, q.w);
-    tf_.pose = {p.x, p.y, tf_.valid ? yaw_of(q.x, q.y, q.z, q.w) : 0.0};
-    tf_.valid = tf_.valid && is_finite(tf_.pose);
+    tf_ = sample_of(t.transform.translation, t.transform.rotation, t.header.stamp);
   }
 }
 
-std::optional<PoseSample> MagniRobotIO::freshest() {
+std::optional<PoseSample> MagniRobotIO::latest(std::string* source) {
   refresh_tf();
   const ros::WallTime now = ros::WallTime::now();
   const auto fresh = [&](const PoseSample& s) {
@@ -191,7 +236,10 @@ std::optional<PoseSample> MagniRobotIO::freshest() {
   };
   // tf first; a fresh but invalid tf pose is no pose, whatever /odom says (same source).
   if (params_.use_tf && fresh(tf_)) {
-    return tf_.valid ? std::optional<PoseSample>(tf_) : std::nullopt;
+    if (source != nullptr) {
+      *source = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+    }
+    return tf_;
   }
   if (params_.use_odom) {
     PoseSample odom;
@@ -200,10 +248,35 @@ std::optional<PoseSample> MagniRobotIO::freshest() {
       odom = odom_;
     }
     if (fresh(odom)) {
-      return odom.valid ? std::optional<PoseSample>(odom) : std::nullopt;
+      if (source != nullptr) {
+        *source = nh_.resolveName(params_.odom_topic);
+      }
+      return odom;
     }
   }
   return std::nullopt;
+}
+
+std::optional<PoseSample> MagniRobotIO::freshest() {
+  const std::optional<PoseSample> s = latest(nullptr);
+  return s && s->valid ? s : std::nullopt;
+}
+
+std::string MagniRobotIO::why_no_pose() {
+  std::string source;
+  if (const std::optional<PoseSample> s = latest(&source)) {
+    if (!s->valid) {
+      return fmt::format("the pose from {} is not finite (x {}, y {}, yaw {})", source, s->pose.x,
+                         s->pose.y, s->pose.yaw);
+    }
+    return "the pose is fresh";
+  }
+  const std::string tf = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+  const std::string odom = nh_.resolveName(params_.odom_topic);
+  return fmt::format("no pose newer than {} s of wall time from {}", params_.stale_timeout_s,
+                     params_.use_tf && params_.use_odom ? tf + " or " + odom
+                     : params_.use_tf                   ? tf
+                                                        : odom);
 }
 
 bool MagniRobotIO::pose_fresh() { return freshest().has_value(); }
@@ -215,6 +288,17 @@ std::optional<Pose2D> MagniRobotIO::pose() {
     return std::nullopt;
   }
   used_pose_seen_ = s->seen;
+  // Faster than the robot can drive: moved by hand, or the odometry (the fake Magni) restarted.
+  const double max_step_m = 2.0 * params_.limits.max_linear_m_s * params_.control_period_s + 0.1;
+  const double step_m =
+      last_pose_ ? std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y) : 0.0;
+  if (step_m > max_step_m) {
+    ROS_WARN(
+        "qrecover: the pose jumped %.2f m between two ticks (robot moved or odometry "
+        "restarted): this episode's line no longer matches the robot",
+        step_m);
+  }
+  last_pose_ = s->pose;
   return s->pose;
 }
 
@@ -226,9 +310,12 @@ void MagniRobotIO::publish(const VelocityCommand& cmd) {
   last_sent_ = cmd;
 }
 
+bool MagniRobotIO::may_move() { return ok() && !clock_stopped_ && pose_fresh(); }
+
 void MagniRobotIO::command(const VelocityCommand& cmd) {
-  // Never move on a stale pose, whatever was asked.
-  if (cmd == stop_command || !ok() || !pose_fresh()) {
+  check_cross_talk();
+  // Never move on a stale pose or a stopped clock, whatever was asked.
+  if (cmd == stop_command || !may_move()) {
     publish(stop_command);
     return;
   }
@@ -244,7 +331,33 @@ void MagniRobotIO::command(const VelocityCommand& cmd) {
 
 void MagniRobotIO::restart_schedule() {
   last_now_ = ros::Time::now();
+  clock_moved_ = ros::WallTime::now();
   next_tick_ = last_now_ + ros::Duration(params_.control_period_s);
+}
+
+void MagniRobotIO::watch_clock(const ros::Time& now, const ros::WallTime& wall) {
+  if (now != last_now_) {
+    clock_moved_ = wall;
+    if (clock_stopped_) {
+      ROS_WARN("qrecover: ROS time moves again after %.2f s of wall time; resuming",
+               (wall - clock_stopped_at_).toSec());
+      clock_stopped_ = false;
+    }
+    return;
+  }
+  // No tick can come while ROS time stands still (a sim clock that is silent or frozen), so a
+  // fresh pose must not keep the last command alive: the robot would drive on unattended.
+  if (!clock_stopped_ && (wall - clock_moved_).toSec() > params_.stale_timeout_s) {
+    clock_stopped_ = true;
+    clock_stopped_at_ = wall;
+    publish(stop_command);
+    ROS_WARN(
+        "qrecover: ROS time has not moved for %.2f s of wall time (%s): zero velocity, "
+        "waiting for the clock",
+        (wall - clock_moved_).toSec(),
+        ros::Time::isSimTime() ? "/use_sim_time is true and /clock is silent or frozen"
+                               : "the system clock stands still");
+  }
 }
 
 bool MagniRobotIO::wait_for_tick() {
@@ -252,6 +365,7 @@ bool MagniRobotIO::wait_for_tick() {
   const ros::WallDuration poll(params_.poll_period_s);
   ros::WallTime last_zero{};
   for (;;) {
+    check_cross_talk();
     if (!ok()) {
       publish(stop_command);
       return false;
@@ -259,17 +373,22 @@ bool MagniRobotIO::wait_for_tick() {
     ros::spinOnce();
     const bool fresh = pose_fresh();
     const ros::WallTime wall = ros::WallTime::now();
-    if (!fresh && (last_sent_ != stop_command || last_zero.isZero() ||
-                   (wall - last_zero).toSec() >= params_.control_period_s)) {
-      publish(stop_command);  // the safety stop: do not wait for the tick to say so
-      last_zero = wall;
-    }
     const ros::Time now = ros::Time::now();
     if (now < last_now_) {  // time jumped back (simulator restarted): start a new schedule
       restart_schedule();
       break;
     }
+    watch_clock(now, wall);
     last_now_ = now;
+    if (had_pose_ && !fresh) {
+      ROS_WARN("qrecover: %s: zero velocity", why_no_pose().c_str());
+    }
+    had_pose_ = fresh;
+    if ((!fresh || clock_stopped_) && (last_sent_ != stop_command || last_zero.isZero() ||
+                                       (wall - last_zero).toSec() >= params_.control_period_s)) {
+      publish(stop_command);  // the safety stop: do not wait for the tick to say so
+      last_zero = wall;
+    }
     if (now >= next_tick_) {
       break;
     }
@@ -311,9 +430,7 @@ bool MagniRobotIO::wait_for_fresh_pose() {
       return true;
     }
     if ((ros::WallTime::now() - warned).toSec() > 5.0) {
-      ROS_WARN("qrecover: no fresh pose (tf %s -> %s%s); holding still", params_.odom_frame.c_str(),
-               params_.base_frame.c_str(),
-               params_.use_odom ? (", " + nh_.resolveName(params_.odom_topic)).c_str() : "");
+      ROS_WARN("qrecover: %s; holding still", why_no_pose().c_str());
       warned = ros::WallTime::now();
     }
     if (!idle_wall(0.02)) {
@@ -373,6 +490,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     return true;
   }
   // Turn on the spot to face back along the line, then drive it the other way.
+  driving_ = true;
   const double target = wrap_angle(path_.heading() + pi);
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
@@ -414,6 +532,8 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
 }
 
 bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
+  driving_ = false;    // between episodes anyone may move the robot (an operator's teleop)
+  last_pose_.reset();  // a reset moves the robot
   publish(stop_command);
   if (!wait_for_fresh_pose()) {
     return false;
@@ -435,6 +555,8 @@ bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
     return false;
   }
   have_path_ = true;
+  driving_ = true;
+  last_pose_.reset();
   ++episodes_begun_;
   restart_schedule();
   last_tick_wall_ = ros::WallTime::now();
