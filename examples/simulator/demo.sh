@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's main command: a simulated Magni with a -10 deg/s turn-rate bias learns to drive
-# straight; 1000 seeds compare the seed report's basic and optimized learners (and a PI
-# controller); one training run is traced; plots and a summary land in OUT_DIR.
+# straight; 1000 seeds compare the seed report's basic and optimized learners with ours (best)
+# and a PI controller, on an ideal robot and on a realistic Magni (latency, limits, noise); one
+# training run of best is traced; plots, the learnt table and a summary land in OUT_DIR.
 #
 #   examples/simulator/demo.sh BUILD_DIR OUT_DIR
 #
@@ -35,25 +36,40 @@ fi
 mkdir -p "$out"
 
 scenario=(--bias-deg-s -10 --speed 0.2 --period 0.2)
+# The realistic Magni of docs/results.md: commands act one period late, acceleration limits,
+# turn and pose noise, and a right motor at 90 %.
+magni=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
+configs=(--config basic --config optimized --config best)
 
-echo "== experiment: 1000 seeds each of basic and optimized, 30 training episodes, greedy evaluation every 2"
-"$sim" experiment --config basic --config optimized --seeds 1000 --max-episodes 30 --eval-every 2 \
+echo "== experiment: 1000 seeds each of basic, optimized and best, 10 training episodes, greedy evaluation after each"
+"$sim" experiment "${configs[@]}" --seeds 1000 --max-episodes 10 --eval-every 1 \
   --seed 1 "${scenario[@]}" --json-file "$out/experiment.json" | tee "$out/experiment.txt"
 
 echo
-echo "== train: one robot, basic learner, seed 1 (every step in $out/trajectory.csv)"
-"$sim" train --config basic --episodes 10 --seed 1 --eval-untrained "${scenario[@]}" \
-  --trajectory-csv "$out/trajectory.csv" --qtable "$out/basic.qtable" >"$out/train.txt"
+echo "== the same on the realistic Magni (${magni[*]})"
+"$sim" experiment "${configs[@]}" --seeds 1000 --max-episodes 10 --eval-every 1 \
+  --seed 1 "${scenario[@]}" "${magni[@]}" --json-file "$out/experiment_magni.json" |
+  tee "$out/experiment_magni.txt"
+
+echo
+echo "== train: one realistic Magni, best learner, seed 1 (every step in $out/trajectory.csv)"
+"$sim" train --config best --episodes 10 --eval-every 1 --seed 1 --eval-untrained \
+  "${scenario[@]}" "${magni[@]}" --trajectory-csv "$out/trajectory.csv" \
+  --qtable "$out/best.qtable" --force-new >"$out/train.txt"
 grep -E "evaluate|summary" "$out/train.txt"
 
 echo
 echo "== plots"
 "$python" "$here/plots/plot_results.py" --trajectory-csv "$out/trajectory.csv" \
-  --experiment-json "$out/experiment.json" --out "$out"
+  --experiment-json "$out/experiment.json" --qtable "$out/best.qtable" --out "$out"
+"$python" "$here/plots/plot_results.py" --experiment-json "$out/experiment_magni.json" \
+  --curves-name learning_curves_magni.png --out "$out"
 
 echo
 echo "== summary"
-"$python" - "$out/experiment.json" <<'PY'
+for json_file in "$out/experiment.json" "$out/experiment_magni.json"; do
+echo "-- $json_file"
+"$python" - "$json_file" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 by_name = {c["name"]: c for c in j["configs"]}
@@ -68,6 +84,10 @@ if "basic" in by_name and "optimized" in by_name:
     o = by_name["optimized"]["episodes_to_learn"]["mean"]
     print(f"optimized needs {100 * (1 - o / b):.0f} % fewer training episodes than basic "
           f"(the seed report: 39 %)")
+    if "best" in by_name and by_name["best"]["episodes_to_learn"]["mean"] is not None:
+        m = by_name["best"]["episodes_to_learn"]["mean"]
+        print(f"best needs {100 * (1 - m / b):.0f} % fewer than basic, "
+              f"{100 * (1 - m / o):.0f} % fewer than optimized")
 pi = j["pi_baseline"]
 if pi:
     print(f"PI baseline (no learning): median final RMS "
@@ -75,4 +95,7 @@ if pi:
 print(f"{j['steps']} simulated steps in {j['wall_seconds']:.2f} s: "
       f"{j['steps_per_second'] / 1e6:.1f} million steps/s on {j['threads']} threads")
 PY
-echo "files in $out: experiment.json experiment.txt trajectory.csv train.txt basic.qtable trajectories.png learning_curves.png"
+done
+echo "files in $out: experiment.json experiment.txt experiment_magni.json experiment_magni.txt"
+echo "  trajectory.csv train.txt best.qtable trajectories.png learning_curves.png"
+echo "  learning_curves_magni.png table.png"

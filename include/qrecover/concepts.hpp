@@ -91,6 +91,8 @@ concept ValueTable = requires(const T& t, T& m, std::size_t s, std::size_t a, do
   { t.states() } -> std::convertible_to<std::size_t>;
   { t.actions() } -> std::convertible_to<std::size_t>;
   { t.max_value(s) } -> std::convertible_to<double>;
+  { t.value(s, a) } -> std::convertible_to<double>;
+  { t.visits(s, a) } -> std::convertible_to<std::uint64_t>;
   { t.greedy_action(s, rng) } -> std::convertible_to<std::size_t>;
   { t.greedy_tried_action(s, rng) } -> std::convertible_to<std::size_t>;
   { t.least_visited_action(s, rng) } -> std::convertible_to<std::size_t>;

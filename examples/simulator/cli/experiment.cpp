@@ -351,6 +351,10 @@ nlohmann::json config_json(const LearnerConfig& c) {
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};
   }
+  if (c.explorer == ExplorerKind::count_bonus) {
+    j["count_bonus"] = c.count_bonus.bonus;
+  }
+  j["initial_value"] = c.initial_value;
   j["rate"] = to_string(c.rate);
   switch (c.rate) {
     case RateKind::constant:

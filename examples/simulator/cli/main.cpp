@@ -25,7 +25,8 @@ std::string config_help() {
   return "Named learner configuration (" + names +
          "); basic = the seed's random actions, alpha 0.5 lowered by 0.1 every 2 training "
          "episodes to 0.1, gamma 0; optimized = least-visited action, alpha = 1/(1+n), gamma 0.5; "
-         "best = ours (docs/results.md): optimistic epsilon-greedy, greedy among tried actions, "
+         "best = ours (docs/results.md): count bonus on optimistic values, greedy among tried "
+         "actions, "
          "combined-angle reward, latency handled by prediction and a delayed reward";
 }
 

@@ -245,6 +245,15 @@ void LearnerFlags::add_to(CLI::App& app) {
                                    "true: greedy choices pick among the actions already tried "
                                    "in the state")
                         ->group(g);
+  count_bonus_opt_ = app.add_option("--count-bonus", count_bonus_,
+                                    "Count-bonus explorer: Q + bonus / sqrt(1 + updates)")
+                         ->check(number_in(0, 1000))
+                         ->group(g);
+  initial_value_opt_ = app.add_option("--initial-value", initial_value_,
+                                      "Every Q value before learning (0: optimistic, the "
+                                      "rewards are <= 0)")
+                           ->check(number_in(-1000, 1000))
+                           ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
                       ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
@@ -392,6 +401,8 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   set_if(greedy_after_opt_, c.greedy_after_passes, greedy_after_);
   set_if(restore_best_opt_, c.restore_best, restore_best_);
   set_if(tried_only_opt_, c.exploit_tried_only, tried_only_);
+  set_if(count_bonus_opt_, c.count_bonus.bonus, count_bonus_);
+  set_if(initial_value_opt_, c.initial_value, initial_value_);
   // Cross-field rules the named configuration and the flags must satisfy together.
   if (c.decay_rate.end > c.decay_rate.start) {
     throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",

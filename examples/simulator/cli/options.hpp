@@ -52,6 +52,7 @@ private:
   double reward_scale_ = 5.0, known_latency_ = 0.0;
   bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
   std::size_t greedy_after_ = 0;
+  double count_bonus_ = 1.0, initial_value_ = 0.0;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -63,6 +64,7 @@ private:
   CLI::Option *known_latency_opt_ = nullptr, *predict_state_opt_ = nullptr;
   CLI::Option *delay_reward_opt_ = nullptr, *greedy_after_opt_ = nullptr;
   CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
+  CLI::Option *count_bonus_opt_ = nullptr, *initial_value_opt_ = nullptr;
 };
 
 /// PI baseline gains.

@@ -7,7 +7,9 @@
 robot's path untrained, during training and trained, against the path (the seed's Figure 5).
 --experiment-json (from `qrecover-sim experiment --json`) gives learning_curves.png: greedy
 evaluation pass rate and RMS cross-track against training episodes per configuration, with
-95 % bands over seeds (the seed's Figure 7). Either input may be given alone.
+95 % bands over seeds (the seed's Figure 7). --qtable (from `qrecover-sim train --qtable`)
+gives table.png: per state, the value of every action, the greedy choice among the tried
+actions (what the robot does) and how often each pair was updated. Any input may be given alone.
 """
 import argparse
 import csv
@@ -16,6 +18,7 @@ import os
 import sys
 
 import matplotlib
+import matplotlib.colors
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -109,7 +112,7 @@ def plot_trajectories(csv_path, out_dir, episode_length_m=4.0, pass_window_m=3.0
     return path
 
 
-def plot_curves(json_path, out_dir):
+def plot_curves(json_path, out_dir, file_name="learning_curves.png"):
     with open(json_path) as f:
         try:
             data = json.load(f)
@@ -156,11 +159,95 @@ def plot_curves(json_path, out_dir):
     ax_rms.set_title("Tracking error of the greedy policy", fontsize=11, loc="left")
     ax_rms.legend(loc="upper right", fontsize=8.5, ncol=2)
     ax_rms.grid(alpha=0.3, which="both")
+    extras = []
+    if sc.get("latency_s"):
+        extras.append(f"latency {sc['latency_s']:g} s")
+    if sc.get("motor_ratio", 1.0) != 1.0:
+        extras.append(f"motor ratio {sc['motor_ratio']:g}")
+    if sc.get("turn_noise_deg_s"):
+        extras.append(f"turn noise {sc['turn_noise_deg_s']:g} deg/s")
+    if sc.get("magni_limits"):
+        extras.append("Magni limits")
     fig.suptitle(f"Learning curves: bias {sc.get('bias_deg_s', '?')} deg/s, "
-                 f"{sc.get('speed_m_s', '?')} m/s, period {sc.get('period_s', '?')} s",
-                 fontsize=12)
+                 f"{sc.get('speed_m_s', '?')} m/s, period {sc.get('period_s', '?')} s"
+                 + "".join(", " + e for e in extras), fontsize=12)
     fig.tight_layout()
-    path = os.path.join(out_dir, "learning_curves.png")
+    path = os.path.join(out_dir, file_name)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def read_qtable(path):
+    """(bin_edges_deg, actions_deg_s, q rows, visit rows, config name) of a qrecover table file."""
+    edges, actions, q, visits, name = [], {}, {}, {}, "?"
+    with open(path) as f:
+        lines = f.read().splitlines()
+    if not lines or not lines[0].startswith("qrecover-qtable "):
+        sys.exit(f"{path}:1: not a qrecover table file")
+    for number, line in enumerate(lines, start=1):
+        key, _, rest = line.partition(": ")
+        try:
+            if key == "config":
+                name = rest
+            elif key == "bin_edges_rad":
+                edges = [float(v) * 180.0 / 3.141592653589793 for v in rest.split()]
+            elif key.startswith("action "):
+                actions[int(key.split()[1])] = float(rest.split()[1]) * 180.0 / 3.141592653589793
+            elif key.startswith("q "):
+                q[int(key.split()[1])] = [float(v) for v in rest.split()]
+            elif key.startswith("visits "):
+                visits[int(key.split()[1])] = [int(v) for v in rest.split()]
+        except (IndexError, ValueError):
+            sys.exit(f"{path}:{number}: malformed line: {line[:60]}")
+    if not q or len(q) != len(visits):
+        sys.exit(f"{path}: no Q rows or visit rows")
+    states = sorted(q)
+    return (edges, [actions[a] for a in sorted(actions)], [q[s] for s in states],
+            [visits[s] for s in states], name)
+
+
+def state_labels(edges, states):
+    """'< -20', '-20..-15', ... for the angle bins; bins repeat for product states."""
+    bins = [f"< {edges[0]:g}"] + [f"{a:g}..{b:g}" for a, b in zip(edges, edges[1:])] + \
+        [f"> {edges[-1]:g}"] if edges else [str(s) for s in range(states)]
+    per_angle = max(1, states // len(bins))
+    return [bins[s // per_angle] + (f" / prev {s % per_angle}" if per_angle > 1 else "")
+            for s in range(states)]
+
+
+def plot_table(qtable_path, out_dir):
+    edges, actions, q, visits, name = read_qtable(qtable_path)
+    states = len(q)
+    fig, (ax_q, ax_n) = plt.subplots(1, 2, figsize=(13, 0.45 * states + 2.5), sharey=True)
+    tried_q = [[v if n > 0 else float("nan") for v, n in zip(qr, nr)] for qr, nr in zip(q, visits)]
+    image = ax_q.imshow(tried_q, aspect="auto", cmap="viridis")
+    fig.colorbar(image, ax=ax_q, label="Q (tried pairs; blank: never updated)")
+    counts = ax_n.imshow([[max(n, 0.5) for n in row] for row in visits], aspect="auto",
+                         cmap="magma", norm=matplotlib.colors.LogNorm())
+    fig.colorbar(counts, ax=ax_n, label="updates (log)")
+    for s in range(states):
+        tried = [a for a in range(len(actions)) if visits[s][a] > 0]
+        if tried:
+            best = max(tried, key=lambda a: q[s][a])
+            for ax in (ax_q, ax_n):
+                ax.add_patch(plt.Rectangle((best - 0.5, s - 0.5), 1, 1, fill=False,
+                                           edgecolor="red", lw=2.2))
+        for a in range(len(actions)):
+            ax_n.text(a, s, str(visits[s][a]), ha="center", va="center", fontsize=7,
+                      color="white" if visits[s][a] < 10 else "black")
+    labels = [f"{a:g}" for a in actions]
+    for ax, title in ((ax_q, "value of each action"), (ax_n, "how often it was learnt")):
+        ax.set_xticks(range(len(actions)))
+        ax.set_xticklabels(labels)
+        ax.set_xlabel("action: turn rate (deg/s)")
+        ax.set_title(title + " (red: the greedy choice)", fontsize=11, loc="left")
+    ax_q.set_yticks(range(states))
+    ax_q.set_yticklabels(state_labels(edges, states), fontsize=8)
+    ax_q.set_ylabel("state: combined angle (deg)")
+    fig.suptitle(f"What '{name}' learnt ({os.path.basename(qtable_path)})", fontsize=12)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "table.png")
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -170,23 +257,28 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trajectory-csv", help="CSV from qrecover-sim train --trajectory-csv")
     parser.add_argument("--experiment-json", help="JSON from qrecover-sim experiment --json")
+    parser.add_argument("--qtable", help="table file from qrecover-sim train --qtable")
+    parser.add_argument("--curves-name", default="learning_curves.png",
+                        help="file name of the learning-curve figure in --out")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     parser.add_argument("--episode-length-m", type=float, default=4.0,
                         help="the train run's --episode-length (for the pass band)")
     parser.add_argument("--pass-window-m", type=float, default=3.0)
     parser.add_argument("--pass-tolerance-m", type=float, default=0.05)
     args = parser.parse_args()
-    if not args.trajectory_csv and not args.experiment_json:
-        parser.error("give --trajectory-csv and/or --experiment-json")
+    if not args.trajectory_csv and not args.experiment_json and not args.qtable:
+        parser.error("give --trajectory-csv, --experiment-json and/or --qtable")
     os.makedirs(args.out, exist_ok=True)
-    for source in (args.trajectory_csv, args.experiment_json):
+    for source in (args.trajectory_csv, args.experiment_json, args.qtable):
         if source and not os.path.isfile(source):
             sys.exit(f"{source}: no such file")
     if args.trajectory_csv:
         print("wrote " + plot_trajectories(args.trajectory_csv, args.out, args.episode_length_m,
                                            args.pass_window_m, args.pass_tolerance_m))
     if args.experiment_json:
-        print("wrote " + plot_curves(args.experiment_json, args.out))
+        print("wrote " + plot_curves(args.experiment_json, args.out, args.curves_name))
+    if args.qtable:
+        print("wrote " + plot_table(args.qtable, args.out))
 
 
 if __name__ == "__main__":

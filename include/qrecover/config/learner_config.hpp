@@ -18,7 +18,7 @@
 
 namespace qrecover {
 
-enum class ExplorerKind { random, least_visited, epsilon_greedy };
+enum class ExplorerKind { random, least_visited, epsilon_greedy, count_bonus };
 enum class RateKind { constant, episode_decay, visit_count };
 enum class RewardKind { centred_bin, combined_angle };
 enum class StateKind { angle, angle_and_previous_action };
@@ -34,7 +34,8 @@ struct KindName {
 inline constexpr KindName<ExplorerKind> explorer_kind_names[] = {
     {ExplorerKind::random, "random"},
     {ExplorerKind::least_visited, "least-visited"},
-    {ExplorerKind::epsilon_greedy, "epsilon-greedy"}};
+    {ExplorerKind::epsilon_greedy, "epsilon-greedy"},
+    {ExplorerKind::count_bonus, "count-bonus"}};
 inline constexpr KindName<RateKind> rate_kind_names[] = {{RateKind::constant, "constant"},
                                                          {RateKind::episode_decay, "episode-decay"},
                                                          {RateKind::visit_count, "visit-count"}};
@@ -109,7 +110,8 @@ struct LearnerConfig {
 
   /// How training episodes choose: random (basic), least-visited (optimized), epsilon-greedy.
   ExplorerKind explorer = ExplorerKind::random;
-  EpsilonSchedule epsilon{};  ///< used by epsilon-greedy only
+  EpsilonSchedule epsilon{};         ///< used by epsilon-greedy only
+  CountBonusExplorer count_bonus{};  ///< used by count-bonus only
 
   /// Which alpha schedule the update uses; only the matching *_rate field below is read.
   RateKind rate = RateKind::episode_decay;
@@ -133,6 +135,9 @@ struct LearnerConfig {
   /// fails (ConvergenceParams).
   std::size_t greedy_after_passes = 0;
   bool restore_best = false;
+  /// Every Q value before learning. The rewards are <= 0, so 0 is optimistic: an untried action
+  /// looks best and greedy choices try it (optimistic initial values); -10 is pessimistic.
+  double initial_value = 0.0;
   /// Greedy choices pick among the actions already tried in a state (TrainerParams).
   bool exploit_tried_only = false;
 
@@ -168,6 +173,9 @@ struct LearnerConfig {
     require_parameter(std::isfinite(latency_s) && latency_s >= 0.0, "LearnerConfig.latency_s",
                       latency_s, "must be >= 0");
     epsilon.validate();
+    count_bonus.validate();
+    require_parameter(std::isfinite(initial_value), "LearnerConfig.initial_value", initial_value,
+                      "must be finite");
     constant_rate.validate();
     decay_rate.validate();
     visit_rate.validate();

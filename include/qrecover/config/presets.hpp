@@ -41,9 +41,9 @@ inline LearnerConfig optimized() {
 }
 
 /// Our recommended learner (docs/results.md justifies every choice with an ablation):
-/// - epsilon-greedy from 0.2 (x0.85 per episode, floor 0.02) on tables that start at 0, above
-///   every value the negative reward gives: untried actions look best, so greedy choices try
-///   them first (optimistic initial values);
+/// - a count bonus: Q + 1 / sqrt(1 + updates), on tables that start at 0, above every value the
+///   negative reward gives: untried actions look best and are tried first (optimistic initial
+///   values), and exploration fades as a pair is learnt;
 /// - greedy choices among tried actions only: the optimism explores, it does not drive;
 /// - alpha = 1 / (1 + n) with no floor: every sample averaged, noise does not move old values;
 /// - the continuous combined-angle reward: no tie between the two middle bins;
@@ -52,8 +52,8 @@ inline LearnerConfig optimized() {
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
-  c.explorer = ExplorerKind::epsilon_greedy;
-  c.epsilon = EpsilonSchedule{0.2, 0.85, 0.02};
+  c.explorer = ExplorerKind::count_bonus;
+  c.count_bonus = CountBonusExplorer{1.0};
   c.rate = RateKind::visit_count;
   c.visit_rate = VisitCountRate{1.0, 0.0};
   c.gamma = 0.5;

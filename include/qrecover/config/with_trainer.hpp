@@ -79,6 +79,7 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.convergence.greedy_after_passes = config.greedy_after_passes;
   p.convergence.restore_best = config.restore_best;
   p.exploit_tried_only = config.exploit_tried_only;
+  p.initial_value = config.initial_value;
   p.latency_s = config.latency_s;
   p.predict_state = config.predict_state;
   p.delay_reward = config.delay_reward;
@@ -124,6 +125,8 @@ decltype(auto) with_trainer(const LearnerConfig& config, const TrainerParams& pa
       return factory_detail::pick_rate(config, params, UniformRandomExplorer{}, std::forward<F>(f));
     case ExplorerKind::least_visited:
       return factory_detail::pick_rate(config, params, LeastVisitedExplorer{}, std::forward<F>(f));
+    case ExplorerKind::count_bonus:
+      return factory_detail::pick_rate(config, params, config.count_bonus, std::forward<F>(f));
     case ExplorerKind::epsilon_greedy:
       break;
   }

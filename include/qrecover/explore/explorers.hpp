@@ -10,6 +10,7 @@
 #pragma once
 
 #include "qrecover/concepts.hpp"
+#include "qrecover/detail/best_index.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/random.hpp"
 
@@ -51,6 +52,29 @@ struct GreedyExplorer {
   template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
   std::size_t choose(const Table& table, std::size_t state, G& rng) const {
     return tried_only ? table.greedy_tried_action(state, rng) : table.greedy_action(state, rng);
+  }
+};
+
+/// A count bonus (UCB-style): the action with the largest Q(s, a) + bonus / sqrt(1 + n(s, a)),
+/// n the updates of the pair; ties drawn at random. Untried actions carry the whole bonus, and
+/// it shrinks as a pair is learnt, so exploration fades where the values are known.
+struct CountBonusExplorer {
+  double bonus = 1.0;
+
+  void validate() const {
+    require_parameter(std::isfinite(bonus) && bonus >= 0.0, "CountBonusExplorer.bonus", bonus,
+                      "must be finite and >= 0");
+  }
+  void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t state, G& rng) const {
+    return detail::best_index(
+        table.actions(),
+        [&](std::size_t a) {
+          const double n = static_cast<double>(table.visits(state, a));
+          return table.value(state, a) + bonus / std::sqrt(1.0 + n);
+        },
+        [](double x, double y) { return x > y; }, rng);
   }
 };
 

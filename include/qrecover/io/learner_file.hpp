@@ -49,6 +49,10 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
     h.emplace_back("epsilon_decay", fmt::format("{}", c.epsilon.decay));
     h.emplace_back("epsilon_min", fmt::format("{}", c.epsilon.min));
   }
+  if (c.explorer == ExplorerKind::count_bonus) {
+    h.emplace_back("count_bonus", fmt::format("{}", c.count_bonus.bonus));
+  }
+  h.emplace_back("initial_value", fmt::format("{}", c.initial_value));
   h.emplace_back("rate", to_string(c.rate));
   switch (c.rate) {
     case RateKind::constant:
@@ -73,6 +77,14 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
   }
   h.emplace_back("recovery_steps",
                  c.recovery_enabled ? fmt::format("{}", c.recovery_steps) : std::string("off"));
+  h.emplace_back("state", to_string(c.state));
+  h.emplace_back("latency_s", fmt::format("{}", c.latency_s));
+  const auto on_off = [](bool b) { return std::string(b ? "on" : "off"); };
+  h.emplace_back("predict_state", on_off(c.predict_state));
+  h.emplace_back("delay_reward", on_off(c.delay_reward));
+  h.emplace_back("exploit_tried_only", on_off(c.exploit_tried_only));
+  h.emplace_back("greedy_after_passes", fmt::format("{}", c.greedy_after_passes));
+  h.emplace_back("restore_best", on_off(c.restore_best));
   m.training_episodes = training_episodes;
   return m;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "qrecover/concepts.hpp"
+#include "qrecover/detail/best_index.hpp"
 #include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/random.hpp"
@@ -141,7 +142,7 @@ public:
   std::size_t greedy_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = values_.row(index(s));
-    return best_action(
+    return detail::best_index(
         row.size(), [&row](Eigen::Index a) { return row(a); }, std::greater<>{}, rng);
   }
 
@@ -157,7 +158,7 @@ public:
       return greedy_action(s, rng);
     }
     constexpr double untried = -std::numeric_limits<double>::infinity();
-    return best_action(
+    return detail::best_index(
         row.size(), [&](Eigen::Index a) { return visits(a) > 0 ? row(a) : untried; },
         std::greater<>{}, rng);
   }
@@ -167,7 +168,7 @@ public:
   std::size_t least_visited_action(std::size_t s, G& rng) const {
     check_state(s);
     const auto row = visits_.row(index(s));
-    return best_action(
+    return detail::best_index(
         row.size(), [&row](Eigen::Index a) { return row(a); }, std::less<>{}, rng);
   }
 
@@ -185,28 +186,6 @@ public:
 private:
   static Eigen::Index index(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
 
-  /// The action whose key(a) is best under `better`; exact ties drawn uniformly with `rng`
-  /// (reservoir sampling: a draw happens only when a tie is met).
-  template <class Key, class Better, class G>
-  static std::size_t best_action(Eigen::Index n, Key key, Better better, G& rng) {
-    std::size_t best = 0;
-    auto best_key = key(0);
-    std::uint32_t ties = 1;
-    for (Eigen::Index a = 1; a < n; ++a) {
-      const auto k = key(a);
-      if (better(k, best_key)) {
-        best_key = k;
-        best = static_cast<std::size_t>(a);
-        ties = 1;
-      } else if (k == best_key) {
-        ++ties;
-        if (uniform_index(rng, ties) == 0) {
-          best = static_cast<std::size_t>(a);
-        }
-      }
-    }
-    return best;
-  }
   // The checks stay tiny so they inline into every accessor: the compiler then sees the
   // [[noreturn]] throw guard the access (and GCC's -Warray-bounds stays quiet on constant
   // out-of-range indices); the formatting lives out of line.

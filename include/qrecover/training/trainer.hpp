@@ -56,6 +56,8 @@ struct TrainerParams {
   /// Greedy choices (evaluation, act(), converged training) pick among the actions already
   /// tried in the state: an initial value is not knowledge (GreedyExplorer::tried_only).
   bool exploit_tried_only = false;
+  /// Every Q value before learning (the table's visits start at 0 whatever it is).
+  double initial_value = 0.0;
   bool record_steps = true;  ///< keep every step in EpisodeRecord::steps
   std::uint64_t seed = 0;    ///< seeds every random choice of the trainer
   /// The robot's control period (s). With the actions' forward speed it tells whether
@@ -85,6 +87,8 @@ struct TrainerParams {
     require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
     require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
                       "TrainerParams.control_period_s", control_period_s, "must be > 0");
+    require_parameter(std::isfinite(initial_value), "TrainerParams.initial_value", initial_value,
+                      "must be finite");
     require_parameter(
         std::isfinite(latency_s) && latency_s >= 0.0 &&
             LatencySplit::of(latency_s, control_period_s).periods <= max_predicted_periods,
@@ -160,6 +164,13 @@ public:
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0) {
     explorer_.validate();
+    if (params_.initial_value != 0.0) {
+      for (std::size_t st = 0; st < table_.states(); ++st) {
+        for (std::size_t a = 0; a < table_.actions(); ++a) {
+          table_.set_value(st, a, params_.initial_value);
+        }
+      }
+    }
     if constexpr (detail::has_validate_v<Reward>) {
       reward_.validate();
     }

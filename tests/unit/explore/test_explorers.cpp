@@ -350,3 +350,27 @@ TEST_CASE("begin_episode changes nothing for the explorers without a schedule") 
   same_after_begin(LeastVisitedExplorer{});
   same_after_begin(GreedyExplorer{});
 }
+
+TEST_CASE("count-bonus adds bonus / sqrt(1 + updates) to each value") {
+  Table table;
+  Rng rng(3);
+  const qrecover::CountBonusExplorer explorer{1.0};
+  for (std::size_t a = 0; a < actions; ++a) {
+    table.set_value(0, a, -1.0);
+    table.set_visits(0, a, 3);  // bonus 0.5 each: -0.5
+  }
+  table.set_value(0, 4, -0.2);
+  table.set_visits(0, 4, 99);  // -0.2 + 0.1 = -0.1: the best
+  CHECK(explorer.choose(table, 0, rng) == 4);
+  table.set_value(0, 7, -1.05);
+  table.set_visits(0, 7, 0);  // -1.05 + 1 = -0.05: untried beats it
+  CHECK(explorer.choose(table, 0, rng) == 7);
+  SECTION("no bonus is greedy") {
+    const qrecover::CountBonusExplorer greedy{0.0};
+    CHECK(greedy.choose(table, 0, rng) == 4);
+  }
+  SECTION("a bad bonus is named") {
+    CHECK_THROWS_WITH(qrecover::CountBonusExplorer{-1.0}.validate(),
+                      Contains("CountBonusExplorer.bonus = -1"));
+  }
+}

@@ -94,13 +94,33 @@ TEST_CASE("every hyperparameter of the config is in the file") {
   c.epsilon = {0.4, 0.8, 0.05};
   c.reward = qrecover::RewardKind::combined_angle;
   c.reward_scale_deg = 2.5;
+  c.latency_s = 0.15;
+  c.predict_state = true;
+  c.greedy_after_passes = 3;
   const fs::path file = temp_file("hyper.qtable");
   train_and_save(c, file, 1);
   const std::string text = contents(file);
-  for (const char* expected :
-       {"epsilon-greedy", "epsilon_start", "0.4", "epsilon_decay", "epsilon_min", "visit-count",
-        "omega", "alpha_min", "gamma", "lookahead_m", "combined-angle", "reward_scale_deg", "2.5",
-        "recovery_steps"}) {
+  for (const char* expected : {"epsilon-greedy",
+                               "epsilon_start",
+                               "0.4",
+                               "epsilon_decay",
+                               "epsilon_min",
+                               "visit-count",
+                               "omega",
+                               "alpha_min",
+                               "gamma",
+                               "lookahead_m",
+                               "combined-angle",
+                               "reward_scale_deg",
+                               "2.5",
+                               "recovery_steps",
+                               "state: angle",
+                               "latency_s: 0.15",
+                               "predict_state: on",
+                               "delay_reward: off",
+                               "exploit_tried_only: off",
+                               "greedy_after_passes: 3",
+                               "restore_best: off"}) {
     INFO(expected);
     CHECK_THAT(text, Contains(expected));
   }

@@ -8,6 +8,7 @@
 #include "support/qrecover_test/scripted_robot.hpp"
 
 #include <cstddef>
+#include <limits>
 
 using qrecover::EpisodeMode;
 using qrecover_test::ScriptedRobot;
@@ -100,4 +101,14 @@ TEST_CASE("a failed evaluation goes back to the best evaluated table, once") {
     CHECK(trained != before);
     CHECK(plain.table().visit_counts() == trained);
   }
+}
+
+TEST_CASE("the table starts at the initial value; the visits at 0") {
+  qrecover::TrainerParams p;
+  p.initial_value = -10.0;
+  qrecover::Trainer<> trainer(p);
+  CHECK((trainer.table().values().array() == -10.0).all());
+  CHECK(trainer.table().total_visits() == 0);
+  p.initial_value = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(qrecover::Trainer<>(p), Catch::Contains("TrainerParams.initial_value"));
 }
