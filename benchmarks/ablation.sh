@@ -79,8 +79,9 @@ def f(v, fmt="{:.2f}"):
 ci = e.get("ci95") or [None, None]
 pi = j.get("pi_baseline") or {}
 pi_rms = pi.get("final_rms_cross_track_m", {}).get("median")
+forgot = c["forgot_fraction"]  # None when no seed learned
 print(f"| {sys.argv[2]} | {100 * c['learned_fraction']:.1f} % | {f(e['mean'])} [{f(ci[0])}, {f(ci[1])}] "
-      f"| {f(e['median'], '{:g}')} | {f(e['p90'], '{:g}')} | {100 * c['forgot_fraction']:.1f} % "
+      f"| {f(e['median'], '{:g}')} | {f(e['p90'], '{:g}')} | {f(forgot and 100 * forgot, '{:.1f} %')} "
       f"| {1000 * c['final_rms_cross_track_m']['median']:.2f} | {f(pi_rms and 1000 * pi_rms)} |")
 PY
   done

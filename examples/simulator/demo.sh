@@ -82,12 +82,13 @@ for c in j["configs"]:
 if "basic" in by_name and "optimized" in by_name:
     b = by_name["basic"]["episodes_to_learn"]["mean"]
     o = by_name["optimized"]["episodes_to_learn"]["mean"]
-    print(f"optimized needs {100 * (1 - o / b):.0f} % fewer training episodes than basic "
-          f"(the seed report: 39 %)")
+    print(f"optimized vs basic: {100 * (1 - o / b):.0f} % fewer training episodes "
+          f"(the seed report, on its robot: 39 %)")
     if "best" in by_name and by_name["best"]["episodes_to_learn"]["mean"] is not None:
         m = by_name["best"]["episodes_to_learn"]["mean"]
-        print(f"best needs {100 * (1 - m / b):.0f} % fewer than basic, "
-              f"{100 * (1 - m / o):.0f} % fewer than optimized")
+        print(f"best vs basic: {100 * (1 - m / b):.0f} % fewer; "
+              f"best vs optimized: {100 * (1 - m / o):.0f} % fewer "
+              f"(over the seeds that learned: see 'learned' above)")
 pi = j["pi_baseline"]
 if pi:
     print(f"PI baseline (no learning): median final RMS "

@@ -435,9 +435,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
 void print_table(std::ostream& out, const ExperimentOptions& o, const ExperimentResult& r) {
   const Scenario& sc = o.scenario;
   fmt::print(out,
-             "scenario: bias {} deg/s, speed {} m/s, period {} s, {} m episodes{}{}; {} seeds, "
+             "scenario: bias {} deg/s{}, speed {} m/s, period {} s, {} m episodes{}{}; {} seeds, "
              "up to {} training episodes, greedy evaluation every {}\n",
-             sc.bias_deg_s, sc.speed_m_s, sc.period_s, sc.episode_length_m,
+             sc.bias_deg_s, sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m,
              sc.random_start ? ", random start" : ", start on the line",
              sc.change_at_episode ? fmt::format(", bias {} deg/s after episode {}",
                                                 sc.bias_after_deg_s, *sc.change_at_episode)

@@ -13,6 +13,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
+
+#include <fmt/format.h>
 
 namespace qrecover::sim {
 
@@ -56,6 +59,26 @@ struct Scenario {
     e.record_steps = record_steps;
     e.control_period_s = period_s;
     return e;
+  }
+
+  /// The damage beyond the bias, for a summary line: ", latency 0.2 s, motor ratio 0.9, ...";
+  /// empty for an otherwise healthy robot.
+  std::string damage_summary() const {
+    std::string out;
+    const auto add = [&out](bool present, std::string text) {
+      if (present) {
+        out += ", " + text;
+      }
+    };
+    add(latency() > 0.0, fmt::format("latency {} s", latency()));
+    add(motor_ratio != 1.0, fmt::format("motor ratio {}", motor_ratio));
+    add(wheel_radius_scale != 1.0, fmt::format("wheel radius x{}", wheel_radius_scale));
+    add(odom_yaw_drift_deg_per_m != 0.0,
+        fmt::format("odometry drift {} deg/m", odom_yaw_drift_deg_per_m));
+    add(turn_noise_deg_s > 0.0, fmt::format("turn noise {} deg/s", turn_noise_deg_s));
+    add(pose_noise_m > 0.0, fmt::format("pose noise {} m", pose_noise_m));
+    add(magni_limits, "Magni acceleration limits");
+    return out;
   }
 
   /// How late commands act (s): latency_s, or latency_steps whole periods.

@@ -170,7 +170,7 @@ def plot_curves(json_path, out_dir, file_name="learning_curves.png"):
         extras.append("Magni limits")
     fig.suptitle(f"Learning curves: bias {sc.get('bias_deg_s', '?')} deg/s, "
                  f"{sc.get('speed_m_s', '?')} m/s, period {sc.get('period_s', '?')} s"
-                 + "".join(", " + e for e in extras), fontsize=12)
+                 + ("\n" + ", ".join(extras) if extras else ""), fontsize=12)
     fig.tight_layout()
     path = os.path.join(out_dir, file_name)
     fig.savefig(path, dpi=120)
