@@ -15,6 +15,7 @@ qrecover_add_reliability_test(table_file_roundtrip)
 qrecover_add_reliability_test(atomic_save)
 qrecover_add_reliability_test(crash_during_save)
 qrecover_add_reliability_test(no_silent_nan)
+qrecover_add_reliability_test(table_lock)
 
 # The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
 # build itself is tests/fuzz/run.sh, which needs clang).
@@ -33,6 +34,10 @@ if(TARGET qrecover-sim)
     add_test(NAME reliability.cli_table_file
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_table_file.sh" "$<TARGET_FILE:qrecover-sim>")
     set_tests_properties(reliability.cli_table_file PROPERTIES LABELS "reliability" TIMEOUT 600)
+    # The holes a deliberate attack found (issue 12), one case each.
+    add_test(NAME reliability.cli_hostile
+             COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh" "$<TARGET_FILE:qrecover-sim>")
+    set_tests_properties(reliability.cli_hostile PROPERTIES LABELS "reliability" TIMEOUT 600)
   else()
     message(STATUS "reliability.cli_table_file needs python3: not added")
   endif()

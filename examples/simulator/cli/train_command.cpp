@@ -5,6 +5,7 @@
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/learner_file.hpp"
+#include "qrecover/io/table_lock.hpp"
 #include "qrecover/training/session.hpp"
 #include "qrecover/training/trajectory_csv.hpp"
 
@@ -37,6 +38,11 @@ void print_episode(const EpisodeSummary& s, std::size_t training_episodes,
 
 int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario& scenario) {
   const bool record = !o.trajectory_csv.empty();
+  // Held for the whole run: a second trainer on this table would silently lose training.
+  std::optional<io::TableLock> lock;
+  if (!o.qtable.empty()) {
+    lock = io::TableLock::acquire(o.qtable);
+  }
   SimRobot robot(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)));
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
                                               derive_seed(o.seed, 0, learner_stream));

@@ -88,16 +88,25 @@ inline std::filesystem::path directory_of(const std::filesystem::path& file) {
   return file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
 }
 
-/// A symbolic link is kept and the file it points to is replaced.
+/// The file a path names once its symbolic links are followed, even when the last one is
+/// dangling (the file it names does not exist yet): writing there keeps the link. A path that
+/// is not a link is returned as it is; a loop ends after 40 links and is left to open() to
+/// report (ELOOP).
 inline std::filesystem::path resolve_link(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_symlink(std::filesystem::symlink_status(file, ec))) {
-    const std::filesystem::path target = std::filesystem::canonical(file, ec);
-    if (!ec) {
-      return target;
+  std::filesystem::path p = file;
+  for (int hop = 0; hop < 40; ++hop) {
+    struct ::stat status {};
+    if (::lstat(p.c_str(), &status) != 0 || !S_ISLNK(status.st_mode)) {
+      return p;
     }
+    std::error_code ec;
+    const std::filesystem::path target = std::filesystem::read_symlink(p, ec);
+    if (ec) {
+      return p;
+    }
+    p = target.is_absolute() ? target : directory_of(p) / target;
   }
-  return file;
+  return p;
 }
 
 class UniqueFd {
@@ -116,6 +125,8 @@ public:
     fd_ = fd;
   }
   int get() const noexcept { return fd_; }
+  /// Gives up ownership: the caller closes the descriptor.
+  int release() noexcept { return std::exchange(fd_, -1); }
   /// Closes now and reports close()'s result (it can carry a deferred write error).
   int close() noexcept {
     const int fd = std::exchange(fd_, -1);

@@ -1,0 +1,164 @@
+// One writer per table file: an advisory lock held for as long as a program trains into a table.
+//
+//   const auto lock = qrecover::io::TableLock::acquire("magni.qtable");  // throws if taken
+//   ... load, train, save as often as you like ...
+//   // the lock is released when `lock` is destroyed (or the process ends, however it ends)
+//
+// The lock is flock(2) on a side file, TABLE.lock, next to the file the table path names once
+// its symbolic links are followed. Not on the table itself: every save renames a new inode over
+// the table, and a lock held on the old inode would no longer exclude anyone. The side file is
+// never replaced or removed (removing it would let a third process lock a fresh inode while the
+// second still waits on the old one), so it stays beside the table, holding the pid of the last
+// holder. flock is released by the kernel when the holder dies, so a kill never leaves a stale
+// lock. Advisory: it keeps out programs that take it (qrecover-sim train, the ROS learner node),
+// not a program that writes the file without asking. Two hard links to one table are two names
+// with two lock files: name a table by one path (a symbolic link is fine).
+#pragma once
+
+#include "qrecover/io/atomic_file.hpp"
+
+#include <fmt/format.h>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace qrecover::io {
+
+/// Another process (or another TableLock in this one) holds the table's lock.
+class TableLockedError : public FileError {
+public:
+  TableLockedError(std::filesystem::path table, std::filesystem::path lock_file,
+                   std::optional<long> holder)
+      : FileError(std::move(table), 0, describe(lock_file, holder)), holder_(holder) {}
+  /// The pid written into the lock file by its holder; nullopt if it could not be read (the
+  /// holder had locked but not yet written it).
+  std::optional<long> holder_pid() const noexcept { return holder_; }
+
+private:
+  static std::string describe(const std::filesystem::path& lock_file, std::optional<long> holder) {
+    const std::string who = !holder ? std::string("another process (pid unknown)")
+                            : *holder == static_cast<long>(::getpid())
+                                ? fmt::format("this process (pid {})", *holder)
+                                : fmt::format("another process (pid {})", *holder);
+    return fmt::format(
+        "the table is in use by {}: its lock file '{}' is locked. Run one trainer per table "
+        "file; wait for the other to finish or stop it",
+        who, lock_file.string());
+  }
+  std::optional<long> holder_;
+};
+
+/// The side file that TableLock locks for `table`.
+inline std::filesystem::path lock_file_for(const std::filesystem::path& table) {
+  const std::filesystem::path target = detail::resolve_link(table);
+  return std::filesystem::path(target.string() + ".lock");
+}
+
+class TableLock {
+public:
+  /// Locks `table` (which need not exist yet) for this object's lifetime. Never waits: throws
+  /// TableLockedError naming the table, the lock file and the holder's pid when the lock is
+  /// taken, and FileError when the lock file cannot be created or locked.
+  static TableLock acquire(const std::filesystem::path& table) {
+    const std::filesystem::path lock_path = lock_file_for(table);
+    // O_NOFOLLOW: a symbolic link planted at the lock's name is refused, not written through.
+    // O_NONBLOCK: a FIFO planted there cannot make open() wait.
+    detail::UniqueFd fd(::open(lock_path.c_str(),
+                               O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NOCTTY | O_NONBLOCK,
+                               0666));
+    if (fd.get() < 0) {
+      const int error = errno;
+      throw FileError(table, 0,
+                      error == ELOOP
+                          ? fmt::format("lock file '{}' is a symbolic link; refusing to follow it",
+                                        lock_path.string())
+                          : fmt::format("cannot create lock file '{}': {}", lock_path.string(),
+                                        detail::errno_text(error)));
+    }
+    struct ::stat status {};
+    if (::fstat(fd.get(), &status) != 0 || !S_ISREG(status.st_mode)) {
+      throw FileError(table, 0,
+                      fmt::format("lock file '{}' is not a regular file", lock_path.string()));
+    }
+    int result = 0;
+    do {
+      result = ::flock(fd.get(), LOCK_EX | LOCK_NB);
+    } while (result != 0 && errno == EINTR);
+    if (result != 0) {
+      const int error = errno;
+      if (error == EWOULDBLOCK) {
+        throw TableLockedError(table, lock_path, read_holder(fd.get()));
+      }
+      throw FileError(
+          table, 0,
+          fmt::format("cannot lock '{}': {}", lock_path.string(), detail::errno_text(error)));
+    }
+    // Best effort: the pid only makes a contender's message more useful.
+    const std::string pid = fmt::format("{}\n", static_cast<long>(::getpid()));
+    if (::ftruncate(fd.get(), 0) == 0) {
+      (void)::pwrite(fd.get(), pid.data(), pid.size(), 0);
+    }
+    return TableLock(table, lock_path, fd.release());
+  }
+
+  TableLock(TableLock&& other) noexcept
+      : table_(std::move(other.table_)),
+        lock_file_(std::move(other.lock_file_)),
+        fd_(std::exchange(other.fd_, -1)) {}
+  TableLock& operator=(TableLock&& other) noexcept {
+    if (this != &other) {
+      release();
+      table_ = std::move(other.table_);
+      lock_file_ = std::move(other.lock_file_);
+      fd_ = std::exchange(other.fd_, -1);
+    }
+    return *this;
+  }
+  TableLock(const TableLock&) = delete;
+  TableLock& operator=(const TableLock&) = delete;
+  ~TableLock() { release(); }
+
+  /// Releases the lock now (closing the descriptor releases it); the lock file stays.
+  void release() noexcept {
+    if (fd_ >= 0) {
+      ::close(std::exchange(fd_, -1));
+    }
+  }
+  bool held() const noexcept { return fd_ >= 0; }
+  const std::filesystem::path& table() const noexcept { return table_; }
+  const std::filesystem::path& lock_file() const noexcept { return lock_file_; }
+
+private:
+  TableLock(std::filesystem::path table, std::filesystem::path lock_file, int fd) noexcept
+      : table_(std::move(table)), lock_file_(std::move(lock_file)), fd_(fd) {}
+
+  static std::optional<long> read_holder(int fd) noexcept {
+    char buffer[32] = {};
+    const ::ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
+    if (n <= 0) {
+      return std::nullopt;
+    }
+    long pid = 0;
+    const auto [ptr, ec] = std::from_chars(buffer, buffer + n, pid);
+    if (ec != std::errc() || ptr == buffer || pid <= 0) {
+      return std::nullopt;
+    }
+    return pid;
+  }
+
+  std::filesystem::path table_;
+  std::filesystem::path lock_file_;
+  int fd_ = -1;
+};
+
+}  // namespace qrecover::io
