@@ -16,6 +16,7 @@ qrecover_add_reliability_test(atomic_save)
 qrecover_add_reliability_test(crash_during_save)
 qrecover_add_reliability_test(no_silent_nan)
 qrecover_add_reliability_test(table_lock)
+qrecover_add_reliability_test(hostile_files)
 
 # The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
 # build itself is tests/fuzz/run.sh, which needs clang).

@@ -59,6 +59,93 @@ wait_for_content() {
   return 1
 }
 
+# A valid table to attack, made once.
+good="$work/good.qtable"
+train_quick --qtable "$good" >/dev/null
+
+# ---- 1. two outputs, or an input and an output, that are one file ----
+case_1() {
+  local table="$work/one.qtable"
+  cp "$good" "$table"
+  ln -f "$table" "$work/hard.csv"
+  ln -sf "one.qtable" "$work/soft.csv"
+  local before
+  before="$(sum "$table")"
+  local csv
+  for csv in "$table" "$work/hard.csv" "$work/soft.csv" "$work/./one.qtable"; do
+    run_refused "1 --trajectory-csv $(basename "$csv")" "is the same file as --qtable" \
+      train --config basic --episodes 1 --qtable "$table" --trajectory-csv "$csv" || true
+    grep -qF -- "--trajectory-csv" "$work/err" || fail "1: the error does not name --trajectory-csv"
+  done
+  [[ "$before" == "$(sum "$table")" ]] || fail "1: the table was modified"
+  # Neither exists yet: still one file.
+  run_refused "1 two new names for one file" "is the same file as --qtable" \
+    train --config basic --episodes 1 --qtable "$work/new.qtable" --trajectory-csv \
+    "$work/./new.qtable" || true
+  [[ ! -e "$work/new.qtable" ]] || fail "1: a refused run created $work/new.qtable"
+  run_refused "1 the CSV over the table's lock file" "lock file" \
+    train --config basic --episodes 1 --qtable "$table" --trajectory-csv "$table.lock"
+}
+
+# ---- 2. a device node or a FIFO as an output ----
+case_2() {
+  train_quick --trajectory-csv /dev/null >/dev/null || fail "2: --trajectory-csv /dev/null failed"
+  [[ -c /dev/null ]] || fail "2: /dev/null is no longer a character device"
+  "$sim" experiment --seeds 1 --max-episodes 2 --no-pi --json-file /dev/null >/dev/null ||
+    fail "2: --json-file /dev/null failed"
+  [[ -c /dev/null ]] || fail "2: /dev/null is no longer a character device"
+  run_refused "2 --trajectory-csv /dev/full" "--trajectory-csv" train --trajectory-csv /dev/full &&
+    { grep -qF "is a character device" "$work/err" || fail "2: /dev/full: not said what it is"; }
+  [[ -c /dev/full ]] || fail "2: /dev/full is no longer a character device"
+  run_refused "2 --qtable /dev/null" "is a character device" train --qtable /dev/null
+  [[ -c /dev/null ]] || fail "2: /dev/null is no longer a character device"
+  if mknod "$work/node" c 1 7 2>/dev/null; then
+    run_refused "2 a mknod node as --json-file" "is a character device" \
+      experiment --seeds 1 --max-episodes 2 --no-pi --json-file "$work/node"
+    [[ -c "$work/node" ]] || fail "2: the mknod node was replaced"
+  else
+    echo "note: mknod needs root; that check is skipped"
+  fi
+  mkfifo "$work/fifo"
+  run_refused "2 a FIFO as --trajectory-csv" "is a FIFO" train --trajectory-csv "$work/fifo"
+  [[ -p "$work/fifo" ]] || fail "2: the FIFO was replaced"
+  # /dev/stdout is what the user meant: the CSV comes out on standard output.
+  local out
+  out="$(train_quick --trajectory-csv /dev/stdout | grep -c '^0,train,' || true)"
+  ((out > 10)) || fail "2: --trajectory-csv /dev/stdout printed $out CSV rows"
+  echo "ok   2: /dev/null and /dev/stdout written through ($out CSV rows on stdout)"
+}
+
+# ---- 3. a dangling symbolic link as --qtable is kept ----
+case_3() {
+  mkdir -p "$work/tables"
+  ln -s "tables/robot.qtable" "$work/current.qtable"
+  train_quick --qtable "$work/current.qtable" >/dev/null || fail "3: train through the link failed"
+  [[ -L "$work/current.qtable" ]] || fail "3: the symbolic link was replaced by a file"
+  "$sim" inspect "$work/tables/robot.qtable" >/dev/null || fail "3: the link's target is not a table"
+  echo "ok   3: the link is kept, its target holds the table"
+}
+
+# ---- 7. a FIFO or a character device as the table: refused at once, no hang ----
+case_7() {
+  mkfifo "$work/table.fifo"
+  local args
+  for args in "inspect $work/table.fifo" "train --config basic --episodes 1 --qtable $work/table.fifo" \
+    "inspect /dev/zero"; do
+    local status=0
+    # shellcheck disable=SC2086
+    timeout 10 "$sim" $args >"$work/out" 2>"$work/err" || status=$?
+    if [[ $status -eq 0 || $status -eq 124 ]]; then
+      fail "7 $args: exit $status (0: accepted, 124: hung)"
+    elif ! grep -qE "is a (FIFO|character device)" "$work/err"; then
+      fail "7 $args: the error does not say what the file is: $(head -c 300 "$work/err")"
+    else
+      echo "ok   7 $args: $(head -c 160 "$work/err")"
+    fi
+  done
+  [[ -p "$work/table.fifo" ]] || fail "7: the FIFO was replaced"
+}
+
 # ---- 4. two trainers on one table: the second refuses, naming the file and the holder ----
 case_4() {
   local table="$work/locked.qtable"
@@ -90,7 +177,7 @@ case_4() {
 
 cases=("$@")
 if [[ ${#cases[@]} -eq 0 ]]; then
-  cases=(4)
+  cases=(1 2 3 4 7)
 fi
 for c in "${cases[@]}"; do
   "case_$c"

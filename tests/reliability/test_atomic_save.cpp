@@ -202,7 +202,7 @@ TEST_CASE("saving into a missing directory, under a file, or over a directory fa
   std::filesystem::create_directory(dir / "is-a-dir");
   CHECK_THROWS_WITH(
       qrecover::io::save_table(dir / "is-a-dir", meta_for(3), big_table(3)),
-      Catch::Contains("cannot rename temporary file") && Catch::Contains("Is a directory"));
+      Catch::Contains("is-a-dir: is a directory, not a regular file: refusing to replace it"));
   CHECK(entry_count(dir.path()) == 2);  // "plain" and "is-a-dir": no temporary left
   CHECK(std::filesystem::is_empty(dir / "is-a-dir"));
 }

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -123,12 +124,16 @@ TEST_CASE("the lock survives the atomic rename of every save") {
   const auto table = dir / "robot.qtable";
   save_example(table);
   const TableLock lock = TableLock::acquire(table);
+  // Kept open, the old inode cannot be reused for the new file.
+  const int old_table = ::open(table.c_str(), O_RDONLY);
+  REQUIRE(old_table >= 0);
   struct ::stat before {};
-  REQUIRE(::stat(table.c_str(), &before) == 0);
+  REQUIRE(::fstat(old_table, &before) == 0);
   save_example(table);  // a new inode replaces the table
   save_example(table);
   struct ::stat after {};
   REQUIRE(::stat(table.c_str(), &after) == 0);
+  ::close(old_table);
   REQUIRE(before.st_ino != after.st_ino);
   CHECK(try_in_child(table).exited_with(1));
 }

@@ -27,7 +27,7 @@ int run_experiment_command(const ExperimentOptions& options, const ExperimentFla
   }
   const nlohmann::json j = to_json(options, result);
   if (!flags.json_file.empty()) {
-    io::write_file_atomically(flags.json_file, j.dump(2) + "\n");
+    io::write_output_file(flags.json_file, j.dump(2) + "\n");
   }
   if (flags.json) {
     std::cout << j.dump(2) << '\n';

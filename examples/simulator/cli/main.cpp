@@ -6,6 +6,7 @@
 #include "qrecover/config/presets.hpp"
 
 #include "qrecover/error.hpp"
+#include "qrecover/io/table_lock.hpp"
 #include "qrecover/version.hpp"
 
 #include <fmt/format.h>
@@ -69,9 +70,10 @@ int main(int argc, char** argv) {
       ->add_flag("--force-new", train.force_new,
                  "Do not load the --qtable file: keep it as FILE.bak and start a fresh table")
       ->needs(qtable_option);
-  train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
-                        "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
-                        "reward, cross_track) to this CSV file");
+  auto* csv_option =
+      train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
+                            "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
+                            "reward, cross_track) to this CSV file");
   train_cmd->add_flag("--quiet", train.quiet, "Only the summary line");
   train_scenario.add_to(*train_cmd);
   train_learner.add_to(*train_cmd);
@@ -114,9 +116,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   experiment_cmd->add_flag("--json", experiment_flags.json,
                            "Print exactly one JSON object on stdout instead of the table");
-  experiment_cmd->add_option("--json-file", experiment_flags.json_file,
-                             "Also write the JSON object to this file (the table still goes to "
-                             "stdout unless --json)");
+  auto* json_file_option =
+      experiment_cmd->add_option("--json-file", experiment_flags.json_file,
+                                 "Also write the JSON object to this file (the table still goes to "
+                                 "stdout unless --json)");
   experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
   experiment_scenario.add_to(*experiment_cmd);
   experiment_learner.add_to(*experiment_cmd);
@@ -133,12 +136,18 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) {
       train_scenario.check();
       train_learner.check();
-      if (!train.trajectory_csv.empty()) {
-        require_writable_file(train.trajectory_csv, "--trajectory-csv");
+      if (qtable_option->count() > 0) {
+        require_output_file(train.qtable, "--qtable", false);
       }
-      if (!train.qtable.empty()) {
-        require_writable_file(train.qtable, "--qtable");
+      if (csv_option->count() > 0) {
+        require_output_file(train.trajectory_csv, "--trajectory-csv", true);
       }
+      require_distinct_files(
+          {{"--qtable", train.qtable},
+           {"--qtable's lock file", train.qtable.empty()
+                                        ? std::string()
+                                        : qrecover::io::lock_file_for(train.qtable).string()},
+           {"--trajectory-csv", train.trajectory_csv}});
       const Scenario& scenario = train_scenario.scenario();
       const qrecover::LearnerConfig config =
           train_learner.apply(named_learner_or_throw(train.config), scenario);
@@ -147,8 +156,8 @@ int main(int argc, char** argv) {
     if (experiment_cmd->parsed()) {
       experiment_scenario.check();
       experiment_learner.check();
-      if (!experiment_flags.json_file.empty()) {
-        require_writable_file(experiment_flags.json_file, "--json-file");
+      if (json_file_option->count() > 0) {
+        require_output_file(experiment_flags.json_file, "--json-file", true);
       }
       experiment.scenario = experiment_scenario.scenario();
       if (experiment_flags.configs.empty()) {

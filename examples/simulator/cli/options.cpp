@@ -1,6 +1,7 @@
 #include "options.hpp"
 
 #include "qrecover/config/presets.hpp"
+#include "qrecover/io/atomic_file.hpp"
 
 #include <fmt/format.h>
 
@@ -31,16 +32,37 @@ void require_increasing(const std::vector<double>& values, const char* flag) {
 }
 }  // namespace
 
-void require_writable_file(const std::string& file, const char* flag) {
+void require_output_file(const std::string& file, const char* flag, bool streams) {
   namespace fs = std::filesystem;
+  if (file.empty()) {
+    throw CLI::ValidationError(flag, "needs a file name, not an empty one");
+  }
+  try {
+    if (io::output_target(file, streams) != io::OutputTarget::file) {
+      return;  // a stream: nothing to create
+    }
+  } catch (const io::FileError& e) {
+    throw CLI::ValidationError(flag, e.what());
+  }
   const fs::path p(file);
   std::error_code ec;
-  if (fs::is_directory(p, ec)) {
-    throw CLI::ValidationError(flag, fmt::format("'{}' is a folder, not a file", file));
-  }
   const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   if (!fs::is_directory(folder, ec)) {
     throw CLI::ValidationError(flag, fmt::format("the folder of '{}' does not exist", file));
+  }
+}
+
+void require_distinct_files(const std::vector<NamedFile>& files) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    for (std::size_t j = i + 1; j < files.size(); ++j) {
+      if (!files[i].file.empty() && !files[j].file.empty() &&
+          io::same_file(files[i].file, files[j].file)) {
+        throw CLI::ValidationError(
+            files[j].flag,
+            fmt::format("'{}' is the same file as {} '{}': one would destroy the other",
+                        files[j].file, files[i].flag, files[i].file));
+      }
+    }
   }
 }
 

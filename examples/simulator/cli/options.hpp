@@ -73,9 +73,21 @@ private:
 /// The named configuration; throws CLI::ValidationError("--config", ...) listing the names.
 LearnerConfig named_learner_or_throw(const std::string& name);
 
-/// Throws CLI::ValidationError naming `flag` unless `file` could be created: its folder exists
-/// and it is not itself a folder (checked before hours of training, not after).
-void require_writable_file(const std::string& file, const char* flag);
+/// Throws CLI::ValidationError naming `flag` unless `file` can be an output (checked before
+/// hours of training, not after): not empty, not a folder, in a folder that exists, and a
+/// regular file or a new name (io::output_target); with `streams` also /dev/null and this
+/// program's standard output or error.
+void require_output_file(const std::string& file, const char* flag, bool streams);
+
+/// A file given to a flag; `file` empty means the flag was not given.
+struct NamedFile {
+  const char* flag;
+  std::string file;
+};
+
+/// Throws CLI::ValidationError naming both flags when two of `files` are one file (the same
+/// path, a hard link, a symbolic link): one output would destroy the other.
+void require_distinct_files(const std::vector<NamedFile>& files);
 
 /// A finite number in a range; `lo_open`/`hi_open` exclude the bound.
 CLI::Validator number_in(double lo, double hi, bool lo_open = false, bool hi_open = false);

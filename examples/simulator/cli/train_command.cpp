@@ -93,7 +93,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     const SessionResult result =
         run_session(trainer, robot, Scenario::path(), session, episode, after);
     if (record) {
-      io::write_file_atomically(o.trajectory_csv, csv);
+      io::write_output_file(o.trajectory_csv, csv);
     }
     const std::optional<EpisodeSummary>& last = result.last_evaluation;
     fmt::print("summary: {} training episodes, {} of {} evaluations passed; {}{}\n",

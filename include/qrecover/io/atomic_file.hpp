@@ -22,6 +22,8 @@
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -114,6 +116,11 @@ public:
   explicit UniqueFd(int fd = -1) noexcept : fd_(fd) {}
   UniqueFd(const UniqueFd&) = delete;
   UniqueFd& operator=(const UniqueFd&) = delete;
+  UniqueFd(UniqueFd&& other) noexcept : fd_(other.release()) {}
+  UniqueFd& operator=(UniqueFd&& other) noexcept {
+    reset(other.release());
+    return *this;
+  }
   ~UniqueFd() {
     if (fd_ >= 0) {
       ::close(fd_);
@@ -156,7 +163,9 @@ inline int write_all(int fd, std::string_view bytes) noexcept {
 /// never share one; O_EXCL makes sure an existing file is never reused.
 class TempFile {
 public:
-  TempFile(const std::filesystem::path& target, const std::filesystem::path& reported_file) {
+  /// `untouched` ends every error message: what became of the file being replaced.
+  TempFile(const std::filesystem::path& target, const std::filesystem::path& reported_file,
+           std::string_view untouched) {
     static std::atomic<unsigned> counter{0};
     const std::filesystem::path dir = directory_of(target);
     int last_error = 0;
@@ -176,9 +185,8 @@ public:
     }
     path_.clear();
     throw FileError(reported_file, 0,
-                    fmt::format("cannot create a temporary file in directory '{}': {}; the "
-                                "existing file is unchanged",
-                                dir.string(), errno_text(last_error)));
+                    fmt::format("cannot create a temporary file in directory '{}': {}; {}",
+                                dir.string(), errno_text(last_error), untouched));
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
@@ -202,11 +210,11 @@ private:
 /// Writes, flushes to the device and closes; on failure names the step and the reason.
 inline void fill_temp_file(TempFile& temp, std::string_view bytes,
                            const std::string& permissions_from,
-                           const std::filesystem::path& reported_file) {
+                           const std::filesystem::path& reported_file, std::string_view untouched) {
   auto fail = [&](std::string_view step, int error) {
     throw FileError(reported_file, 0,
-                    fmt::format("cannot {} temporary file '{}': {}; the existing file is unchanged",
-                                step, temp.path().string(), errno_text(error)));
+                    fmt::format("cannot {} temporary file '{}': {}; {}", step, temp.path().string(),
+                                errno_text(error), untouched));
   };
   reached(SaveStep::temp_created);
   // Keep the permissions of the file being replaced (best effort: a failure only means the
@@ -256,56 +264,204 @@ inline void sync_directory(const std::filesystem::path& dir,
 
 }  // namespace detail
 
-/// Reads a whole file; refuses directories and files larger than `max_bytes`.
-inline std::string read_file(const std::filesystem::path& file, std::size_t max_bytes) {
-  detail::UniqueFd fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC));
-  if (fd.get() < 0) {
-    throw FileError(file, 0, fmt::format("cannot open: {}", detail::errno_text(errno)));
+namespace detail {
+
+/// "a FIFO", "a character device", ...: what a non-regular file is, for messages.
+inline const char* kind_of(mode_t mode) noexcept {
+  if (S_ISDIR(mode)) {
+    return "a directory";
+  }
+  if (S_ISCHR(mode)) {
+    return "a character device";
+  }
+  if (S_ISBLK(mode)) {
+    return "a block device";
+  }
+  if (S_ISFIFO(mode)) {
+    return "a FIFO (named pipe)";
+  }
+  if (S_ISSOCK(mode)) {
+    return "a socket";
+  }
+  return S_ISLNK(mode) ? "a symbolic link" : "not a regular file";
+}
+
+inline bool same_inode(const struct ::stat& a, const struct ::stat& b) noexcept {
+  return a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+/// An open regular file and its size. O_NONBLOCK: opening a FIFO must not wait for a writer
+/// (it is refused right after, like every file that is not regular).
+struct OpenedFile {
+  UniqueFd fd;
+  std::size_t size = 0;
+};
+
+inline OpenedFile open_regular_file(const std::filesystem::path& file, std::size_t max_bytes) {
+  OpenedFile opened;
+  opened.fd.reset(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK));
+  if (opened.fd.get() < 0) {
+    throw FileError(file, 0, fmt::format("cannot open: {}", errno_text(errno)));
   }
   struct ::stat status {};
-  if (::fstat(fd.get(), &status) != 0) {
-    throw FileError(file, 0, fmt::format("cannot stat: {}", detail::errno_text(errno)));
+  if (::fstat(opened.fd.get(), &status) != 0) {
+    throw FileError(file, 0, fmt::format("cannot stat: {}", errno_text(errno)));
   }
-  if (S_ISDIR(status.st_mode)) {
-    throw FileError(file, 0, "is a directory, not a file");
+  if (!S_ISREG(status.st_mode)) {
+    throw FileError(file, 0, fmt::format("is {}, not a regular file", kind_of(status.st_mode)));
   }
-  std::string bytes;
+  const auto size = static_cast<std::uintmax_t>(status.st_size);
+  if (size > max_bytes) {
+    throw FileError(file, 0, fmt::format("is {} bytes, larger than {} bytes", size, max_bytes));
+  }
+  opened.size = static_cast<std::size_t>(size);
+  return opened;
+}
+
+/// Appends what `fd` has from where it is, up to `limit` bytes in `out` in all; refuses a file
+/// that holds more (it grew after the size was checked).
+inline void read_at_most(int fd, const std::filesystem::path& file, std::size_t limit,
+                         std::string& out) {
   char buffer[65536];
   for (;;) {
-    const ::ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
+    const ::ssize_t n = ::read(fd, buffer, sizeof buffer);
     if (n < 0) {
       if (errno == EINTR) {
         continue;
       }
-      throw FileError(file, 0, fmt::format("cannot read: {}", detail::errno_text(errno)));
+      throw FileError(file, 0, fmt::format("cannot read: {}", errno_text(errno)));
     }
     if (n == 0) {
-      return bytes;
+      return;
     }
-    if (bytes.size() + static_cast<std::size_t>(n) > max_bytes) {
-      throw FileError(file, 0, fmt::format("is larger than {} bytes", max_bytes));
+    if (static_cast<std::size_t>(n) > limit - out.size()) {
+      throw FileError(file, 0, fmt::format("is larger than {} bytes", limit));
     }
-    bytes.append(buffer, static_cast<std::size_t>(n));
+    out.append(buffer, static_cast<std::size_t>(n));
   }
 }
 
-/// Replaces `file` with `bytes` atomically and durably (see the top of this header).
-/// Throws FileError; then `file` is exactly as it was.
+}  // namespace detail
+
+/// Reads a whole regular file of at most `max_bytes` (its size is checked before reading); a
+/// directory, FIFO, device or socket is refused, naming what it is.
+inline std::string read_file(const std::filesystem::path& file, std::size_t max_bytes) {
+  detail::OpenedFile opened = detail::open_regular_file(file, max_bytes);
+  std::string bytes;
+  bytes.reserve(opened.size);
+  detail::read_at_most(opened.fd.get(), file, max_bytes, bytes);
+  return bytes;
+}
+
+/// What an output path names once its symbolic links are followed.
+enum class OutputTarget {
+  file,             ///< a regular file, or none yet: replaced (created) atomically
+  standard_output,  ///< this process's standard output (e.g. /dev/stdout): written through
+  standard_error,   ///< this process's standard error: written through
+  null_device,      ///< the null device (/dev/null): nothing to write
+};
+
+/// The one rule for what may be an output: a regular file or a new name; with `streams`, also
+/// this process's standard output or error and the null device (no rename can replace those,
+/// and writing through them is what the user meant). Anything else that exists (a directory, a
+/// FIFO, another device, a socket) is refused with a FileError naming what it is: an atomic
+/// save would have replaced a device node with a regular file.
+inline OutputTarget output_target(const std::filesystem::path& file, bool streams) {
+  struct ::stat status {};
+  if (::stat(file.c_str(), &status) != 0) {
+    const int error = errno;
+    if (error == ENOENT || error == ENOTDIR) {
+      return OutputTarget::file;  // a new file; a missing folder is reported when creating it
+    }
+    throw FileError(file, 0, fmt::format("cannot look at it: {}", detail::errno_text(error)));
+  }
+  if (streams) {
+    struct ::stat stream {};
+    if (::fstat(STDOUT_FILENO, &stream) == 0 && detail::same_inode(stream, status)) {
+      return OutputTarget::standard_output;
+    }
+    if (::fstat(STDERR_FILENO, &stream) == 0 && detail::same_inode(stream, status)) {
+      return OutputTarget::standard_error;
+    }
+    struct ::stat null {};
+    if (S_ISCHR(status.st_mode) && ::stat("/dev/null", &null) == 0 && S_ISCHR(null.st_mode) &&
+        status.st_rdev == null.st_rdev) {
+      return OutputTarget::null_device;
+    }
+  }
+  if (S_ISREG(status.st_mode)) {
+    return OutputTarget::file;
+  }
+  throw FileError(
+      file, 0,
+      fmt::format("is {}, not a regular file: refusing to replace it{}",
+                  detail::kind_of(status.st_mode),
+                  streams ? " (an output is a regular file, /dev/null, or this program's standard "
+                            "output or error)"
+                          : ""));
+}
+
+/// Whether two paths name one file: the same inode (the same path spelt another way, a hard
+/// link, a symbolic link), or, when neither exists yet, the same name once links are followed.
+/// Two outputs that are one file would destroy each other.
+inline bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  struct ::stat sa {};
+  struct ::stat sb {};
+  const bool a_exists = ::stat(a.c_str(), &sa) == 0;
+  const bool b_exists = ::stat(b.c_str(), &sb) == 0;
+  if (a_exists || b_exists) {
+    return a_exists && b_exists && detail::same_inode(sa, sb);
+  }
+  const auto where = [](const std::filesystem::path& p) {
+    std::error_code ec;
+    const std::filesystem::path resolved = detail::resolve_link(p);
+    std::filesystem::path full = std::filesystem::weakly_canonical(resolved, ec);
+    return ec ? std::filesystem::absolute(resolved, ec).lexically_normal() : full;
+  };
+  return where(a) == where(b);
+}
+
+/// Replaces `file` with `bytes` atomically and durably (see the top of this header); a file
+/// that exists must be a regular file (output_target). Throws FileError; then `file` is exactly
+/// as it was.
 inline void write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
+  (void)output_target(file, false);
   const std::filesystem::path target = detail::resolve_link(file);
-  detail::TempFile temp(target, file);
-  detail::fill_temp_file(temp, bytes, target.string(), file);
+  struct ::stat old_status {};
+  const std::string_view untouched = ::stat(target.c_str(), &old_status) == 0
+                                         ? "the existing file is unchanged"
+                                         : "nothing was written";
+  detail::TempFile temp(target, file, untouched);
+  detail::fill_temp_file(temp, bytes, target.string(), file, untouched);
   if (::rename(temp.path().c_str(), target.c_str()) != 0) {
     const int error = errno;
     throw FileError(file, 0,
-                    fmt::format("cannot rename temporary file '{}' over it: {}; the existing file "
-                                "is unchanged",
-                                temp.path().string(), detail::errno_text(error)));
+                    fmt::format("cannot rename temporary file '{}' over it: {}; {}",
+                                temp.path().string(), detail::errno_text(error), untouched));
   }
   temp.release();
   detail::reached(SaveStep::renamed);
   detail::sync_directory(detail::directory_of(target), file, "saved");
   detail::reached(SaveStep::directory_synced);
+}
+
+/// An output a user names (a CSV, a JSON report): atomically replaced like
+/// write_file_atomically, or written through when it is this process's standard output or error,
+/// or dropped when it is the null device (see output_target).
+inline void write_output_file(const std::filesystem::path& file, std::string_view bytes) {
+  const OutputTarget where = output_target(file, true);
+  if (where == OutputTarget::null_device) {
+    return;
+  }
+  if (where == OutputTarget::file) {
+    write_file_atomically(file, bytes);
+    return;
+  }
+  const bool out = where == OutputTarget::standard_output;
+  std::fflush(out ? stdout : stderr);  // keep the order of what was printed before
+  if (const int error = detail::write_all(out ? STDOUT_FILENO : STDERR_FILENO, bytes); error != 0) {
+    throw FileError(file, 0, fmt::format("cannot write: {}", detail::errno_text(error)));
+  }
 }
 
 /// Keeps a copy of `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when
@@ -316,8 +472,8 @@ inline std::filesystem::path backup_file(const std::filesystem::path& file) {
   const std::string bytes = read_file(file, std::string::npos / 2);
   const std::filesystem::path target = detail::resolve_link(file);
   constexpr int max_backups = 1000;
-  detail::TempFile temp(target, file);
-  detail::fill_temp_file(temp, bytes, target.string(), file);
+  detail::TempFile temp(target, file, "the file is unchanged");
+  detail::fill_temp_file(temp, bytes, target.string(), file, "the file is unchanged");
   for (int n = 0; n < max_backups; ++n) {
     const std::filesystem::path backup =
         n == 0 ? std::filesystem::path(target.string() + ".bak")
