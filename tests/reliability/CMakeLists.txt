@@ -17,6 +17,7 @@ qrecover_add_reliability_test(crash_during_save)
 qrecover_add_reliability_test(no_silent_nan)
 qrecover_add_reliability_test(table_lock)
 qrecover_add_reliability_test(hostile_files)
+qrecover_add_reliability_test(table_limits)
 
 # The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
 # build itself is tests/fuzz/run.sh, which needs clang).

@@ -195,7 +195,13 @@ TEST_CASE("every required key must be present exactly once") {
        {"library_version", "config", "training_episodes", "states", "actions", "bin_edges_rad"}) {
     INFO(key);
     const std::string prefix = std::string(key) + ":";
-    expect_rejected(edit_line(text, prefix, ""), 0, fmt::format("missing line '{}: ...'", key));
+    const std::string removed = edit_line(text, prefix, "");
+    if (std::string(key) == "bin_edges_rad") {
+      expect_rejected(removed, 0, fmt::format("missing line '{}: ...'", key));
+    } else {  // a header key: the next record stands where it should be
+      expect_rejected(removed, line_of(text, prefix),
+                      fmt::format("expected '{}: ...', found", key));
+    }
     const std::string duplicated = insert_line(
         text, "q 0:",
         text.substr(text.find(prefix), text.find('\n', text.find(prefix)) - text.find(prefix)));
@@ -205,9 +211,8 @@ TEST_CASE("every required key must be present exactly once") {
   }
   expect_rejected(insert_line(text, "q 0:", "hyperparameter gamma: 0.9"), line_of(text, "q 0:"),
                   "duplicate key 'hyperparameter gamma'");
-  expect_rejected(
-      insert_line(text, "q 1:", "q 00: 1 2 3"), line_of(text, "q 1:"),
-      fmt::format("duplicate key 'q 00' (first given on line {})", line_of(text, "q 0:")));
+  expect_rejected(insert_line(text, "q 1:", "q 00: 1 2 3"), line_of(text, "q 1:"),
+                  "state index: '00' has a leading zero (the saver writes 0)");
 }
 
 TEST_CASE("missing, extra and out-of-range rows are refused") {
@@ -226,19 +231,30 @@ TEST_CASE("missing, extra and out-of-range rows are refused") {
 
 TEST_CASE("malformed lines and unknown keys are refused") {
   const std::string text = valid_text();
-  const std::size_t at = line_of(text, "states:");
-  expect_rejected(insert_line(text, "states:", "colour: blue"), at, "unknown key 'colour'");
-  expect_rejected(insert_line(text, "states:", "just words"), at, "expected 'key: value'");
-  expect_rejected(edit_line(text, "states:", "states:6"), at, "expected a space after 'states:'");
-  expect_rejected(edit_line(text, "states:", "states 1: 6"), at, "unknown key 'states 1'");
+  const std::size_t states_at = line_of(text, "states:");
+  expect_rejected(insert_line(text, "states:", "colour: blue"), states_at,
+                  "expected 'states: ...', found 'colour': a table file starts with "
+                  "library_version, config, training_episodes, states and actions, in this order");
+  expect_rejected(edit_line(text, "states:", "states:6"), states_at,
+                  "expected a blank after 'states:'");
+  expect_rejected(edit_line(text, "states:", "states 1: 6"), states_at,
+                  "expected 'states: ...', found 'states 1'");
+  // After the header.
+  const std::size_t at = line_of(text, "bin_edges_rad:");
+  expect_rejected(insert_line(text, "bin_edges_rad:", "colour: blue"), at, "unknown key 'colour'");
+  expect_rejected(insert_line(text, "bin_edges_rad:", "just words"), at, "expected 'key: value'");
+  expect_rejected(insert_line(text, "bin_edges_rad:", "bin edges rad: 1"), at,
+                  "unknown key 'bin edges rad'");
   expect_rejected(edit_line(text, "q 1:", "q: 1 2 3"), line_of(text, "q 1:"),
                   "key 'q' needs an index");
   expect_rejected(edit_line(text, "q 1:", "q x: 1 2 3"), line_of(text, "q 1:"),
                   "state index: 'x' is not a non-negative integer");
-  expect_rejected(insert_line(text, "states:", "hyperparameter bad name: 1"), at,
-                  "hyperparameter name 'bad name' must be non-empty");
-  expect_rejected(insert_line(text, "states:", "hyperparameter : 1"), at,
+  expect_rejected(insert_line(text, "bin_edges_rad:", "hyperparameter bad.name!: 1"), at,
+                  "hyperparameter name 'bad.name!' must be non-empty");
+  expect_rejected(insert_line(text, "bin_edges_rad:", "hyperparameter : 1"), at,
                   "hyperparameter name '' must be non-empty");
+  expect_rejected(insert_line(text, "bin_edges_rad:", "hyperparameter bad name: 1"), at,
+                  "unknown key 'hyperparameter bad name'");
   expect_rejected(edit_line(text, "config:", "config:"), line_of(text, "config:"),
                   "config name '' must be non-empty");
   expect_rejected(edit_line(text, "library_version:", "library_version:"),
@@ -309,9 +325,22 @@ TEST_CASE("visit counts must be non-negative integers") {
   expect_rejected(edit_line(text, "training_episodes:", "training_episodes: -3"),
                   line_of(text, "training_episodes:"), "training_episodes: '-3' is negative");
   // The largest count is kept exactly.
+  // Counters stop at 2^53 (no training gets there, so one read from a file never wraps when
+  // training goes on); the largest count is kept exactly.
+  expect_rejected(edit_line(text, "visits 4:", "visits 4: 18446744073709551615 1 2"), at,
+                  "visit count (4, 0): '18446744073709551615' is too large (at most "
+                  "9007199254740992)");
+  expect_rejected(edit_line(text, "visits 4:", "visits 4: 9007199254740993 1 2"), at,
+                  "is too large");
+  expect_rejected(edit_line(text, "training_episodes:", "training_episodes: 18446744073709551615"),
+                  line_of(text, "training_episodes:"),
+                  "training_episodes 18446744073709551615 is larger than 9007199254740992");
   const auto loaded = qrecover::io::parse_table(
-      edit_line(text, "visits 4:", "visits 4: 18446744073709551615 1 2"), file_name);
-  CHECK(loaded.table.visits(4, 0) == UINT64_MAX);
+      edit_line(text, "visits 4:", "visits 4: 9007199254740992 1 2"), file_name);
+  CHECK(loaded.table.visits(4, 0) == qrecover::io::table_file_max_count);
+  CHECK(qrecover::io::parse_table(
+            edit_line(text, "training_episodes:", "training_episodes: 9007199254740992"), file_name)
+            .meta.training_episodes == qrecover::io::table_file_max_count);
 }
 
 TEST_CASE("load_table names the file when it cannot be read") {

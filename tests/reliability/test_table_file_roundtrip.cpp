@@ -57,7 +57,9 @@ void fill_awkward(Table& table, std::uint64_t seed) {
   for (std::size_t s = 0; s < table.states(); ++s) {
     for (std::size_t a = 0; a < table.actions(); ++a) {
       table.set_value(s, a, values[i++]);
-      table.set_visits(s, a, i == 1 ? UINT64_MAX : rng() >> (rng() % 64));
+      table.set_visits(s, a,
+                       i == 1 ? qrecover::io::table_file_max_count
+                              : (rng() >> (rng() % 64)) % (qrecover::io::table_file_max_count + 1));
     }
   }
 }

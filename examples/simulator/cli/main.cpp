@@ -6,6 +6,7 @@
 #include "qrecover/config/presets.hpp"
 
 #include "qrecover/error.hpp"
+#include "qrecover/io/learner_file.hpp"
 #include "qrecover/io/table_lock.hpp"
 #include "qrecover/version.hpp"
 
@@ -151,6 +152,12 @@ int main(int argc, char** argv) {
       const Scenario& scenario = train_scenario.scenario();
       const qrecover::LearnerConfig config =
           train_learner.apply(named_learner_or_throw(train.config), scenario);
+      if (qtable_option->count() > 0) {
+        // Before training, not after: the table must be one that can be saved and loaded.
+        if (const auto problem = qrecover::io::learner_file_problem(config)) {
+          throw CLI::ValidationError("--qtable", *problem);
+        }
+      }
       return run_train(train, config, scenario);
     }
     if (experiment_cmd->parsed()) {

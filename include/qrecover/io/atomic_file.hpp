@@ -19,6 +19,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
@@ -318,13 +319,20 @@ inline OpenedFile open_regular_file(const std::filesystem::path& file, std::size
   return opened;
 }
 
-/// Appends what `fd` has from where it is, up to `limit` bytes in `out` in all; refuses a file
-/// that holds more (it grew after the size was checked).
+/// Appends what `fd` has from where it is until `out` holds `limit` bytes: then stops when
+/// `stop_at_limit`, and otherwise refuses a file that holds more (it grew after its size was
+/// checked).
 inline void read_at_most(int fd, const std::filesystem::path& file, std::size_t limit,
-                         std::string& out) {
+                         std::string& out, bool stop_at_limit) {
   char buffer[65536];
   for (;;) {
-    const ::ssize_t n = ::read(fd, buffer, sizeof buffer);
+    const std::size_t want = stop_at_limit
+                                 ? std::min(sizeof buffer, limit - std::min(limit, out.size()))
+                                 : sizeof buffer;
+    if (want == 0) {
+      return;
+    }
+    const ::ssize_t n = ::read(fd, buffer, want);
     if (n < 0) {
       if (errno == EINTR) {
         continue;
@@ -335,7 +343,7 @@ inline void read_at_most(int fd, const std::filesystem::path& file, std::size_t 
       return;
     }
     if (static_cast<std::size_t>(n) > limit - out.size()) {
-      throw FileError(file, 0, fmt::format("is larger than {} bytes", limit));
+      throw FileError(file, 0, fmt::format("holds more than {} bytes", limit));
     }
     out.append(buffer, static_cast<std::size_t>(n));
   }
@@ -349,7 +357,7 @@ inline std::string read_file(const std::filesystem::path& file, std::size_t max_
   detail::OpenedFile opened = detail::open_regular_file(file, max_bytes);
   std::string bytes;
   bytes.reserve(opened.size);
-  detail::read_at_most(opened.fd.get(), file, max_bytes, bytes);
+  detail::read_at_most(opened.fd.get(), file, max_bytes, bytes, false);
   return bytes;
 }
 

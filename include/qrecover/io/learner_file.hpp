@@ -116,6 +116,20 @@ void require_describes(const LearnerConfig& c, const TrainerT& trainer,
 }
 }  // namespace detail
 
+/// Why a table learnt under `config` could not be saved to a table file (too many actions or
+/// states, a name or setting the format cannot hold), or nothing. Check it before training, so
+/// that hours of training never end in a table that cannot be saved or loaded: the saver and
+/// the loader keep to the same rule (find_meta_problem).
+inline std::optional<std::string> learner_file_problem(const LearnerConfig& config) {
+  const TableMeta meta = learner_meta(config, 0);
+  if (const std::optional<MetaProblem> problem =
+          find_meta_problem(meta, meta.state_count, meta.action_count)) {
+    return fmt::format("config '{}' makes a table no table file can hold: {}",
+                       detail::excerpt(config.name), problem->cause);
+  }
+  return std::nullopt;
+}
+
 /// Whether `file` exists; an error while looking (e.g. permission denied) is thrown, never taken
 /// for "absent", so a table that cannot be read is never silently replaced by a fresh one.
 inline bool table_file_exists(const std::filesystem::path& file) {

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -30,9 +31,59 @@ public:
 
 inline constexpr std::string_view table_file_magic = "qrecover-qtable";
 inline constexpr int table_file_format_version = 1;
-/// Longer lines are refused before anything is parsed (room for ~40000 actions per row).
+/// Longer lines are refused before anything is parsed.
 inline constexpr std::size_t table_file_max_line_bytes = std::size_t{1} << 20;
 inline constexpr std::size_t table_file_max_bytes = std::size_t{1} << 30;
+
+// What a table may hold, so that every file the saver writes keeps to the loader's limits
+// whatever the values: the longest number the saver writes is 24 characters (a double in its
+// shortest round-trip form, e.g. -2.2250738585072014e-308; a count is at most 16 digits), so a
+// row of 40000 numbers fits in a line.
+inline constexpr std::size_t table_file_max_number_chars = 24;
+inline constexpr std::size_t table_file_max_actions = 40000;
+inline constexpr std::size_t table_file_max_bin_edges = 40000;
+/// Config name, library version, hyperparameter names and values.
+inline constexpr std::size_t table_file_max_text_chars = 256;
+inline constexpr std::size_t table_file_max_hyperparameters = 64;
+/// Training episodes and visit counts: 2^53, the largest integer every double holds exactly.
+/// Far beyond any training (2^53 steps at 100 Hz take 2.8 million years), so a counter read
+/// from a file never wraps when training goes on; a larger one was edited in.
+inline constexpr std::uint64_t table_file_max_count = std::uint64_t{1} << 53;
+/// The first 5 records (library_version, config, training_episodes, states, actions) must end
+/// within this many bytes: the loader sizes everything else from them.
+inline constexpr std::size_t table_file_header_bytes = std::size_t{64} << 10;
+
+/// The largest file a table of `states` x `actions` may be: 2 MiB (header, bin edges,
+/// hyperparameters, comments) + 80 bytes per action + 60 per state + 46 per entry (a value and
+/// a count with their blanks). The saver writes less; the rest is room for comments. Saturates
+/// instead of wrapping.
+inline std::uint64_t table_file_size_limit(std::uint64_t states, std::uint64_t actions) noexcept {
+  constexpr std::uint64_t max = ~std::uint64_t{0};
+  const auto mul = [](std::uint64_t a, std::uint64_t b) {
+    return a != 0 && b > max / a ? max : a * b;
+  };
+  const auto add = [](std::uint64_t a, std::uint64_t b) { return b > max - a ? max : a + b; };
+  return add(add(add(std::uint64_t{2} << 20, mul(80, actions)), mul(60, states)),
+             mul(46, mul(states, actions)));
+}
+
+/// Why a table of `states` x `actions` cannot be kept in a file, or nothing: too many actions
+/// for a row to fit in a line, or a file that could pass table_file_max_bytes.
+inline std::optional<std::string> table_size_problem(std::uint64_t states, std::uint64_t actions) {
+  if (actions > table_file_max_actions) {
+    return fmt::format(
+        "{} actions are more than a table file holds ({}: a row must fit in a "
+        "{}-byte line)",
+        actions, table_file_max_actions, table_file_max_line_bytes);
+  }
+  if (table_file_size_limit(states, actions) > table_file_max_bytes) {
+    return fmt::format(
+        "{} states x {} actions are more than a table file holds (its file could "
+        "reach {} bytes, the limit is {})",
+        states, actions, table_file_size_limit(states, actions), table_file_max_bytes);
+  }
+  return std::nullopt;
+}
 
 /// What a table means: enough to refuse a table learnt under another configuration.
 struct TableMeta {
@@ -80,7 +131,7 @@ inline std::string excerpt(std::string_view text, std::size_t max_chars = 40) {
 }
 
 inline bool is_valid_name(std::string_view name) {
-  if (name.empty()) {
+  if (name.empty() || name.size() > table_file_max_text_chars) {
     return false;
   }
   for (const char c : name) {
@@ -94,8 +145,11 @@ inline bool is_valid_name(std::string_view name) {
 }
 
 /// A value that survives the round trip through one line: printable ASCII, no surrounding
-/// blanks (they would be indistinguishable from the separator).
+/// blanks (they would be indistinguishable from the separator), at most 256 characters.
 inline bool is_valid_text_value(std::string_view value) {
+  if (value.size() > table_file_max_text_chars) {
+    return false;
+  }
   for (const char c : value) {
     const auto u = static_cast<unsigned char>(c);
     if (u < 0x20 || u >= 0x7f) {
@@ -108,7 +162,14 @@ inline bool is_valid_text_value(std::string_view value) {
 }  // namespace detail
 
 /// The part of a TableMeta that broke a rule; the loader turns it into a line of the file.
-enum class MetaField { config_name, counts, actions, bin_edges, hyperparameters };
+enum class MetaField {
+  config_name,
+  training_episodes,
+  counts,
+  actions,
+  bin_edges,
+  hyperparameters
+};
 
 struct MetaProblem {
   MetaField field;
@@ -123,8 +184,17 @@ inline std::optional<MetaProblem> find_meta_problem(const TableMeta& meta, std::
   if (meta.config_name.empty() || !detail::is_valid_text_value(meta.config_name)) {
     return MetaProblem{MetaField::config_name, 0,
                        fmt::format("config name '{}' must be non-empty printable ASCII without "
-                                   "surrounding blanks",
-                                   detail::excerpt(meta.config_name))};
+                                   "surrounding blanks, at most {} characters",
+                                   detail::excerpt(meta.config_name), table_file_max_text_chars)};
+  }
+  if (meta.training_episodes > table_file_max_count) {
+    return MetaProblem{MetaField::training_episodes, 0,
+                       fmt::format("training_episodes {} is larger than {} (2^53): no training "
+                                   "counts that far",
+                                   meta.training_episodes, table_file_max_count)};
+  }
+  if (std::optional<std::string> cause = table_size_problem(states, actions)) {
+    return MetaProblem{MetaField::counts, 0, std::move(*cause)};
   }
   if (meta.state_count != 0 && meta.state_count != states) {
     return MetaProblem{
@@ -149,6 +219,11 @@ inline std::optional<MetaProblem> find_meta_problem(const TableMeta& meta, std::
     }
   }
   const std::vector<double>& edges = meta.bin_edges_rad;
+  if (edges.size() > table_file_max_bin_edges) {
+    return MetaProblem{MetaField::bin_edges, 0,
+                       fmt::format("{} bin edges are more than a table file holds ({})",
+                                   edges.size(), table_file_max_bin_edges)};
+  }
   for (std::size_t i = 0; i < edges.size(); ++i) {
     if (!std::isfinite(edges[i])) {
       return MetaProblem{MetaField::bin_edges, i,
@@ -170,17 +245,22 @@ inline std::optional<MetaProblem> find_meta_problem(const TableMeta& meta, std::
   }
   for (std::size_t i = 0; i < meta.hyperparameters.size(); ++i) {
     const auto& [name, value] = meta.hyperparameters[i];
+    if (i == table_file_max_hyperparameters) {
+      return MetaProblem{
+          MetaField::hyperparameters, i,
+          fmt::format("more than {} hyperparameters", table_file_max_hyperparameters)};
+    }
     if (!detail::is_valid_name(name)) {
       return MetaProblem{MetaField::hyperparameters, i,
-                         fmt::format("hyperparameter name '{}' must be non-empty and use only "
-                                     "A-Z a-z 0-9 _ . -",
-                                     detail::excerpt(name))};
+                         fmt::format("hyperparameter name '{}' must be non-empty, at most {} "
+                                     "characters, and use only A-Z a-z 0-9 _ . -",
+                                     detail::excerpt(name), table_file_max_text_chars)};
     }
     if (!detail::is_valid_text_value(value)) {
       return MetaProblem{MetaField::hyperparameters, i,
                          fmt::format("hyperparameter {} = '{}' must be printable ASCII without "
-                                     "surrounding blanks",
-                                     name, detail::excerpt(value))};
+                                     "surrounding blanks, at most {} characters",
+                                     name, detail::excerpt(value), table_file_max_text_chars)};
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (meta.hyperparameters[j].first == name) {

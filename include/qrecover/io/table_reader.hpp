@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
@@ -53,25 +54,63 @@ inline bool is_scalar_key(std::string_view key) {
   return false;
 }
 
-inline void read_record(std::string_view text, std::size_t line, const std::filesystem::path& file,
-                        Records& records) {
+/// A record line cut into its key's words and its value: `KEY [ARGUMENT]: VALUE`, blanks
+/// (spaces and tabs) around each part not counting.
+struct RecordText {
+  std::string_view word;      ///< e.g. "q"
+  std::string_view argument;  ///< e.g. "3"; empty when the key is one word
+  std::string_view key;       ///< the whole key, for messages
+  std::string_view value;
+};
+
+inline RecordText split_record(std::string_view text, std::size_t line,
+                               const std::filesystem::path& file) {
   const std::size_t colon = text.find(':');
   if (colon == std::string_view::npos) {
     fail(file, line, fmt::format("expected 'key: value', found '{}'", excerpt(text)));
   }
-  const std::string_view key = text.substr(0, colon);
-  std::string_view value = text.substr(colon + 1);
-  if (!value.empty()) {
-    if (value.front() != ' ') {
-      fail(file, line, fmt::format("expected a space after '{}:'", excerpt(key)));
-    }
-    value.remove_prefix(1);
+  RecordText r;
+  r.key = trim_blanks(text.substr(0, colon));
+  const std::string_view rest = text.substr(colon + 1);
+  if (!rest.empty() && !is_blank(rest.front())) {
+    fail(file, line, fmt::format("expected a blank after '{}:'", excerpt(r.key)));
   }
-  const std::size_t space = key.find(' ');
-  const std::string_view word = key.substr(0, space);
-  const std::string_view argument =
-      space == std::string_view::npos ? std::string_view() : key.substr(space + 1);
+  r.value = trim_blanks(rest);
+  const std::vector<std::string_view> words = split_blanks(r.key);
+  if (words.empty() || words.size() > 2) {
+    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
+  }
+  r.word = words[0];
+  r.argument = words.size() == 2 ? words[1] : std::string_view();
+  return r;
+}
 
+/// A line that holds no record: empty, blanks only, or a comment ('#' after any blanks).
+inline bool is_comment_or_blank(std::string_view line) {
+  const std::string_view text = trim_blanks(line);
+  return text.empty() || text.front() == '#';
+}
+
+/// The first records of every table file, in this order: everything else is sized from them.
+inline constexpr std::string_view header_keys[] = {"library_version", "config", "training_episodes",
+                                                   "states", "actions"};
+
+/// Refuses a file whose `n`-th record (0-based) is not the header's `n`-th key.
+inline void check_header_record(std::size_t n, const RecordText& r, std::size_t line,
+                                const std::filesystem::path& file) {
+  if (n < std::size(header_keys) && (r.word != header_keys[n] || !r.argument.empty())) {
+    fail(file, line,
+         fmt::format("expected '{}: ...', found '{}': a table file starts with library_version, "
+                     "config, training_episodes, states and actions, in this order",
+                     header_keys[n], excerpt(r.key)));
+  }
+}
+
+inline void read_record(const RecordText& r, std::size_t line, const std::filesystem::path& file,
+                        Records& records) {
+  const std::string_view word = r.word;
+  const std::string_view argument = r.argument;
+  const std::string_view value = r.value;
   auto insert_unique = [&](auto& map, auto map_key, std::string_view shown_key) {
     const auto [it, inserted] = map.emplace(map_key, LineRecord{line, value});
     if (!inserted) {
@@ -89,20 +128,20 @@ inline void read_record(std::string_view text, std::size_t line, const std::file
 
   if (is_scalar_key(word)) {
     if (!argument.empty()) {
-      fail(file, line, fmt::format("unknown key '{}'", excerpt(key)));
+      fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
     }
-    insert_unique(records.scalars, word, key);
+    insert_unique(records.scalars, word, r.key);
   } else if (word == "hyperparameter") {  // the name is checked with the meta
-    insert_unique(records.hyperparameters, argument, key);
+    insert_unique(records.hyperparameters, argument, r.key);
     records.hyperparameter_order.emplace_back(argument, LineRecord{line, value});
   } else if (word == "action") {
-    insert_unique(records.actions, index_of("action"), key);
+    insert_unique(records.actions, index_of("action"), r.key);
   } else if (word == "q") {
-    insert_unique(records.q_rows, index_of("state"), key);
+    insert_unique(records.q_rows, index_of("state"), r.key);
   } else if (word == "visits") {
-    insert_unique(records.visit_rows, index_of("state"), key);
+    insert_unique(records.visit_rows, index_of("state"), r.key);
   } else {
-    fail(file, line, fmt::format("unknown key '{}'", excerpt(key)));
+    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
   }
 }
 
@@ -141,13 +180,14 @@ inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::u
 }
 
 /// The line of the record a meta problem comes from (0 when no one line is at fault).
-inline std::size_t line_of(const MetaProblem& problem, const Records& records,
-                           std::size_t config_line, std::size_t edges_line) {
+inline std::size_t line_of(const MetaProblem& problem, const Records& records) {
   switch (problem.field) {
     case MetaField::config_name:
-      return config_line;
+      return records.scalars.at("config").line;
+    case MetaField::training_episodes:
+      return records.scalars.at("training_episodes").line;
     case MetaField::bin_edges:
-      return edges_line;
+      return records.scalars.at("bin_edges_rad").line;
     case MetaField::actions:
       return records.actions.at(problem.index).line;
     case MetaField::hyperparameters:
@@ -156,6 +196,17 @@ inline std::size_t line_of(const MetaProblem& problem, const Records& records,
       break;
   }
   return 0;
+}
+
+/// Refuses a file larger than a table of its sizes can be (table_file_size_limit).
+inline void check_file_size(std::uint64_t bytes, std::uint64_t states, std::uint64_t actions,
+                            const std::filesystem::path& file) {
+  if (bytes > table_file_size_limit(states, actions)) {
+    fail(file, 0,
+         fmt::format("the file is {} bytes, more than a table of {} states x {} actions may take "
+                     "({} bytes, comments included)",
+                     bytes, states, actions, table_file_size_limit(states, actions)));
+  }
 }
 
 /// 1. The first line says what the file is; nothing else is read from a file that is not ours.
@@ -179,8 +230,10 @@ inline void check_first_line(std::string_view text, const std::filesystem::path&
     std::uint64_t version = 0;
     const char* const end = version_text.data() + version_text.size();
     const auto [ptr, ec] = std::from_chars(version_text.data(), end, version);
-    if (ec != std::errc() || ptr != end) {
-      fail(file, 1, fmt::format("format version '{}' is not an integer", excerpt(version_text)));
+    if (ec != std::errc() || ptr != end || (version_text.size() > 1 && version_text[0] == '0')) {
+      fail(file, 1,
+           fmt::format("format version '{}' is not an integer in plain decimal",
+                       excerpt(version_text)));
     }
     if (version != static_cast<std::uint64_t>(table_file_format_version)) {
       fail(file, 1,
@@ -290,12 +343,14 @@ inline std::size_t check_checksum(std::string_view text, const Lines& split,
 inline Records read_records(const std::vector<std::string_view>& lines, std::size_t crc_index,
                             const std::filesystem::path& file) {
   Records records;
+  std::size_t n = 0;
   for (std::size_t i = 1; i < crc_index; ++i) {
-    const std::string_view line = lines[i];
-    if (line.empty() || line.front() == '#') {
+    if (is_comment_or_blank(lines[i])) {
       continue;
     }
-    read_record(line, i + 1, file, records);
+    const RecordText r = split_record(lines[i], i + 1, file);
+    check_header_record(n++, r, i + 1, file);
+    read_record(r, i + 1, file, records);
   }
 
   return records;
@@ -315,8 +370,9 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
   meta.config_name = std::string(config_record.value);
   {
     const auto& r = require_scalar(records, "training_episodes", file);
-    meta.training_episodes =
-        static_cast<std::size_t>(parse_count(r.value, file, r.line, "training_episodes"));
+    // Its limit is a meta rule (find_meta_problem), shared with the saver.
+    meta.training_episodes = static_cast<std::size_t>(
+        parse_count(r.value, file, r.line, "training_episodes", ~std::uint64_t{0}));
   }
   const auto& states_record = require_scalar(records, "states", file);
   const std::uint64_t states = parse_count(states_record.value, file, states_record.line, "states");
@@ -357,7 +413,7 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
   }
   if (const std::optional<MetaProblem> problem =
           find_meta_problem(meta, meta.state_count, meta.action_count)) {
-    fail(file, line_of(*problem, records, config_record.line, edges_record.line), problem->cause);
+    fail(file, line_of(*problem, records), problem->cause);
   }
 
   return meta;
@@ -402,6 +458,45 @@ inline DynamicTable read_rows(const Records& records, const TableMeta& meta,
 
 }  // namespace detail
 
+namespace detail {
+
+/// The header's table sizes, read from the first bytes of a file (`prefix`, its complete lines
+/// only) with the same rules as the whole file; nullopt when the prefix ends first.
+struct HeaderSizes {
+  std::uint64_t states = 0;
+  std::uint64_t actions = 0;
+};
+
+inline std::optional<HeaderSizes> header_sizes(std::string_view prefix,
+                                               const std::filesystem::path& file) {
+  check_first_line(prefix, file);
+  const std::size_t last_newline = prefix.rfind('\n');
+  if (last_newline == std::string_view::npos) {
+    return std::nullopt;
+  }
+  const Lines split = split_lines(prefix.substr(0, last_newline + 1), file);
+  HeaderSizes sizes;
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < split.lines.size(); ++i) {
+    const std::string_view line = split.lines[i];
+    if (is_comment_or_blank(line) || line.substr(0, 6) == "crc32:") {
+      continue;  // a short file's checksum line: the whole-file check reports it
+    }
+    const RecordText r = split_record(line, i + 1, file);
+    check_header_record(n, r, i + 1, file);
+    if (n == 3) {
+      sizes.states = parse_count(r.value, file, i + 1, "states");
+    } else if (n == 4) {
+      sizes.actions = parse_count(r.value, file, i + 1, "actions");
+      return sizes;
+    }
+    ++n;
+  }
+  return std::nullopt;
+}
+
+}  // namespace detail
+
 /// Parses and validates a whole table file held in memory; `file` only names it in errors.
 inline LoadedTable parse_table(std::string_view text, const std::filesystem::path& file) {
   detail::check_first_line(text, file);
@@ -409,16 +504,53 @@ inline LoadedTable parse_table(std::string_view text, const std::filesystem::pat
   const std::size_t crc_index = detail::check_checksum(text, lines, file);
   const detail::Records records = detail::read_records(lines.lines, crc_index, file);
   TableMeta meta = detail::read_meta(records, file);
+  detail::check_file_size(text.size(), meta.state_count, meta.action_count, file);
   DynamicTable table = detail::read_rows(records, meta, file);
   return LoadedTable{std::move(meta), std::move(table)};
 }
 
 /// Reads and validates a table file. Throws TableFileError naming the file, the line and the
-/// cause; the file is only read.
+/// cause; the file is only read. Memory stays bounded by what the header's sizes allow: the
+/// file must be a regular file (a FIFO or a device is refused before reading), and only its
+/// first 64 KiB are read before its size is held against table_file_size_limit(states,
+/// actions) (a file whose header cannot be read there is held against the smallest table's).
 inline LoadedTable load_table(const std::filesystem::path& file) {
   std::string text;
   try {
-    text = read_file(file, table_file_max_bytes);
+    detail::OpenedFile opened = detail::open_regular_file(file, table_file_max_bytes);
+    detail::read_at_most(opened.fd.get(), file, std::min(opened.size, table_file_header_bytes),
+                         text, true);
+    // A file whose header cannot be read here is held against the smallest table: read whole
+    // only when it is that small, so that parse_table names its first fault (a damaged file
+    // as damaged).
+    std::optional<TableFileError> header_problem;
+    detail::HeaderSizes bound{1, 1};
+    try {
+      if (const std::optional<detail::HeaderSizes> sizes = detail::header_sizes(text, file)) {
+        if (const std::optional<std::string> problem =
+                table_size_problem(sizes->states, sizes->actions)) {
+          detail::fail(file, 0, *problem);
+        }
+        bound = *sizes;
+      } else if (opened.size > text.size()) {
+        detail::fail(file, 0,
+                     fmt::format("no header (library_version, config, training_episodes, states, "
+                                 "actions) in the first {} bytes",
+                                 text.size()));
+      }
+    } catch (const TableFileError& e) {
+      header_problem.emplace(e);
+    }
+    if (opened.size > table_file_size_limit(bound.states, bound.actions)) {
+      if (header_problem) {
+        throw *header_problem;
+      }
+      detail::check_file_size(opened.size, bound.states, bound.actions, file);
+    }
+    text.reserve(opened.size);
+    detail::read_at_most(opened.fd.get(), file, opened.size, text, false);
+  } catch (const TableFileError&) {
+    throw;
   } catch (const FileError& e) {
     throw TableFileError(e.file(), e.line(), e.cause());
   }

@@ -30,9 +30,7 @@ std::string format_table(const TableMeta& meta, const Table& table,
   const std::size_t states = table.states();
   const std::size_t actions = table.actions();
   if (const std::optional<MetaProblem> problem = find_meta_problem(meta, states, actions)) {
-    detail::fail(
-        file, 0,
-        fmt::format("refusing to save: {}; the existing file is unchanged", problem->cause));
+    detail::fail(file, 0, fmt::format("refusing to save: {}; nothing was written", problem->cause));
   }
 
   // Literal format strings at every call: fmt checks them at compile time (C++20 requires it).
@@ -67,8 +65,8 @@ std::string format_table(const TableMeta& meta, const Table& table,
       const double v = table.value(s, a);
       if (!std::isfinite(v)) {
         detail::fail(file, 0,
-                     fmt::format("refusing to save: Q({}, {}) = {} is not finite; the existing "
-                                 "file is unchanged",
+                     fmt::format("refusing to save: Q({}, {}) = {} is not finite; nothing was "
+                                 "written",
                                  s, a, v));
       }
       fmt::format_to(out, " {}", v);
@@ -79,7 +77,14 @@ std::string format_table(const TableMeta& meta, const Table& table,
   for (std::size_t s = 0; s < states; ++s) {
     fmt::format_to(out, "visits {}:", s);
     for (std::size_t a = 0; a < actions; ++a) {
-      fmt::format_to(out, " {}", table.visits(s, a));
+      const std::uint64_t n = table.visits(s, a);
+      if (n > table_file_max_count) {  // the loader's limit: never write what it refuses
+        detail::fail(file, 0,
+                     fmt::format("refusing to save: visit count ({}, {}) = {} is larger than {} "
+                                 "(2^53); nothing was written",
+                                 s, a, n, table_file_max_count));
+      }
+      fmt::format_to(out, " {}", n);
     }
     fmt::format_to(out, "\n");
   }
