@@ -146,6 +146,78 @@ case_7() {
   [[ -p "$work/table.fifo" ]] || fail "7: the FIFO was replaced"
 }
 
+# ---- 9. numbers and lists in flags ----
+case_9() {
+  local bad=(
+    "--episodes|train --episodes -18446744073709551614"
+    "--seed|train --seed -1"
+    "--seed|train --seed 18446744073709551616"
+    "--seed|train --seed 0x10"
+    "--episodes|train --episodes 010"
+    "--episodes|train --episodes 0x10"
+    "--max-steps|train --max-steps +5"
+    "--seeds|experiment --seeds -1"
+    "--threads|experiment --threads 4294967297"
+    "--actions-deg-s|train --actions-deg-s 5,5,5"
+    "--actions-deg-s|train --actions-deg-s 1,,2"
+    "--actions-deg-s|train --actions-deg-s 1,2,"
+    "--bin-edges-deg|train --bin-edges-deg ,1"
+    "--bias-deg-s|train --bias-deg-s 0x1p3"
+  )
+  local entry
+  for entry in "${bad[@]}"; do
+    # shellcheck disable=SC2086
+    run_refused "9 ${entry#*|}" "${entry%%|*}" ${entry#*|} || true
+  done
+  run_refused "9 --seed ''" "--seed" train --seed ""
+  run_refused "9 --qtable ''" "--qtable" train --qtable ""
+  run_refused "9 --trajectory-csv ''" "--trajectory-csv" train --trajectory-csv ""
+  # A subnormal is a number; the largest seed is a seed.
+  train_quick --bias-deg-s 1e-320 >/dev/null 2>"$work/err" ||
+    fail "9: --bias-deg-s 1e-320 refused: $(cat "$work/err")"
+  local a
+  a="$("$sim" train --config basic --episodes 1 --quiet --seed 18446744073709551615 | tail -n 1)"
+  [[ -n "$a" ]] || fail "9: --seed 18446744073709551615 failed"
+  echo "ok   9: 1e-320 accepted, seeds up to 2^64-1 run"
+}
+
+# ---- 10. a counter at 2^64 - 1 in a table: refused, never wrapped ----
+case_10() {
+  local table="$work/counter.qtable"
+  cp "$good" "$table"
+  python3 - "$table" <<'PY'
+import re, sys, zlib
+path = sys.argv[1]
+text = open(path).read()
+text = re.sub(r"training_episodes: \d+", "training_episodes: 18446744073709551615", text)
+body = text[: text.rindex("crc32: ")]
+open(path, "w").write(body + "crc32: %08x\n" % zlib.crc32(body.encode()))
+PY
+  local before
+  before="$(sum "$table")"
+  run_refused "10 training_episodes 2^64-1" "too large" train --config basic --episodes 2 \
+    --qtable "$table" && { grep -qF "$table" "$work/err" || fail "10: the error does not name $table"; }
+  [[ "$before" == "$(sum "$table")" ]] || fail "10: the table was modified"
+}
+
+# ---- 5. a table no file can hold is refused before training ----
+# (One argument holds at most 128 KiB, fewer than 40001 distinct turn rates, so the list must
+# come as several arguments, as it could before: now refused before anything is trained. The
+# rule itself, 40000 actions at most, is tested on the library: reliability.table_limits.)
+case_5() {
+  local chunks=()
+  local i
+  for ((i = 0; i < 4; i++)); do
+    chunks+=("$(python3 -c "print(','.join(str(v / 100) for v in range($i * 14000 - 28000, $i * 14000 - 14000)))")")
+  done
+  local start=$SECONDS
+  run_refused "5 56000 actions in 4 arguments" "arguments were not expected" \
+    train --config basic --episodes 1 --qtable "$work/wide.qtable" --actions-deg-s "${chunks[@]}" ||
+    true
+  ((SECONDS - start < 5)) || fail "5: refused only after $((SECONDS - start)) s (after training?)"
+  [[ ! -e "$work/wide.qtable" ]] || fail "5: a table was written"
+}
+
 # ---- 4. two trainers on one table: the second refuses, naming the file and the holder ----
 case_4() {
   local table="$work/locked.qtable"
@@ -177,7 +249,7 @@ case_4() {
 
 cases=("$@")
 if [[ ${#cases[@]} -eq 0 ]]; then
-  cases=(1 2 3 4 7)
+  cases=(1 2 3 4 5 7 9 10)
 fi
 for c in "${cases[@]}"; do
   "case_$c"

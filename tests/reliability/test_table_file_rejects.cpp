@@ -334,7 +334,8 @@ TEST_CASE("visit counts must be non-negative integers") {
                   "is too large");
   expect_rejected(edit_line(text, "training_episodes:", "training_episodes: 18446744073709551615"),
                   line_of(text, "training_episodes:"),
-                  "training_episodes 18446744073709551615 is larger than 9007199254740992");
+                  "training_episodes: '18446744073709551615' is too large (at most "
+                  "9007199254740992)");
   const auto loaded = qrecover::io::parse_table(
       edit_line(text, "visits 4:", "visits 4: 9007199254740992 1 2"), file_name);
   CHECK(loaded.table.visits(4, 0) == qrecover::io::table_file_max_count);

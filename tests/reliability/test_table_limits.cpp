@@ -197,22 +197,22 @@ TEST_CASE("a header declaring an impossible table is refused without reading the
   CHECK_THROWS_WITH(qrecover::io::load_table(flipped), Catch::Contains("checksum mismatch"));
 }
 
-TEST_CASE("counters read from a file stop at 2^53, so training never wraps them (10)") {
+TEST_CASE("counters in a file stop at 2^53, so training never wraps them (10)") {
   const std::string text = valid_text();
   expect_refused(edited(text, "training_episodes: 120", "training_episodes: 18446744073709551615"),
-                 "training_episodes 18446744073709551615 is larger than 9007199254740992");
+                 "training_episodes: '18446744073709551615' is too large (at most "
+                 "9007199254740992)");
   expect_refused(edited(text, "visits 1: 100", "visits 1: 18446744073709551615"),
                  "visit count (1, 0): '18446744073709551615' is too large (at most "
                  "9007199254740992)");
-  // The saver keeps to the same limit.
+  // The saver saturates at the same limit: what it writes loads.
   qrecover::io::DynamicTable table(6, 3);
-  table.set_visits(2, 1, qrecover::io::table_file_max_count + 1);
-  CHECK_THROWS_WITH(qrecover::io::format_table(qrecover::testing::example_meta(2, 3), table),
-                    Catch::Contains("visit count (2, 1) = 9007199254740993 is larger than"));
+  table.set_visits(2, 1, ~std::uint64_t{0});
   auto meta = qrecover::testing::example_meta(2, 3);
-  meta.training_episodes = qrecover::io::table_file_max_count + 1;
-  CHECK_THROWS_WITH(qrecover::io::format_table(meta, qrecover::io::DynamicTable(6, 3)),
-                    Catch::Contains("training_episodes 9007199254740993 is larger than"));
+  meta.training_episodes = ~std::size_t{0};
+  const auto loaded = qrecover::io::parse_table(qrecover::io::format_table(meta, table), file_name);
+  CHECK(loaded.table.visits(2, 1) == qrecover::io::table_file_max_count);
+  CHECK(loaded.meta.training_episodes == qrecover::io::table_file_max_count);
 }
 
 TEST_CASE("the loader refuses bytes the saver never writes (11)") {

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -54,14 +55,15 @@ int main(int argc, char** argv) {
       "cross-track, pass, learned?)");
   train_cmd->add_option("--config", train.config, config_help())->capture_default_str();
   train_cmd->add_option("--episodes", train.episodes, "Training episodes to run")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}))
+      ->check(count_in(1, 10000000))
       ->capture_default_str();
   train_cmd->add_option("--seed", train.seed, "Seeds every random choice (robot and learner)")
+      ->check(count_in(0, UINT64_MAX))
       ->capture_default_str();
   train_cmd
       ->add_option("--eval-every", train.eval_every,
                    "A greedy evaluation after every this many training episodes (0: never)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+      ->check(count_in(0, 1000000))
       ->capture_default_str();
   train_cmd->add_flag("--eval-untrained", train.eval_untrained,
                       "Also run a greedy evaluation before the first training episode");
@@ -95,25 +97,26 @@ int main(int argc, char** argv) {
                    config_help() + "; repeat for several [default: basic and optimized]")
       ->take_all();
   experiment_cmd->add_option("--seeds", experiment.seeds, "Seeds (independent runs) per config")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))
+      ->check(count_in(1, 100000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--max-episodes", experiment.max_episodes,
                    "Training episodes per run (every run trains this many)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->check(count_in(1, 1000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--eval-every", experiment.eval_every,
                    "A greedy evaluation after every this many training episodes (and after the "
                    "last)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->check(count_in(1, 1000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--seed", experiment.base_seed,
                    "Base seed; run i uses seeds derived from (base, i), whatever the threads")
+      ->check(count_in(0, UINT64_MAX))
       ->capture_default_str();
   experiment_cmd->add_option("--threads", experiment.threads, "Worker threads (0: every core)")
-      ->check(CLI::Range(0U, 1024U))
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   experiment_cmd->add_flag("--json", experiment_flags.json,
                            "Print exactly one JSON object on stdout instead of the table");

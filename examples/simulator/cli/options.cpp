@@ -5,10 +5,14 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace qrecover::sim::cli {
 
@@ -75,28 +79,99 @@ LearnerConfig named_learner_or_throw(const std::string& name) {
   }
 }
 
+namespace {
+
+/// What is wrong with `text` as a number in the range, or "" when nothing is.
+std::string number_problem(const std::string& text, double lo, double hi, bool lo_open,
+                           bool hi_open, double* value = nullptr) {
+  double v = 0.0;
+  const char* const end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (ec == std::errc::result_out_of_range) {
+    return fmt::format("'{}' is out of the range of a double", text);
+  }
+  if (ec != std::errc() || ptr != end) {
+    return fmt::format("'{}' is not a number", text);
+  }
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  if (!ok) {
+    return fmt::format("value {} must be a finite number in {}", text,
+                       bound_text(lo, hi, lo_open, hi_open));
+  }
+  if (value != nullptr) {
+    *value = v;
+  }
+  return std::string();
+}
+
+/// A comma list of numbers: no empty item, no trailing comma, each item a number in the range.
+std::vector<double> number_list(const std::string& text, const char* flag, double lo, double hi,
+                                bool lo_open, bool hi_open) {
+  if (text.empty()) {
+    throw CLI::ValidationError(flag, "needs a comma list of numbers, not an empty one");
+  }
+  std::vector<double> values;
+  std::size_t start = 0;
+  for (std::size_t item = 1;; ++item) {
+    const std::size_t comma = text.find(',', start);
+    const std::string word = text.substr(start, comma == std::string::npos ? comma : comma - start);
+    if (word.empty()) {
+      throw CLI::ValidationError(
+          flag, fmt::format("item {} of '{}' is empty{}", item, text,
+                            comma == std::string::npos ? " (a trailing comma)" : ""));
+    }
+    double value = 0.0;
+    if (const std::string problem = number_problem(word, lo, hi, lo_open, hi_open, &value);
+        !problem.empty()) {
+      throw CLI::ValidationError(flag, fmt::format("item {}: {}", item, problem));
+    }
+    values.push_back(value);
+    if (comma == std::string::npos) {
+      return values;
+    }
+    start = comma + 1;
+  }
+}
+
+void require_unique(const std::vector<double>& values, const char* flag) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[i] == values[j]) {
+        throw CLI::ValidationError(
+            flag, fmt::format("item {} ({}) repeats item {}: every value must differ", i + 1,
+                              values[i], j + 1));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 CLI::Validator number_in(double lo, double hi, bool lo_open, bool hi_open) {
-  const std::string range = bound_text(lo, hi, lo_open, hi_open);
+  return CLI::Validator(
+      [=](std::string& text) { return number_problem(text, lo, hi, lo_open, hi_open); },
+      "NUMBER in " + bound_text(lo, hi, lo_open, hi_open));
+}
+
+CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi) {
   return CLI::Validator(
       [=](std::string& text) -> std::string {
-        std::size_t used = 0;
-        double v = 0.0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          return fmt::format("'{}' is not a number", text);
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || (text.size() > 1 && text[0] == '0')) {
+          return fmt::format(
+              "'{}' is not a whole number in plain decimal (digits only, no sign "
+              "or leading zero)",
+              text);
         }
-        if (used != text.size()) {
-          return fmt::format("'{}' is not a number", text);
-        }
-        const bool ok =
-            std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-        if (!ok) {
-          return fmt::format("value {} must be a finite number in {}", text, range);
+        std::uint64_t v = 0;
+        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (ec != std::errc() || v < lo || v > hi) {
+          return fmt::format("value {} must be a whole number in [{}, {}]", text, lo, hi);
         }
         return std::string();
       },
-      "NUMBER in " + range);
+      fmt::format("INTEGER in [{}, {}]", lo, hi));
 }
 
 void ScenarioFlags::add_to(CLI::App& app) {
@@ -124,7 +199,7 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->capture_default_str()
       ->group(damage);
   app.add_option("--latency-steps", s.latency_steps, "Commands act this many control periods late")
-      ->check(CLI::Range(std::size_t{0}, DamageParams::max_latency_steps))
+      ->check(count_in(0, DamageParams::max_latency_steps))
       ->capture_default_str()
       ->group(damage);
   app.add_option("--turn-noise-deg-s", s.turn_noise_deg_s,
@@ -140,7 +215,7 @@ void ScenarioFlags::add_to(CLI::App& app) {
   change_at_opt_ = app.add_option("--change-at-episode", change_at_,
                                   "The damage changes after this many training episodes "
                                   "(re-adaptation; needs --bias-after-deg-s)")
-                       ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+                       ->check(count_in(0, 1000000))
                        ->group(damage);
   bias_after_opt_ = app.add_option("--bias-after-deg-s", s.bias_after_deg_s,
                                    "Turn-rate bias after --change-at-episode (deg/s)")
@@ -164,7 +239,7 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->group(robot);
   app.add_option("--max-steps", s.max_steps,
                  "Decisions before an episode is cut (0: three times the nominal steps)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}))
+      ->check(count_in(0, 10000000))
       ->capture_default_str()
       ->group(robot);
   app.add_flag("--random-start", s.random_start,
@@ -210,17 +285,14 @@ void ScenarioFlags::check() {
 
 void LearnerFlags::add_to(CLI::App& app) {
   const char* g = "Learner (overrides the named configuration)";
-  bins_opt_ = app.add_option("--bin-edges-deg", bin_edges_deg_,
-                             "Combined-angle bin edges, comma list (deg, increasing); n edges "
-                             "make n + 1 states [default -20,-15,-10,-5,0,5,10,15,20]")
-                  ->delimiter(',')
-                  ->check(number_in(-180, 180, true, true))
+  bins_opt_ = app.add_option("--bin-edges-deg", bin_edges_text_,
+                             "Combined-angle bin edges, comma list (deg, increasing, each in "
+                             "(-180, 180)); n edges make n + 1 states [default "
+                             "-20,-15,-10,-5,0,5,10,15,20]")
                   ->group(g);
-  actions_opt_ = app.add_option("--actions-deg-s", actions_deg_s_,
-                                "Turn rates to choose from, comma list (deg/s) "
-                                "[default -50,-25,-15,-5,0,5,15,25,50]")
-                     ->delimiter(',')
-                     ->check(number_in(-1000, 1000))
+  actions_opt_ = app.add_option("--actions-deg-s", actions_text_,
+                                "Turn rates to choose from, comma list (deg/s, all different, each "
+                                "in [-1000, 1000]) [default -50,-25,-15,-5,0,5,15,25,50]")
                      ->group(g);
   lookahead_opt_ = app.add_option("--lookahead", lookahead_,
                                   "Look-ahead distance of the combined angle (m) [default 0.5]")
@@ -250,7 +322,7 @@ void LearnerFlags::add_to(CLI::App& app) {
                         ->group(g);
   alpha_every_opt_ = app.add_option("--alpha-every", alpha_every_,
                                     "Episode decay: one step every this many training episodes")
-                         ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+                         ->check(count_in(1, 1000000))
                          ->group(g);
   omega_opt_ = app.add_option("--omega", omega_,
                               "Visit-count rate: alpha = 1 / (1 + n)^omega (selects --rate "
@@ -265,7 +337,7 @@ void LearnerFlags::add_to(CLI::App& app) {
   recovery_opt_ = app.add_option("--recovery-steps", recovery_steps_,
                                  "Recovery guard: steer back after this many consecutive steps "
                                  "in an extreme bin [default 3]")
-                      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+                      ->check(count_in(0, 1000000))
                       ->group(g);
   // The help text is set apart: as C++20, add_flag(name, "literal") is ambiguous in CLI11 2.1
   // (a char array is constructible from an integer there, so the flag-with-default overload fits).
@@ -292,9 +364,14 @@ void LearnerFlags::add_to(CLI::App& app) {
           ->group(g);
 }
 
-void LearnerFlags::check() const {
+void LearnerFlags::check() {
   if (bins_opt_->count() > 0) {
+    bin_edges_deg_ = number_list(bin_edges_text_, "--bin-edges-deg", -180, 180, true, true);
     require_increasing(bin_edges_deg_, "--bin-edges-deg");
+  }
+  if (actions_opt_->count() > 0) {
+    actions_deg_s_ = number_list(actions_text_, "--actions-deg-s", -1000, 1000, false, false);
+    require_unique(actions_deg_s_, "--actions-deg-s");
   }
   const bool constant = alpha_opt_->count() > 0;
   const bool decay = alpha_start_opt_->count() + alpha_end_opt_->count() +

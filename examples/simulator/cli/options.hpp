@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,10 +39,12 @@ public:
   void add_to(CLI::App& app);
   /// The named configuration with every given flag applied and speed set from the scenario.
   LearnerConfig apply(LearnerConfig base, const Scenario& scenario) const;
-  /// Cross-flag checks; throws CLI::ValidationError naming the flag.
-  void check() const;
+  /// Reads the comma lists and makes the cross-flag checks; throws CLI::ValidationError naming
+  /// the flag.
+  void check();
 
 private:
+  std::string bin_edges_text_, actions_text_;  ///< comma lists, read by check()
   std::vector<double> bin_edges_deg_, actions_deg_s_;
   double lookahead_ = 0.5, alpha_ = 0.1, alpha_start_ = 0.5, alpha_end_ = 0.1, alpha_step_ = 0.1;
   std::size_t alpha_every_ = 1;
@@ -89,7 +92,12 @@ struct NamedFile {
 /// path, a hard link, a symbolic link): one output would destroy the other.
 void require_distinct_files(const std::vector<NamedFile>& files);
 
-/// A finite number in a range; `lo_open`/`hi_open` exclude the bound.
+/// A finite number in a range, in decimal (a subnormal like 1e-320 is a number; hex, inf and
+/// nan are not); `lo_open`/`hi_open` exclude the bound.
 CLI::Validator number_in(double lo, double hi, bool lo_open = false, bool hi_open = false);
+
+/// A whole number in [lo, hi] in plain decimal: digits only, no sign, no leading zero, not
+/// empty. CLI11 alone would read '-1' as 2^64 - 1, '0x10' as 16 and '010' as 8.
+CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi);
 
 }  // namespace qrecover::sim::cli

@@ -45,9 +45,10 @@ inline constexpr std::size_t table_file_max_bin_edges = 40000;
 /// Config name, library version, hyperparameter names and values.
 inline constexpr std::size_t table_file_max_text_chars = 256;
 inline constexpr std::size_t table_file_max_hyperparameters = 64;
-/// Training episodes and visit counts: 2^53, the largest integer every double holds exactly.
-/// Far beyond any training (2^53 steps at 100 Hz take 2.8 million years), so a counter read
-/// from a file never wraps when training goes on; a larger one was edited in.
+/// Training episodes and visit counts in a file: at most 2^53, the largest integer every double
+/// holds exactly, and far beyond any training (2^53 steps at 100 Hz take 2.8 million years). The
+/// loader refuses more (it was edited in), so a counter read from a file never wraps when
+/// training goes on; the saver writes a larger one as 2^53 (saturates).
 inline constexpr std::uint64_t table_file_max_count = std::uint64_t{1} << 53;
 /// The first 5 records (library_version, config, training_episodes, states, actions) must end
 /// within this many bytes: the loader sizes everything else from them.
@@ -162,14 +163,7 @@ inline bool is_valid_text_value(std::string_view value) {
 }  // namespace detail
 
 /// The part of a TableMeta that broke a rule; the loader turns it into a line of the file.
-enum class MetaField {
-  config_name,
-  training_episodes,
-  counts,
-  actions,
-  bin_edges,
-  hyperparameters
-};
+enum class MetaField { config_name, counts, actions, bin_edges, hyperparameters };
 
 struct MetaProblem {
   MetaField field;
@@ -186,12 +180,6 @@ inline std::optional<MetaProblem> find_meta_problem(const TableMeta& meta, std::
                        fmt::format("config name '{}' must be non-empty printable ASCII without "
                                    "surrounding blanks, at most {} characters",
                                    detail::excerpt(meta.config_name), table_file_max_text_chars)};
-  }
-  if (meta.training_episodes > table_file_max_count) {
-    return MetaProblem{MetaField::training_episodes, 0,
-                       fmt::format("training_episodes {} is larger than {} (2^53): no training "
-                                   "counts that far",
-                                   meta.training_episodes, table_file_max_count)};
   }
   if (std::optional<std::string> cause = table_size_problem(states, actions)) {
     return MetaProblem{MetaField::counts, 0, std::move(*cause)};

@@ -184,8 +184,6 @@ inline std::size_t line_of(const MetaProblem& problem, const Records& records) {
   switch (problem.field) {
     case MetaField::config_name:
       return records.scalars.at("config").line;
-    case MetaField::training_episodes:
-      return records.scalars.at("training_episodes").line;
     case MetaField::bin_edges:
       return records.scalars.at("bin_edges_rad").line;
     case MetaField::actions:
@@ -370,9 +368,8 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
   meta.config_name = std::string(config_record.value);
   {
     const auto& r = require_scalar(records, "training_episodes", file);
-    // Its limit is a meta rule (find_meta_problem), shared with the saver.
-    meta.training_episodes = static_cast<std::size_t>(
-        parse_count(r.value, file, r.line, "training_episodes", ~std::uint64_t{0}));
+    meta.training_episodes =
+        static_cast<std::size_t>(parse_count(r.value, file, r.line, "training_episodes"));
   }
   const auto& states_record = require_scalar(records, "states", file);
   const std::uint64_t states = parse_count(states_record.value, file, states_record.line, "states");

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -42,7 +43,8 @@ std::string format_table(const TableMeta& meta, const Table& table,
                  "before it):\n# see docs/reliability.md, \"Recovering a table by hand\".\n");
   fmt::format_to(out, "library_version: {}\n", version_string);
   fmt::format_to(out, "config: {}\n", meta.config_name);
-  fmt::format_to(out, "training_episodes: {}\n", meta.training_episodes);
+  fmt::format_to(out, "training_episodes: {}\n",
+                 std::min<std::uint64_t>(meta.training_episodes, table_file_max_count));
   fmt::format_to(out, "states: {}\n", states);
   fmt::format_to(out, "actions: {}\n", actions);
   for (const auto& [name, value] : meta.hyperparameters) {
@@ -77,13 +79,8 @@ std::string format_table(const TableMeta& meta, const Table& table,
   for (std::size_t s = 0; s < states; ++s) {
     fmt::format_to(out, "visits {}:", s);
     for (std::size_t a = 0; a < actions; ++a) {
-      const std::uint64_t n = table.visits(s, a);
-      if (n > table_file_max_count) {  // the loader's limit: never write what it refuses
-        detail::fail(file, 0,
-                     fmt::format("refusing to save: visit count ({}, {}) = {} is larger than {} "
-                                 "(2^53); nothing was written",
-                                 s, a, n, table_file_max_count));
-      }
+      // Saturates at the loader's limit (no training gets there).
+      const std::uint64_t n = std::min<std::uint64_t>(table.visits(s, a), table_file_max_count);
       fmt::format_to(out, " {}", n);
     }
     fmt::format_to(out, "\n");
