@@ -218,6 +218,67 @@ case_5() {
   [[ ! -e "$work/wide.qtable" ]] || fail "5: a table was written"
 }
 
+# ---- 12. resuming with other hyperparameters says so ----
+case_12() {
+  local table="$work/notes.qtable"
+  cp "$good" "$table"
+  train_quick --qtable "$table" --gamma 0.9 --explorer least-visited >"$work/out" 2>&1 ||
+    fail "12: train failed: $(cat "$work/out")"
+  grep -qF "note: hyperparameter gamma was 0 in the file, is 0.9 now" "$work/out" ||
+    fail "12: no note about gamma: $(head -c 400 "$work/out")"
+  grep -qF "note: hyperparameter explorer was random in the file, is least-visited now" \
+    "$work/out" || fail "12: no note about the explorer"
+  echo "ok   12: $(grep -c '^note:' "$work/out") notes printed"
+}
+
+# ---- 13. outputs checked before training ----
+case_13() {
+  local long
+  long="$work/$(printf 'n%.0s' {1..300}).csv"
+  local start=$SECONDS
+  run_refused "13 over-long --trajectory-csv" "File name too long" \
+    train --config basic --episodes 100000 --trajectory-csv "$long" &&
+    { grep -qF -- "--trajectory-csv" "$work/err" || fail "13: the flag is not named"; }
+  ((SECONDS - start < 5)) || fail "13: refused only after $((SECONDS - start)) s"
+  # A name near the limit is fine: its temporaries are cut to fit.
+  train_quick --qtable "$work/$(printf 'n%.0s' {1..240}).qtable" >/dev/null ||
+    fail "13: a 247-byte table name failed"
+  if [[ $(id -u) -eq 0 ]] && mkdir -p "$work/full" && mount -t tmpfs -o size=64k tmpfs "$work/full" 2>/dev/null; then
+    head -c 60000 /dev/zero >"$work/full/filler" 2>/dev/null || true
+    start=$SECONDS
+    run_refused "13 --qtable on a full disk" "No space left on device" \
+      train --config basic --episodes 100000 --qtable "$work/full/robot.qtable" &&
+      { grep -qF "nothing was written" "$work/err" ||
+        fail "13: a missing file is not said to be untouched correctly: $(cat "$work/err")"; }
+    grep -qF "existing file is unchanged" "$work/err" &&
+      fail "13: 'the existing file is unchanged' said of a file that did not exist"
+    ((SECONDS - start < 5)) || fail "13: the full disk was found only after $((SECONDS - start)) s"
+    run_refused "13 --trajectory-csv on a full disk" "No space left on device" \
+      train --config basic --episodes 100000 --trajectory-csv "$work/full/t.csv"
+    umount "$work/full"
+  else
+    echo "note: mounting a small tmpfs needs root; the full-disk check is skipped"
+  fi
+}
+
+# ---- 14. temporaries left by killed saves are removed under the lock ----
+case_14() {
+  local table="$work/stale.qtable"
+  cp "$good" "$table"
+  sleep 30 &
+  local dead=$!
+  kill -KILL "$dead"
+  wait "$dead" 2>/dev/null || true
+  printf 'partial' >"$work/.stale.qtable.tmp.$dead.0"
+  printf 'partial' >"$work/.stale.qtable.tmp.$$.0"  # a live pid: left alone
+  train_quick --qtable "$table" >"$work/out" 2>&1 || fail "14: train failed: $(cat "$work/out")"
+  [[ ! -e "$work/.stale.qtable.tmp.$dead.0" ]] || fail "14: the stale temporary is still there"
+  [[ -e "$work/.stale.qtable.tmp.$$.0" ]] || fail "14: a live process's temporary was removed"
+  grep -qF "removed $work/.stale.qtable.tmp.$dead.0" "$work/out" ||
+    fail "14: the removal is not reported: $(head -c 300 "$work/out")"
+  echo "ok   14: $(grep '^removed' "$work/out")"
+}
+
 # ---- 4. two trainers on one table: the second refuses, naming the file and the holder ----
 case_4() {
   local table="$work/locked.qtable"
@@ -249,7 +310,7 @@ case_4() {
 
 cases=("$@")
 if [[ ${#cases[@]} -eq 0 ]]; then
-  cases=(1 2 3 4 5 7 9 10)
+  cases=(1 2 3 4 5 7 9 10 12 13 14)
 fi
 for c in "${cases[@]}"; do
   "case_$c"

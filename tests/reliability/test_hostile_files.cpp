@@ -181,3 +181,42 @@ TEST_CASE("same_file sees one file behind a path, a hard link and a symbolic lin
   CHECK_FALSE(qrecover::io::same_file(dir / "new.csv", dir / "new2.csv"));
   CHECK_FALSE(qrecover::io::same_file(dir / "new.csv", a));
 }
+
+TEST_CASE("outputs are probed before the work: folder, disk and name (item 13)") {
+  ScratchDir dir;
+  // A name near the 255-byte limit: its temporaries still fit (the name is cut in them).
+  const auto long_name = dir / (std::string(240, 'n') + ".qtable");
+  CHECK_NOTHROW(qrecover::io::probe_output(long_name, false, 4096));
+  qrecover::io::save_table(long_name, small_meta(), small_table());
+  CHECK(qrecover::io::load_table(long_name).table.states() == 3);
+  CHECK(qrecover::testing::entry_count(dir.path()) == 1);  // the probe left nothing
+  CHECK_THROWS_WITH(qrecover::io::probe_output(dir / std::string(300, 'n'), false, 1),
+                    Catch::Contains("File name too long"));
+  // An unwritable folder, as a user who is not root; a file that is not there is not said to
+  // be unchanged.
+  const auto locked = dir / "locked";
+  std::filesystem::create_directory(locked);
+  ::chmod(dir.path().c_str(), 0755);
+  ::chmod(locked.c_str(), 0555);
+  const auto child = run_in_child([&](std::string& message) {
+    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) {
+      message = "cannot drop privileges";
+      return 2;
+    }
+    try {
+      qrecover::io::probe_output(locked / "new.qtable", false, 4096);
+      message = "probed an unwritable folder";
+      return 1;
+    } catch (const FileError& e) {
+      message = e.what();
+    }
+    return 0;
+  });
+  ::chmod(locked.c_str(), 0755);
+  INFO(child.message);
+  REQUIRE(child.exited_with(0));
+  CHECK_THAT(child.message, Catch::Contains("new.qtable") && Catch::Contains("Permission denied") &&
+                                Catch::Contains("nothing was written") &&
+                                !Catch::Contains("existing file"));
+  CHECK(qrecover::testing::entry_count(locked) == 0);
+}

@@ -172,3 +172,31 @@ TEST_CASE("a lock file that cannot be created is a FileError naming the table") 
                              Catch::Contains("No such file or directory"));
   }
 }
+
+TEST_CASE("taking the lock removes the temporaries of killed saves, and only those (item 14)") {
+  ScratchDir dir;
+  const auto table = dir / "robot.qtable";
+  save_example(table);
+  const ::pid_t gone = ::fork();
+  REQUIRE(gone >= 0);
+  if (gone == 0) {
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(gone, &status, 0) == gone);
+  const auto stale = dir / (".robot.qtable.tmp." + std::to_string(gone) + ".3");
+  const auto live = dir / (".robot.qtable.tmp." + std::to_string(::getpid()) + ".0");
+  const auto other_table = dir / (".other.qtable.tmp." + std::to_string(gone) + ".0");
+  const auto not_ours = dir / ".robot.qtable.tmp.notapid";
+  for (const auto& p : {stale, live, other_table, not_ours}) {
+    spit(p, "partial");
+  }
+  const TableLock lock = TableLock::acquire(table);
+  REQUIRE(lock.removed_temporaries().size() == 1);
+  CHECK(lock.removed_temporaries().front() == stale);
+  CHECK_FALSE(std::filesystem::exists(stale));
+  CHECK(std::filesystem::exists(live));
+  CHECK(std::filesystem::exists(other_table));
+  CHECK(std::filesystem::exists(not_ours));
+  CHECK(qrecover::io::load_table(table).table.states() == 3);
+}

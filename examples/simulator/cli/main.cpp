@@ -140,26 +140,26 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) {
       train_scenario.check();
       train_learner.check();
-      if (qtable_option->count() > 0) {
-        require_output_file(train.qtable, "--qtable", false);
-      }
-      if (csv_option->count() > 0) {
-        require_output_file(train.trajectory_csv, "--trajectory-csv", true);
-      }
+      const Scenario& scenario = train_scenario.scenario();
+      const qrecover::LearnerConfig config =
+          train_learner.apply(named_learner_or_throw(train.config), scenario);
       require_distinct_files(
           {{"--qtable", train.qtable},
            {"--qtable's lock file", train.qtable.empty()
                                         ? std::string()
                                         : qrecover::io::lock_file_for(train.qtable).string()},
            {"--trajectory-csv", train.trajectory_csv}});
-      const Scenario& scenario = train_scenario.scenario();
-      const qrecover::LearnerConfig config =
-          train_learner.apply(named_learner_or_throw(train.config), scenario);
       if (qtable_option->count() > 0) {
-        // Before training, not after: the table must be one that can be saved and loaded.
+        // Before training, not after: the table must be one that can be saved and loaded, in a
+        // folder that takes it.
         if (const auto problem = qrecover::io::learner_file_problem(config)) {
           throw CLI::ValidationError("--qtable", *problem);
         }
+        require_output_file(train.qtable, "--qtable", false,
+                            4096 + 46 * config.state_count() * config.action_count());
+      }
+      if (csv_option->count() > 0) {
+        require_output_file(train.trajectory_csv, "--trajectory-csv", true, output_probe_bytes);
       }
       return run_train(train, config, scenario);
     }
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
       experiment_scenario.check();
       experiment_learner.check();
       if (json_file_option->count() > 0) {
-        require_output_file(experiment_flags.json_file, "--json-file", true);
+        require_output_file(experiment_flags.json_file, "--json-file", true, output_probe_bytes);
       }
       experiment.scenario = experiment_scenario.scenario();
       if (experiment_flags.configs.empty()) {

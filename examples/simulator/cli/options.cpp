@@ -36,7 +36,8 @@ void require_increasing(const std::vector<double>& values, const char* flag) {
 }
 }  // namespace
 
-void require_output_file(const std::string& file, const char* flag, bool streams) {
+void require_output_file(const std::string& file, const char* flag, bool streams,
+                         std::size_t probe_bytes) {
   namespace fs = std::filesystem;
   if (file.empty()) {
     throw CLI::ValidationError(flag, "needs a file name, not an empty one");
@@ -45,14 +46,15 @@ void require_output_file(const std::string& file, const char* flag, bool streams
     if (io::output_target(file, streams) != io::OutputTarget::file) {
       return;  // a stream: nothing to create
     }
+    const fs::path p(file);
+    std::error_code ec;
+    const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    if (!fs::is_directory(folder, ec)) {
+      throw CLI::ValidationError(flag, fmt::format("the folder of '{}' does not exist", file));
+    }
+    io::probe_output(file, streams, probe_bytes);
   } catch (const io::FileError& e) {
     throw CLI::ValidationError(flag, e.what());
-  }
-  const fs::path p(file);
-  std::error_code ec;
-  const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  if (!fs::is_directory(folder, ec)) {
-    throw CLI::ValidationError(flag, fmt::format("the folder of '{}' does not exist", file));
   }
 }
 

@@ -77,10 +77,15 @@ private:
 LearnerConfig named_learner_or_throw(const std::string& name);
 
 /// Throws CLI::ValidationError naming `flag` unless `file` can be an output (checked before
-/// hours of training, not after): not empty, not a folder, in a folder that exists, and a
-/// regular file or a new name (io::output_target); with `streams` also /dev/null and this
-/// program's standard output or error.
-void require_output_file(const std::string& file, const char* flag, bool streams);
+/// hours of training, not after): not empty, not a folder, in a folder that exists, a regular
+/// file or a new name (io::output_target; with `streams` also /dev/null and this program's
+/// standard output or error), and its folder takes a test file of `probe_bytes` (an
+/// unwritable folder, a full disk, an over-long name: io::probe_output).
+void require_output_file(const std::string& file, const char* flag, bool streams,
+                         std::size_t probe_bytes);
+
+/// Bytes to probe an output's folder with when its size is not known before the end.
+inline constexpr std::size_t output_probe_bytes = std::size_t{64} << 10;
 
 /// A file given to a flag; `file` empty means the flag was not given.
 struct NamedFile {

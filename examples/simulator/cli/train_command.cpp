@@ -42,6 +42,9 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   std::optional<io::TableLock> lock;
   if (!o.qtable.empty()) {
     lock = io::TableLock::acquire(o.qtable);
+    for (const auto& stale : lock->removed_temporaries()) {
+      fmt::print("removed {}: a temporary file left by a save that was killed\n", stale.string());
+    }
   }
   SimRobot robot(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)));
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),

@@ -159,6 +159,13 @@ inline int write_all(int fd, std::string_view bytes) noexcept {
   return 0;
 }
 
+/// The start of the name of every temporary file for `target`: ".NAME.tmp.", followed by the
+/// saver's pid, '.' and a counter. NAME is cut to 200 bytes so that a target name near the
+/// file system's 255-byte limit still has room for its temporaries.
+inline std::string temp_name_prefix(const std::filesystem::path& target) {
+  return fmt::format(".{}.tmp.", target.filename().string().substr(0, 200));
+}
+
 /// A temporary file in the same directory as `target` (rename only works within one file
 /// system). The name starts with '.' and holds the pid and a counter, so concurrent savers
 /// never share one; O_EXCL makes sure an existing file is never reused.
@@ -171,8 +178,8 @@ public:
     const std::filesystem::path dir = directory_of(target);
     int last_error = 0;
     for (int attempt = 0; attempt < 100; ++attempt) {
-      path_ = dir / fmt::format(".{}.tmp.{}.{}", target.filename().string(),
-                                static_cast<long>(::getpid()), counter.fetch_add(1));
+      path_ = dir / fmt::format("{}{}.{}", temp_name_prefix(target), static_cast<long>(::getpid()),
+                                counter.fetch_add(1));
       // 0666 lets the umask decide, as for any newly created file.
       const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
       if (fd >= 0) {
@@ -427,6 +434,39 @@ inline bool same_file(const std::filesystem::path& a, const std::filesystem::pat
     return ec ? std::filesystem::absolute(resolved, ec).lexically_normal() : full;
   };
   return where(a) == where(b);
+}
+
+/// Before hours of work, not after: checks that `file` can be an output (output_target) and
+/// that its folder takes a temporary file of `bytes` bytes (created, written, fsynced and
+/// removed), so that an unwritable or read-only folder, a full disk or an over-long name is
+/// reported now, with the system's reason. A stream (with `streams`) needs no check.
+inline void probe_output(const std::filesystem::path& file, bool streams, std::size_t bytes) {
+  if (output_target(file, streams) != OutputTarget::file) {
+    return;
+  }
+  const std::filesystem::path target = detail::resolve_link(file);
+  struct ::stat status {};
+  const std::string_view untouched = ::stat(target.c_str(), &status) == 0
+                                         ? "the existing file is unchanged"
+                                         : "nothing was written";
+  detail::TempFile temp(target, file, untouched);
+  const std::string zeros(std::min<std::size_t>(bytes, std::size_t{1} << 20), '\0');
+  for (std::size_t left = bytes; left > 0;) {
+    const std::size_t n = std::min(left, zeros.size());
+    if (const int error = detail::write_all(temp.fd(), std::string_view(zeros).substr(0, n));
+        error != 0) {
+      throw FileError(file, 0,
+                      fmt::format("cannot write a {}-byte test file in its folder: {}; {}", bytes,
+                                  detail::errno_text(error), untouched));
+    }
+    left -= n;
+  }
+  if (::fsync(temp.fd()) != 0) {
+    const int error = errno;
+    throw FileError(file, 0,
+                    fmt::format("cannot flush a test file in its folder: {}; {}",
+                                detail::errno_text(error), untouched));
+  }
 }
 
 /// Replaces `file` with `bytes` atomically and durably (see the top of this header); a file

@@ -12,7 +12,8 @@
 // holder. flock is released by the kernel when the holder dies, so a kill never leaves a stale
 // lock. Advisory: it keeps out programs that take it (qrecover-sim train, the ROS learner node),
 // not a program that writes the file without asking. Two hard links to one table are two names
-// with two lock files: name a table by one path (a symbolic link is fine).
+// with two lock files: name a table by one path (a symbolic link is fine). Under the lock,
+// acquire() removes the temporary files that killed saves of this table left behind.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
@@ -20,6 +21,7 @@
 #include <fmt/format.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -30,7 +32,9 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <utility>
+#include <vector>
 
 namespace qrecover::io {
 
@@ -108,19 +112,29 @@ public:
     if (::ftruncate(fd.get(), 0) == 0) {
       (void)::pwrite(fd.get(), pid.data(), pid.size(), 0);
     }
-    return TableLock(table, lock_path, fd.release());
+    TableLock lock(table, lock_path, fd.release());
+    lock.removed_ = remove_stale_temporaries(detail::resolve_link(table));
+    return lock;
+  }
+
+  /// The temporary files of earlier saves that acquire() removed: left by a save that was killed
+  /// before its rename (their pid is gone), they are never read and would pile up.
+  const std::vector<std::filesystem::path>& removed_temporaries() const noexcept {
+    return removed_;
   }
 
   TableLock(TableLock&& other) noexcept
       : table_(std::move(other.table_)),
         lock_file_(std::move(other.lock_file_)),
-        fd_(std::exchange(other.fd_, -1)) {}
+        fd_(std::exchange(other.fd_, -1)),
+        removed_(std::move(other.removed_)) {}
   TableLock& operator=(TableLock&& other) noexcept {
     if (this != &other) {
       release();
       table_ = std::move(other.table_);
       lock_file_ = std::move(other.lock_file_);
       fd_ = std::exchange(other.fd_, -1);
+      removed_ = std::move(other.removed_);
     }
     return *this;
   }
@@ -142,6 +156,38 @@ private:
   TableLock(std::filesystem::path table, std::filesystem::path lock_file, int fd) noexcept
       : table_(std::move(table)), lock_file_(std::move(lock_file)), fd_(fd) {}
 
+  /// Under the lock no other trainer saves this table, so a temporary file of it whose saver's
+  /// pid no longer runs is stale. One whose pid runs is left alone (a program saving the table
+  /// without the lock).
+  static std::vector<std::filesystem::path> remove_stale_temporaries(
+      const std::filesystem::path& target) {
+    std::vector<std::filesystem::path> removed;
+    const std::string prefix = detail::temp_name_prefix(target);
+    std::error_code ec;
+    for (const auto& entry :
+         std::filesystem::directory_iterator(detail::directory_of(target), ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.compare(0, prefix.size(), prefix) != 0) {
+        continue;
+      }
+      long pid = 0;
+      const char* const first = name.data() + prefix.size();
+      const auto [ptr, parse_error] = std::from_chars(first, name.data() + name.size(), pid);
+      if (parse_error != std::errc() || ptr == first || *ptr != '.' || pid <= 0) {
+        continue;
+      }
+      if (::kill(static_cast<::pid_t>(pid), 0) == 0 || errno != ESRCH) {
+        continue;  // the saver runs (or may: EPERM)
+      }
+      std::error_code remove_error;
+      if (entry.is_regular_file(remove_error) &&
+          std::filesystem::remove(entry.path(), remove_error)) {
+        removed.push_back(entry.path());
+      }
+    }
+    return removed;
+  }
+
   static std::optional<long> read_holder(int fd) noexcept {
     char buffer[32] = {};
     const ::ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
@@ -159,6 +205,7 @@ private:
   std::filesystem::path table_;
   std::filesystem::path lock_file_;
   int fd_ = -1;
+  std::vector<std::filesystem::path> removed_;
 };
 
 }  // namespace qrecover::io
