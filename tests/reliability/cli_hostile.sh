@@ -279,6 +279,23 @@ case_14() {
   echo "ok   14: $(grep '^removed' "$work/out")"
 }
 
+# ---- 8. settings that would exhaust memory or time: refused up front, naming the flag ----
+case_8() {
+  local entry start
+  for entry in \
+    "--seeds|experiment --seeds 100000000" \
+    "--seeds|experiment --seeds 3000 --max-episodes 1000000 --eval-every 1" \
+    "--period|train --period 1e-6 --trajectory-csv $work/t.csv" \
+    "--period|train --period 1e-9" \
+    "--trajectory-csv|train --episodes 1000000 --trajectory-csv $work/t.csv"; do
+    start=$SECONDS
+    # shellcheck disable=SC2086
+    run_refused "8 ${entry#*|}" "${entry%%|*}" ${entry#*|} || true
+    ((SECONDS - start < 5)) || fail "8 ${entry#*|}: refused only after $((SECONDS - start)) s"
+  done
+  [[ ! -e "$work/t.csv" ]] || fail "8: a CSV was written"
+}
+
 # ---- 4. two trainers on one table: the second refuses, naming the file and the holder ----
 case_4() {
   local table="$work/locked.qtable"
@@ -310,7 +327,7 @@ case_4() {
 
 cases=("$@")
 if [[ ${#cases[@]} -eq 0 ]]; then
-  cases=(1 2 3 4 5 7 9 10 12 13 14)
+  cases=(1 2 3 4 5 7 8 9 10 12 13 14)
 fi
 for c in "${cases[@]}"; do
   "case_$c"

@@ -58,10 +58,35 @@ struct Job {
 
 }  // namespace
 
+std::uint64_t experiment_result_bytes(const ExperimentOptions& o) noexcept {
+  constexpr std::uint64_t max = ~std::uint64_t{0};
+  const auto mul = [](std::uint64_t a, std::uint64_t b) {
+    return a != 0 && b > max / a ? max : a * b;
+  };
+  const auto add = [](std::uint64_t a, std::uint64_t b) { return b > max - a ? max : a + b; };
+  const std::uint64_t points = o.eval_every == 0 ? 0 : o.max_episodes / o.eval_every;
+  const std::uint64_t per_run =
+      add(sizeof(RunOutcome), mul(points, sizeof(std::uint8_t) + sizeof(double)));
+  const std::uint64_t runs = mul(o.configs.size(), o.seeds);
+  const std::uint64_t pi = o.run_pi ? mul(o.seeds, sizeof(double) + 1 + sizeof(std::uint64_t)) : 0;
+  const std::uint64_t jobs = mul(add(o.configs.size(), 1), mul(o.seeds, sizeof(Job)));
+  return add(add(mul(runs, per_run), pi), jobs);
+}
+
 ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& progress) {
   require_parameter(o.seeds >= 1, "--seeds", o.seeds, "must be >= 1");
   require_parameter(o.max_episodes >= 1, "--max-episodes", o.max_episodes, "must be >= 1");
   require_parameter(o.eval_every >= 1, "--eval-every", o.eval_every, "must be >= 1");
+  // Up front, not gigabytes later: every run's outcome and curve stay in memory.
+  if (const std::uint64_t bytes = experiment_result_bytes(o); bytes > experiment_max_result_bytes) {
+    throw_invalid_parameter(
+        "--seeds", o.seeds,
+        fmt::format("{} runs ({} configurations) with {} evaluations each (--max-episodes {} / "
+                    "--eval-every {}) keep {} MiB of results, more than {} MiB: use fewer seeds "
+                    "or evaluations",
+                    o.seeds * o.configs.size(), o.configs.size(), o.max_episodes / o.eval_every,
+                    o.max_episodes, o.eval_every, bytes >> 20, experiment_max_result_bytes >> 20));
+  }
   for (const LearnerConfig& c : o.configs) {
     c.validate();
   }

@@ -75,6 +75,11 @@ struct ExperimentResult {
 /// Called from the main thread about five times a second with (runs done, runs total).
 using ProgressFn = std::function<void(std::size_t, std::size_t)>;
 
+/// What run_experiment keeps in memory for `options` (outcomes and curves of every run), in
+/// bytes, saturating; run_experiment refuses more than experiment_max_result_bytes up front.
+std::uint64_t experiment_result_bytes(const ExperimentOptions& options) noexcept;
+inline constexpr std::uint64_t experiment_max_result_bytes = std::uint64_t{1} << 30;
+
 ExperimentResult run_experiment(const ExperimentOptions& options, const ProgressFn& progress = {});
 
 nlohmann::json to_json(const ExperimentOptions& options, const ExperimentResult& result);

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 
 namespace {
@@ -160,6 +161,20 @@ int main(int argc, char** argv) {
       }
       if (csv_option->count() > 0) {
         require_output_file(train.trajectory_csv, "--trajectory-csv", true, output_probe_bytes);
+        // The CSV is held in memory until the end: refuse what could not be held (about 100
+        // bytes a step, every episode at its step cap).
+        const double episodes = static_cast<double>(train.episodes) *
+                                    (1.0 + (train.eval_every > 0 ? 1.0 / train.eval_every : 0.0)) +
+                                1.0;
+        const double bytes = episodes * static_cast<double>(scenario.step_cap()) * 100.0;
+        if (bytes > static_cast<double>(max_trajectory_csv_bytes)) {
+          throw CLI::ValidationError(
+              "--trajectory-csv",
+              fmt::format("{} episodes of up to {} steps make up to {:.0f} MiB of CSV, more than "
+                          "the {} MiB it may hold in memory: fewer --episodes or no CSV",
+                          train.episodes, scenario.step_cap(), bytes / 1048576.0,
+                          max_trajectory_csv_bytes >> 20));
+        }
       }
       return run_train(train, config, scenario);
     }
@@ -186,6 +201,13 @@ int main(int argc, char** argv) {
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    // Not a bare std::bad_alloc: say what was being done.
+    fmt::print(stderr, "qrecover-sim: error: out of memory while running '{}'\n",
+               train_cmd->parsed()        ? "train"
+               : experiment_cmd->parsed() ? "experiment"
+                                          : "inspect");
+    return 1;
   } catch (const qrecover::Error& e) {
     fmt::print(stderr, "qrecover-sim: error: {}\n", e.what());
     return 1;

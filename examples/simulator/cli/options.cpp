@@ -241,7 +241,7 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->group(robot);
   app.add_option("--max-steps", s.max_steps,
                  "Decisions before an episode is cut (0: three times the nominal steps)")
-      ->check(count_in(0, 10000000))
+      ->check(count_in(0, max_steps_per_episode))
       ->capture_default_str()
       ->group(robot);
   app.add_flag("--random-start", s.random_start,
@@ -277,6 +277,16 @@ void ScenarioFlags::check() {
   }
   if (change_at_opt_->count() > 0) {
     scenario_.change_at_episode = change_at_;
+  }
+  // An episode of more decisions than --max-steps may allow would run for hours (--period 1e-9).
+  const double nominal_steps =
+      std::ceil(scenario_.episode_length_m / (scenario_.speed_m_s * scenario_.period_s));
+  if (nominal_steps > static_cast<double>(max_steps_per_episode)) {
+    throw CLI::ValidationError(
+        "--period", fmt::format("{} s makes an episode {} control steps (--episode-length {} m / "
+                                "(--speed {} m/s x --period)), more than {}",
+                                scenario_.period_s, nominal_steps, scenario_.episode_length_m,
+                                scenario_.speed_m_s, max_steps_per_episode));
   }
   if (scenario_.pass_window_m > scenario_.episode_length_m) {
     throw CLI::ValidationError(

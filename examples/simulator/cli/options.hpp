@@ -17,6 +17,13 @@
 
 namespace qrecover::sim::cli {
 
+/// The most control steps an episode may take (--max-steps, and the length / (speed x period)
+/// of an episode).
+inline constexpr std::size_t max_steps_per_episode = 10000000;
+
+/// What a trajectory CSV may grow to in memory before it is written at the end of training.
+inline constexpr std::uint64_t max_trajectory_csv_bytes = std::uint64_t{1} << 30;
+
 /// Damage and robot flags, written straight into a Scenario.
 class ScenarioFlags {
 public:
