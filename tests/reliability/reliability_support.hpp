@@ -4,6 +4,8 @@
 #include "qrecover/io.hpp"
 #include "qrecover/qrecover.hpp"
 
+#include <fmt/format.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -158,6 +160,20 @@ void fill_example(Table& table) {
       table.set_visits(s, a, s * 100 + a);
     }
   }
+}
+
+/// A valid file: 2 angle bins x 3 previous actions = 6 states, 3 actions.
+inline std::string example_table_text() {
+  io::DynamicTable table(6, 3);
+  fill_example(table);
+  return io::format_table(example_meta(2, 3), table);
+}
+
+/// `text` with its checksum line recomputed, as a hand edit that follows the docs does: only
+/// the change under test is wrong.
+inline std::string reseal(const std::string& text) {
+  const std::string body = text.substr(0, text.rfind("crc32: "));
+  return body + fmt::format("crc32: {:08x}\n", io::crc32(body));
 }
 
 }  // namespace qrecover::testing

@@ -7,24 +7,13 @@
 #include <string>
 
 using qrecover::io::TableFileError;
+using qrecover::testing::reseal;
 
 namespace {
 
 const std::filesystem::path file_name = "robot.qtable";
 
-/// A valid file: 2 angle bins x 3 previous actions = 6 states, 3 actions.
-std::string valid_text() {
-  qrecover::io::DynamicTable table(6, 3);
-  qrecover::testing::fill_example(table);
-  return qrecover::io::format_table(qrecover::testing::example_meta(2, 3), table);
-}
-
-/// Replaces the checksum so that only the change under test is wrong.
-std::string reseal(const std::string& text) {
-  const std::size_t crc_at = text.rfind("crc32: ");
-  const std::string body = text.substr(0, crc_at);
-  return body + fmt::format("crc32: {:08x}\n", qrecover::io::crc32(body));
-}
+std::string valid_text() { return qrecover::testing::example_table_text(); }
 
 /// Line number (1-based) of the first line starting with `prefix`.
 std::size_t line_of(const std::string& text, const std::string& prefix) {

@@ -17,6 +17,7 @@
 #include <string>
 
 using qrecover::io::TableFileError;
+using qrecover::testing::reseal;
 using qrecover::testing::run_in_child;
 using qrecover::testing::ScratchDir;
 using qrecover::testing::slurp;
@@ -26,17 +27,7 @@ namespace {
 
 const std::filesystem::path file_name = "robot.qtable";
 
-std::string valid_text() {
-  qrecover::io::DynamicTable table(6, 3);
-  qrecover::testing::fill_example(table);
-  return qrecover::io::format_table(qrecover::testing::example_meta(2, 3), table);
-}
-
-/// `text` with its checksum line recomputed, as a hand edit that follows the docs would do.
-std::string reseal(const std::string& text) {
-  const std::string body = text.substr(0, text.rfind("crc32: "));
-  return body + fmt::format("crc32: {:08x}\n", qrecover::io::crc32(body));
-}
+std::string valid_text() { return qrecover::testing::example_table_text(); }
 
 /// Replaces the first occurrence of `from` (which must exist) and reseals.
 std::string edited(const std::string& text, const std::string& from, const std::string& to) {

@@ -436,6 +436,16 @@ inline bool same_file(const std::filesystem::path& a, const std::filesystem::pat
   return where(a) == where(b);
 }
 
+namespace detail {
+/// How an error ends, by what became of the file being replaced: never "unchanged" of a file
+/// that was not there.
+inline std::string_view untouched_note(const std::filesystem::path& target) {
+  struct ::stat status {};
+  return ::stat(target.c_str(), &status) == 0 ? "the existing file is unchanged"
+                                              : "nothing was written";
+}
+}  // namespace detail
+
 /// Before hours of work, not after: checks that `file` can be an output (output_target) and
 /// that its folder takes a temporary file of `bytes` bytes (created, written, fsynced and
 /// removed), so that an unwritable or read-only folder, a full disk or an over-long name is
@@ -445,10 +455,7 @@ inline void probe_output(const std::filesystem::path& file, bool streams, std::s
     return;
   }
   const std::filesystem::path target = detail::resolve_link(file);
-  struct ::stat status {};
-  const std::string_view untouched = ::stat(target.c_str(), &status) == 0
-                                         ? "the existing file is unchanged"
-                                         : "nothing was written";
+  const std::string_view untouched = detail::untouched_note(target);
   detail::TempFile temp(target, file, untouched);
   const std::string zeros(std::min<std::size_t>(bytes, std::size_t{1} << 20), '\0');
   for (std::size_t left = bytes; left > 0;) {
@@ -475,10 +482,7 @@ inline void probe_output(const std::filesystem::path& file, bool streams, std::s
 inline void write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
   (void)output_target(file, false);
   const std::filesystem::path target = detail::resolve_link(file);
-  struct ::stat old_status {};
-  const std::string_view untouched = ::stat(target.c_str(), &old_status) == 0
-                                         ? "the existing file is unchanged"
-                                         : "nothing was written";
+  const std::string_view untouched = detail::untouched_note(target);
   detail::TempFile temp(target, file, untouched);
   detail::fill_temp_file(temp, bytes, target.string(), file, untouched);
   if (::rename(temp.path().c_str(), target.c_str()) != 0) {
