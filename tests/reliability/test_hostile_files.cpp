@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <string>
 
 using qrecover::io::FileError;
@@ -102,6 +103,7 @@ TEST_CASE("an output that is /dev/null or this process's standard output is writ
   // In a child whose standard output is `captured`: the bytes go through the descriptor, after
   // what was printed, and the file is the same inode (not replaced by a rename).
   const auto child = run_in_child([&](std::string& message) {
+    std::fflush(stdout);  // what the parent left buffered goes where it belongs, not into the file
     const int fd = ::open(captured.c_str(), O_WRONLY | O_APPEND);
     if (fd < 0 || ::dup2(fd, STDOUT_FILENO) < 0) {
       message = "cannot redirect";
