@@ -141,7 +141,9 @@ TEST_CASE("a file padded beyond what its header allows is refused after reading 
     ::rusage after{};
     ::getrusage(RUSAGE_SELF, &after);
     message += fmt::format("|grew {} KiB", after.ru_maxrss - before.ru_maxrss);
-    return after.ru_maxrss - before.ru_maxrss < 4096 ? 0 : 2;  // KiB
+    // Less than the 16 MiB file (reading it whole used 16x that for its lines); a sanitizer
+    // build's allocator takes a few MiB of its own.
+    return after.ru_maxrss - before.ru_maxrss < 12 * 1024 ? 0 : 2;  // KiB
   });
   INFO(child.message);
   CHECK(child.exited_with(0));
