@@ -97,7 +97,10 @@ grep -qF "$table" "$work/err" || fail "other config: the error does not name $ta
 echo "ok   other config: $(head -c 200 "$work/err")"
 
 # --force-new (when the CLI has it): starts fresh and keeps the damaged file as F.bak.
-if "$sim" train --help 2>&1 | grep -q -- "--force-new"; then
+# (The help is read whole first: grep -q would stop reading early, and with pipefail the
+# program's SIGPIPE would count as "no such flag".)
+train_help="$("$sim" train --help 2>&1)"
+if grep -q -- "--force-new" <<<"$train_help"; then
   cp "$good" "$table"
   damage bitflip "$table"
   damaged_sum="$(sha256sum <"$table")"
