@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -123,12 +124,16 @@ TEST_CASE("the lock survives the atomic rename of every save") {
   const auto table = dir / "robot.qtable";
   save_example(table);
   const TableLock lock = TableLock::acquire(table);
+  // Kept open, the old inode cannot be reused for the new file.
+  const int old_table = ::open(table.c_str(), O_RDONLY);
+  REQUIRE(old_table >= 0);
   struct ::stat before {};
-  REQUIRE(::stat(table.c_str(), &before) == 0);
+  REQUIRE(::fstat(old_table, &before) == 0);
   save_example(table);  // a new inode replaces the table
   save_example(table);
   struct ::stat after {};
   REQUIRE(::stat(table.c_str(), &after) == 0);
+  ::close(old_table);
   REQUIRE(before.st_ino != after.st_ino);
   CHECK(try_in_child(table).exited_with(1));
 }
@@ -166,4 +171,32 @@ TEST_CASE("a lock file that cannot be created is a FileError naming the table") 
     CHECK_THAT(e.what(), Catch::Contains("cannot create lock file") &&
                              Catch::Contains("No such file or directory"));
   }
+}
+
+TEST_CASE("taking the lock removes the temporaries of killed saves, and only those (item 14)") {
+  ScratchDir dir;
+  const auto table = dir / "robot.qtable";
+  save_example(table);
+  const ::pid_t gone = ::fork();
+  REQUIRE(gone >= 0);
+  if (gone == 0) {
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(gone, &status, 0) == gone);
+  const auto stale = dir / (".robot.qtable.tmp." + std::to_string(gone) + ".3");
+  const auto live = dir / (".robot.qtable.tmp." + std::to_string(::getpid()) + ".0");
+  const auto other_table = dir / (".other.qtable.tmp." + std::to_string(gone) + ".0");
+  const auto not_ours = dir / ".robot.qtable.tmp.notapid";
+  for (const auto& p : {stale, live, other_table, not_ours}) {
+    spit(p, "partial");
+  }
+  const TableLock lock = TableLock::acquire(table);
+  REQUIRE(lock.removed_temporaries().size() == 1);
+  CHECK(lock.removed_temporaries().front() == stale);
+  CHECK_FALSE(std::filesystem::exists(stale));
+  CHECK(std::filesystem::exists(live));
+  CHECK(std::filesystem::exists(other_table));
+  CHECK(std::filesystem::exists(not_ours));
+  CHECK(qrecover::io::load_table(table).table.states() == 3);
 }

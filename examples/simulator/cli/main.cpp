@@ -6,13 +6,17 @@
 #include "qrecover/config/presets.hpp"
 
 #include "qrecover/error.hpp"
+#include "qrecover/io/learner_file.hpp"
+#include "qrecover/io/table_lock.hpp"
 #include "qrecover/version.hpp"
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 
 namespace {
@@ -55,14 +59,15 @@ int main(int argc, char** argv) {
       "cross-track, pass, learned?)");
   train_cmd->add_option("--config", train.config, config_help())->capture_default_str();
   train_cmd->add_option("--episodes", train.episodes, "Training episodes to run")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}))
+      ->check(count_in(1, 10000000))
       ->capture_default_str();
   train_cmd->add_option("--seed", train.seed, "Seeds every random choice (robot and learner)")
+      ->check(count_in(0, UINT64_MAX))
       ->capture_default_str();
   train_cmd
       ->add_option("--eval-every", train.eval_every,
                    "A greedy evaluation after every this many training episodes (0: never)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+      ->check(count_in(0, 1000000))
       ->capture_default_str();
   train_cmd->add_flag("--eval-untrained", train.eval_untrained,
                       "Also run a greedy evaluation before the first training episode");
@@ -72,9 +77,10 @@ int main(int argc, char** argv) {
       ->add_flag("--force-new", train.force_new,
                  "Do not load the --qtable file: keep it as FILE.bak and start a fresh table")
       ->needs(qtable_option);
-  train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
-                        "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
-                        "reward, cross_track) to this CSV file");
+  auto* csv_option =
+      train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
+                            "Write every step (episode, mode, step, t, x, y, yaw, state, action, "
+                            "reward, cross_track) to this CSV file");
   train_cmd->add_flag("--quiet", train.quiet, "Only the summary line");
   train_scenario.add_to(*train_cmd);
   train_learner.add_to(*train_cmd);
@@ -95,31 +101,33 @@ int main(int argc, char** argv) {
                    config_help() + "; repeat for several [default: all of them]")
       ->take_all();
   experiment_cmd->add_option("--seeds", experiment.seeds, "Seeds (independent runs) per config")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))
+      ->check(count_in(1, 100000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--max-episodes", experiment.max_episodes,
                    "Training episodes per run (every run trains this many)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->check(count_in(1, 1000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--eval-every", experiment.eval_every,
                    "A greedy evaluation after every this many training episodes (and after the "
                    "last)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+      ->check(count_in(1, 1000000))
       ->capture_default_str();
   experiment_cmd
       ->add_option("--seed", experiment.base_seed,
                    "Base seed; run i uses seeds derived from (base, i), whatever the threads")
+      ->check(count_in(0, UINT64_MAX))
       ->capture_default_str();
   experiment_cmd->add_option("--threads", experiment.threads, "Worker threads (0: every core)")
-      ->check(CLI::Range(0U, 1024U))
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   experiment_cmd->add_flag("--json", experiment_flags.json,
                            "Print exactly one JSON object on stdout instead of the table");
-  experiment_cmd->add_option("--json-file", experiment_flags.json_file,
-                             "Also write the JSON object to this file (the table still goes to "
-                             "stdout unless --json)");
+  auto* json_file_option =
+      experiment_cmd->add_option("--json-file", experiment_flags.json_file,
+                                 "Also write the JSON object to this file (the table still goes to "
+                                 "stdout unless --json)");
   experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
   experiment_scenario.add_to(*experiment_cmd);
   experiment_learner.add_to(*experiment_cmd);
@@ -136,22 +144,48 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) {
       train_scenario.check();
       train_learner.check();
-      if (!train.trajectory_csv.empty()) {
-        require_writable_file(train.trajectory_csv, "--trajectory-csv");
-      }
-      if (!train.qtable.empty()) {
-        require_writable_file(train.qtable, "--qtable");
-      }
       const Scenario& scenario = train_scenario.scenario();
       const qrecover::LearnerConfig config =
           train_learner.apply(named_learner_or_throw(train.config), scenario);
+      require_distinct_files(
+          {{"--qtable", train.qtable},
+           {"--qtable's lock file", train.qtable.empty()
+                                        ? std::string()
+                                        : qrecover::io::lock_file_for(train.qtable).string()},
+           {"--trajectory-csv", train.trajectory_csv}});
+      if (qtable_option->count() > 0) {
+        // Before training, not after: the table must be one that can be saved and loaded, in a
+        // folder that takes it.
+        if (const auto problem = qrecover::io::learner_file_problem(config)) {
+          throw CLI::ValidationError("--qtable", *problem);
+        }
+        require_output_file(train.qtable, "--qtable", false,
+                            4096 + 46 * config.state_count() * config.action_count());
+      }
+      if (csv_option->count() > 0) {
+        require_output_file(train.trajectory_csv, "--trajectory-csv", true, output_probe_bytes);
+        // The CSV is held in memory until the end: refuse what could not be held (about 100
+        // bytes a step, every episode at its step cap).
+        const double episodes = static_cast<double>(train.episodes) *
+                                    (1.0 + (train.eval_every > 0 ? 1.0 / train.eval_every : 0.0)) +
+                                1.0;
+        const double bytes = episodes * static_cast<double>(scenario.step_cap()) * 100.0;
+        if (bytes > static_cast<double>(max_trajectory_csv_bytes)) {
+          throw CLI::ValidationError(
+              "--trajectory-csv",
+              fmt::format("{} episodes of up to {} steps make up to {:.0f} MiB of CSV, more than "
+                          "the {} MiB it may hold in memory: fewer --episodes or no CSV",
+                          train.episodes, scenario.step_cap(), bytes / 1048576.0,
+                          max_trajectory_csv_bytes >> 20));
+        }
+      }
       return run_train(train, config, scenario);
     }
     if (experiment_cmd->parsed()) {
       experiment_scenario.check();
       experiment_learner.check();
-      if (!experiment_flags.json_file.empty()) {
-        require_writable_file(experiment_flags.json_file, "--json-file");
+      if (json_file_option->count() > 0) {
+        require_output_file(experiment_flags.json_file, "--json-file", true, output_probe_bytes);
       }
       experiment.scenario = experiment_scenario.scenario();
       if (experiment_flags.configs.empty()) {
@@ -170,6 +204,13 @@ int main(int argc, char** argv) {
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    // Not a bare std::bad_alloc: say what was being done.
+    fmt::print(stderr, "qrecover-sim: error: out of memory while running '{}'\n",
+               train_cmd->parsed()        ? "train"
+               : experiment_cmd->parsed() ? "experiment"
+                                          : "inspect");
+    return 1;
   } catch (const qrecover::Error& e) {
     fmt::print(stderr, "qrecover-sim: error: {}\n", e.what());
     return 1;

@@ -10,11 +10,19 @@
 #include <CLI/CLI.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace qrecover::sim::cli {
+
+/// The most control steps an episode may take (--max-steps, and the length / (speed x period)
+/// of an episode).
+inline constexpr std::size_t max_steps_per_episode = 10000000;
+
+/// What a trajectory CSV may grow to in memory before it is written at the end of training.
+inline constexpr std::uint64_t max_trajectory_csv_bytes = std::uint64_t{1} << 30;
 
 /// Damage and robot flags, written straight into a Scenario.
 class ScenarioFlags {
@@ -38,10 +46,12 @@ public:
   void add_to(CLI::App& app);
   /// The named configuration with every given flag applied and speed set from the scenario.
   LearnerConfig apply(LearnerConfig base, const Scenario& scenario) const;
-  /// Cross-flag checks; throws CLI::ValidationError naming the flag.
-  void check() const;
+  /// Reads the comma lists and makes the cross-flag checks; throws CLI::ValidationError naming
+  /// the flag.
+  void check();
 
 private:
+  std::string bin_edges_text_, actions_text_;  ///< comma lists, read by check()
   std::vector<double> bin_edges_deg_, actions_deg_s_;
   double lookahead_ = 0.5, alpha_ = 0.1, alpha_start_ = 0.5, alpha_end_ = 0.1, alpha_step_ = 0.1;
   std::size_t alpha_every_ = 1;
@@ -80,11 +90,33 @@ private:
 /// The named configuration; throws CLI::ValidationError("--config", ...) listing the names.
 LearnerConfig named_learner_or_throw(const std::string& name);
 
-/// Throws CLI::ValidationError naming `flag` unless `file` could be created: its folder exists
-/// and it is not itself a folder (checked before hours of training, not after).
-void require_writable_file(const std::string& file, const char* flag);
+/// Throws CLI::ValidationError naming `flag` unless `file` can be an output (checked before
+/// hours of training, not after): not empty, not a folder, in a folder that exists, a regular
+/// file or a new name (io::output_target; with `streams` also /dev/null and this program's
+/// standard output or error), and its folder takes a test file of `probe_bytes` (an
+/// unwritable folder, a full disk, an over-long name: io::probe_output).
+void require_output_file(const std::string& file, const char* flag, bool streams,
+                         std::size_t probe_bytes);
 
-/// A finite number in a range; `lo_open`/`hi_open` exclude the bound.
+/// Bytes to probe an output's folder with when its size is not known before the end.
+inline constexpr std::size_t output_probe_bytes = std::size_t{64} << 10;
+
+/// A file given to a flag; `file` empty means the flag was not given.
+struct NamedFile {
+  const char* flag;
+  std::string file;
+};
+
+/// Throws CLI::ValidationError naming both flags when two of `files` are one file (the same
+/// path, a hard link, a symbolic link): one output would destroy the other.
+void require_distinct_files(const std::vector<NamedFile>& files);
+
+/// A finite number in a range, in decimal (a subnormal like 1e-320 is a number; hex, inf and
+/// nan are not); `lo_open`/`hi_open` exclude the bound.
 CLI::Validator number_in(double lo, double hi, bool lo_open = false, bool hi_open = false);
+
+/// A whole number in [lo, hi] in plain decimal: digits only, no sign, no leading zero, not
+/// empty. CLI11 alone would read '-1' as 2^64 - 1, '0x10' as 16 and '010' as 8.
+CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi);
 
 }  // namespace qrecover::sim::cli

@@ -42,6 +42,9 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   std::optional<io::TableLock> lock;
   if (!o.qtable.empty()) {
     lock = io::TableLock::acquire(o.qtable);
+    for (const auto& stale : lock->removed_temporaries()) {
+      fmt::print("removed {}: a temporary file left by a save that was killed\n", stale.string());
+    }
   }
   SimRobot robot(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)));
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
@@ -93,7 +96,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     const SessionResult result =
         run_session(trainer, robot, Scenario::path(), session, episode, after);
     if (record) {
-      io::write_file_atomically(o.trajectory_csv, csv);
+      io::write_output_file(o.trajectory_csv, csv);
     }
     const std::optional<EpisodeSummary>& last = result.last_evaluation;
     fmt::print("summary: {} training episodes, {} of {} evaluations passed; {}{}\n",

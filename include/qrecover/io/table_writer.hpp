@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -30,9 +31,7 @@ std::string format_table(const TableMeta& meta, const Table& table,
   const std::size_t states = table.states();
   const std::size_t actions = table.actions();
   if (const std::optional<MetaProblem> problem = find_meta_problem(meta, states, actions)) {
-    detail::fail(
-        file, 0,
-        fmt::format("refusing to save: {}; the existing file is unchanged", problem->cause));
+    detail::fail(file, 0, fmt::format("refusing to save: {}; nothing was written", problem->cause));
   }
 
   // Literal format strings at every call: fmt checks them at compile time (C++20 requires it).
@@ -44,7 +43,8 @@ std::string format_table(const TableMeta& meta, const Table& table,
                  "before it):\n# see docs/reliability.md, \"Recovering a table by hand\".\n");
   fmt::format_to(out, "library_version: {}\n", version_string);
   fmt::format_to(out, "config: {}\n", meta.config_name);
-  fmt::format_to(out, "training_episodes: {}\n", meta.training_episodes);
+  fmt::format_to(out, "training_episodes: {}\n",
+                 std::min<std::uint64_t>(meta.training_episodes, table_file_max_count));
   fmt::format_to(out, "states: {}\n", states);
   fmt::format_to(out, "actions: {}\n", actions);
   for (const auto& [name, value] : meta.hyperparameters) {
@@ -67,8 +67,8 @@ std::string format_table(const TableMeta& meta, const Table& table,
       const double v = table.value(s, a);
       if (!std::isfinite(v)) {
         detail::fail(file, 0,
-                     fmt::format("refusing to save: Q({}, {}) = {} is not finite; the existing "
-                                 "file is unchanged",
+                     fmt::format("refusing to save: Q({}, {}) = {} is not finite; nothing was "
+                                 "written",
                                  s, a, v));
       }
       fmt::format_to(out, " {}", v);
@@ -79,7 +79,9 @@ std::string format_table(const TableMeta& meta, const Table& table,
   for (std::size_t s = 0; s < states; ++s) {
     fmt::format_to(out, "visits {}:", s);
     for (std::size_t a = 0; a < actions; ++a) {
-      fmt::format_to(out, " {}", table.visits(s, a));
+      // Saturates at the loader's limit (no training gets there).
+      const std::uint64_t n = std::min<std::uint64_t>(table.visits(s, a), table_file_max_count);
+      fmt::format_to(out, " {}", n);
     }
     fmt::format_to(out, "\n");
   }
