@@ -217,6 +217,56 @@ def case_corrupt_qtable():
     run("inspect", path("missing.qtable"), expect=1)
 
 
+def case_latency():
+    """Latency in seconds reaches the simulator and the learner; best handles it."""
+    run("train", "--latency-s", "0.1", "--latency-steps", "1", expect=1)  # one or the other
+    p = run("experiment", "--config", "optimized", "--config", "best", "--seeds", "40",
+            "--max-episodes", "4", "--eval-every", "1", "--latency-s", "0.1", "--json", "--no-pi")
+    j = json.loads(p.stdout)
+    check(j["scenario"]["latency_s"] == 0.1, "the scenario does not echo latency_s 0.1")
+    by_name = {c["name"]: c for c in j["configs"]}
+    best, optimized = by_name["best"]["config"], by_name["optimized"]["config"]
+    check(best["latency_s"] == 0.1 and best["predict_state"] and best["delay_reward"],
+          f"best is not told the simulated latency: {best}")
+    check(not optimized["predict_state"] and not optimized["delay_reward"],
+          "the seed's optimized learner must not handle latency")
+    check(by_name["best"]["learned_fraction"] == 1.0,
+          f"best did not learn in every seed at 0.1 s: {by_name['best']['learned_fraction']}")
+    told = run("experiment", "--config", "best", "--seeds", "4", "--max-episodes", "1",
+               "--latency-s", "0.1", "--known-latency-s", "0.05", "--json", "--no-pi")
+    check(json.loads(told.stdout)["configs"][0]["config"]["latency_s"] == 0.05,
+          "--known-latency-s does not reach the learner")
+
+
+def case_plots():
+    """plot_results.py draws the trajectory, the learning curves and the learnt table."""
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",
+                          "simulator", "plots", "plot_results.py")
+    python = "/usr/bin/python3"  # Debian's, with python3-matplotlib
+    table, csv_file, exp = path("best.qtable"), path("t.csv"), path("e.json")
+    run("train", "--config", "best", "--episodes", "3", "--seed", "4", "--qtable", table,
+        "--trajectory-csv", csv_file)
+    run("experiment", "--config", "best", "--seeds", "8", "--max-episodes", "3",
+        "--json-file", exp)
+    out = path("figures")
+    p = subprocess.run([python, script, "--trajectory-csv", csv_file, "--experiment-json", exp,
+                        "--qtable", table, "--out", out], capture_output=True, text=True,
+                       timeout=300)
+    check(p.returncode == 0, f"plot_results.py failed:\n{p.stdout}\n{p.stderr}")
+    for name in ("trajectories.png", "learning_curves.png", "table.png"):
+        with open(os.path.join(out, name), "rb") as f:
+            check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{name} is not a PNG")
+    with open(table) as f:
+        lines = f.read().splitlines()
+    bad = path("bad.qtable")
+    with open(bad, "w") as f:
+        f.write("\n".join(l if not l.startswith("q 3:") else "q 3: 1 x 2" for l in lines) + "\n")
+    p = subprocess.run([python, script, "--qtable", bad, "--out", out], capture_output=True,
+                       text=True, timeout=300)
+    check(p.returncode != 0 and "bad.qtable:" in p.stderr and "malformed" in p.stderr,
+          f"a malformed table is not named with its line:\n{p.stderr}")
+
+
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
 if CASE not in CASES:
     sys.exit(f"unknown case {CASE}; known: {', '.join(CASES)}")
