@@ -242,10 +242,21 @@ TEST_CASE("stepping a fully damaged, noisy, delayed, ramping simulator allocates
 }
 
 TEST_CASE("training and evaluating on the experiment path allocate nothing after warm-up") {
-  // What `qrecover-sim experiment` runs: the CLI's Scenario, a trainer from with_trainer.
-  const qrecover::sim::Scenario scenario;
+  // What `qrecover-sim experiment` runs: the CLI's Scenario, a trainer from with_trainer; best
+  // on the realistic Magni exercises the prediction, the delayed reward and the count bonus.
+  qrecover::sim::Scenario scenario;
+  qrecover::LearnerConfig config = qrecover::presets::optimized();
+  SECTION("optimized, ideal robot") {}
+  SECTION("best, realistic Magni") {
+    scenario.latency_s = 0.25;
+    scenario.magni_limits = true;
+    scenario.turn_noise_deg_s = 3.0;
+    scenario.pose_noise_m = 0.005;
+    scenario.motor_ratio = 0.9;
+    config = qrecover::presets::best();
+    config.latency_s = scenario.latency();
+  }
   qrecover::sim::SimRobot robot(scenario.sim_params(3));
-  const qrecover::LearnerConfig config = qrecover::presets::optimized();
   const qrecover::TrainerParams params =
       qrecover::trainer_params(config, scenario.episode_settings(false), 3);
   qrecover::with_trainer(config, params, [&](auto& trainer) {
