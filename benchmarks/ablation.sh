@@ -6,6 +6,7 @@
 # scenario.
 #
 #   benchmarks/ablation.sh BUILD_DIR OUT_DIR [SEEDS]
+#   ONLY='directed' benchmarks/ablation.sh ...   # only the rows whose label contains ONLY
 set -euo pipefail
 
 [ $# -ge 2 ] || { echo "usage: $0 BUILD_DIR OUT_DIR [SEEDS]" >&2; exit 2; }
@@ -28,6 +29,7 @@ configs=(
   "optimized|--config optimized"
   "optimized + epsilon-greedy 0.2|--config optimized --explorer epsilon-greedy --epsilon-start 0.2"
   "optimized + count-bonus 1|--config optimized --explorer count-bonus --count-bonus 1"
+  "optimized + directed 1|--config optimized --explorer directed --count-bonus 1"
   "optimized + exploit tried only|--config optimized --exploit-tried-only true"
   "optimized + combined-angle reward|--config optimized --reward combined-angle"
   "optimized + predicted state|--config optimized --predict-state true"
@@ -38,6 +40,7 @@ configs=(
   "optimized + restore best|--config optimized --restore-best true"
   "best|--config best"
   "best, least-visited explorer|--config best --explorer least-visited"
+  "best, directed explorer|--config best --explorer directed"
   "best, epsilon-greedy 0.2 explorer|--config best --explorer epsilon-greedy --epsilon-start 0.2"
   "best, count bonus 0.5|--config best --count-bonus 0.5"
   "best, count bonus 2|--config best --count-bonus 2"
@@ -65,6 +68,7 @@ for scenario in "${order[@]}"; do
   for entry in "${configs[@]}"; do
     label="${entry%%|*}"
     flags="${entry#*|}"
+    [[ -z "${ONLY:-}" || "$label" == *"$ONLY"* ]] || continue
     file="$out/$scenario/$(echo "$label" | tr -c 'a-zA-Z0-9\n' '_').json"
     # shellcheck disable=SC2086 # the flags are words
     "$sim" experiment $flags --seeds "$seeds" --max-episodes 10 --eval-every 1 --seed 1 \

@@ -376,7 +376,7 @@ nlohmann::json config_json(const LearnerConfig& c) {
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};
   }
-  if (c.explorer == ExplorerKind::count_bonus) {
+  if (c.explorer == ExplorerKind::count_bonus || c.explorer == ExplorerKind::directed) {
     j["count_bonus"] = c.count_bonus.bonus;
   }
   j["initial_value"] = c.initial_value;

@@ -351,10 +351,12 @@ void LearnerFlags::add_to(CLI::App& app) {
                                    "true: greedy choices pick among the actions already tried "
                                    "in the state")
                         ->group(g);
-  count_bonus_opt_ = app.add_option("--count-bonus", count_bonus_,
-                                    "Count-bonus explorer: Q + bonus / sqrt(1 + updates)")
-                         ->check(number_in(0, 1000))
-                         ->group(g);
+  count_bonus_opt_ =
+      app.add_option("--count-bonus", count_bonus_,
+                     "Count-bonus and directed explorers: the bonus (count-bonus: Q + "
+                     "bonus / sqrt(1 + updates))")
+          ->check(number_in(0, 1000))
+          ->group(g);
   initial_value_opt_ = app.add_option("--initial-value", initial_value_,
                                       "Every Q value before learning (0: optimistic, the "
                                       "rewards are <= 0)")

@@ -18,7 +18,7 @@
 
 namespace qrecover {
 
-enum class ExplorerKind { random, least_visited, epsilon_greedy, count_bonus };
+enum class ExplorerKind { random, least_visited, epsilon_greedy, count_bonus, directed };
 enum class RateKind { constant, episode_decay, visit_count };
 enum class RewardKind { centred_bin, combined_angle };
 enum class StateKind { angle, angle_and_previous_action };
@@ -35,7 +35,8 @@ inline constexpr KindName<ExplorerKind> explorer_kind_names[] = {
     {ExplorerKind::random, "random"},
     {ExplorerKind::least_visited, "least-visited"},
     {ExplorerKind::epsilon_greedy, "epsilon-greedy"},
-    {ExplorerKind::count_bonus, "count-bonus"}};
+    {ExplorerKind::count_bonus, "count-bonus"},
+    {ExplorerKind::directed, "directed"}};
 inline constexpr KindName<RateKind> rate_kind_names[] = {{RateKind::constant, "constant"},
                                                          {RateKind::episode_decay, "episode-decay"},
                                                          {RateKind::visit_count, "visit-count"}};
@@ -111,7 +112,7 @@ struct LearnerConfig {
   /// How training episodes choose: random (basic), least-visited (optimized), epsilon-greedy.
   ExplorerKind explorer = ExplorerKind::random;
   EpsilonSchedule epsilon{};         ///< used by epsilon-greedy only
-  CountBonusExplorer count_bonus{};  ///< used by count-bonus only
+  CountBonusExplorer count_bonus{};  ///< used by count-bonus; its bonus also by directed
 
   /// Which alpha schedule the update uses; only the matching *_rate field below is read.
   RateKind rate = RateKind::episode_decay;

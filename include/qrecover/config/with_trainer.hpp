@@ -127,6 +127,9 @@ decltype(auto) with_trainer(const LearnerConfig& config, const TrainerParams& pa
       return factory_detail::pick_rate(config, params, LeastVisitedExplorer{}, std::forward<F>(f));
     case ExplorerKind::count_bonus:
       return factory_detail::pick_rate(config, params, config.count_bonus, std::forward<F>(f));
+    case ExplorerKind::directed:
+      return factory_detail::pick_rate(config, params, DirectedExplorer{config.count_bonus.bonus},
+                                       std::forward<F>(f));
     case ExplorerKind::epsilon_greedy:
       break;
   }

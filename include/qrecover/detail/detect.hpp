@@ -8,6 +8,7 @@
 // C++17 checks and for optional members.
 #pragma once
 
+#include <cstddef>
 #include <type_traits>
 #include <utility>
 
@@ -50,5 +51,18 @@ template <class T>
 using validate_t = decltype(std::declval<const T&>().validate());
 template <class T>
 inline constexpr bool has_validate_v = is_detected_v<validate_t, T>;
+
+/// `e.reserve(states, actions)` and `e.observe(s, a, s')`: optional explorer hooks (the directed
+/// explorer sizes its counts once and learns the transitions).
+template <class T>
+using reserve_t =
+    decltype(std::declval<T&>().reserve(std::declval<std::size_t>(), std::declval<std::size_t>()));
+template <class T>
+inline constexpr bool has_reserve_v = is_detected_v<reserve_t, T>;
+template <class T>
+using observe_t = decltype(std::declval<T&>().observe(
+    std::declval<std::size_t>(), std::declval<std::size_t>(), std::declval<std::size_t>()));
+template <class T>
+inline constexpr bool has_observe_v = is_detected_v<observe_t, T>;
 
 }  // namespace qrecover::detail

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace qrecover {
 
@@ -76,6 +77,84 @@ struct CountBonusExplorer {
         },
         [](double x, double y) { return x > y; }, rng);
   }
+};
+
+/// Directed exploration toward the least-learnt successor states (the seed report's future-work
+/// idea): with transition counts N(s, a, s') it picks the largest
+///   Q(s, a) + bonus * sum_s' N(s, a, s') / N(s, a) / sqrt(1 + n(s')),
+/// n(s') the updates made in s'; a pair never tried counts as leading to a state never learnt.
+/// The trainer sizes it once (reserve) and shows it every transition it learns from (observe).
+class DirectedExplorer {
+public:
+  double bonus = 1.0;
+
+  DirectedExplorer() = default;
+  explicit DirectedExplorer(double b) noexcept : bonus(b) {}
+
+  void validate() const {
+    require_parameter(std::isfinite(bonus) && bonus >= 0.0, "DirectedExplorer.bonus", bonus,
+                      "must be finite and >= 0");
+  }
+  void begin_episode(std::size_t /*training_episodes_before*/) noexcept {}
+
+  /// Allocates the counts; before any step.
+  void reserve(std::size_t states, std::size_t actions) {
+    states_ = states;
+    actions_ = actions;
+    transitions_.assign(states * actions * states, 0);
+    tried_.assign(states * actions, 0);
+    novelty_.assign(states, 1.0);
+  }
+  void observe(std::size_t state, std::size_t action, std::size_t next_state) noexcept {
+    if (state < states_ && action < actions_ && next_state < states_) {
+      ++transitions_[(state * actions_ + action) * states_ + next_state];
+      ++tried_[state * actions_ + action];
+    }
+  }
+
+  /// Transitions observed from (state, action).
+  std::uint64_t tried(std::size_t state, std::size_t action) const {
+    return state < states_ && action < actions_ ? tried_[state * actions_ + action] : 0;
+  }
+
+  template <QRECOVER_CONCEPT(ValueTable) Table, QRECOVER_CONCEPT(RandomGenerator) G>
+  std::size_t choose(const Table& table, std::size_t state, G& rng) const {
+    if (states_ != table.states() || actions_ != table.actions()) {
+      throw_invalid_input(
+          "DirectedExplorer table size", fmt::format("{} x {}", table.states(), table.actions()),
+          fmt::format("must be the {} x {} it was reserved for", states_, actions_));
+    }
+    for (std::size_t s = 0; s < states_; ++s) {
+      std::uint64_t learnt = 0;
+      for (std::size_t a = 0; a < actions_; ++a) {
+        learnt += table.visits(s, a);
+      }
+      novelty_[s] = 1.0 / std::sqrt(1.0 + static_cast<double>(learnt));
+    }
+    return detail::best_index(
+        actions_,
+        [&](std::size_t a) {
+          const std::uint64_t n = tried_[state * actions_ + a];
+          double expected = 1.0;  // never tried: a state never learnt
+          if (n > 0) {
+            expected = 0.0;
+            const std::uint64_t* row = &transitions_[(state * actions_ + a) * states_];
+            for (std::size_t next = 0; next < states_; ++next) {
+              expected += static_cast<double>(row[next]) * novelty_[next];
+            }
+            expected /= static_cast<double>(n);
+          }
+          return table.value(state, a) + bonus * expected;
+        },
+        [](double x, double y) { return x > y; }, rng);
+  }
+
+private:
+  std::size_t states_ = 0;
+  std::size_t actions_ = 0;
+  std::vector<std::uint64_t> transitions_;  ///< N(s, a, s'), row-major
+  std::vector<std::uint64_t> tried_;        ///< N(s, a)
+  mutable std::vector<double> novelty_;     ///< 1 / sqrt(1 + n(s')), refreshed per choice
 };
 
 /// epsilon(episode) = max(min, start * decay^episode).

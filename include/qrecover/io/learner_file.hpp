@@ -49,7 +49,7 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
     h.emplace_back("epsilon_decay", fmt::format("{}", c.epsilon.decay));
     h.emplace_back("epsilon_min", fmt::format("{}", c.epsilon.min));
   }
-  if (c.explorer == ExplorerKind::count_bonus) {
+  if (c.explorer == ExplorerKind::count_bonus || c.explorer == ExplorerKind::directed) {
     h.emplace_back("count_bonus", fmt::format("{}", c.count_bonus.bonus));
   }
   h.emplace_back("initial_value", fmt::format("{}", c.initial_value));

@@ -164,6 +164,9 @@ public:
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0) {
     explorer_.validate();
+    if constexpr (detail::has_reserve_v<Explorer>) {
+      explorer_.reserve(table_.states(), table_.actions());
+    }
     if (params_.initial_value != 0.0) {
       for (std::size_t st = 0; st < table_.states(); ++st) {
         for (std::size_t a = 0; a < table_.actions(); ++a) {
@@ -400,9 +403,9 @@ private:
         reward =
             checked_reward(RewardInput{*next, next_encoded, encoder_.angle_bin_count(), action});
         if (learn) {
-          td_error = learner_.update(
-              table_, Transition{encoded.state, action, reward, next_encoded.state, terminated},
-              schedule_episode);
+          td_error =
+              learn_from(Transition{encoded.state, action, reward, next_encoded.state, terminated},
+                         schedule_episode);
           updated = true;
         }
       } else {
@@ -415,9 +418,8 @@ private:
           reward = checked_reward(RewardInput{measured, encoder_.encode(measured),
                                               encoder_.angle_bin_count(), due.action});
           if (due.learn) {
-            td_error = learner_.update(
-                table_, Transition{due.state, due.action, reward, due.next_state, false},
-                schedule_episode);
+            td_error = learn_from(Transition{due.state, due.action, reward, due.next_state, false},
+                                  schedule_episode);
             updated = true;
           }
         }
@@ -470,6 +472,14 @@ private:
       table_ = *best_table_;
       best_table_.reset();
     }
+  }
+
+  /// The one place the table learns: the update, and the transition for an explorer that counts.
+  double learn_from(const Transition& t, std::size_t schedule_episode) {
+    if constexpr (detail::has_observe_v<Explorer>) {
+      explorer_.observe(t.state, t.action, t.next_state);
+    }
+    return learner_.update(table_, t, schedule_episode);
   }
 
   double checked_reward(const RewardInput& in) const {

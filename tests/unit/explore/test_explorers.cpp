@@ -374,3 +374,35 @@ TEST_CASE("count-bonus adds bonus / sqrt(1 + updates) to each value") {
                       Contains("CountBonusExplorer.bonus = -1"));
   }
 }
+
+TEST_CASE("directed exploration heads for the least-learnt successor states") {
+  Table table;
+  Rng rng(5);
+  qrecover::DirectedExplorer explorer{1.0};
+  explorer.reserve(table.states(), table.actions());
+  for (std::size_t a = 0; a < actions; ++a) {
+    table.set_value(0, a, -1.0);
+  }
+  // Action 2 has led to state 5, learnt 99 times; action 6 to state 7, never learnt.
+  table.set_visits(5, 0, 99);
+  for (int i = 0; i < 4; ++i) {
+    explorer.observe(0, 2, 5);
+    explorer.observe(0, 6, 7);
+  }
+  for (std::size_t a = 0; a < actions; ++a) {
+    if (a != 2 && a != 6) {
+      table.set_value(0, a, -5.0);  // far worse: only 2 and 6 compete
+    }
+  }
+  CHECK(explorer.choose(table, 0, rng) == 6);  // -1 + 1 beats -1 + 0.1
+  table.set_value(0, 6, -1.95);                // -0.95 against -0.9: now the known one wins
+  CHECK(explorer.choose(table, 0, rng) == 2);
+  SECTION("an untried action counts as leading to a state never learnt") {
+    table.set_value(0, 4, -1.5);  // never observed: -1.5 + 1 = -0.5, the best
+    CHECK(explorer.choose(table, 0, rng) == 4);
+  }
+  SECTION("a table of another size is refused, naming both") {
+    qrecover::QTable<qrecover::Dynamic, qrecover::Dynamic> other(3, 2);
+    CHECK_THROWS_WITH(explorer.choose(other, 0, rng), Contains("3 x 2") && Contains("10 x 9"));
+  }
+}

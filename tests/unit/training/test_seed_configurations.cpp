@@ -87,7 +87,8 @@ TEST_CASE("every kind has one name, and the name parses back to it") {
   round_trip(qrecover::RateKind{});
   round_trip(qrecover::RewardKind{});
   CHECK(qrecover::kind_names<qrecover::ExplorerKind>() ==
-        std::vector<std::string>{"random", "least-visited", "epsilon-greedy", "count-bonus"});
+        std::vector<std::string>{"random", "least-visited", "epsilon-greedy", "count-bonus",
+                                 "directed"});
 }
 
 TEST_CASE("the fixed-size seed trainers and the named configurations are the same learners") {

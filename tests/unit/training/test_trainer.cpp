@@ -762,3 +762,22 @@ TEST_CASE("act() drives the learned policy in one's own control loop, as an eval
   CHECK(acted == evaluated);
   CHECK_THROWS_AS(twin.act({std::nan(""), 0.0, 0.0}, line), qrecover::InvalidInput);
 }
+
+TEST_CASE("the trainer sizes a directed explorer and shows it every transition it learns from") {
+  struct Directed : qrecover::DefaultComponents {
+    using Explorer = qrecover::DirectedExplorer;
+  };
+  qrecover::Trainer<Directed> trainer(qrecover::TrainerParams{}, qrecover::seed_actions(),
+                                      qrecover::DirectedExplorer{1.0});
+  ToyRobot robot;
+  const qrecover::EpisodeRecord r = trainer.run_episode(robot, line, EpisodeMode::train);
+  REQUIRE(r.summary.learned_steps > 10);
+  std::uint64_t observed = 0;
+  for (std::size_t s = 0; s < trainer.table().states(); ++s) {
+    for (std::size_t a = 0; a < trainer.table().actions(); ++a) {
+      observed += trainer.explorer().tried(s, a);
+      REQUIRE(trainer.explorer().tried(s, a) == trainer.table().visits(s, a));
+    }
+  }
+  CHECK(observed == r.summary.learned_steps);
+}
