@@ -27,12 +27,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -70,34 +68,47 @@ std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& na
   return magni::param_or<std::vector<double>>(pnh, name, fallback);
 }
 
-/// Creates the folder of an output file and proves that a file can be written there now, so
-/// that a wrong path stops the node before the robot moves, not after the first episode.
-void require_writable(const ros::NodeHandle& pnh, const std::string& name,
-                      const std::string& file) {
+/// Bytes to probe the CSV's folder with: its size is not known before the end.
+constexpr std::size_t csv_probe_bytes = std::size_t{64} << 10;
+
+/// The library's rule for an output (io::output_target, io::probe_output), applied before the
+/// robot moves, not after the first episode: a regular file or a new name (with `streams`, also
+/// /dev/null and this process's standard output or error); a device, FIFO or folder is refused,
+/// and so is a folder that cannot take a test file of `bytes`. Missing folders are created (a
+/// fresh ~/.ros). Errors name the parameter and its value.
+void require_output(const ros::NodeHandle& pnh, const std::string& name, const std::string& file,
+                    bool streams, std::size_t bytes) {
   if (file.empty()) {
     return;
   }
-  const fs::path target(file);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) {
+  try {
+    if (io::output_target(file, streams) != io::OutputTarget::file) {
+      return;  // a stream: nothing to create or probe
+    }
+    const fs::path target(file);
+    const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) {
+      magni::throw_bad_param(
+          pnh, name, file,
+          fmt::format("cannot create its folder {}: {}", folder.string(), ec.message()));
+    }
+    io::probe_output(file, streams, bytes);
+  } catch (const io::FileError& e) {
+    magni::throw_bad_param(pnh, name, file, e.cause());
+  }
+}
+
+/// Two outputs, or the table read and an output, that are one file would destroy each other.
+/// `other_what` names the other file ("parameter /node/qtable_path").
+void require_distinct(const ros::NodeHandle& pnh, const std::string& name, const std::string& file,
+                      const std::string& other_what, const std::string& other) {
+  if (!file.empty() && !other.empty() && io::same_file(file, other)) {
     magni::throw_bad_param(
         pnh, name, file,
-        fmt::format("cannot create its folder {}: {}", folder.string(), ec.message()));
+        fmt::format("is the same file as {} = {}: one would destroy the other", other_what, other));
   }
-  if (fs::is_directory(target, ec)) {
-    magni::throw_bad_param(pnh, name, file, "is a folder, not a file");
-  }
-  std::string probe = (folder / ".qrecover-write-test-XXXXXX").string();
-  const int fd = ::mkstemp(probe.data());
-  if (fd < 0) {
-    magni::throw_bad_param(
-        pnh, name, file,
-        fmt::format("cannot write in its folder {}: {}", folder.string(), std::strerror(errno)));
-  }
-  ::close(fd);
-  ::unlink(probe.c_str());
 }
 
 NodeParams read_params(const ros::NodeHandle& pnh) {
@@ -134,10 +145,21 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
     ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
   }
-  if (p.mode == EpisodeMode::train) {  // evaluate only reads the table
-    require_writable(pnh, "qtable_path", p.qtable_path);
+  if (!p.qtable_path.empty()) {
+    // Before the robot moves, not after: a table that could not be saved or loaded.
+    if (const std::optional<std::string> problem = io::learner_file_problem(p.config)) {
+      magni::throw_bad_param(pnh, "qtable_path", p.qtable_path, *problem);
+    }
   }
-  require_writable(pnh, "trajectory_csv", p.trajectory_csv);
+  const std::string table_param = "parameter " + pnh.resolveName("qtable_path");
+  require_distinct(pnh, "trajectory_csv", p.trajectory_csv, table_param, p.qtable_path);
+  if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {  // evaluate only reads the table
+    require_distinct(pnh, "trajectory_csv", p.trajectory_csv, "the lock file of " + table_param,
+                     io::lock_file_for(p.qtable_path).string());
+    require_output(pnh, "qtable_path", p.qtable_path, false,
+                   4096 + 46 * c.state_count() * c.action_count());
+  }
+  require_output(pnh, "trajectory_csv", p.trajectory_csv, true, csv_probe_bytes);
   return p;
 }
 
@@ -321,6 +343,10 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   }
   const CurrentPath path{&io};
   std::string csv(trajectory_csv_header);
+  // A regular file is replaced whole after each episode; a stream (this process's standard
+  // output or error) is given only the rows it has not had yet, and /dev/null nothing.
+  const bool csv_is_file = !p.trajectory_csv.empty() &&
+                           io::output_target(p.trajectory_csv, true) == io::OutputTarget::file;
   bool learned = false;
   std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
   bool cut_short = false;
@@ -349,7 +375,10 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
              episode_line(s, trainer.training_episodes(), event.session.episodes_to_learn).c_str());
     if (!p.trajectory_csv.empty()) {
       append_trajectory_csv(csv, record, io.params().control_period_s);
-      io::write_file_atomically(p.trajectory_csv, csv);
+      io::write_output_file(p.trajectory_csv, csv);
+      if (!csv_is_file) {
+        csv.clear();
+      }
     }
     if (s.mode == EpisodeMode::train && !p.qtable_path.empty()) {
       io::save_learner(p.qtable_path, p.config, trainer);
@@ -402,6 +431,10 @@ int run_node() {
   std::optional<io::TableLock> table_lock;
   if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {
     table_lock = io::TableLock::acquire(p.qtable_path);
+    for (const fs::path& stale : table_lock->removed_temporaries()) {
+      ROS_INFO("qrecover: removed %s: a temporary file left by a save that was killed",
+               stale.string().c_str());
+    }
   }
   const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
   p.episode.control_period_s = io_params.control_period_s;
