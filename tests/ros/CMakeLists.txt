@@ -54,6 +54,8 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: with /use_sim_time and no /clock a fresh pose still gives zero /cmd_vel"
   "nodes: a /clock frozen mid-episode with a fresh pose gives zero /cmd_vel within 0.5 s"
   "nodes: unwritable outputs stop the learner before the robot moves"
+  "nodes: a trajectory_csv that is the table's file is refused naming both parameters"
+  "nodes: a trajectory_csv that is a device or a FIFO is refused and stays one"
   "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
   "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
   "nodes: a pose that jumps mid-episode is warned")

@@ -30,6 +30,8 @@
 #include <mutex>
 #include <string>
 
+#include <sys/stat.h>
+
 namespace {
 
 using namespace qrecover_ros_test;
@@ -535,6 +537,72 @@ TEST_CASE("nodes: unwritable outputs stop the learner before the robot moves", "
   CHECK(*status == 0);
   CHECK(std::filesystem::is_regular_file(table));
   CHECK(std::filesystem::is_regular_file(csv));
+}
+
+TEST_CASE("nodes: a trajectory_csv that is the table's file is refused naming both parameters",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+  const std::filesystem::path table = w.dir.path() / "magni.qtable";
+  const std::string table_param = "/qrecover_magni_node/qtable_path = " + table.string();
+  const std::string csv_param = "/qrecover_magni_node/trajectory_csv = ";
+
+  // The same name, before either exists: the CSV would have been saved over the table.
+  const std::string same = refused_before_moving(
+      w, {"_qtable_path:=" + table.string(), "_trajectory_csv:=" + table.string(), "_episodes:=1"},
+      "l1.log");
+  CHECK(has(same, csv_param + table.string()));
+  CHECK(has(same, table_param));
+  CHECK(has(same, "same file"));
+  CHECK(!std::filesystem::exists(table));
+
+  // A symbolic link to an existing table is the same file too; the table is left as it was.
+  const std::string bytes = "not read: refused before the table is opened\n";
+  std::ofstream(table, std::ios::binary) << bytes;
+  const std::filesystem::path link = w.dir.path() / "run.csv";
+  std::filesystem::create_symlink(table, link);
+  const std::string linked = refused_before_moving(
+      w, {"_qtable_path:=" + table.string(), "_trajectory_csv:=" + link.string(), "_episodes:=1"},
+      "l2.log");
+  CHECK(has(linked, csv_param + link.string()));
+  CHECK(has(linked, table_param));
+  {
+    std::ifstream in(table, std::ios::binary);
+    CHECK(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()) ==
+          bytes);
+  }
+  CHECK(std::filesystem::is_symlink(link));
+}
+
+TEST_CASE("nodes: a trajectory_csv that is a device or a FIFO is refused and stays one", "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+
+  // /dev/full cannot be replaced by a regular file (the atomic rename would do that as root).
+  const std::string full =
+      refused_before_moving(w, {"_trajectory_csv:=/dev/full", "_episodes:=1"}, "l1.log");
+  CHECK(has(full, "/qrecover_magni_node/trajectory_csv = /dev/full"));
+  CHECK(has(full, "character device"));
+  CHECK(std::filesystem::is_character_file("/dev/full"));
+
+  // A FIFO: refused at once, not waited on for a reader.
+  const std::filesystem::path fifo = w.dir.path() / "run.fifo";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const std::string pipe =
+      refused_before_moving(w, {"_trajectory_csv:=" + fifo.string(), "_episodes:=1"}, "l2.log");
+  CHECK(has(pipe, "/qrecover_magni_node/trajectory_csv = " + fifo.string()));
+  CHECK(has(pipe, "FIFO"));
+  CHECK(std::filesystem::is_fifo(fifo));
+
+  // /dev/null is what the user meant: written through, the run ends normally.
+  w.start_learner(
+      {"_trajectory_csv:=/dev/null", "_episodes:=1", "_eval_every:=0", "_episode_length_m:=1.0"},
+      "l3.log");
+  const std::optional<int> status = w.learner.wait_exit(60.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  CHECK(std::filesystem::is_character_file("/dev/null"));
+  CHECK(moving_count(*w.probe) > 0);
 }
 
 TEST_CASE(
