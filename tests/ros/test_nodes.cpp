@@ -31,6 +31,8 @@
 #include <string>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -278,12 +280,25 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   CHECK(after[before].training_episodes == *learned_at);
   CHECK(after[before].passed);
 
+  // A save killed before its rename leaves a temporary file whose pid is gone: the next trainer
+  // removes it under the table's lock and says so.
+  const pid_t dead = ::fork();
+  if (dead == 0) {
+    ::_exit(0);
+  }
+  REQUIRE(dead > 0);
+  REQUIRE(::waitpid(dead, nullptr, 0) == dead);
+  const std::filesystem::path stale =
+      w.dir.path() / fmt::format(".magni.qtable.tmp.{}.0", static_cast<long>(dead));
+  std::ofstream(stale) << "half a table\n";
   w.start_learner({"_config:=optimized", "_episodes:=1", "_eval_every:=0", "_seed:=5",
                    "_qtable_path:=" + table},
                   "learner3.log");
   const std::optional<int> status3 = w.learner.wait_exit(120.0);
   REQUIRE(status3);
   CHECK(*status3 == 0);
+  CHECK(!std::filesystem::exists(stale));
+  CHECK(w.learner.log_text().find("removed " + stale.string()) != std::string::npos);
   after = w.probe->episodes();
   REQUIRE(after.size() == before + 2);
   CHECK(after[before + 1].mode == "train");
