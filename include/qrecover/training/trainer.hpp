@@ -389,6 +389,7 @@ private:
         }
         needs_binning = true;
         guard_.reset();
+        pending_.clear(PendingUpdate{});  // their measurements would come after the gap
         continue;
       }
 

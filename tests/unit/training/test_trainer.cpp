@@ -781,3 +781,25 @@ TEST_CASE("the trainer sizes a directed explorer and shows it every transition i
   }
   CHECK(observed == r.summary.learned_steps);
 }
+
+TEST_CASE("a pose gap drops the decisions still waiting for a delayed reward") {
+  qrecover::TrainerParams p;
+  p.latency_s = 0.4;  // two periods: each decision waits two steps for its measurement
+  p.guard.enabled = false;
+  qrecover::Trainer<> trainer(p);
+  ToyRobot robot;
+  robot.sensor = losing_pose(20, 23, false);
+  std::vector<bool> learned;
+  qrecover::EpisodeRecord record;
+  trainer.run_episode(robot, line, EpisodeMode::train, record,
+                      [&](const qrecover::StepEvent& e) { learned.push_back(e.learned); });
+  REQUIRE(record.summary.stale_ticks > 0);
+  // The first two steps of the episode and of the run after the gap have no measured decision
+  // to credit: the ones before the gap were made on poses the gap broke off.
+  std::size_t unlearned = 0;
+  for (const bool l : learned) {
+    unlearned += l ? 0U : 1U;
+  }
+  CHECK(unlearned == 4);
+  CHECK(record.summary.learned_steps == learned.size() - 4);
+}
