@@ -154,8 +154,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
     const TrainerParams params =
         trainer_params(runs.config, episode, derive_seed(o.base_seed, job.seed, learner_stream));
     with_trainer(runs.config, params, [&](auto& trainer) {
-      drive_learner(trainer, robot, o, runs.runs[job.seed], &runs.curves.passed[job.seed * points],
-                    &runs.curves.rms_m[job.seed * points]);
+      drive_learner(trainer, robot, o, runs.runs[job.seed],
+                    runs.curves.passed.data() + job.seed * points,
+                    runs.curves.rms_m.data() + job.seed * points);
     });
   };
 
