@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The ablation of docs/results.md ("What each mechanism buys"): every configuration (the seed's
 # two, each new mechanism added alone to optimized, best, and best with each choice undone) in
-# four scenarios, 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
+# five scenarios, 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
 # Writes OUT_DIR/<scenario>/<label>.json (the runner's JSON) and prints one Markdown table per
 # scenario.
 #
@@ -17,11 +17,12 @@ seeds="${3:-1000}"
 
 declare -A scenarios=(
   [ideal]="--bias-deg-s -10"
+  [ideal-between-actions]="--bias-deg-s -13"
   [latency-1-period]="--bias-deg-s -10 --latency-steps 1"
   [latency-half-period]="--bias-deg-s -10 --latency-s 0.1"
   [realistic-magni]="--bias-deg-s -10 --latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9"
 )
-order=(ideal latency-1-period latency-half-period realistic-magni)
+order=(ideal ideal-between-actions latency-1-period latency-half-period realistic-magni)
 
 # label|flags: the configuration is the flags' --config with the flags after it applied.
 configs=(
@@ -38,6 +39,8 @@ configs=(
   "optimized + angle x previous action state|--config optimized --state angle-previous-action"
   "optimized + greedy after 1 pass|--config optimized --greedy-after-passes 1"
   "optimized + restore best|--config optimized --restore-best true"
+  "optimized + learned trim 20|--config optimized --trim-gain 20"
+  "optimized + 2.5-degree centre bins|--config optimized --bin-edges-deg=-20,-15,-10,-5,-2.5,0,2.5,5,10,15,20"
   "best|--config best"
   "best, least-visited explorer|--config best --explorer least-visited"
   "best, directed explorer|--config best --explorer directed"
@@ -55,6 +58,11 @@ configs=(
   "best + restore best|--config best --restore-best true"
   "best, alpha floor 0.1|--config best --alpha-min 0.1"
   "best, gamma 0|--config best --gamma 0"
+  "best, no trim|--config best --trim-gain 0"
+  "best, trim gain 10|--config best --trim-gain 10"
+  "best, the seed's 5-degree bins|--config best --bin-edges-deg=-20,-15,-10,-5,0,5,10,15,20"
+  "best, no finer tracking (no trim, 5-degree bins)|--config best --trim-gain 0 --bin-edges-deg=-20,-15,-10,-5,0,5,10,15,20"
+  "best + 2 deg/s actions|--config best --actions-deg-s=-50,-25,-15,-5,-2,0,2,5,15,25,50"
 )
 
 python=/usr/bin/python3

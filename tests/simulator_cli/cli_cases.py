@@ -6,11 +6,13 @@ Each case runs the real binary and checks what a user would rely on. Exit 0 = pa
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 
 BIN, CASE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
-os.makedirs(WORK, exist_ok=True)
+shutil.rmtree(WORK, ignore_errors=True)  # each run starts from nothing a previous one left
+os.makedirs(WORK)
 
 
 def run(*args, expect=0):

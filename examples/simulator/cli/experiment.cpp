@@ -373,6 +373,11 @@ nlohmann::json config_json(const LearnerConfig& c) {
   j["greedy_after_passes"] = c.greedy_after_passes;
   j["restore_best"] = c.restore_best;
   j["exploit_tried_only"] = c.exploit_tried_only;
+  if (c.trim_gain > 0.0) {
+    j["trim"] = {{"gain", c.trim_gain},
+                 {"window_deg", c.trim_window_deg},
+                 {"limit_deg_s", c.trim_limit_deg_s}};
+  }
   j["explorer"] = to_string(c.explorer);
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};

@@ -362,6 +362,21 @@ void LearnerFlags::add_to(CLI::App& app) {
                                       "rewards are <= 0)")
                            ->check(number_in(-1000, 1000))
                            ->group(g);
+  trim_gain_opt_ = app.add_option("--trim-gain", trim_gain_,
+                                  "Learned trim added to every turn rate: it moves by this many "
+                                  "deg/s per second per metre of cross-track near the line (0: "
+                                  "no trim)")
+                       ->check(number_in(0, 100000))
+                       ->group(g);
+  trim_window_opt_ =
+      app.add_option("--trim-window-deg", trim_window_,
+                     "The trim moves only while |combined angle| is below this (deg)")
+          ->check(number_in(0, 180, true))
+          ->group(g);
+  trim_limit_opt_ =
+      app.add_option("--trim-limit-deg-s", trim_limit_, "The trim stays within +- this (deg/s)")
+          ->check(number_in(0, 1000))
+          ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
                       ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
@@ -516,6 +531,9 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   set_if(tried_only_opt_, c.exploit_tried_only, tried_only_);
   set_if(count_bonus_opt_, c.count_bonus.bonus, count_bonus_);
   set_if(initial_value_opt_, c.initial_value, initial_value_);
+  set_if(trim_gain_opt_, c.trim_gain, trim_gain_);
+  set_if(trim_window_opt_, c.trim_window_deg, trim_window_);
+  set_if(trim_limit_opt_, c.trim_limit_deg_s, trim_limit_);
   // Cross-field rules the named configuration and the flags must satisfy together.
   if (c.decay_rate.end > c.decay_rate.start) {
     throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",

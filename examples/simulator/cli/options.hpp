@@ -63,6 +63,7 @@ private:
   bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
   std::size_t greedy_after_ = 0;
   double count_bonus_ = 1.0, initial_value_ = 0.0;
+  double trim_gain_ = 0.0, trim_window_ = 5.0, trim_limit_ = 30.0;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -75,6 +76,7 @@ private:
   CLI::Option *delay_reward_opt_ = nullptr, *greedy_after_opt_ = nullptr;
   CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
   CLI::Option *count_bonus_opt_ = nullptr, *initial_value_opt_ = nullptr;
+  CLI::Option *trim_gain_opt_ = nullptr, *trim_window_opt_ = nullptr, *trim_limit_opt_ = nullptr;
 };
 
 /// PI baseline gains.

@@ -3,6 +3,7 @@
 // (qrecover/config/with_trainer.hpp) turns a description into a compile-time Trainer type.
 #pragma once
 
+#include "qrecover/action/command_trim.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/learning/learning_rate.hpp"
@@ -142,6 +143,13 @@ struct LearnerConfig {
   /// Greedy choices pick among the actions already tried in a state (TrainerParams).
   bool exploit_tried_only = false;
 
+  /// A learned trim added to every chosen turn rate (TrimParams): the trim moves by trim_gain
+  /// deg/s per second per metre of cross-track while |combined angle| < trim_window_deg, and
+  /// stays within +-trim_limit_deg_s. 0: no trim.
+  double trim_gain = 0.0;
+  double trim_window_deg = 5.0;
+  double trim_limit_deg_s = 30.0;
+
   /// centred-bin: the seed's -|4.5 - new bin|; combined-angle: -|angle| / reward_scale_deg.
   RewardKind reward = RewardKind::centred_bin;
   double reward_scale_deg = 5.0;
@@ -182,8 +190,15 @@ struct LearnerConfig {
     visit_rate.validate();
     require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "LearnerConfig.gamma",
                       gamma, "must be in [0, 1]");
+    trim_params().validate();
     require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
                       "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
+  }
+
+  /// The trim in the trainer's units (rad).
+  TrimParams trim_params() const noexcept {
+    return TrimParams{deg_to_rad(trim_gain), deg_to_rad(trim_window_deg),
+                      deg_to_rad(trim_limit_deg_s)};
   }
 
   std::size_t angle_bin_count() const noexcept { return bin_edges_deg.size() + 1; }

@@ -48,10 +48,16 @@ inline LearnerConfig optimized() {
 /// - alpha = 1 / (1 + n) with no floor: every sample averaged, noise does not move old values;
 /// - the continuous combined-angle reward: no tie between the two middle bins;
 /// - with latency (latency_s, measured on the robot), the state predicted through the commands
-///   in flight and the reward taken once the command has acted.
+///   in flight and the reward taken once the command has acted;
+/// - finer tracking: two 2.5-degree bins either side of zero instead of one 5-degree bin (11
+///   states), and a learned trim (20 deg/s per second per metre of cross-track within 5 degrees
+///   of the line) that moves the nine coarse turn rates until the switching between two of
+///   them settles on the line.
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
+  c.bin_edges_deg = {-20, -15, -10, -5, -2.5, 0, 2.5, 5, 10, 15, 20};
+  c.trim_gain = 20.0;
   c.explorer = ExplorerKind::count_bonus;
   c.count_bonus = CountBonusExplorer{1.0};
   c.rate = RateKind::visit_count;

@@ -85,6 +85,11 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
   h.emplace_back("exploit_tried_only", on_off(c.exploit_tried_only));
   h.emplace_back("greedy_after_passes", fmt::format("{}", c.greedy_after_passes));
   h.emplace_back("restore_best", on_off(c.restore_best));
+  if (c.trim_gain > 0.0) {
+    h.emplace_back("trim_gain", fmt::format("{}", c.trim_gain));
+    h.emplace_back("trim_window_deg", fmt::format("{}", c.trim_window_deg));
+    h.emplace_back("trim_limit_deg_s", fmt::format("{}", c.trim_limit_deg_s));
+  }
   m.training_episodes = training_episodes;
   return m;
 }
@@ -164,12 +169,15 @@ inline std::optional<std::filesystem::path> backup_existing_table(
   return backup_file(file);
 }
 
-/// Saves the trainer's table atomically, with `config` and the training-episode count.
+/// Saves the trainer's table atomically, with `config`, the training-episode count and the
+/// learned trim.
 template <class TrainerT>
 void save_learner(const std::filesystem::path& file, const LearnerConfig& config,
                   const TrainerT& trainer) {
   detail::require_describes(config, trainer, file);
-  save_table(file, learner_meta(config, trainer.training_episodes()), trainer.table());
+  TableMeta meta = learner_meta(config, trainer.training_episodes());
+  meta.trim_rad_s = trainer.trim().rate_rad_s();
+  save_table(file, meta, trainer.table());
 }
 
 /// What load_learner restored, and the hyperparameters that differ from the file's (worth a
@@ -179,10 +187,10 @@ struct RestoredLearner {
   std::vector<std::string> notes;
 };
 
-/// Restores table and training-episode count from `file` into `trainer` (built from `config`);
-/// nullopt, and the trainer untouched, when there is no file. Throws TableFileError naming the
-/// file and every difference when the file is invalid or its table means something else; the
-/// file is never modified.
+/// Restores table, training-episode count and trim from `file` into `trainer` (built from
+/// `config`); nullopt, and the trainer untouched, when there is no file. Throws TableFileError
+/// naming the file and every difference when the file is invalid or its table means something else;
+/// the file is never modified.
 template <class TrainerT>
 std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
                                             const LearnerConfig& config, TrainerT& trainer) {
@@ -195,6 +203,7 @@ std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
   require_compatible(loaded.meta, running, file);
   copy_table(loaded.table, trainer.table());
   trainer.set_training_episodes(loaded.meta.training_episodes);
+  trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
   return RestoredLearner{loaded.meta.training_episodes, compatibility_notes(loaded.meta, running)};
 }
 

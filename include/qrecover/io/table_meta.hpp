@@ -96,6 +96,8 @@ struct TableMeta {
   /// Free-form settings, e.g. {"gamma", "0.5"}; names are [A-Za-z0-9_.-]+.
   std::vector<std::pair<std::string, std::string>> hyperparameters;
   std::size_t training_episodes = 0;
+  /// The learned trim (rad/s, CommandTrim) the table was learnt with; written only when not 0.
+  double trim_rad_s = 0.0;
   /// Set by load_table to the version that wrote the file; save_table writes the running one.
   std::string library_version;
 };

@@ -43,7 +43,8 @@ struct Records {
 };
 
 inline constexpr std::string_view scalar_keys[] = {
-    "library_version", "config", "training_episodes", "states", "actions", "bin_edges_rad"};
+    "library_version", "config",        "training_episodes", "states",
+    "actions",         "bin_edges_rad", "trim_rad_s"};
 
 inline bool is_scalar_key(std::string_view key) {
   for (const std::string_view k : scalar_keys) {
@@ -370,6 +371,9 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
     const auto& r = require_scalar(records, "training_episodes", file);
     meta.training_episodes =
         static_cast<std::size_t>(parse_count(r.value, file, r.line, "training_episodes"));
+  }
+  if (const auto trim = records.scalars.find("trim_rad_s"); trim != records.scalars.end()) {
+    meta.trim_rad_s = parse_finite(trim->second.value, file, trim->second.line, "trim_rad_s");
   }
   const auto& states_record = require_scalar(records, "states", file);
   const std::uint64_t states = parse_count(states_record.value, file, states_record.line, "states");

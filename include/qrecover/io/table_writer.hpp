@@ -47,6 +47,9 @@ std::string format_table(const TableMeta& meta, const Table& table,
                  std::min<std::uint64_t>(meta.training_episodes, table_file_max_count));
   fmt::format_to(out, "states: {}\n", states);
   fmt::format_to(out, "actions: {}\n", actions);
+  if (meta.trim_rad_s != 0.0) {  // tables without a trim keep the older form
+    fmt::format_to(out, "trim_rad_s: {}\n", meta.trim_rad_s);
+  }
   for (const auto& [name, value] : meta.hyperparameters) {
     fmt::format_to(out, "hyperparameter {}: {}\n", name, value);
   }

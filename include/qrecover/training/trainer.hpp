@@ -4,6 +4,7 @@
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/action/command_trim.hpp"
 #include "qrecover/concepts.hpp"
 #include "qrecover/detail/detect.hpp"
 #include "qrecover/error.hpp"
@@ -78,6 +79,8 @@ struct TrainerParams {
   /// robot. The update waits for that measurement; the last decisions of an episode, whose
   /// measurement never comes, learn nothing.
   bool delay_reward = true;
+  /// A learned turn-rate trim added to every chosen action (CommandTrim); gain 0: none.
+  TrimParams trim{};
   /// The longest latency, in control periods: the trainer keeps this many commands and one more.
   static constexpr std::size_t max_predicted_periods = 7;
 
@@ -96,6 +99,7 @@ struct TrainerParams {
         fmt::format("must be >= 0 and at most {} control periods of {} s", max_predicted_periods,
                     control_period_s));
     angle.validate();
+    trim.validate();
     learning.validate();
     guard.validate();
     pass.validate();
@@ -159,6 +163,7 @@ public:
         encoder_(std::move(encoder)),
         greedy_{params_.exploit_tried_only},
         guard_(params_.guard),
+        trim_(params_.trim),
         table_(encoder_.state_count(), actions_.size()),
         rng_(params_.seed),
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
@@ -240,12 +245,18 @@ public:
       throw_invalid_input("Trainer::act pose",
                           fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
-    const EncodedState encoded = encoder_.encode(observation_of(pose, path, acting_previous_));
+    const Observation observation = observation_of(pose, path, acting_previous_);
+    const EncodedState encoded = encoder_.encode(observation);
     const std::optional<std::size_t> forced =
         guard_.check(encoded.angle_bin, encoder_.angle_bin_count(), actions_);
+    if (!forced) {
+      trim_.adapt(observation.error.cross_track, observation.combined_angle,
+                  params_.control_period_s);
+    }
     acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
-    sent_.push(actions_[acting_previous_]);
-    return actions_[acting_previous_];
+    const VelocityCommand command = trim_.apply(actions_[acting_previous_]);
+    sent_.push(command);
+    return command;
   }
   /// Forgets what act() carried from the previous call (guard count, previous action, commands
   /// in flight: the robot is at rest).
@@ -260,6 +271,9 @@ public:
   const Actions& actions() const noexcept { return actions_; }
   const Encoder& encoder() const noexcept { return encoder_; }
   const Explorer& explorer() const noexcept { return explorer_; }
+  /// The learned trim (TrimParams); restore it with trim().set_rate_rad_s when resuming.
+  const CommandTrim& trim() const noexcept { return trim_; }
+  CommandTrim& trim() noexcept { return trim_; }
   const QLearner<Rate>& learner() const noexcept { return learner_; }
   const TrainerParams& params() const noexcept { return params_; }
   Generator& rng() noexcept { return rng_; }
@@ -375,7 +389,8 @@ private:
         action = greedy_.choose(table_, encoded.state, rng_);
       }
 
-      send(robot, actions_[action]);
+      const VelocityCommand command = trim_.apply(actions_[action]);
+      send(robot, command);
       if (!robot.wait_for_tick()) {
         summary.abort_reason = AbortReason::shutdown;
         return EpisodeEnd::aborted;
@@ -393,6 +408,9 @@ private:
         continue;
       }
 
+      if (!forced) {
+        trim_.adapt(next->error.cross_track, next->combined_angle, params_.control_period_s);
+      }
       const EncodedState next_encoded = encoder_.encode(*next);
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;
@@ -437,8 +455,8 @@ private:
                                        next->error.cross_track, next->combined_angle,
                                        next->error.progress, forced.has_value(), updated});
       }
-      on_step(StepEvent{step, summary.mode, *current, encoded, action, actions_[action], *next,
-                        next_encoded, reward, td_error, forced.has_value(), updated, terminated});
+      on_step(StepEvent{step, summary.mode, *current, encoded, action, command, *next, next_encoded,
+                        reward, td_error, forced.has_value(), updated, terminated});
       if (terminated) {
         return EpisodeEnd::terminated;
       }
@@ -554,6 +572,7 @@ private:
   Encoder encoder_;
   GreedyExplorer greedy_;
   RecoveryGuard guard_;
+  CommandTrim trim_;
   Table table_;
   Generator rng_;
   std::size_t training_episodes_ = 0;
