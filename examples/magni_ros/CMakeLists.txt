@@ -68,7 +68,12 @@ add_executable(qrecover_magni_node src/learner_node.cpp)
 target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim
                                                   nlohmann_json::nlohmann_json)
 qrecover_magni_target(qrecover_magni_node)
-set(QRECOVER_MAGNI_NODES qrecover_fake_magni qrecover_magni_node)
+
+# The step test that measures the robot's command latency (the learner's ~latency_s).
+add_executable(qrecover_latency_probe src/latency_probe_node.cpp)
+target_link_libraries(qrecover_latency_probe PRIVATE qrecover_magni_io)
+qrecover_magni_target(qrecover_latency_probe)
+set(QRECOVER_MAGNI_NODES qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 
 if(QRECOVER_MAGNI_CATKIN)
   install(TARGETS ${QRECOVER_MAGNI_NODES}

@@ -58,9 +58,12 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: a trajectory_csv that is a device or a FIFO is refused and stays one"
   "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
   "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
-  "nodes: a pose that jumps mid-episode is warned")
+  "nodes: a pose that jumps mid-episode is warned"
+  "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms"
+  "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
+  "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes")
 # The nodes under test, found on PATH by the tests.
-add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node)
+add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(test_nodes PRIVATE nlohmann_json::nlohmann_json)
 
@@ -80,6 +83,15 @@ target_include_directories(test_command_shaping PRIVATE
 qrecover_set_warnings(test_command_shaping)
 add_test(NAME ros.command_shaping COMMAND test_command_shaping)
 set_tests_properties(ros.command_shaping PROPERTIES LABELS "ros;unit")
+
+# The latency probe's timing and statistics, against a synthetic odometry (no master).
+add_executable(test_latency_probe test_latency_probe.cpp)
+target_link_libraries(test_latency_probe PRIVATE qrecover_catch_main qrecover::qrecover)
+target_include_directories(test_latency_probe PRIVATE
+  "${PROJECT_SOURCE_DIR}/examples/magni_ros/include")
+qrecover_set_warnings(test_latency_probe)
+add_test(NAME ros.latency_probe_timing COMMAND test_latency_probe)
+set_tests_properties(ros.latency_probe_timing PROPERTIES LABELS "ros;unit")
 
 # sim_learn.launch under roslaunch (python3-roslaunch), end to end; and every node parameter an
 # argument of both launch files (roslaunch --dump-params: nothing runs, no master).

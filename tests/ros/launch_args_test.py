@@ -23,8 +23,10 @@ def node_params(*sources):
 
 learner = node_params("learner_node.cpp", "magni_robot_io.cpp")
 fake = node_params("fake_magni_node.cpp")
-assert len(learner) > 30 and len(fake) > 15, (learner, fake)
+probe = node_params("latency_probe_node.cpp")
+assert len(learner) > 50 and len(fake) > 15 and len(probe) > 8, (learner, fake, probe)
 launches = {
+    "latency_probe.launch": {"qrecover_latency_probe": probe},
     "magni_learn.launch": {"qrecover_magni_node": learner},
     "sim_learn.launch": {"qrecover_magni_node": learner, "qrecover_fake_magni": fake},
 }
@@ -49,4 +51,5 @@ for failure in failures:
     print(failure)
 if failures:
     sys.exit(1)
-print(f"every argument reaches its node: {len(learner)} learner and {len(fake)} fake Magni parameters")
+print(f"every argument reaches its node: {len(learner)} learner, {len(fake)} fake Magni and "
+      f"{len(probe)} latency probe parameters")

@@ -729,3 +729,124 @@ TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {
   source.set_odom({5.0, 2.0, 0.5});  // 4 m away at once: carried back, or the odometry restarted
   CHECK(wait_until([&] { return has(w.learner.log_text(), "the pose jumped 4.00 m"); }, 5.0));
 }
+
+namespace {
+
+/// The `latency_s:=X` the latency probe prints for the learner.
+std::optional<double> probed_latency(const std::string& log) {
+  const std::string key = "configure the learner with latency_s:=";
+  const std::size_t at = log.find(key);
+  if (at == std::string::npos) {
+    return std::nullopt;
+  }
+  return std::stod(log.substr(at + key.size()));
+}
+
+}  // namespace
+
+TEST_CASE("nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms",
+          "[ros]") {
+  World w(/*sim_time=*/false);  // the wall clock, as on the robot
+  for (const double latency : {0.1, 0.2}) {
+    // The 0.2 s robot is also damaged and noisy: the estimate must not depend on the step's size.
+    std::vector<std::string> fake = {fmt::format("_latency_s:={}", latency)};
+    if (latency == 0.2) {
+      fake.insert(fake.end(), {"_bias_deg_s:=-10", "_motor_ratio:=0.9", "_turn_noise_deg_s:=3"});
+    }
+    w.start_fake(fake);
+    const std::string log = fmt::format("probe_{}.log", latency);
+    Process probe({"qrecover_latency_probe", "_floor_is_clear:=true", "_steps:=6", "_settle_s:=0.8",
+                   "_hold_s:=0.8"},
+                  w.dir.path() / log);
+    const std::optional<int> status = probe.wait_exit(60.0);
+    INFO(probe.log_text());
+    REQUIRE(status);
+    CHECK(*status == 0);
+    const std::optional<double> measured = probed_latency(probe.log_text());
+    REQUIRE(measured);
+    const std::string text = probe.log_text();
+    const std::size_t line = text.find("qrecover latency probe:");
+    std::fprintf(stderr, "fake Magni latency_s %.3f: %s\n", latency,
+                 text.substr(line, text.find('\n', line) - line).c_str());
+    CHECK(std::fabs(*measured - latency) <= 0.025);
+    CHECK(has(probe.log_text(), "6 of 6 steps measured"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const std::vector<Cmd> cmds = w.probe->cmds();
+    REQUIRE(!cmds.empty());
+    CHECK(cmds.back().zero());
+    for (const Cmd& c : cmds) {
+      CHECK(c.linear == 0.0);  // it turns on the spot, never drives
+    }
+  }
+}
+
+TEST_CASE("nodes: the latency probe moves only with floor_is_clear and stops on SIGINT", "[ros]") {
+  World w(/*sim_time=*/false);
+  w.start_fake({});
+  {
+    Process refused({"qrecover_latency_probe"}, w.dir.path() / "refused.log");
+    const std::optional<int> status = refused.wait_exit(20.0);
+    REQUIRE(status);
+    CHECK(*status == 2);
+    CHECK(has(refused.log_text(), "invalid parameter /qrecover_latency_probe/floor_is_clear"));
+    CHECK(has(refused.log_text(), "_floor_is_clear:=true"));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(w.probe->cmds().empty());  // not even a zero: it never advertised /cmd_vel
+
+  Process probe({"qrecover_latency_probe", "_floor_is_clear:=true", "_settle_s:=0.3"},
+                w.dir.path() / "interrupted.log");
+  REQUIRE(wait_until(
+      [&] {
+        const auto cmds = w.probe->cmds();
+        return !cmds.empty() && !cmds.back().zero();
+      },
+      20.0));
+  const Clock::time_point interrupted = Clock::now();
+  probe.signal(SIGINT);
+  const std::optional<int> status = probe.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status == 130);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::vector<Cmd> cmds = w.probe->cmds();
+  const ZeroAfter z = zero_after(cmds, interrupted);
+  REQUIRE(z.first_zero_s);
+  CHECK(*z.first_zero_s < 0.1);
+  CHECK(z.moving_after == 0);
+  CHECK(cmds.back().zero());
+}
+
+TEST_CASE(
+    "nodes: best as the default learns against a fake Magni with latency and noise and a motor "
+    "ratio within 10 training episodes",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  const std::string table = (w.dir.path() / "best.qtable").string();
+  // The simulator's realistic Magni (docs/magni.md, "Learning with best"), x5 as above.
+  w.start_fake({"_latency_s:=0.2", "_turn_noise_deg_s:=3", "_motor_ratio:=0.9", "_bias_deg_s:=-10",
+                "_acceleration_limits:=true", "_pose_noise_m:=0.005", "_time_scale:=5"});
+  const std::size_t budget = 10;
+  w.start_learner({"_latency_s:=0.2", "_episodes:=" + std::to_string(budget),
+                   "_stop_when_passed:=true", "_qtable_path:=" + table});
+  const std::optional<int> status = w.learner.wait_exit(240.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  const std::vector<Episode> episodes = w.probe->episodes();
+  REQUIRE(!episodes.empty());
+  std::optional<std::size_t> learned_at;
+  for (const Episode& e : episodes) {
+    CHECK(field(e.json, "config") == "best");
+    if (e.mode == "evaluate" && e.passed && !learned_at) {
+      learned_at = e.training_episodes;
+    }
+  }
+  REQUIRE(learned_at);
+  std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
+  CHECK(*learned_at <= budget);
+  const qrecover::io::LoadedTable loaded = qrecover::io::load_table(table);
+  CHECK(loaded.meta.config_name == "best");
+  const auto& h = loaded.meta.hyperparameters;
+  CHECK(std::find(h.begin(), h.end(), std::pair<std::string, std::string>("latency_s", "0.2")) !=
+        h.end());
+  CHECK(has(w.learner.log_text(), "latency 0.200 s"));
+}

@@ -1,5 +1,6 @@
 # Defaults of qrecover_magni_node (every key is a private parameter; see docs/magni.md).
-config: optimized          # a named learner configuration of the simulator: basic | optimized
+config: best               # a named learner configuration of the simulator: basic | optimized | best
+# latency_s: measure it with qrecover_latency_probe; unset, best assumes 0.2 s
 mode: train                # train | evaluate
 episodes: 30               # training episodes (evaluations in evaluate mode), then exit 0
 eval_every: 2              # a greedy evaluation after every N training episodes; 0: never

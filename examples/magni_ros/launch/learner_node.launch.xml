@@ -26,6 +26,29 @@
     <param name="actions_deg_s" value="$(arg actions_deg_s)" unless="$(eval arg('actions_deg_s') == '')"/>
     <param name="recovery_enabled" value="$(arg recovery_enabled)" unless="$(eval arg('recovery_enabled') == '')"/>
     <param name="recovery_steps" value="$(arg recovery_steps)" unless="$(eval arg('recovery_steps') == '')"/>
+    <param name="state" type="str" value="$(arg state)" unless="$(eval arg('state') == '')"/>
+    <param name="latency_s" value="$(arg latency_s)" unless="$(eval arg('latency_s') == '')"/>
+    <param name="predict_state" value="$(arg predict_state)" unless="$(eval arg('predict_state') == '')"/>
+    <param name="delay_reward" value="$(arg delay_reward)" unless="$(eval arg('delay_reward') == '')"/>
+    <param name="explorer" type="str" value="$(arg explorer)" unless="$(eval arg('explorer') == '')"/>
+    <param name="count_bonus" value="$(arg count_bonus)" unless="$(eval arg('count_bonus') == '')"/>
+    <param name="epsilon_start" value="$(arg epsilon_start)" unless="$(eval arg('epsilon_start') == '')"/>
+    <param name="epsilon_decay" value="$(arg epsilon_decay)" unless="$(eval arg('epsilon_decay') == '')"/>
+    <param name="epsilon_min" value="$(arg epsilon_min)" unless="$(eval arg('epsilon_min') == '')"/>
+    <param name="initial_value" value="$(arg initial_value)" unless="$(eval arg('initial_value') == '')"/>
+    <param name="exploit_tried_only" value="$(arg exploit_tried_only)" unless="$(eval arg('exploit_tried_only') == '')"/>
+    <param name="greedy_after_passes" value="$(arg greedy_after_passes)" unless="$(eval arg('greedy_after_passes') == '')"/>
+    <param name="restore_best" value="$(arg restore_best)" unless="$(eval arg('restore_best') == '')"/>
+    <param name="rate" type="str" value="$(arg rate)" unless="$(eval arg('rate') == '')"/>
+    <param name="alpha" value="$(arg alpha)" unless="$(eval arg('alpha') == '')"/>
+    <param name="alpha_start" value="$(arg alpha_start)" unless="$(eval arg('alpha_start') == '')"/>
+    <param name="alpha_end" value="$(arg alpha_end)" unless="$(eval arg('alpha_end') == '')"/>
+    <param name="alpha_step" value="$(arg alpha_step)" unless="$(eval arg('alpha_step') == '')"/>
+    <param name="alpha_every" value="$(arg alpha_every)" unless="$(eval arg('alpha_every') == '')"/>
+    <param name="omega" value="$(arg omega)" unless="$(eval arg('omega') == '')"/>
+    <param name="alpha_min" value="$(arg alpha_min)" unless="$(eval arg('alpha_min') == '')"/>
+    <param name="reward" type="str" value="$(arg reward)" unless="$(eval arg('reward') == '')"/>
+    <param name="reward_scale_deg" value="$(arg reward_scale_deg)" unless="$(eval arg('reward_scale_deg') == '')"/>
     <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>
     <param name="max_linear_m_s" value="$(arg max_linear_m_s)" unless="$(eval arg('max_linear_m_s') == '')"/>
     <param name="max_angular_rad_s" value="$(arg max_angular_rad_s)" unless="$(eval arg('max_angular_rad_s') == '')"/>

@@ -4,7 +4,7 @@
      Every parameter of qrecover_magni_node is an argument; empty means config/learner.yaml's
      value. Lists as text: bin_edges_deg:='[-5, 5]'. -->
 <launch>
-  <arg name="config" default="optimized"/>
+  <arg name="config" default="best"/>
   <!-- learner (empty: the named config's value) -->
   <arg name="gamma" default=""/>
   <arg name="lookahead_m" default=""/>
@@ -12,6 +12,29 @@
   <arg name="actions_deg_s" default=""/>
   <arg name="recovery_enabled" default=""/>
   <arg name="recovery_steps" default=""/>
+  <arg name="state" default=""/>
+  <arg name="latency_s" default=""/>
+  <arg name="predict_state" default=""/>
+  <arg name="delay_reward" default=""/>
+  <arg name="explorer" default=""/>
+  <arg name="count_bonus" default=""/>
+  <arg name="epsilon_start" default=""/>
+  <arg name="epsilon_decay" default=""/>
+  <arg name="epsilon_min" default=""/>
+  <arg name="initial_value" default=""/>
+  <arg name="exploit_tried_only" default=""/>
+  <arg name="greedy_after_passes" default=""/>
+  <arg name="restore_best" default=""/>
+  <arg name="rate" default=""/>
+  <arg name="alpha" default=""/>
+  <arg name="alpha_start" default=""/>
+  <arg name="alpha_end" default=""/>
+  <arg name="alpha_step" default=""/>
+  <arg name="alpha_every" default=""/>
+  <arg name="omega" default=""/>
+  <arg name="alpha_min" default=""/>
+  <arg name="reward" default=""/>
+  <arg name="reward_scale_deg" default=""/>
   <!-- session -->
   <arg name="mode" default=""/>
   <arg name="episodes" default="10"/>

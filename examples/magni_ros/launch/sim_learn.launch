@@ -1,9 +1,9 @@
 <!-- The fake Magni and the learner, on a simulated clock.
      roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true
-     Every parameter of both nodes is an argument (seed, odom_frame and base_frame go to both);
+     Every parameter of both nodes is an argument (seed, odom_frame, base_frame and latency_s go to both);
      empty means the config file's value. No table is saved unless qtable_path:= is given. -->
 <launch>
-  <arg name="config" default="optimized"/>
+  <arg name="config" default="best"/>
   <!-- learner (empty: the named config's value) -->
   <arg name="gamma" default=""/>
   <arg name="lookahead_m" default=""/>
@@ -11,6 +11,29 @@
   <arg name="actions_deg_s" default=""/>
   <arg name="recovery_enabled" default=""/>
   <arg name="recovery_steps" default=""/>
+  <arg name="state" default=""/>
+  <arg name="predict_state" default=""/>
+  <arg name="delay_reward" default=""/>
+  <arg name="explorer" default=""/>
+  <arg name="count_bonus" default=""/>
+  <arg name="epsilon_start" default=""/>
+  <arg name="epsilon_decay" default=""/>
+  <arg name="epsilon_min" default=""/>
+  <arg name="initial_value" default=""/>
+  <arg name="exploit_tried_only" default=""/>
+  <arg name="greedy_after_passes" default=""/>
+  <arg name="restore_best" default=""/>
+  <arg name="rate" default=""/>
+  <arg name="alpha" default=""/>
+  <arg name="alpha_start" default=""/>
+  <arg name="alpha_end" default=""/>
+  <arg name="alpha_step" default=""/>
+  <arg name="alpha_every" default=""/>
+  <arg name="omega" default=""/>
+  <arg name="alpha_min" default=""/>
+  <arg name="reward" default=""/>
+  <arg name="reward_scale_deg" default=""/>
+  <!-- latency_s (with the damage, below) goes to both nodes: the learner is told the fake's -->
   <!-- session -->
   <arg name="mode" default=""/>
   <arg name="episodes" default=""/>

@@ -111,11 +111,50 @@ void require_distinct(const ros::NodeHandle& pnh, const std::string& name, const
   }
 }
 
-NodeParams read_params(const ros::NodeHandle& pnh) {
-  NodeParams p;
-  const std::vector<std::string> names = presets::names();
-  p.config = presets::by_name(magni::choice_param(pnh, "config", "optimized", names));
-  LearnerConfig& c = p.config;
+/// The values of each learning-rate schedule: given while ~rate selects another schedule, they
+/// would do nothing, so they are refused, naming both parameters.
+struct ScheduleParam {
+  const char* name;
+  RateKind owner;
+};
+constexpr ScheduleParam schedule_params[] = {{"alpha", RateKind::constant},
+                                             {"alpha_start", RateKind::episode_decay},
+                                             {"alpha_end", RateKind::episode_decay},
+                                             {"alpha_step", RateKind::episode_decay},
+                                             {"alpha_every", RateKind::episode_decay},
+                                             {"omega", RateKind::visit_count},
+                                             {"alpha_min", RateKind::visit_count}};
+
+void require_active_schedule(const ros::NodeHandle& pnh, RateKind rate) {
+  for (const ScheduleParam& sp : schedule_params) {
+    if (sp.owner != rate && pnh.hasParam(sp.name)) {
+      magni::throw_bad_param(
+          pnh, sp.name, magni::detail::describe(pnh, sp.name),
+          fmt::format("sets the {} schedule, but {} is {} (set it to {} too)", to_string(sp.owner),
+                      pnh.resolveName("rate"), to_string(rate), to_string(sp.owner)));
+    }
+  }
+}
+
+/// `value` of ~name must not exceed ~other's.
+void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double value,
+                     const std::string& other, double other_value) {
+  if (value > other_value) {
+    magni::throw_bad_param(pnh, name, fmt::format("{}", value),
+                           fmt::format("must be <= {} ({})", pnh.resolveName(other), other_value));
+  }
+}
+
+/// The latency assumed, by a configuration that handles latency, when ~latency_s is not given:
+/// the simulator's realistic Magni's. Too long a guess costs little there, too short a lot
+/// (docs/magni.md, "Learning with best").
+constexpr double assumed_latency_s = 0.2;
+
+/// The named configuration (~config) with every field the simulator's command line can set
+/// overridden by the parameter of the same name (qrecover-sim --help: --alpha-start is
+/// ~alpha_start, --known-latency-s is ~latency_s).
+LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
+  LearnerConfig c = presets::by_name(magni::choice_param(pnh, "config", "best", presets::names()));
   c.speed_m_s = magni::positive_param(pnh, "speed", 0.2, 1.0);
   c.gamma = magni::number_param(pnh, "gamma", c.gamma, 0.0, 1.0);
   c.lookahead_m = magni::positive_param(pnh, "lookahead_m", c.lookahead_m, 100.0);
@@ -123,7 +162,54 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   c.actions_deg_s = list_param(pnh, "actions_deg_s", c.actions_deg_s);
   c.recovery_enabled = magni::param_or<bool>(pnh, "recovery_enabled", c.recovery_enabled);
   c.recovery_steps = magni::count_param(pnh, "recovery_steps", c.recovery_steps, 1, 1000);
+  c.state = magni::kind_param(pnh, "state", c.state);
+  // Latency: measure it first (qrecover_latency_probe); run_node bounds it by the period.
+  c.predict_state = magni::param_or<bool>(pnh, "predict_state", c.predict_state);
+  c.delay_reward = magni::param_or<bool>(pnh, "delay_reward", c.delay_reward);
+  const bool handles_latency = c.predict_state || c.delay_reward;
+  c.latency_s = magni::number_param(pnh, "latency_s",
+                                    handles_latency ? assumed_latency_s : c.latency_s, 0.0, 10.0);
+  if (handles_latency && !pnh.hasParam("latency_s")) {
+    ROS_WARN(
+        "qrecover: %s is not set: assuming %.1f s; measure this robot's with "
+        "qrecover_latency_probe (docs/magni.md) and set it",
+        pnh.resolveName("latency_s").c_str(), assumed_latency_s);
+  }
+  // Exploration.
+  c.explorer = magni::kind_param(pnh, "explorer", c.explorer);
+  c.count_bonus.bonus = magni::number_param(pnh, "count_bonus", c.count_bonus.bonus, 0.0, 1000.0);
+  c.epsilon.start = magni::number_param(pnh, "epsilon_start", c.epsilon.start, 0.0, 1.0);
+  c.epsilon.decay = magni::positive_param(pnh, "epsilon_decay", c.epsilon.decay, 1.0);
+  c.epsilon.min = magni::number_param(pnh, "epsilon_min", c.epsilon.min, 0.0, 1.0);
+  require_at_most(pnh, "epsilon_min", c.epsilon.min, "epsilon_start", c.epsilon.start);
+  c.initial_value = magni::number_param(pnh, "initial_value", c.initial_value, -1000.0, 1000.0);
+  c.exploit_tried_only = magni::param_or<bool>(pnh, "exploit_tried_only", c.exploit_tried_only);
+  c.greedy_after_passes =
+      magni::count_param(pnh, "greedy_after_passes", c.greedy_after_passes, 0, 1000000);
+  c.restore_best = magni::param_or<bool>(pnh, "restore_best", c.restore_best);
+  // The learning rate: ~rate picks the schedule, the others set its values.
+  c.rate = magni::kind_param(pnh, "rate", c.rate);
+  require_active_schedule(pnh, c.rate);
+  c.constant_rate.value = magni::positive_param(pnh, "alpha", c.constant_rate.value, 1.0);
+  EpisodeDecayRate& d = c.decay_rate;
+  d.start = magni::positive_param(pnh, "alpha_start", d.start, 1.0);
+  d.end = magni::positive_param(pnh, "alpha_end", d.end, 1.0);
+  require_at_most(pnh, "alpha_end", d.end, "alpha_start", d.start);
+  d.decrement = magni::number_param(pnh, "alpha_step", d.decrement, 0.0, 1.0);
+  d.every_episodes = magni::count_param(pnh, "alpha_every", d.every_episodes, 1, 1000000);
+  c.visit_rate.omega = magni::positive_param(pnh, "omega", c.visit_rate.omega, 1.0);
+  c.visit_rate.alpha_min = magni::number_param(pnh, "alpha_min", c.visit_rate.alpha_min, 0.0, 1.0);
+  // The reward.
+  c.reward = magni::kind_param(pnh, "reward", c.reward);
+  c.reward_scale_deg = magni::positive_param(pnh, "reward_scale_deg", c.reward_scale_deg, 180.0);
   c.validate();
+  return c;
+}
+
+NodeParams read_params(const ros::NodeHandle& pnh) {
+  NodeParams p;
+  p.config = read_learner_config(pnh);
+  const LearnerConfig& c = p.config;
 
   p.episode.episode_length_m = magni::positive_param(pnh, "episode_length_m", 4.0, 1000.0);
   p.episode.max_steps = magni::count_param(pnh, "max_steps", 300, 1, 100000);
@@ -438,12 +524,22 @@ int run_node() {
   }
   const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
   p.episode.control_period_s = io_params.control_period_s;
+  if (LatencySplit::of(p.config.latency_s, io_params.control_period_s).periods >
+      TrainerParams::max_predicted_periods) {
+    magni::throw_bad_param(
+        pnh, "latency_s", fmt::format("{}", p.config.latency_s),
+        fmt::format("must be under {} whole control periods ({} {} s)",
+                    TrainerParams::max_predicted_periods + 1, pnh.resolveName("control_period_s"),
+                    io_params.control_period_s));
+  }
   const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
   MagniRobotIO io(nh, pnh, io_params);
   Telemetry telemetry(nh, io_params.odom_frame, p.episode.episode_length_m);
-  ROS_INFO("qrecover: config %s, %s %zu episodes, reset %s, period %.3f s, speed %.2f m/s",
-           p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
-           io_params.control_period_s, p.config.speed_m_s);
+  ROS_INFO(
+      "qrecover: config %s, %s %zu episodes, reset %s, period %.3f s, speed %.2f m/s, "
+      "latency %.3f s",
+      p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
+      io_params.control_period_s, p.config.speed_m_s, p.config.latency_s);
   return with_trainer(p.config, tp,
                       [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
 }

@@ -3,6 +3,7 @@
 // falling back to the default in silence.
 #pragma once
 
+#include <qrecover/config/learner_config.hpp>
 #include <qrecover/error.hpp>
 
 #include <ros/node_handle.h>
@@ -203,6 +204,12 @@ inline std::string choice_param(const ros::NodeHandle& nh, const std::string& na
     known += known.empty() ? c : " | " + c;
   }
   throw_bad_param(nh, name, v, "must be one of " + known);
+}
+
+/// One of a kind's names (qrecover/config/learner_config.hpp), as the command line spells them.
+template <class Kind>
+Kind kind_param(const ros::NodeHandle& nh, const std::string& name, Kind fallback) {
+  return *parse_kind<Kind>(choice_param(nh, name, kind_name(fallback), kind_names<Kind>()));
 }
 
 }  // namespace qrecover::magni

@@ -1,0 +1,180 @@
+// The latency probe's timing and statistics (no ROS): closed loop against a synthetic 50 Hz
+// odometry of a robot that acts on its commands a known time late.
+#include "qrecover_magni/latency_probe.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <qrecover/geometry/angles.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <random>
+#include <string>
+#include <vector>
+
+using qrecover::deg_to_rad;
+using namespace qrecover::magni;
+
+namespace {
+
+/// A robot turning on the spot: the turn rate it executes is `gain` x the command sent
+/// `latency_s` earlier, plus `bias` and Gaussian noise per odometry interval while that command
+/// is not zero (a stopped drive stays still). Yaw is integrated in 0.1 ms pieces.
+struct Plant {
+  double latency_s = 0.0;
+  double gain = 1.0;
+  double bias_rad_s = 0.0;
+  double noise_rad_s = 0.0;
+  double rest_rate_rad_s = 0.0;  ///< turns even when still (not standstill)
+  double period_s = 0.02;
+  unsigned seed = 1;
+};
+
+struct Sent {
+  double t;
+  double rate;
+};
+
+struct Run {
+  LatencyProbe probe;
+  std::vector<Sent> sent;  ///< every command change, in time order
+};
+
+Run run(const Plant& plant, const LatencyProbeParams& params) {
+  Run r{LatencyProbe(params), {}};
+  std::mt19937 rng(plant.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double t = 1000.0;  // stamps are absolute times, never 0
+  double yaw = 0.0;
+  std::size_t acting = 0;  // index into sent of the command acting now (0: none yet)
+  for (std::size_t k = 0; k < 200000 && !r.probe.done(); ++k) {
+    const double cmd = r.probe.on_odometry(t, yaw);
+    if (r.sent.empty() || r.sent.back().rate != cmd) {
+      r.sent.push_back({t, cmd});
+    }
+    const double noise = plant.noise_rad_s * normal(rng);
+    constexpr int pieces = 200;
+    const double h = plant.period_s / pieces;
+    for (int i = 0; i < pieces; ++i) {
+      const double tau = t + (i + 0.5) * h;
+      while (acting < r.sent.size() && r.sent[acting].t + plant.latency_s <= tau) {
+        ++acting;
+      }
+      const double c = acting == 0 ? 0.0 : r.sent[acting - 1].rate;
+      const double rate =
+          plant.rest_rate_rad_s + (c == 0.0 ? 0.0 : plant.gain * c + plant.bias_rad_s + noise);
+      yaw = qrecover::wrap_angle(yaw + rate * h);
+    }
+    t += plant.period_s;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("latency probe: a pure delay is found to within 2 ms, also between odometry periods") {
+  for (const double latency : {0.0, 0.05, 0.1, 0.13, 0.2, 0.25, 0.41}) {
+    Plant plant;
+    plant.latency_s = latency;
+    const Run r = run(plant, LatencyProbeParams{});
+    INFO("latency " << latency);
+    REQUIRE(r.probe.done());
+    CHECK(r.probe.problems().empty());
+    const LatencyReport rep = r.probe.report();
+    CHECK(rep.steps == 10);
+    CHECK(rep.measured == 10);
+    CHECK(rep.median_s == Approx(latency).margin(0.002));
+    CHECK(rep.max_s - rep.min_s < 0.002);
+    CHECK(rep.recommended_latency_s() == Approx(latency).margin(0.002));
+  }
+}
+
+TEST_CASE("latency probe: bias, motor ratio and turn noise do not move the estimate") {
+  Plant plant;
+  plant.latency_s = 0.2;
+  plant.gain = 0.9;
+  plant.bias_rad_s = deg_to_rad(-10.0);
+  plant.noise_rad_s = deg_to_rad(3.0);
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    plant.seed = seed;
+    const Run r = run(plant, LatencyProbeParams{});
+    INFO("seed " << seed);
+    CHECK(r.probe.problems().empty());
+    CHECK(r.probe.report().median_s == Approx(0.2).margin(0.01));
+  }
+}
+
+TEST_CASE("latency probe: still, then steps of alternating sign, then still") {
+  LatencyProbeParams p;
+  p.steps = 4;
+  p.turn_rate_rad_s = 0.4;
+  const Run r = run(Plant{}, p);
+  REQUIRE(r.sent.size() == 9);  // 0, +, 0, -, 0, +, 0, -, 0
+  for (std::size_t i = 0; i < r.sent.size(); ++i) {
+    const double expected = i % 2 == 0 ? 0.0 : (i % 4 == 1 ? 0.4 : -0.4);
+    CHECK(r.sent[i].rate == expected);
+  }
+  CHECK(r.sent[1].t - r.sent[0].t == Approx(p.settle_s).margin(0.021));
+  CHECK(r.sent[2].t - r.sent[1].t == Approx(p.hold_s).margin(0.021));
+  CHECK(r.probe.done());
+  LatencyProbe after = r.probe;
+  CHECK(after.on_odometry(5000.0, 0.0) == 0.0);
+}
+
+TEST_CASE("latency probe: no response, no standstill and a latency beyond the windows are named") {
+  SECTION("motors that do not turn") {
+    Plant plant;
+    plant.gain = 0.0;
+    const Run r = run(plant, LatencyProbeParams{});
+    CHECK(r.probe.report().measured == 0);
+    REQUIRE(r.probe.problems().size() == 10);
+    CHECK(r.probe.problems()[0].find("step 1: the turn rate did not follow") == 0);
+  }
+  SECTION("a robot that turns while it should stand still") {
+    Plant plant;
+    plant.rest_rate_rad_s = 0.2;
+    const Run r = run(plant, LatencyProbeParams{});
+    CHECK(r.probe.report().measured == 0);
+    REQUIRE(!r.probe.problems().empty());
+    CHECK(r.probe.problems()[0].find("not at standstill") != std::string::npos);
+  }
+  SECTION("a latency longer than half the step") {
+    Plant plant;
+    plant.latency_s = 0.5;
+    LatencyProbeParams p;
+    p.hold_s = 0.8;
+    const Run r = run(plant, p);
+    CHECK(r.probe.report().measured == 0);
+    REQUIRE(!r.probe.problems().empty());
+    CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
+  }
+  SECTION("a reading whose stamp does not advance is ignored") {
+    LatencyProbe probe(LatencyProbeParams{});
+    CHECK(probe.on_odometry(10.0, 0.0) == 0.0);
+    CHECK(probe.on_odometry(10.0, 1.0) == 0.0);
+    CHECK(probe.on_odometry(9.0, 1.0) == 0.0);
+    CHECK(probe.steps_done() == 0);
+  }
+}
+
+TEST_CASE("latency probe: its parameters are checked, naming the field") {
+  const auto message = [](const LatencyProbeParams& p) {
+    try {
+      p.validate();
+    } catch (const qrecover::InvalidParameter& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  LatencyProbeParams p;
+  CHECK(message(p).empty());
+  p.steps = 0;
+  CHECK(message(p).find("LatencyProbeParams.steps") != std::string::npos);
+  p = {};
+  p.response_fraction = 1.0;
+  CHECK(message(p).find("LatencyProbeParams.response_fraction") != std::string::npos);
+  p = {};
+  p.hold_s = std::nan("");
+  CHECK(message(p).find("LatencyProbeParams.hold_s") != std::string::npos);
+  CHECK_THROWS_AS(LatencyProbe(p), qrecover::InvalidParameter);
+}
