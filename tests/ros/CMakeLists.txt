@@ -61,7 +61,8 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: a pose that jumps mid-episode is warned"
   "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms"
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
-  "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes")
+  "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
+  "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 find_package(nlohmann_json 3 REQUIRED)

@@ -850,3 +850,61 @@ TEST_CASE(
         h.end());
   CHECK(has(w.learner.log_text(), "latency 0.200 s"));
 }
+
+TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are checked naming them",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+
+  // best learns with the visit-count rate: a constant alpha would do nothing.
+  const std::string other_rate = refused_before_moving(w, {"_alpha:=0.3"}, "p1.log");
+  CHECK(has(other_rate, "/qrecover_magni_node/alpha = 0.3"));
+  CHECK(has(other_rate, "/qrecover_magni_node/rate is visit-count (set it to constant too)"));
+  const std::string epsilon =
+      refused_before_moving(w, {"_epsilon_start:=0.2", "_epsilon_min:=0.5"}, "p2.log");
+  CHECK(has(epsilon, "/qrecover_magni_node/epsilon_min = 0.5"));
+  CHECK(has(epsilon, "must be <= /qrecover_magni_node/epsilon_start (0.2)"));
+  const std::string kind = refused_before_moving(w, {"_explorer:=greedy"}, "p3.log");
+  CHECK(has(kind, "/qrecover_magni_node/explorer = greedy"));
+  CHECK(has(kind, "count-bonus"));
+  const std::string late = refused_before_moving(w, {"_latency_s:=1.6"}, "p4.log");
+  CHECK(has(late, "/qrecover_magni_node/latency_s = 1.6"));
+  CHECK(has(late, "control_period_s"));
+
+  // Unset, best assumes 0.2 s and says so; given, each field reaches the saved table.
+  const std::filesystem::path assumed = w.dir.path() / "assumed.qtable";
+  w.start_learner({"_qtable_path:=" + assumed.string(), "_episodes:=1", "_eval_every:=0",
+                   "_episode_length_m:=1.0"},
+                  "p5.log");
+  REQUIRE(w.learner.wait_exit(60.0) == std::optional<int>(0));
+  CHECK(has(w.learner.log_text(), "/qrecover_magni_node/latency_s is not set: assuming 0.2 s"));
+  const auto hyper = [](const std::filesystem::path& file, const std::string& key) {
+    for (const auto& [k, v] : qrecover::io::load_table(file.string()).meta.hyperparameters) {
+      if (k == key) {
+        return v;
+      }
+    }
+    return std::string("(none)");
+  };
+  CHECK(hyper(assumed, "latency_s") == "0.2");
+
+  const std::filesystem::path table = w.dir.path() / "given.qtable";
+  w.start_learner({"_config:=basic", "_explorer:=count-bonus", "_count_bonus:=2", "_rate:=constant",
+                   "_alpha:=0.3", "_reward:=combined-angle", "_reward_scale_deg:=4",
+                   "_latency_s:=0.1", "_predict_state:=true", "_exploit_tried_only:=true",
+                   "_greedy_after_passes:=2", "_qtable_path:=" + table.string(), "_episodes:=1",
+                   "_eval_every:=0", "_episode_length_m:=1.0"},
+                  "p6.log");
+  REQUIRE(w.learner.wait_exit(60.0) == std::optional<int>(0));
+  CHECK(!has(w.learner.log_text(), "is not set"));
+  CHECK(hyper(table, "explorer") == "count-bonus");
+  CHECK(hyper(table, "rate") == "constant");
+  CHECK(hyper(table, "alpha") == "0.3");
+  CHECK(hyper(table, "reward") == "combined-angle");
+  CHECK(hyper(table, "reward_scale_deg") == "4");
+  CHECK(hyper(table, "latency_s") == "0.1");
+  CHECK(hyper(table, "predict_state") == "on");
+  CHECK(hyper(table, "delay_reward") == "off");
+  CHECK(hyper(table, "exploit_tried_only") == "on");
+  CHECK(hyper(table, "greedy_after_passes") == "2");
+}
