@@ -822,7 +822,7 @@ TEST_CASE(
     "[ros]") {
   World w(/*sim_time=*/true);
   const std::string table = (w.dir.path() / "best.qtable").string();
-  // The simulator's realistic Magni (docs/magni.md, "Learning with best"), x5 as above.
+  // The simulator's realistic Magni (docs/magni.md, "Then: learn with best"), x5 as above.
   w.start_fake({"_latency_s:=0.2", "_turn_noise_deg_s:=3", "_motor_ratio:=0.9", "_bias_deg_s:=-10",
                 "_acceleration_limits:=true", "_pose_noise_m:=0.005", "_time_scale:=5"});
   const std::size_t budget = 10;

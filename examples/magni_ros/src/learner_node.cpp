@@ -147,7 +147,7 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
 
 /// The latency assumed, by a configuration that handles latency, when ~latency_s is not given:
 /// the simulator's realistic Magni's. Too long a guess costs little there, too short a lot
-/// (docs/magni.md, "Learning with best").
+/// (docs/magni.md, "Then: learn with best").
 constexpr double assumed_latency_s = 0.2;
 
 /// The named configuration (~config) with every field the simulator's command line can set
