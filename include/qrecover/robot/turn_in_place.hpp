@@ -1,0 +1,214 @@
+// Turning on the spot to a heading on a damaged robot whose commands act late.
+//
+// Each control period the controller reads the heading and returns the command to send:
+//   correction  c, the learned offset between the turn rate commanded and the one measured
+//               (bias, motor ratio): an average of the measured offset, bounded (anti-windup),
+//               updated only over periods in which the robot was driven; it is integral action
+//               on the prediction error, so the turn closes under a constant bias
+//   prediction  the heading at which the next command starts to act: the heading now plus
+//               what the commands still in flight turn (each at its rate plus c)
+//   command     rate = clamp(gain x predicted error, +-max_rate) wanted, sent as rate - c
+//               (clamped to max_command): slows near the target, no overshoot from latency
+//   arrival     the measured and predicted errors within tolerance and the measured rate below
+//               settle_rate for settle_s; the timeout gives up. Both end with stop_command.
+// No allocation and no virtual call: the commands sent live in a fixed CommandHistory.
+#pragma once
+
+#include "qrecover/action/action_set.hpp"
+#include "qrecover/error.hpp"
+#include "qrecover/geometry/angles.hpp"
+#include "qrecover/robot/command_latency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include <fmt/format.h>
+
+namespace qrecover {
+
+struct TurnInPlaceParams {
+  double max_rate_rad_s = 0.6;        ///< fastest turn wanted (the measured rate)
+  double max_command_rad_s = 2.0;     ///< largest turn rate sent (the robot's limit)
+  double gain_per_s = 1.5;            ///< wanted rate per radian of predicted heading error
+  double correction_gain = 0.3;       ///< share of a period's measured offset learned, (0, 1]
+  double max_correction_rad_s = 1.0;  ///< bound on the learned offset (anti-windup)
+  double tolerance_rad = 0.05;        ///< arrived: heading error within this
+  double settle_rate_rad_s = 0.15;    ///< arrived: measured turn rate below this
+  double settle_s = 0.4;              ///< arrived: both held this long
+  double timeout_s = 30.0;            ///< gives up after this long
+  double period_s = 0.2;              ///< control period
+  double latency_s = 0.0;             ///< how late commands act
+
+  void validate() const {
+    const auto positive = [](double v, const char* field) {
+      require_parameter(std::isfinite(v) && v > 0.0, field, v, "must be finite and > 0");
+    };
+    positive(max_rate_rad_s, "TurnInPlaceParams.max_rate_rad_s");
+    positive(max_command_rad_s, "TurnInPlaceParams.max_command_rad_s");
+    positive(gain_per_s, "TurnInPlaceParams.gain_per_s");
+    positive(max_correction_rad_s, "TurnInPlaceParams.max_correction_rad_s");
+    positive(tolerance_rad, "TurnInPlaceParams.tolerance_rad");
+    positive(settle_rate_rad_s, "TurnInPlaceParams.settle_rate_rad_s");
+    positive(timeout_s, "TurnInPlaceParams.timeout_s");
+    positive(period_s, "TurnInPlaceParams.period_s");
+    require_parameter(
+        std::isfinite(correction_gain) && correction_gain >= 0.0 && correction_gain <= 1.0,
+        "TurnInPlaceParams.correction_gain", correction_gain, "must be in [0, 1]");
+    require_parameter(std::isfinite(settle_s) && settle_s >= 0.0, "TurnInPlaceParams.settle_s",
+                      settle_s, "must be finite and >= 0");
+    require_parameter(tolerance_rad < pi, "TurnInPlaceParams.tolerance_rad", tolerance_rad,
+                      "must be < pi");
+    require_parameter(std::isfinite(latency_s) && latency_s >= 0.0, "TurnInPlaceParams.latency_s",
+                      latency_s, "must be finite and >= 0");
+  }
+};
+
+enum class TurnStatus { turning, arrived, timed_out };
+
+inline const char* to_string(TurnStatus s) noexcept {
+  return s == TurnStatus::turning ? "turning" : s == TurnStatus::arrived ? "arrived" : "timed out";
+}
+
+/// Capacity: commands remembered; the latency may span at most Capacity - 2 periods.
+template <std::size_t Capacity = 32>
+class TurnInPlace {
+  static_assert(Capacity >= 3, "TurnInPlace needs room for the latency and two periods");
+
+public:
+  explicit TurnInPlace(const TurnInPlaceParams& params) : params_(validated(params)) {
+    latency_ = LatencySplit::of(params_.latency_s, params_.period_s);
+    settle_steps_ = static_cast<std::size_t>(std::ceil(params_.settle_s / params_.period_s - 1e-9));
+    timeout_steps_ =
+        static_cast<std::size_t>(std::ceil(params_.timeout_s / params_.period_s - 1e-9));
+  }
+
+  /// Starts a turn to `target_yaw` from rest. The learned correction is kept: the damage that
+  /// slowed the last turn is still there.
+  void begin(double target_yaw) noexcept {
+    target_ = wrap_angle(target_yaw);
+    sent_.clear();
+    status_ = TurnStatus::turning;
+    steps_ = 0;
+    settled_ = 0;
+    has_last_ = false;
+    rate_ = 0.0;
+  }
+
+  /// Forgets the learned correction (another robot, repaired damage).
+  void reset_correction() noexcept { correction_ = 0.0; }
+
+  /// One control period: the heading measured now gives the command to send now. stop_command
+  /// once the turn has arrived or timed out.
+  VelocityCommand step(double yaw) noexcept {
+    if (status_ != TurnStatus::turning) {
+      return stop_command;
+    }
+    if (has_last_) {
+      // The commands that acted over the last period: [-T, 0] from now.
+      const Turn last = turn_between(-params_.period_s, 0.0, 0.0);
+      const double measured = wrap_angle(yaw - last_yaw_);
+      rate_ = measured / params_.period_s;
+      if (last.driven) {
+        const double offset = (measured - last.angle) / params_.period_s;
+        correction_ += params_.correction_gain * (offset - correction_);
+        correction_ =
+            std::clamp(correction_, -params_.max_correction_rad_s, params_.max_correction_rad_s);
+      }
+    }
+    last_yaw_ = yaw;
+    has_last_ = true;
+    ++steps_;
+    const double error = wrap_angle(target_ - yaw);
+    const double predicted_error =
+        wrap_angle(error - turn_between(0.0, params_.latency_s, correction_).angle);
+    const bool settled = std::fabs(error) <= params_.tolerance_rad &&
+                         std::fabs(predicted_error) <= params_.tolerance_rad &&
+                         std::fabs(rate_) <= params_.settle_rate_rad_s;
+    settled_ = settled ? settled_ + 1 : 0;
+    if (settled && settled_ > settle_steps_) {
+      return finish(TurnStatus::arrived);
+    }
+    if (steps_ > timeout_steps_) {
+      return finish(TurnStatus::timed_out);
+    }
+    const double wanted = std::clamp(params_.gain_per_s * predicted_error, -params_.max_rate_rad_s,
+                                     params_.max_rate_rad_s);
+    const VelocityCommand c{0.0, std::clamp(wanted - correction_, -params_.max_command_rad_s,
+                                            params_.max_command_rad_s)};
+    sent_.push(c);
+    return c;
+  }
+
+  TurnStatus status() const noexcept { return status_; }
+  bool done() const noexcept { return status_ != TurnStatus::turning; }
+  /// Control periods stepped since begin().
+  std::size_t steps() const noexcept { return steps_; }
+  /// The learned offset: measured turn rate minus commanded (rad/s).
+  double correction_rad_s() const noexcept { return correction_; }
+  double target() const noexcept { return target_; }
+  const TurnInPlaceParams& params() const noexcept { return params_; }
+
+private:
+  struct Turn {
+    double angle = 0.0;
+    bool driven = true;  ///< no stop command acted in the interval
+  };
+
+  static const TurnInPlaceParams& validated(const TurnInPlaceParams& p) {
+    p.validate();
+    require_parameter(
+        LatencySplit::of(p.latency_s, p.period_s).periods + 2 <= Capacity,
+        "TurnInPlaceParams.latency_s", p.latency_s,
+        fmt::format("must be at most {} control periods of {} s", Capacity - 2, p.period_s));
+    return p;
+  }
+
+  /// What the commands sent turn over [a, b] seconds from now (-T <= a < b <= latency), each
+  /// at its rate plus `correction`: the one sent `age` ticks ago acts over
+  /// [L - (age + 1) T, L - age T]; a stop command leaves the robot still.
+  Turn turn_between(double a, double b, double correction) const noexcept {
+    Turn t;
+    const double period = params_.period_s;
+    for (std::size_t age = 0; age < Capacity; ++age) {
+      const double hi = params_.latency_s - static_cast<double>(age) * period;
+      const double lo = hi - period;
+      if (hi <= a) {
+        break;
+      }
+      const double overlap = std::min(hi, b) - std::max(lo, a);
+      if (overlap <= 1e-12) {
+        continue;
+      }
+      const VelocityCommand& c = sent_.ago(age);
+      if (c == stop_command) {
+        t.driven = false;
+      } else {
+        t.angle += (c.angular + correction) * overlap;
+      }
+    }
+    return t;
+  }
+
+  VelocityCommand finish(TurnStatus status) noexcept {
+    status_ = status;
+    sent_.push(stop_command);
+    return stop_command;
+  }
+
+  TurnInPlaceParams params_;
+  LatencySplit latency_{};
+  std::size_t settle_steps_ = 0;
+  std::size_t timeout_steps_ = 0;
+  CommandHistory<Capacity> sent_;
+  double target_ = 0.0;
+  double correction_ = 0.0;
+  double last_yaw_ = 0.0;
+  double rate_ = 0.0;
+  bool has_last_ = false;
+  TurnStatus status_ = TurnStatus::arrived;
+  std::size_t steps_ = 0;
+  std::size_t settled_ = 0;
+};
+
+}  // namespace qrecover
