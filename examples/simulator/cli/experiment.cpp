@@ -1,5 +1,6 @@
 #include "experiment.hpp"
 
+#include "qrecover_sim/shuttle.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/config/with_trainer.hpp"
@@ -24,9 +25,9 @@ namespace {
 /// The protocol of one seed: max_episodes training episodes, a greedy evaluation after every
 /// eval_every-th and after the last; the metrics come from the session. No allocation per step
 /// or per episode.
-template <class TrainerT>
-void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& o, RunOutcome& out,
-                   std::uint8_t* passed_row, double* rms_row) {
+template <class TrainerT, class Robot, class PathT>
+void drive_learner(TrainerT& trainer, Robot& robot, const PathT& path, const ExperimentOptions& o,
+                   RunOutcome& out, std::uint8_t* passed_row, double* rms_row) {
   SessionParams session;
   session.episodes = o.max_episodes;
   session.eval_every = o.eval_every;
@@ -34,16 +35,16 @@ void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& 
   session.damage_change_after = o.scenario.change_at_episode;
   std::size_t point = 0;
   EpisodeRecord record;
-  const SessionResult r = run_session(trainer, robot, Scenario::path(), session, record,
-                                      [&](const SessionEvent& event) {
-                                        const EpisodeSummary& s = event.record.summary;
-                                        out.steps += s.steps;
-                                        if (event.role == EpisodeRole::scheduled_evaluation) {
-                                          passed_row[point] = s.passed ? 1U : 0U;
-                                          rms_row[point] = evaluation_rms_m(s);
-                                          ++point;
-                                        }
-                                      });
+  const SessionResult r =
+      run_session(trainer, robot, path, session, record, [&](const SessionEvent& event) {
+        const EpisodeSummary& s = event.record.summary;
+        out.steps += s.steps;
+        if (event.role == EpisodeRole::scheduled_evaluation) {
+          passed_row[point] = s.passed ? 1U : 0U;
+          rms_row[point] = evaluation_rms_m(s);
+          ++point;
+        }
+      });
   out.episodes_to_learn = r.episodes_to_learn;
   out.forgot = r.forgot();
   out.readapt_episodes = r.readapt_episodes;
@@ -154,9 +155,16 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
     const TrainerParams params =
         trainer_params(runs.config, episode, derive_seed(o.base_seed, job.seed, learner_stream));
     with_trainer(runs.config, params, [&](auto& trainer) {
-      drive_learner(trainer, robot, o, runs.runs[job.seed],
-                    runs.curves.passed.data() + job.seed * points,
-                    runs.curves.rms_m.data() + job.seed * points);
+      std::uint8_t* passed_row = runs.curves.passed.data() + job.seed * points;
+      double* rms_row = runs.curves.rms_m.data() + job.seed * points;
+      if (o.scenario.shuttle) {
+        ShuttleRobot shuttle(robot, TurnInPlaceParams{});
+        drive_learner(trainer, shuttle, shuttle.path(), o, runs.runs[job.seed], passed_row,
+                      rms_row);
+      } else {
+        drive_learner(trainer, robot, Scenario::path(), o, runs.runs[job.seed], passed_row,
+                      rms_row);
+      }
     });
   };
 
@@ -346,6 +354,9 @@ nlohmann::json scenario_json(const Scenario& s) {
   j["period_s"] = s.period_s;
   j["episode_length_m"] = s.episode_length_m;
   j["random_start"] = s.random_start;
+  if (s.shuttle) {
+    j["shuttle"] = true;  // absent otherwise: the JSON of reset runs is unchanged
+  }
   if (s.random_start) {
     j["start_y_max_m"] = s.start_y_max_m;
     j["start_yaw_max_deg"] = s.start_yaw_max_deg;
@@ -412,6 +423,10 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
                    {"max_episodes", o.max_episodes},
                    {"eval_every", o.eval_every},
                    {"base_seed", o.base_seed}};
+  if (o.scenario.shuttle) {
+    j["unit"] = "legs";  // every count of episodes below counts shuttle legs
+    j["protocol"]["unit"] = "legs";
+  }
   json configs = json::array();
   for (const ConfigRuns& runs : r.configs) {
     const ConfigSummary s = summarise(runs);
@@ -461,17 +476,20 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
 void print_table(std::ostream& out, const ExperimentOptions& o, const ExperimentResult& r) {
   const Scenario& sc = o.scenario;
   fmt::print(out,
-             "scenario: bias {} deg/s{}, speed {} m/s, period {} s, {} m episodes{}{}; {} seeds, "
-             "up to {} training episodes, greedy evaluation every {}\n",
+             "scenario: bias {} deg/s{}, speed {} m/s, period {} s, {} m {}{}{}; {} seeds, "
+             "up to {} training {}, greedy evaluation every {}\n",
              sc.bias_deg_s, sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m,
-             sc.random_start ? ", random start" : ", start on the line",
+             sc.unit(),
+             sc.shuttle        ? ", shuttle (no reset)"
+             : sc.random_start ? ", random start"
+                               : ", start on the line",
              sc.change_at_episode ? fmt::format(", bias {} deg/s after episode {}",
                                                 sc.bias_after_deg_s, *sc.change_at_episode)
                                   : std::string(),
-             o.seeds, o.max_episodes, o.eval_every);
+             o.seeds, o.max_episodes, sc.unit(), o.eval_every);
   fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}{}\n", "config", "seeds",
-             "learned", "episodes: mean [95% CI]", "p90", "median", "forgot", "RMS mm",
-             sc.change_at_episode ? "  readapt median" : "");
+             "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90", "median", "forgot",
+             "RMS mm", sc.change_at_episode ? "  readapt median" : "");
   const auto num = [](double v, int digits) {
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
   };
@@ -496,9 +514,9 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
                num(1000.0 * stats::median(r.pi->final_rms_m), 2));
   }
   fmt::print(out,
-             "episodes: training episodes to the first passing evaluation, over the seeds that "
-             "learned; RMS: median final greedy RMS cross-track over the last {} m\n",
-             sc.pass_window_m);
+             "{0}: training {0} to the first passing evaluation, over the seeds that "
+             "learned; RMS: median final greedy RMS cross-track over the last {1} m\n",
+             sc.unit(), sc.pass_window_m);
   fmt::print(out,
              "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s ({:.2f} million per "
              "CPU-second)\n",

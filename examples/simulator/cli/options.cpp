@@ -254,6 +254,10 @@ void ScenarioFlags::add_to(CLI::App& app) {
   app.add_flag("--random-start", s.random_start,
                "Start each episode at a random offset and heading within the start bounds")
       ->group(robot);
+  app.add_flag("--shuttle", s.shuttle,
+               "Reset-free: after each leg (evaluations too) turn on the spot with the damage "
+               "acting and drive the same line back; counts legs")
+      ->group(robot);
   app.add_option("--start-y-max-m", s.start_y_max_m, "Random start: largest |offset| (m)")
       ->check(number_in(0, 10))
       ->capture_default_str()

@@ -33,6 +33,7 @@ struct Scenario {
   double period_s = 0.2;
   double episode_length_m = 4.0;
   bool random_start = false;
+  bool shuttle = false;  ///< reset-free: legs back and forth on the line, turns between (--shuttle)
   double start_y_max_m = 0.10;                   ///< random start: |y| up to this
   double start_yaw_max_deg = 10.0;               ///< random start: |yaw| up to this
   std::optional<std::size_t> change_at_episode;  ///< training episodes before the change
@@ -80,6 +81,9 @@ struct Scenario {
     add(magni_limits, "Magni acceleration limits");
     return out;
   }
+
+  /// What the runs count: a shuttle's legs, or episodes.
+  const char* unit() const noexcept { return shuttle ? "legs" : "episodes"; }
 
   /// How late commands act (s): latency_s, or latency_steps whole periods.
   double latency() const noexcept {

@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "qrecover_sim/shuttle.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/config/with_trainer.hpp"
@@ -64,9 +65,10 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
       }
     }
     if (!o.quiet) {
-      fmt::print("training '{}' for {} episodes, seed {}, greedy evaluation every {}{}\n",
-                 config.name, o.episodes, o.seed, o.eval_every,
-                 o.eval_every == 0 ? " (never)" : "");
+      fmt::print("training '{}' for {} {}{}, seed {}, greedy evaluation every {}{}\n", config.name,
+                 o.episodes, scenario.unit(),
+                 scenario.shuttle ? " (shuttle: turns on the spot, no reset)" : "", o.seed,
+                 o.eval_every, o.eval_every == 0 ? " (never)" : "");
     }
     std::string csv(record ? trajectory_csv_header : std::string_view());
     bool change_reported = false;
@@ -93,21 +95,33 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     session.eval_every = o.eval_every;
     session.evaluate_first = o.eval_untrained;
     EpisodeRecord episode;
+    const auto run = [&](auto& io, const auto& path) {
+      return run_session(trainer, io, path, session, episode, after);
+    };
+    std::optional<ShuttleRobot> shuttle;
+    if (scenario.shuttle) {
+      shuttle.emplace(robot, TurnInPlaceParams{});
+    }
     const SessionResult result =
-        run_session(trainer, robot, Scenario::path(), session, episode, after);
+        shuttle ? run(*shuttle, shuttle->path()) : run(robot, Scenario::path());
     if (record) {
       io::write_output_file(o.trajectory_csv, csv);
     }
     const std::optional<EpisodeSummary>& last = result.last_evaluation;
-    fmt::print("summary: {} training episodes, {} of {} evaluations passed; {}{}\n",
-               trainer.training_episodes(), result.passed_evaluations, result.evaluations,
-               result.episodes_to_learn
-                   ? fmt::format("learned after {} training episodes", *result.episodes_to_learn)
-                   : std::string("not learned"),
-               last ? fmt::format("; last evaluation {} with RMS {:.1f} mm over the last {} m",
-                                  last->passed ? "passed" : "failed", 1000.0 * result.final_rms_m(),
-                                  scenario.pass_window_m)
-                    : std::string());
+    fmt::print(
+        "summary: {} training {}, {} of {} evaluations passed; {}{}{}\n",
+        trainer.training_episodes(), scenario.unit(), result.passed_evaluations, result.evaluations,
+        result.episodes_to_learn ? fmt::format("learned after {} training {}",
+                                               *result.episodes_to_learn, scenario.unit())
+                                 : std::string("not learned"),
+        last ? fmt::format("; last evaluation {} with RMS {:.1f} mm over the last {} m",
+                           last->passed ? "passed" : "failed", 1000.0 * result.final_rms_m(),
+                           scenario.pass_window_m)
+             : std::string(),
+        shuttle
+            ? fmt::format("; {} turns on the spot, {} timed out",
+                          shuttle->legs() > 0 ? shuttle->legs() - 1 : 0, shuttle->turns_timed_out())
+            : std::string());
     if (record) {
       fmt::print("wrote {}\n", o.trajectory_csv);
     }

@@ -1,4 +1,5 @@
-// Turning on the spot to a heading on a damaged robot whose commands act late.
+// Turning on the spot to a heading on a damaged robot whose commands act late, and the line a
+// shuttle (reset-free training) drives back after its turn.
 //
 // Each control period the controller reads the heading and returns the command to send:
 //   correction  c, the learned offset between the turn rate commanded and the one measured
@@ -17,6 +18,8 @@
 #include "qrecover/action/action_set.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
+#include "qrecover/geometry/path.hpp"
+#include "qrecover/geometry/pose.hpp"
 #include "qrecover/robot/command_latency.hpp"
 
 #include <algorithm>
@@ -26,6 +29,20 @@
 #include <fmt/format.h>
 
 namespace qrecover {
+
+/// The heading a shuttle turns to at the end of `line`: the opposite one.
+inline double heading_back(const StraightLine& line) noexcept {
+  return wrap_angle(line.heading() + pi);
+}
+
+/// The line a shuttle drives back after turning at `pose`: through the foot of the pose on
+/// `line`, along the opposite heading (the robot starts where it ended up, off the line).
+inline StraightLine line_back(const StraightLine& line, const Pose2D& pose) {
+  const double progress = line.project(pose).progress;
+  const Point2D o = line.origin();
+  return {{o.x + progress * std::cos(line.heading()), o.y + progress * std::sin(line.heading())},
+          heading_back(line)};
+}
 
 struct TurnInPlaceParams {
   double max_rate_rad_s = 0.6;        ///< fastest turn wanted (the measured rate)

@@ -1,0 +1,96 @@
+// Reset-free training in the simulator: a RobotIO around a SimRobot that, before every leg but
+// the first, turns on the spot with the library's TurnInPlace (the damage and the latency
+// acting) and hands out the same line reversed, through the foot of where the robot stopped.
+#pragma once
+
+#include "qrecover_sim/sim_robot.hpp"
+
+#include <qrecover/geometry/path.hpp>
+#include <qrecover/robot/robot_io.hpp>
+#include <qrecover/robot/turn_in_place.hpp>
+
+#include <cstddef>
+#include <optional>
+
+namespace qrecover::sim {
+
+class ShuttleRobot {
+public:
+  /// The turn's period and latency are the simulator's: the owner configures the latency the
+  /// robot has.
+  ShuttleRobot(SimRobot& robot, TurnInPlaceParams turn)
+      : robot_(robot), turn_(with_robot_timing(turn, robot.params())), line_(robot.path()) {}
+
+  // ---- RobotIO ---------------------------------------------------------------------------
+  std::optional<Pose2D> pose() const noexcept { return robot_.pose(); }
+  void command(const VelocityCommand& cmd) { robot_.command(cmd); }
+  bool wait_for_tick() noexcept { return robot_.wait_for_tick(); }
+
+  /// The first leg starts where the robot was placed (SimRobot::begin_episode, the only
+  /// placement); every later leg, evaluations too, begins with the turn.
+  bool begin_episode(const EpisodeStart& start) {
+    if (legs_ == 0) {
+      robot_.begin_episode(start);
+      line_ = robot_.path();
+    } else {
+      robot_.count_episode(start);
+      turn_back();
+    }
+    ++legs_;
+    return true;
+  }
+
+  // ---- shuttle ------------------------------------------------------------------------------
+  /// The line of the current leg, as a Path for the trainer.
+  struct CurrentLine {
+    const ShuttleRobot* shuttle;
+    PathError project(const Pose2D& pose) const noexcept { return shuttle->line_.project(pose); }
+    static constexpr double length() noexcept { return StraightLine::length(); }
+  };
+  CurrentLine path() const noexcept { return {this}; }
+
+  const StraightLine& line() const noexcept { return line_; }
+  std::size_t legs() const noexcept { return legs_; }
+  std::size_t turns_timed_out() const noexcept { return timed_out_; }
+  /// Control periods spent turning, over all turns.
+  std::size_t turn_ticks() const noexcept { return turn_ticks_; }
+  const TurnInPlace<>& turn() const noexcept { return turn_; }
+  SimRobot& robot() noexcept { return robot_; }
+
+private:
+  static TurnInPlaceParams with_robot_timing(TurnInPlaceParams t, const SimParams& p) {
+    t.period_s = p.period_s;
+    t.latency_s = p.damage.latency_s;
+    return t;
+  }
+
+  void turn_back() {
+    turn_.begin(heading_back(line_));
+    while (!turn_.done()) {
+      robot_.command(turn_.step(robot_.pose()->yaw));
+      robot_.wait_for_tick();
+      ++turn_ticks_;
+    }
+    // Until the commands in flight have acted: the trainer starts from a robot at rest.
+    const std::size_t settle =
+        LatencySplit::of(robot_.active_damage().latency_s, robot_.params().period_s)
+            .periods_to_act();
+    for (std::size_t i = 0; i < settle; ++i) {
+      robot_.wait_for_tick();
+      ++turn_ticks_;
+    }
+    timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;
+    line_ = line_back(line_, *robot_.pose());
+  }
+
+  SimRobot& robot_;
+  TurnInPlace<> turn_;
+  StraightLine line_;
+  std::size_t legs_ = 0;
+  std::size_t timed_out_ = 0;
+  std::size_t turn_ticks_ = 0;
+};
+
+static_assert(check_robot_io<ShuttleRobot>());
+
+}  // namespace qrecover::sim
