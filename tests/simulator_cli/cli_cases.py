@@ -267,6 +267,33 @@ def case_plots():
           f"a malformed table is not named with its line:\n{p.stderr}")
 
 
+def case_shuttle():
+    """--shuttle: no reset, legs counted, best learns in a mean of <= 2.5 training legs."""
+    check("--shuttle" in run("train", "--help").stdout, "train --help lacks --shuttle")
+    magni = ["--latency-s", "0.2", "--magni-limits", "--turn-noise-deg-s", "3",
+             "--pose-noise-m", "0.005", "--motor-ratio", "0.9"]
+    for damage in (["--bias-deg-s", "-10"], ["--bias-deg-s", "20", "--motor-ratio", "0.8"],
+                   ["--bias-deg-s", "-20", *magni], ["--bias-deg-s", "15", *magni]):
+        p = run("experiment", "--config", "best", "--seeds", "200", "--max-episodes", "10",
+                "--eval-every", "1", "--seed", "1", "--shuttle", "--json", *damage)
+        j = json.loads(p.stdout)
+        check(j["unit"] == "legs" and j["protocol"]["unit"] == "legs", "JSON does not count legs")
+        check(j["scenario"]["shuttle"] is True, "scenario does not echo shuttle")
+        best = j["configs"][0]
+        check(best["learned_fraction"] >= 0.99, f"{damage}: learned {best['learned_fraction']}")
+        mean = best["episodes_to_learn"]["mean"]
+        check(mean <= 2.5, f"{damage}: best needs a mean of {mean} training legs")
+    plain = json.loads(run("experiment", "--seeds", "4", "--max-episodes", "2", "--json").stdout)
+    check("unit" not in plain and "shuttle" not in plain["scenario"],
+          "the JSON of a run with resets changed")
+    table = run("experiment", "--seeds", "4", "--max-episodes", "2", "--shuttle").stdout
+    check("legs: mean" in table and "training legs" in table, f"table does not count legs:\n{table}")
+    out = run("train", "--config", "best", "--episodes", "4", "--shuttle", "--bias-deg-s", "-20",
+              "--latency-s", "0.2").stdout
+    check("4 training legs" in out and "5 turns on the spot, 0 timed out" in out,
+          f"train --shuttle summary:\n{out}")
+
+
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
 if CASE not in CASES:
     sys.exit(f"unknown case {CASE}; known: {', '.join(CASES)}")
