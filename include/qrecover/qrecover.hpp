@@ -32,6 +32,7 @@
 #include "qrecover/robot/command_latency.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
+#include "qrecover/robot/turn_in_place.hpp"
 
 #include "qrecover/training/episode_record.hpp"
 #include "qrecover/training/session.hpp"

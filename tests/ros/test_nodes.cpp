@@ -64,6 +64,10 @@ std::string field(const std::string& json, const std::string& key) {
   return it->is_string() ? it->get<std::string>() : it->dump();
 }
 
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 /// Watches the learner's topics on its own queue and thread.
 class Probe {
 public:
@@ -90,6 +94,16 @@ public:
   std::size_t trajectories() const { return trajectories_; }
   std::size_t trajectory_poses() const { return trajectory_poses_; }
   std::size_t targets() const { return targets_; }
+  /// The heading of every target line, and the robot's heading at the first step of every
+  /// episode (the first trajectory of one pose), in order.
+  std::vector<double> target_headings() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return target_headings_;
+  }
+  std::vector<double> start_yaws() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return start_yaws_;
+  }
   std::size_t markers() const { return markers_seen_; }
 
 private:
@@ -113,11 +127,25 @@ private:
     const std::lock_guard<std::mutex> lock(mutex_);
     episodes_.push_back(e);
   }
+  static double yaw_of(const geometry_msgs::PoseStamped& p) {
+    const auto& q = p.pose.orientation;
+    return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  }
   void on_trajectory(const nav_msgs::Path::ConstPtr& m) {
+    if (m->poses.size() == 1) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      start_yaws_.push_back(yaw_of(m->poses.front()));
+    }
     ++trajectories_;
     trajectory_poses_ = std::max<std::size_t>(trajectory_poses_.load(), m->poses.size());
   }
-  void on_target(const nav_msgs::Path::ConstPtr& m) { targets_ += m->poses.empty() ? 0 : 1; }
+  void on_target(const nav_msgs::Path::ConstPtr& m) {
+    if (!m->poses.empty()) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      target_headings_.push_back(yaw_of(m->poses.front()));
+    }
+    targets_ += m->poses.empty() ? 0 : 1;
+  }
   void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
     markers_seen_ += m->markers.empty() ? 0 : 1;
   }
@@ -128,6 +156,8 @@ private:
   std::mutex mutex_;
   std::vector<Cmd> cmds_;
   std::vector<Episode> episodes_;
+  std::vector<double> target_headings_;
+  std::vector<double> start_yaws_;
   std::atomic<std::size_t> trajectories_{0};
   std::atomic<std::size_t> trajectory_poses_{0};
   std::atomic<std::size_t> targets_{0};
@@ -355,19 +385,32 @@ TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last comma
 
 TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[ros]") {
   World w(/*sim_time=*/true);
-  w.start_fake({"_time_scale:=10"});
+  // A damaged Magni: the turn on the spot must close against the bias (the proportional turn
+  // it replaced stopped 5 degrees short of the line and turned until its timeout).
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=10"});
 
-  // Shuttle: after the first run the robot turns on the spot and drives the line back.
-  w.start_learner({"_mode:=train", "_episode_reset:=shuttle", "_episodes:=2", "_eval_every:=0",
+  // Shuttle: after each run the robot turns on the spot and drives the line back.
+  w.start_learner({"_mode:=train", "_episode_reset:=shuttle", "_episodes:=4", "_eval_every:=0",
                    "_episode_length_m:=2.0"});
   const std::optional<int> status = w.learner.wait_exit(120.0);
   REQUIRE(status);
   CHECK(*status == 0);
   std::vector<Episode> episodes = w.probe->episodes();
-  REQUIRE(episodes.size() == 2);
+  REQUIRE(episodes.size() == 4);
   for (const Episode& e : episodes) {
     CHECK(field(e.json, "end") == "terminated");
     CHECK(std::stod(field(e.json, "progress_m")) >= 2.0);
+  }
+  CHECK_FALSE(has(w.learner.log_text(), "shuttle turn did not finish"));
+  const std::vector<double> lines = w.probe->target_headings();
+  const std::vector<double> starts = w.probe->start_yaws();
+  REQUIRE(lines.size() == 4);
+  REQUIRE(starts.size() == 4);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    CAPTURE(i, lines[i], starts[i]);
+    CHECK(std::fabs(qrecover::wrap_angle(lines[i] - lines[i - 1] - qrecover::pi)) < 1e-6);
+    // Faces the line back within the turn's tolerance (0.05 rad) when the leg starts.
+    CHECK(std::fabs(qrecover::wrap_angle(starts[i] - lines[i])) < 0.06);
   }
 
   // Operator: nothing moves until the start service is called.
@@ -386,7 +429,7 @@ TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[r
       w.nh->serviceClient<std_srvs::Trigger>("/qrecover_magni_node/start_episode");
   REQUIRE(start.waitForExistence(ros::Duration(20.0)));
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  CHECK(w.probe->episodes().size() == 2);
+  CHECK(w.probe->episodes().size() == 4);
   CHECK(w.learner.running());
   CHECK(moving_count() == moved_by_shuttle);  // held still while waiting for the operator
   std_srvs::Trigger trigger;
@@ -396,7 +439,7 @@ TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[r
   REQUIRE(status2);
   CHECK(*status2 == 0);
   episodes = w.probe->episodes();
-  REQUIRE(episodes.size() == 3);
+  REQUIRE(episodes.size() == 5);
   CHECK(field(episodes.back().json, "end") == "terminated");
   CHECK(moving_count() > moved_by_shuttle);
 }
@@ -444,9 +487,6 @@ void start_clocked_learner(World& w) {
       {"_episode_reset:=shuttle", "_use_tf:=false", "_episodes:=100", "_eval_every:=0"});
 }
 
-bool has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 }  // namespace
 
 TEST_CASE("nodes: with /use_sim_time and no /clock a fresh pose still gives zero /cmd_vel",

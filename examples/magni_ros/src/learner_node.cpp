@@ -436,7 +436,8 @@ int run_node() {
                stale.string().c_str());
     }
   }
-  const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
+  magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
+  io_params.shuttle_latency_s = p.config.latency_s;  // the shuttle's turn predicts through it
   p.episode.control_period_s = io_params.control_period_s;
   const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
   MagniRobotIO io(nh, pnh, io_params);

@@ -114,6 +114,18 @@ void MagniIOParams::validate() const {
                               poll_period_s, "must be > 0");
   limits.validate();
   handicap.validate();
+  shuttle_turn().validate();
+}
+
+TurnInPlaceParams MagniIOParams::shuttle_turn() const {
+  TurnInPlaceParams t;
+  t.max_rate_rad_s = shuttle_turn_rate_rad_s;
+  t.max_command_rad_s = limits.max_angular_rad_s;
+  t.tolerance_rad = shuttle_heading_tolerance_rad;
+  t.timeout_s = shuttle_turn_timeout_s;
+  t.period_s = control_period_s;
+  t.latency_s = shuttle_latency_s;
+  return t;
 }
 
 void MagniRobotIO::request_stop() noexcept { g_stop_requested = 1; }
@@ -121,7 +133,10 @@ bool MagniRobotIO::stop_requested() noexcept { return g_stop_requested != 0; }
 bool MagniRobotIO::ok() { return !stop_requested() && ros::ok(); }
 
 MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParams params)
-    : params_(std::move(params)), nh_(std::move(nh)), pnh_(std::move(pnh)) {
+    : params_(std::move(params)),
+      nh_(std::move(nh)),
+      pnh_(std::move(pnh)),
+      shuttle_turn_(params_.shuttle_turn()) {
   params_.validate();
   clock_moved_ = ros::WallTime::now();
   pose_to_command_s_.reserve(latency_capacity);
@@ -489,12 +504,13 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     path_ = StraightLine::from_pose(*pose());
     return true;
   }
-  // Turn on the spot to face back along the line, then drive it the other way.
+  // Turn on the spot to face back along the line (the library's turn: it closes under a bias
+  // and does not overshoot through the latency), then drive it the other way.
   driving_ = true;
-  const double target = wrap_angle(path_.heading() + pi);
+  shuttle_turn_.begin(heading_back(path_));
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
-  for (;;) {
+  while (!shuttle_turn_.done()) {
     const std::optional<Pose2D> p = pose();
     if (!p) {
       if (!wait_for_fresh_pose()) {
@@ -502,32 +518,23 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
       }
       continue;
     }
-    const double error = wrap_angle(target - p->yaw);
-    if (std::fabs(error) < params_.shuttle_heading_tolerance_rad) {
+    if (ros::Time::now() > deadline) {  // the turn's own timeout counts only driven periods
       break;
     }
-    if (ros::Time::now() > deadline) {
-      ROS_WARN("qrecover: shuttle turn did not finish in %.0f s; starting from here",
-               params_.shuttle_turn_timeout_s);
-      break;
-    }
-    // Slow down near the target so the turn does not overshoot.
-    const double rate = std::min(params_.shuttle_turn_rate_rad_s, 2.0 * std::fabs(error));
-    command({0.0, std::copysign(std::max(rate, 0.1), error)});
+    command(shuttle_turn_.step(p->yaw));
     if (!wait_for_tick()) {
       return false;
     }
+  }
+  if (shuttle_turn_.status() != TurnStatus::arrived) {
+    ROS_WARN("qrecover: shuttle turn did not finish in %.0f s; starting from here",
+             params_.shuttle_turn_timeout_s);
   }
   publish(stop_command);
   if (!idle_wall(0.3)) {
     return false;
   }
-  const Pose2D here = *pose();
-  const PathError e = path_.project(here);
-  const Point2D o = path_.origin();
-  const Point2D foot{o.x + e.progress * std::cos(path_.heading()),
-                     o.y + e.progress * std::sin(path_.heading())};
-  path_ = StraightLine(foot, target);
+  path_ = line_back(path_, *pose());
   return true;
 }
 

@@ -21,6 +21,7 @@
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
 #include <qrecover/robot/robot_io.hpp>
+#include <qrecover/robot/turn_in_place.hpp>
 
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
@@ -72,6 +73,10 @@ struct MagniIOParams {
   double shuttle_turn_rate_rad_s = 0.6;
   double shuttle_heading_tolerance_rad = 0.05;
   double shuttle_turn_timeout_s = 30.0;  ///< ROS time allowed for the turn
+  double shuttle_latency_s = 0.0;        ///< how late commands act: the learner's latency_s
+
+  /// The turn on the spot of a shuttle reset (qrecover/robot/turn_in_place.hpp).
+  TurnInPlaceParams shuttle_turn() const;
 
   /// Reads every parameter from `pnh` (names in docs/magni.md); throws InvalidParameter.
   static MagniIOParams from_ros(const ros::NodeHandle& pnh);
@@ -156,6 +161,7 @@ private:
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
   ros::Publisher cmd_pub_;
+  TurnInPlace<> shuttle_turn_;  ///< keeps its learned correction from turn to turn
 
   // /odom (and the watch on /cmd_vel) arrive on their own queue and thread, so the arrival
   // time of a pose is taken when it arrives.
