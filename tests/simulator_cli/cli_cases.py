@@ -69,6 +69,7 @@ def case_bad_flags():
         (["train", "--no-such-flag"], "--no-such-flag"),
         (["train", "--trajectory-csv", "/nonexistent-folder/t.csv"], "--trajectory-csv"),
         (["train", "--qtable", WORK], "--qtable"),
+        (["train", "--shuttle", "--latency-s", "7"], "--shuttle"),
         (["experiment", "--seeds", "0"], "--seeds"),
         (["experiment", "--eval-every", "0"], "--eval-every"),
         (["experiment", "--config", "basic", "--config", "bogus"], "--config"),

@@ -2,6 +2,7 @@
 
 #include "qrecover/config/presets.hpp"
 #include "qrecover/io/atomic_file.hpp"
+#include "qrecover/robot/turn_in_place.hpp"
 
 #include <fmt/format.h>
 
@@ -298,6 +299,16 @@ void ScenarioFlags::check() {
                                 "(--speed {} m/s x --period)), more than {}",
                                 scenario_.period_s, nominal_steps, scenario_.episode_length_m,
                                 scenario_.speed_m_s, max_steps_per_episode));
+  }
+  // The shuttle's turn predicts through the latency with a fixed command history.
+  const std::size_t latency_periods =
+      LatencySplit::of(scenario_.latency(), scenario_.period_s).periods;
+  if (scenario_.shuttle && latency_periods > TurnInPlace<>::max_latency_periods) {
+    throw CLI::ValidationError(
+        "--shuttle", fmt::format("the turn on the spot covers at most {} control periods of "
+                                 "latency; {} s is {} periods of --period {} s",
+                                 TurnInPlace<>::max_latency_periods, scenario_.latency(),
+                                 latency_periods, scenario_.period_s));
   }
   if (scenario_.pass_window_m > scenario_.episode_length_m) {
     throw CLI::ValidationError(

@@ -93,6 +93,9 @@ class TurnInPlace {
   static_assert(Capacity >= 3, "TurnInPlace needs room for the latency and two periods");
 
 public:
+  /// Longest latency the prediction covers, in control periods.
+  static constexpr std::size_t max_latency_periods = Capacity - 2;
+
   explicit TurnInPlace(const TurnInPlaceParams& params) : params_(validated(params)) {
     latency_ = LatencySplit::of(params_.latency_s, params_.period_s);
     settle_steps_ = static_cast<std::size_t>(std::ceil(params_.settle_s / params_.period_s - 1e-9));
@@ -175,9 +178,9 @@ private:
   static const TurnInPlaceParams& validated(const TurnInPlaceParams& p) {
     p.validate();
     require_parameter(
-        LatencySplit::of(p.latency_s, p.period_s).periods + 2 <= Capacity,
+        LatencySplit::of(p.latency_s, p.period_s).periods <= max_latency_periods,
         "TurnInPlaceParams.latency_s", p.latency_s,
-        fmt::format("must be at most {} control periods of {} s", Capacity - 2, p.period_s));
+        fmt::format("must be at most {} control periods of {} s", max_latency_periods, p.period_s));
     return p;
   }
 
