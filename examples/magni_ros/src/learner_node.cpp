@@ -522,7 +522,8 @@ int run_node() {
                stale.string().c_str());
     }
   }
-  const magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
+  magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
+  io_params.shuttle_latency_s = p.config.latency_s;  // the shuttle's turn predicts through it
   p.episode.control_period_s = io_params.control_period_s;
   if (LatencySplit::of(p.config.latency_s, io_params.control_period_s).periods >
       TrainerParams::max_predicted_periods) {
