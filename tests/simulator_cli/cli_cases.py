@@ -238,6 +238,45 @@ def case_latency():
           "--known-latency-s does not reach the learner")
 
 
+def case_readapt():
+    """best detects a damage change (bias or motor ratio), re-opens learning and tracks again
+    as well as from scratch; the JSON reports the detection delay."""
+    common = ("experiment", "--config", "best", "--seeds", "100", "--max-episodes", "20",
+              "--eval-every", "1", "--json", "--no-pi")
+
+    def best(*args):
+        return json.loads(run(*common, *args).stdout)["configs"][0]
+
+    scratch = best("--bias-deg-s", "12")
+    change = ("--bias-deg-s", "-10", "--change-at-episode", "8", "--bias-after-deg-s", "12")
+    changed = best(*change)
+    off = best(*change, "--detect-change", "off")
+    check(changed["config"]["change_signal"] == "td-error", f"best does not detect: {changed}")
+    d = changed["change_detection"]
+    check(d["delay_episodes"]["fraction"] == 1.0 and d["delay_episodes"]["median"] == 1,
+          f"the change is not detected in its first episode: {d}")
+    check(0 < d["delay_steps"]["median"] < 100, f"detection delay in steps: {d['delay_steps']}")
+    check(changed["readapt_episodes"]["median"] <= 3, f"readapt: {changed['readapt_episodes']}")
+    rms = lambda c: c["final_rms_cross_track_m"]["median"]
+    check(rms(changed) <= 1.5 * rms(scratch) < rms(off),
+          f"re-adapted {rms(changed)} m, from scratch {rms(scratch)} m, undetected {rms(off)} m")
+    check("change_detection" not in off, "a learner without a detector reports detections")
+    ratio = json.loads(run(*common, "--bias-deg-s", "-10", "--change-at-episode", "8",
+                           "--motor-ratio-after", "0.5").stdout)
+    check(ratio["scenario"]["motor_ratio_after"] == 0.5
+          and ratio["scenario"]["bias_after_deg_s"] == -10,
+          f"--motor-ratio-after alone keeps the bias: {ratio['scenario']}")
+    check(ratio["configs"][0]["change_detection"]["delay_episodes"]["fraction"] == 1.0,
+          f"a motor-ratio change is not detected: {ratio['configs'][0]['change_detection']}")
+    for args, flag in ((("--motor-ratio-after", "0.8"), "--motor-ratio-after"),
+                       (("--reopen-at-change",), "--reopen-at-change"),
+                       (("--change-threshold", "1"), "--change-threshold"),
+                       (("--reopen-keep-visits", "2"), "--reopen-keep-visits"),
+                       (("--detect-change", "bogus"), "--detect-change")):
+        p = run("experiment", "--seeds", "1", *args, expect=1)
+        check(flag in p.stderr, f"{args}: the error does not name {flag}:\n{p.stderr}")
+
+
 def case_plots():
     """plot_results.py draws the trajectory, the learning curves and the learnt table."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",

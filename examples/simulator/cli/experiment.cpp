@@ -32,6 +32,7 @@ void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& 
   session.eval_every = o.eval_every;
   session.evaluate_last = true;
   session.damage_change_after = o.scenario.change_at_episode;
+  session.reopen_at_change = o.reopen_at_change;
   std::size_t point = 0;
   EpisodeRecord record;
   const SessionResult r = run_session(trainer, robot, Scenario::path(), session, record,
@@ -47,6 +48,10 @@ void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& 
   out.episodes_to_learn = r.episodes_to_learn;
   out.forgot = r.forgot();
   out.readapt_episodes = r.readapt_episodes;
+  out.detections = r.detections;
+  out.detections_before_change = r.detections_before_change;
+  out.detect_episodes = r.detect_episodes;
+  out.detect_steps = r.detect_steps;
   out.final_rms_m = r.final_rms_m();
   out.final_passed = r.final_passed();
 }
@@ -260,6 +265,8 @@ struct ConfigSummary {
   std::vector<double> final_rms;
   std::size_t final_passed = 0;
   std::vector<double> readapt;
+  std::vector<double> detect_episodes, detect_steps, detections;
+  std::size_t false_alarm_runs = 0;
   std::uint64_t steps = 0;
 };
 
@@ -276,6 +283,12 @@ ConfigSummary summarise(const ConfigRuns& runs) {
     if (r.readapt_episodes) {
       s.readapt.push_back(static_cast<double>(*r.readapt_episodes));
     }
+    if (r.detect_episodes) {
+      s.detect_episodes.push_back(static_cast<double>(*r.detect_episodes));
+      s.detect_steps.push_back(static_cast<double>(*r.detect_steps));
+    }
+    s.detections.push_back(static_cast<double>(r.detections));
+    s.false_alarm_runs += r.detections_before_change > 0 ? 1U : 0U;
     s.steps += r.steps;
   }
   return s;
@@ -329,6 +342,20 @@ json curves_json(const ConfigRuns& runs) {
   return j;
 }
 
+/// The detector's record (docs/metrics.md): its delay after the change, and false alarms.
+json change_detection_json(const ConfigSummary& s, bool change) {
+  json j;
+  j["detections_per_run"] = distribution(s.detections);
+  j["false_alarm_fraction"] = fraction(s.false_alarm_runs, s.seeds);
+  if (change) {
+    json episodes = distribution(s.detect_episodes);
+    episodes["fraction"] = fraction(s.detect_episodes.size(), s.seeds);
+    j["delay_episodes"] = episodes;
+    j["delay_steps"] = distribution(s.detect_steps);
+  }
+  return j;
+}
+
 }  // namespace
 
 nlohmann::json scenario_json(const Scenario& s) {
@@ -353,6 +380,7 @@ nlohmann::json scenario_json(const Scenario& s) {
   if (s.change_at_episode) {
     j["change_at_episode"] = *s.change_at_episode;
     j["bias_after_deg_s"] = s.bias_after_deg_s;
+    j["motor_ratio_after"] = s.motor_ratio_after;
   }
   j["pass_tolerance_m"] = s.pass_tolerance_m;
   j["pass_window_m"] = s.pass_window_m;
@@ -373,6 +401,13 @@ nlohmann::json config_json(const LearnerConfig& c) {
   j["greedy_after_passes"] = c.greedy_after_passes;
   j["restore_best"] = c.restore_best;
   j["exploit_tried_only"] = c.exploit_tried_only;
+  j["change_signal"] = to_string(c.adaptation.signal);
+  if (c.adaptation.enabled()) {
+    j["change_window_steps"] = c.adaptation.window_steps;
+    j["change_threshold"] = c.adaptation.threshold;
+    j["reopen_keep_visits"] = c.adaptation.keep_visits;
+    j["reopen_keep_values"] = c.adaptation.keep_values;
+  }
   j["explorer"] = to_string(c.explorer);
   if (c.explorer == ExplorerKind::epsilon_greedy) {
     j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};
@@ -430,6 +465,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
       readapt["fraction"] = fraction(s.readapt.size(), s.seeds);
       c["readapt_episodes"] = readapt;
     }
+    if (runs.config.adaptation.enabled()) {
+      c["change_detection"] = change_detection_json(s, o.scenario.change_at_episode.has_value());
+    }
     c["steps"] = s.steps;
     c["curves"] = curves_json(runs);
     configs.push_back(c);
@@ -465,13 +503,14 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
              "up to {} training episodes, greedy evaluation every {}\n",
              sc.bias_deg_s, sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m,
              sc.random_start ? ", random start" : ", start on the line",
-             sc.change_at_episode ? fmt::format(", bias {} deg/s after episode {}",
-                                                sc.bias_after_deg_s, *sc.change_at_episode)
-                                  : std::string(),
+             sc.change_at_episode
+                 ? fmt::format(", bias {} deg/s, motor ratio {} after episode {}",
+                               sc.bias_after_deg_s, sc.motor_ratio_after, *sc.change_at_episode)
+                 : std::string(),
              o.seeds, o.max_episodes, o.eval_every);
   fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}{}\n", "config", "seeds",
              "learned", "episodes: mean [95% CI]", "p90", "median", "forgot", "RMS mm",
-             sc.change_at_episode ? "  readapt median" : "");
+             sc.change_at_episode ? "  readapt median  detect steps" : "");
   const auto num = [](double v, int digits) {
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
   };
@@ -487,7 +526,8 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
         num(stats::median(s.episodes_to_learn), 1),
         s.episodes_to_learn.empty() ? 0.0 : 100.0 * fraction(s.forgot, s.episodes_to_learn.size()),
         num(1000.0 * stats::median(s.final_rms), 2),
-        sc.change_at_episode ? fmt::format("  {:>15}", num(stats::median(s.readapt), 1))
+        sc.change_at_episode ? fmt::format("  {:>14} {:>13}", num(stats::median(s.readapt), 1),
+                                           num(stats::median(s.detect_steps), 0))
                              : std::string());
   }
   if (r.pi) {

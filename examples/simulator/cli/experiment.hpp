@@ -31,6 +31,7 @@ struct ExperimentOptions {
   std::uint64_t base_seed = 1;
   unsigned threads = 0;  ///< 0: every core
   bool run_pi = true;
+  bool reopen_at_change = false;  ///< tell the learners when the damage changes (SessionParams)
   PiGains pi{};
 };
 
@@ -41,6 +42,9 @@ struct RunOutcome {
   double final_rms_m = 0.0;  ///< greedy RMS cross-track at the end (docs/metrics.md)
   bool final_passed = false;
   std::optional<std::size_t> readapt_episodes;
+  std::size_t detections = 0;                ///< damage changes the learner detected
+  std::size_t detections_before_change = 0;  ///< false alarms
+  std::optional<std::size_t> detect_episodes, detect_steps;  ///< delay of the first after it
   std::uint64_t steps = 0;
 };
 

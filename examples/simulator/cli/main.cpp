@@ -129,6 +129,10 @@ int main(int argc, char** argv) {
                                  "Also write the JSON object to this file (the table still goes to "
                                  "stdout unless --json)");
   experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
+  auto* reopen_option = experiment_cmd->add_flag(
+      "--reopen-at-change", experiment.reopen_at_change,
+      "Tell the learners when the damage changes: they re-open learning then, as on a detection "
+      "(needs --change-at-episode)");
   experiment_scenario.add_to(*experiment_cmd);
   experiment_learner.add_to(*experiment_cmd);
   pi_flags.add_to(*experiment_cmd);
@@ -188,6 +192,9 @@ int main(int argc, char** argv) {
         require_output_file(experiment_flags.json_file, "--json-file", true, output_probe_bytes);
       }
       experiment.scenario = experiment_scenario.scenario();
+      if (reopen_option->count() > 0 && !experiment.scenario.change_at_episode) {
+        throw CLI::ValidationError("--reopen-at-change", "needs --change-at-episode");
+      }
       if (experiment_flags.configs.empty()) {
         experiment_flags.configs = qrecover::presets::names();
       }

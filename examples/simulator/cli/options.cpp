@@ -223,13 +223,20 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->group(damage);
   change_at_opt_ = app.add_option("--change-at-episode", change_at_,
                                   "The damage changes after this many training episodes "
-                                  "(re-adaptation; needs --bias-after-deg-s)")
+                                  "(re-adaptation; needs --bias-after-deg-s or "
+                                  "--motor-ratio-after)")
                        ->check(count_in(0, 1000000))
                        ->group(damage);
   bias_after_opt_ = app.add_option("--bias-after-deg-s", s.bias_after_deg_s,
-                                   "Turn-rate bias after --change-at-episode (deg/s)")
+                                   "Turn-rate bias after --change-at-episode (deg/s) "
+                                   "[default: --bias-deg-s]")
                         ->check(number_in(-360, 360))
                         ->group(damage);
+  ratio_after_opt_ = app.add_option("--motor-ratio-after", s.motor_ratio_after,
+                                    "Motor ratio after --change-at-episode [default: "
+                                    "--motor-ratio]")
+                         ->check(number_in(0, 10, true))
+                         ->group(damage);
 
   app.add_flag("--magni-limits", s.magni_limits,
                "Acceleration limits of the Magni on (1.1 m/s^2, 5 rad/s^2)")
@@ -276,14 +283,24 @@ void ScenarioFlags::add_to(CLI::App& app) {
 }
 
 void ScenarioFlags::check() {
-  if (change_at_opt_->count() > 0 && bias_after_opt_->count() == 0) {
-    throw CLI::ValidationError("--change-at-episode", "needs --bias-after-deg-s");
+  const bool after_given = bias_after_opt_->count() + ratio_after_opt_->count() > 0;
+  if (change_at_opt_->count() > 0 && !after_given) {
+    throw CLI::ValidationError("--change-at-episode",
+                               "needs --bias-after-deg-s or --motor-ratio-after");
   }
-  if (bias_after_opt_->count() > 0 && change_at_opt_->count() == 0) {
-    throw CLI::ValidationError("--bias-after-deg-s", "needs --change-at-episode");
+  for (const CLI::Option* after : {bias_after_opt_, ratio_after_opt_}) {
+    if (after->count() > 0 && change_at_opt_->count() == 0) {
+      throw CLI::ValidationError(after->get_name(), "needs --change-at-episode");
+    }
   }
   if (change_at_opt_->count() > 0) {
     scenario_.change_at_episode = change_at_;
+    if (bias_after_opt_->count() == 0) {
+      scenario_.bias_after_deg_s = scenario_.bias_deg_s;
+    }
+    if (ratio_after_opt_->count() == 0) {
+      scenario_.motor_ratio_after = scenario_.motor_ratio;
+    }
   }
   // An episode of more decisions than --max-steps may allow would run for hours (--period 1e-9).
   const double nominal_steps =
@@ -362,6 +379,32 @@ void LearnerFlags::add_to(CLI::App& app) {
                                       "rewards are <= 0)")
                            ->check(number_in(-1000, 1000))
                            ->group(g);
+  change_signal_opt_ =
+      app.add_option("--detect-change", change_signal_,
+                     "Re-adaptation: what the damage-change detector watches (td-error: |TD "
+                     "error| of learnt steps; tracking: |cross-track|; off)")
+          ->check(CLI::IsMember(kind_names<ChangeSignal>()))
+          ->group(g);
+  change_window_opt_ = app.add_option("--change-window-steps", change_window_,
+                                      "Re-adaptation: learnt steps in the detector's window")
+                           ->check(count_in(1, max_change_window_steps))
+                           ->group(g);
+  change_threshold_opt_ =
+      app.add_option("--change-threshold", change_threshold_,
+                     "Re-adaptation: a change when the window mean exceeds this times the "
+                     "lowest window mean since learning (re-)started")
+          ->check(number_in(1, 1e6, true))
+          ->group(g);
+  keep_visits_opt_ = app.add_option("--reopen-keep-visits", keep_visits_,
+                                    "Re-adaptation: on a detected change every visit count is "
+                                    "scaled by this (0: forgotten, 1: kept, exploring resumes)")
+                         ->check(number_in(0, 1))
+                         ->group(g);
+  keep_values_opt_ = app.add_option("--reopen-keep-values", keep_values_,
+                                    "Re-adaptation: on a detected change every value moves toward "
+                                    "the initial value, keeping this fraction of the difference")
+                         ->check(number_in(0, 1))
+                         ->group(g);
   explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
                       ->check(CLI::IsMember(kind_names<ExplorerKind>()))
                       ->group(g);
@@ -516,6 +559,13 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
   set_if(tried_only_opt_, c.exploit_tried_only, tried_only_);
   set_if(count_bonus_opt_, c.count_bonus.bonus, count_bonus_);
   set_if(initial_value_opt_, c.initial_value, initial_value_);
+  if (change_signal_opt_->count() > 0) {
+    c.adaptation.signal = *parse_kind<ChangeSignal>(change_signal_);
+  }
+  set_if(change_window_opt_, c.adaptation.window_steps, change_window_);
+  set_if(change_threshold_opt_, c.adaptation.threshold, change_threshold_);
+  set_if(keep_visits_opt_, c.adaptation.keep_visits, keep_visits_);
+  set_if(keep_values_opt_, c.adaptation.keep_values, keep_values_);
   // Cross-field rules the named configuration and the flags must satisfy together.
   if (c.decay_rate.end > c.decay_rate.start) {
     throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",

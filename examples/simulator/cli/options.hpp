@@ -38,6 +38,7 @@ private:
   std::size_t change_at_ = 0;
   CLI::Option* change_at_opt_ = nullptr;
   CLI::Option* bias_after_opt_ = nullptr;
+  CLI::Option* ratio_after_opt_ = nullptr;
 };
 
 /// Learner hyperparameter overrides, applied on top of each named configuration.
@@ -63,6 +64,9 @@ private:
   bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
   std::size_t greedy_after_ = 0;
   double count_bonus_ = 1.0, initial_value_ = 0.0;
+  std::string change_signal_;
+  std::size_t change_window_ = 100;
+  double change_threshold_ = 3.0, keep_visits_ = 0.0, keep_values_ = 0.5;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -75,6 +79,9 @@ private:
   CLI::Option *delay_reward_opt_ = nullptr, *greedy_after_opt_ = nullptr;
   CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
   CLI::Option *count_bonus_opt_ = nullptr, *initial_value_opt_ = nullptr;
+  CLI::Option *change_signal_opt_ = nullptr, *change_window_opt_ = nullptr;
+  CLI::Option *change_threshold_opt_ = nullptr, *keep_visits_opt_ = nullptr;
+  CLI::Option* keep_values_opt_ = nullptr;
 };
 
 /// PI baseline gains.

@@ -36,7 +36,8 @@ struct Scenario {
   double start_y_max_m = 0.10;                   ///< random start: |y| up to this
   double start_yaw_max_deg = 10.0;               ///< random start: |yaw| up to this
   std::optional<std::size_t> change_at_episode;  ///< training episodes before the change
-  double bias_after_deg_s = 0.0;
+  double bias_after_deg_s = 0.0;   ///< the bias after the change (the bias when not given)
+  double motor_ratio_after = 1.0;  ///< the motor ratio after the change (the ratio when not given)
   double pass_tolerance_m = 0.05;
   double pass_window_m = 3.0;
   std::size_t max_steps = 0;  ///< 0: three times the steps the episode length needs
@@ -86,10 +87,10 @@ struct Scenario {
     return latency_steps > 0 ? static_cast<double>(latency_steps) * period_s : latency_s;
   }
 
-  DamageParams damage(double bias) const {
+  DamageParams damage(double bias, double ratio) const {
     DamageParams d;
     d.bias_rad_s = deg_to_rad(bias);
-    d.motor_ratio = motor_ratio;
+    d.motor_ratio = ratio;
     d.wheel_radius_scale = wheel_radius_scale;
     d.odom_yaw_drift_rad_per_m = deg_to_rad(odom_yaw_drift_deg_per_m);
     d.latency_s = latency();
@@ -102,9 +103,11 @@ struct Scenario {
   SimParams sim_params(std::uint64_t seed, bool final_damage = false) const {
     SimParams p;
     p.robot.acceleration_limits = magni_limits;
-    p.damage = damage(final_damage && change_at_episode ? bias_after_deg_s : bias_deg_s);
+    const bool after = final_damage && change_at_episode;
+    p.damage =
+        after ? damage(bias_after_deg_s, motor_ratio_after) : damage(bias_deg_s, motor_ratio);
     if (change_at_episode && !final_damage) {
-      p.change = DamageChange{*change_at_episode, damage(bias_after_deg_s)};
+      p.change = DamageChange{*change_at_episode, damage(bias_after_deg_s, motor_ratio_after)};
     }
     p.period_s = period_s;
     p.start = Pose2D{0.0, 0.0, 0.0};

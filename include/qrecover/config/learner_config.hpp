@@ -7,6 +7,7 @@
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/learning/learning_rate.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
+#include "qrecover/training/adaptation.hpp"
 #include "qrecover/training/episode_record.hpp"
 
 #include <cmath>
@@ -46,6 +47,12 @@ inline constexpr KindName<RewardKind> reward_kind_names[] = {
 inline constexpr KindName<StateKind> state_kind_names[] = {
     {StateKind::angle, "angle"}, {StateKind::angle_and_previous_action, "angle-previous-action"}};
 
+inline constexpr KindName<ChangeSignal> change_signal_names[] = {
+    {ChangeSignal::off, "off"},
+    {ChangeSignal::td_error, "td-error"},
+    {ChangeSignal::tracking, "tracking"}};
+
+inline constexpr const auto& names_of(ChangeSignal /*tag*/) noexcept { return change_signal_names; }
 inline constexpr const auto& names_of(ExplorerKind /*tag*/) noexcept { return explorer_kind_names; }
 inline constexpr const auto& names_of(RateKind /*tag*/) noexcept { return rate_kind_names; }
 inline constexpr const auto& names_of(RewardKind /*tag*/) noexcept { return reward_kind_names; }
@@ -64,6 +71,7 @@ inline const char* to_string(ExplorerKind k) noexcept { return kind_name(k); }
 inline const char* to_string(RateKind k) noexcept { return kind_name(k); }
 inline const char* to_string(RewardKind k) noexcept { return kind_name(k); }
 inline const char* to_string(StateKind k) noexcept { return kind_name(k); }
+inline const char* to_string(ChangeSignal k) noexcept { return kind_name(k); }
 
 /// The kind called `name`; nullopt when no kind is.
 template <class Kind>
@@ -141,6 +149,9 @@ struct LearnerConfig {
   double initial_value = 0.0;
   /// Greedy choices pick among the actions already tried in a state (TrainerParams).
   bool exploit_tried_only = false;
+  /// Re-adaptation when the damage changes (training/adaptation.hpp): the signal the change
+  /// detector watches (off: none), its window and threshold, the visit counts kept on re-opening.
+  AdaptationParams adaptation{};
 
   /// centred-bin: the seed's -|4.5 - new bin|; combined-angle: -|angle| / reward_scale_deg.
   RewardKind reward = RewardKind::centred_bin;
@@ -175,6 +186,7 @@ struct LearnerConfig {
                       latency_s, "must be >= 0");
     epsilon.validate();
     count_bonus.validate();
+    adaptation.validate();
     require_parameter(std::isfinite(initial_value), "LearnerConfig.initial_value", initial_value,
                       "must be finite");
     constant_rate.validate();

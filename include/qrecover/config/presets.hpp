@@ -48,7 +48,9 @@ inline LearnerConfig optimized() {
 /// - alpha = 1 / (1 + n) with no floor: every sample averaged, noise does not move old values;
 /// - the continuous combined-angle reward: no tie between the two middle bins;
 /// - with latency (latency_s, measured on the robot), the state predicted through the commands
-///   in flight and the reward taken once the command has acted.
+///   in flight and the reward taken once the command has acted;
+/// - re-adaptation: a jump of the mean |TD error| over 100 learnt steps to 3 times its learnt
+///   level re-opens learning (visit counts forgotten, values halved toward the initial 0).
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
@@ -61,6 +63,7 @@ inline LearnerConfig best() {
   c.predict_state = true;
   c.delay_reward = true;
   c.exploit_tried_only = true;
+  c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.0, 0.5};
   return c;
 }
 

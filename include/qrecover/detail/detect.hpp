@@ -65,4 +65,10 @@ using observe_t = decltype(std::declval<T&>().observe(
 template <class T>
 inline constexpr bool has_observe_v = is_detected_v<observe_t, T>;
 
+/// `t.adaptation()` and `t.reopen_learning()`: a trainer that re-adapts (training/adaptation.hpp).
+template <class T>
+using adaptation_t = decltype(std::declval<const T&>().adaptation());
+template <class T>
+inline constexpr bool has_adaptation_v = is_detected_v<adaptation_t, T>;
+
 }  // namespace qrecover::detail

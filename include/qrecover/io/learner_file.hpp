@@ -85,6 +85,13 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
   h.emplace_back("exploit_tried_only", on_off(c.exploit_tried_only));
   h.emplace_back("greedy_after_passes", fmt::format("{}", c.greedy_after_passes));
   h.emplace_back("restore_best", on_off(c.restore_best));
+  h.emplace_back("change_signal", to_string(c.adaptation.signal));
+  if (c.adaptation.enabled()) {
+    h.emplace_back("change_window_steps", fmt::format("{}", c.adaptation.window_steps));
+    h.emplace_back("change_threshold", fmt::format("{}", c.adaptation.threshold));
+    h.emplace_back("reopen_keep_visits", fmt::format("{}", c.adaptation.keep_visits));
+    h.emplace_back("reopen_keep_values", fmt::format("{}", c.adaptation.keep_values));
+  }
   m.training_episodes = training_episodes;
   return m;
 }

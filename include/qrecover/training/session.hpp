@@ -3,6 +3,7 @@
 // the learning metrics of docs/metrics.md from the evaluations, once, here.
 #pragma once
 
+#include "qrecover/detail/detect.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/training/episode_record.hpp"
@@ -29,9 +30,15 @@ struct SessionParams {
   std::size_t retries_after_refusal = 0;
   /// For the re-adaptation metric: training episodes of this session before the damage changed.
   std::optional<std::size_t> damage_change_after;
+  /// Tell the trainer when the damage changed (its owner knows: a new wheel, a load): call its
+  /// reopen_learning() before the first training episode after damage_change_after.
+  bool reopen_at_change = false;
 
   void validate() const {
     require_parameter(episodes >= 1, "SessionParams.episodes", episodes, "must be >= 1");
+    require_parameter(!reopen_at_change || damage_change_after.has_value(),
+                      "SessionParams.reopen_at_change", reopen_at_change,
+                      "needs damage_change_after");
   }
 };
 
@@ -77,6 +84,14 @@ struct SessionResult {
   std::size_t failed_after_learning = 0;
   /// Training episodes after the damage change until an evaluation passed again.
   std::optional<std::size_t> readapt_episodes;
+  /// Changes the trainer's detector reported (training/adaptation.hpp), and how many of them
+  /// came before the damage changed (false alarms).
+  std::size_t detections = 0;
+  std::size_t detections_before_change = 0;
+  /// The first detection after the change: in the n-th training episode after it (1: the first
+  /// with the new damage), after this many training steps with the new damage.
+  std::optional<std::size_t> detect_episodes;
+  std::optional<std::size_t> detect_steps;
   std::optional<EpisodeSummary> last_evaluation;
   SessionEnd end = SessionEnd::budget;
 
@@ -131,6 +146,27 @@ inline void count_evaluation(SessionResult& r, const EpisodeSummary& s,
   }
 }
 
+/// What the trainer's change detector reported during the training episode just counted (the
+/// session's training_episodes-th, of `steps` steps), and the training steps after the change
+/// so far in `steps_after_change`.
+template <class TrainerT>
+void count_detections(SessionResult& r, const TrainerT& trainer, std::size_t detections_before,
+                      std::size_t steps, const std::optional<std::size_t>& change_after,
+                      std::size_t& steps_after_change) {
+  const bool after_change = change_after && r.training_episodes > *change_after;
+  if constexpr (has_adaptation_v<TrainerT>) {
+    const std::size_t found = trainer.adaptation().detections() - detections_before;
+    r.detections += found;
+    if (found > 0 && !after_change) {
+      r.detections_before_change += found;
+    } else if (found > 0 && !r.detect_episodes) {
+      r.detect_episodes = r.training_episodes - *change_after;
+      r.detect_steps = steps_after_change + trainer.adaptation().first_in_episode().step + 1;
+    }
+  }
+  steps_after_change += after_change ? steps : 0;
+}
+
 template <class F>
 bool call_on_episode(F& on_episode, const SessionEvent& event) {
   if constexpr (std::is_same_v<std::invoke_result_t<F&, const SessionEvent&>, bool>) {
@@ -159,10 +195,25 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
   params.validate();
   SessionResult result;
   std::size_t refusals = 0;
+  std::size_t steps_after_change = 0;
+  bool reopened = false;  // SessionParams::reopen_at_change, once
+  if constexpr (!detail::has_adaptation_v<TrainerT>) {
+    require_parameter(!params.reopen_at_change, "SessionParams.reopen_at_change",
+                      params.reopen_at_change, "needs a trainer with reopen_learning()");
+  }
 
   // Runs one episode; false when the session must end (result.end says why).
   const auto episode = [&](EpisodeMode mode, EpisodeRole role) -> bool {
     for (;;) {
+      std::size_t detections_before = 0;
+      if constexpr (detail::has_adaptation_v<TrainerT>) {
+        detections_before = trainer.adaptation().detections();
+        if (params.reopen_at_change && !reopened && mode == EpisodeMode::train &&
+            result.training_episodes == *params.damage_change_after) {
+          trainer.reopen_learning();
+          reopened = true;
+        }
+      }
       trainer.run_episode(robot, path, mode, record, on_step);
       const EpisodeSummary& s = record.summary;
       const bool refused = s.end == EpisodeEnd::aborted && s.abort_reason == AbortReason::refused;
@@ -182,6 +233,8 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
       }
       if (mode == EpisodeMode::train) {
         ++result.training_episodes;
+        detail::count_detections(result, trainer, detections_before, s.steps,
+                                 params.damage_change_after, steps_after_change);
       } else {
         detail::count_evaluation(result, s, trainer.training_episodes(), result.training_episodes,
                                  params.damage_change_after);

@@ -19,6 +19,7 @@
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/state/state_encoder.hpp"
 #include "qrecover/table/q_table.hpp"
+#include "qrecover/training/adaptation.hpp"
 #include "qrecover/training/episode_record.hpp"
 
 #include <algorithm>
@@ -53,6 +54,7 @@ struct TrainerParams {
   RecoveryGuardParams guard{};
   PassCriterion pass{};
   ConvergenceParams convergence{};
+  AdaptationParams adaptation{};  ///< detect a damage change and re-open learning
   /// Greedy choices (evaluation, act(), converged training) pick among the actions already
   /// tried in the state: an initial value is not knowledge (GreedyExplorer::tried_only).
   bool exploit_tried_only = false;
@@ -99,6 +101,7 @@ struct TrainerParams {
     learning.validate();
     guard.validate();
     pass.validate();
+    adaptation.validate();
   }
 };
 
@@ -161,6 +164,7 @@ public:
         guard_(params_.guard),
         table_(encoder_.state_count(), actions_.size()),
         rng_(params_.seed),
+        adaptation_(params_.adaptation),
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0) {
     explorer_.validate();
@@ -220,6 +224,15 @@ public:
     }
     return summary;
   }
+
+  /// Re-opens learning for a changed damage (adaptation.hpp), also when told so: the visit
+  /// counts scaled by AdaptationParams::keep_visits, exploring resumed, the best table dropped.
+  void reopen_learning() {
+    adaptation_.reopen(table_, params_.initial_value);
+    passes_in_a_row_ = 0;
+    best_table_.reset();
+  }
+  const Adaptation& adaptation() const noexcept { return adaptation_; }
 
   /// True while training episodes explore (see ConvergenceParams::greedy_after_passes).
   bool exploring() const noexcept { return passes_in_a_row_ < greedy_after_passes(); }
@@ -426,6 +439,10 @@ private:
         }
       }
 
+      if (updated &&
+          adaptation_.observe(td_error, next->error.cross_track, training_episodes_, step)) {
+        reopen_learning();
+      }
       ++summary.steps;
       summary.guarded_steps += forced ? 1U : 0U;
       summary.learned_steps += updated ? 1U : 0U;
@@ -562,6 +579,7 @@ private:
   std::size_t passes_in_a_row_ = 0;  ///< of this trainer's evaluations
   std::optional<Table> best_table_;  ///< ConvergenceParams::restore_best
   double best_rms_m_ = 0.0;
+  Adaptation adaptation_;
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
   CommandHistory<TrainerParams::max_predicted_periods + 1> sent_;
