@@ -256,6 +256,14 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
     config = qrecover::presets::best();
     config.latency_s = scenario.latency();
   }
+  bool change = false;
+  SECTION("best, the damage changes: detected, learning re-opened") {
+    scenario.bias_deg_s = -10.0;
+    scenario.change_at_episode = 1;  // after the warm-up
+    scenario.bias_after_deg_s = 12.0;
+    config = qrecover::presets::best();
+    change = true;
+  }
   qrecover::sim::SimRobot robot(scenario.sim_params(3));
   const qrecover::TrainerParams params =
       qrecover::trainer_params(config, scenario.episode_settings(false), 3);
@@ -274,5 +282,6 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
     CHECK(record.summary.steps > 90);  // the last, greedy episode drove
     CHECK(c.allocations == 0);
     CHECK(c.deallocations == 0);
+    CHECK((trainer.adaptation().detections() > 0) == change);
   });
 }

@@ -40,11 +40,14 @@ def case_help():
                  "--odom-yaw-drift-deg-per-m", "--latency-steps", "--turn-noise-deg-s",
                  "--pose-noise-m", "--magni-limits", "--speed", "--period", "--episode-length",
                  "--random-start", "--change-at-episode", "--bias-after-deg-s",
+                 "--motor-ratio-after", "--detect-change", "--change-window-steps",
+                 "--change-threshold", "--reopen-keep-visits", "--reopen-keep-values",
                  "--bin-edges-deg", "--actions-deg-s", "--lookahead", "--alpha", "--gamma",
                  "--recovery-steps"):
         check(flag in train, f"train --help does not document {flag}")
     experiment = run("experiment", "--help").stdout
-    for flag in ("--config", "--seeds", "--max-episodes", "--eval-every", "--json", "--threads"):
+    for flag in ("--config", "--seeds", "--max-episodes", "--eval-every", "--json", "--threads",
+                 "--reopen-at-change"):
         check(flag in experiment, f"experiment --help does not document {flag}")
     run("inspect", "--help")
 

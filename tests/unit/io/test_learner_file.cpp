@@ -97,6 +97,7 @@ TEST_CASE("every hyperparameter of the config is in the file") {
   c.latency_s = 0.15;
   c.predict_state = true;
   c.greedy_after_passes = 3;
+  c.adaptation = qrecover::AdaptationParams{qrecover::ChangeSignal::td_error, 70, 4.5, 0.25, 0.75};
   const fs::path file = temp_file("hyper.qtable");
   train_and_save(c, file, 1);
   const std::string text = contents(file);
@@ -120,7 +121,12 @@ TEST_CASE("every hyperparameter of the config is in the file") {
                                "delay_reward: off",
                                "exploit_tried_only: off",
                                "greedy_after_passes: 3",
-                               "restore_best: off"}) {
+                               "restore_best: off",
+                               "change_signal: td-error",
+                               "change_window_steps: 70",
+                               "change_threshold: 4.5",
+                               "reopen_keep_visits: 0.25",
+                               "reopen_keep_values: 0.75"}) {
     INFO(expected);
     CHECK_THAT(text, Contains(expected));
   }
