@@ -257,9 +257,11 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
     config.latency_s = scenario.latency();
   }
   bool change = false;
+  int warm_up = 1;
   SECTION("best, the damage changes: detected, learning re-opened") {
+    warm_up = 4;  // a table learnt, then the change
     scenario.bias_deg_s = -10.0;
-    scenario.change_at_episode = 1;  // after the warm-up
+    scenario.change_at_episode = 4;
     scenario.bias_after_deg_s = 12.0;
     config = qrecover::presets::best();
     change = true;
@@ -270,7 +272,9 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
   qrecover::with_trainer(config, params, [&](auto& trainer) {
     qrecover::EpisodeRecord record;
     const auto path = qrecover::sim::Scenario::path();
-    trainer.run_episode(robot, path, qrecover::EpisodeMode::train, record);  // warm-up
+    for (int i = 0; i < warm_up; ++i) {
+      trainer.run_episode(robot, path, qrecover::EpisodeMode::train, record);
+    }
     std::size_t steps = 0;
     start_counting();
     for (int i = 0; i < 5; ++i) {
