@@ -225,8 +225,8 @@ public:
     return summary;
   }
 
-  /// Re-opens learning for a changed damage (adaptation.hpp), also when told so: the visit
-  /// counts scaled by AdaptationParams::keep_visits, exploring resumed, the best table dropped.
+  /// Re-opens learning for a changed damage (adaptation.hpp), also when told so: visit counts
+  /// and values as AdaptationParams says, exploring resumed, the best table dropped.
   void reopen_learning() {
     adaptation_.reopen(table_, params_.initial_value);
     passes_in_a_row_ = 0;
