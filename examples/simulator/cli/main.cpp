@@ -31,7 +31,8 @@ std::string config_help() {
          "episodes to 0.1, gamma 0; optimized = least-visited action, alpha = 1/(1+n), gamma 0.5; "
          "best = ours (docs/results.md): count bonus on optimistic values, greedy among tried "
          "actions, "
-         "combined-angle reward, latency handled by prediction and a delayed reward";
+         "combined-angle reward, latency handled by prediction and a delayed reward, learning "
+         "re-opened when the TD errors reveal a damage change";
 }
 
 }  // namespace
