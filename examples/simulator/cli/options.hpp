@@ -38,6 +38,7 @@ private:
   std::size_t change_at_ = 0;
   CLI::Option* change_at_opt_ = nullptr;
   CLI::Option* bias_after_opt_ = nullptr;
+  CLI::Option* ratio_after_opt_ = nullptr;
 };
 
 /// Learner hyperparameter overrides, applied on top of each named configuration.
@@ -64,6 +65,9 @@ private:
   std::size_t greedy_after_ = 0;
   double count_bonus_ = 1.0, initial_value_ = 0.0;
   double trim_gain_ = 0.0, trim_window_ = 5.0, trim_limit_ = 30.0;
+  std::string change_signal_;
+  std::size_t change_window_ = 100;
+  double change_threshold_ = 3.0, keep_visits_ = 0.0, keep_values_ = 0.5;
 
   CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
   CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
@@ -77,6 +81,9 @@ private:
   CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
   CLI::Option *count_bonus_opt_ = nullptr, *initial_value_opt_ = nullptr;
   CLI::Option *trim_gain_opt_ = nullptr, *trim_window_opt_ = nullptr, *trim_limit_opt_ = nullptr;
+  CLI::Option *change_signal_opt_ = nullptr, *change_window_opt_ = nullptr;
+  CLI::Option *change_threshold_opt_ = nullptr, *keep_visits_opt_ = nullptr;
+  CLI::Option* keep_values_opt_ = nullptr;
 };
 
 /// PI baseline gains.

@@ -53,6 +53,8 @@ inline LearnerConfig optimized() {
 ///   states), and a learned trim (20 deg/s per second per metre of cross-track within 5 degrees
 ///   of the line) that moves the nine coarse turn rates until the switching between two of
 ///   them settles on the line.
+/// - re-adaptation: a jump of the mean |TD error| over 100 learnt steps to 3 times its learnt
+///   level re-opens learning (visit counts forgotten, values halved toward the initial 0).
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
@@ -67,6 +69,7 @@ inline LearnerConfig best() {
   c.predict_state = true;
   c.delay_reward = true;
   c.exploit_tried_only = true;
+  c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.0, 0.5};
   return c;
 }
 

@@ -84,6 +84,7 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.predict_state = config.predict_state;
   p.delay_reward = config.delay_reward;
   p.trim = config.trim_params();
+  p.adaptation = config.adaptation;
   p.seed = seed;
   return p;
 }

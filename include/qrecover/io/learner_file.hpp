@@ -90,6 +90,13 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
     h.emplace_back("trim_window_deg", fmt::format("{}", c.trim_window_deg));
     h.emplace_back("trim_limit_deg_s", fmt::format("{}", c.trim_limit_deg_s));
   }
+  h.emplace_back("change_signal", to_string(c.adaptation.signal));
+  if (c.adaptation.enabled()) {
+    h.emplace_back("change_window_steps", fmt::format("{}", c.adaptation.window_steps));
+    h.emplace_back("change_threshold", fmt::format("{}", c.adaptation.threshold));
+    h.emplace_back("reopen_keep_visits", fmt::format("{}", c.adaptation.keep_visits));
+    h.emplace_back("reopen_keep_values", fmt::format("{}", c.adaptation.keep_values));
+  }
   m.training_episodes = training_episodes;
   return m;
 }
