@@ -52,7 +52,7 @@ inline LearnerConfig optimized() {
 /// - finer tracking: two 2.5-degree bins either side of zero instead of one 5-degree bin (11
 ///   states), and a learned trim (20 deg/s per second per metre of cross-track within 5 degrees
 ///   of the line) that moves the nine coarse turn rates until the switching between two of
-///   them settles on the line.
+///   them settles on the line;
 /// - re-adaptation: a jump of the mean |TD error| over 100 learnt steps to 3 times its learnt
 ///   level re-opens learning (visit counts forgotten, values halved toward the initial 0).
 inline LearnerConfig best() {
