@@ -49,6 +49,14 @@
     <param name="alpha_min" value="$(arg alpha_min)" unless="$(eval arg('alpha_min') == '')"/>
     <param name="reward" type="str" value="$(arg reward)" unless="$(eval arg('reward') == '')"/>
     <param name="reward_scale_deg" value="$(arg reward_scale_deg)" unless="$(eval arg('reward_scale_deg') == '')"/>
+    <param name="trim_gain" value="$(arg trim_gain)" unless="$(eval arg('trim_gain') == '')"/>
+    <param name="trim_window_deg" value="$(arg trim_window_deg)" unless="$(eval arg('trim_window_deg') == '')"/>
+    <param name="trim_limit_deg_s" value="$(arg trim_limit_deg_s)" unless="$(eval arg('trim_limit_deg_s') == '')"/>
+    <param name="detect_change" type="str" value="$(arg detect_change)" unless="$(eval arg('detect_change') == '')"/>
+    <param name="change_window_steps" value="$(arg change_window_steps)" unless="$(eval arg('change_window_steps') == '')"/>
+    <param name="change_threshold" value="$(arg change_threshold)" unless="$(eval arg('change_threshold') == '')"/>
+    <param name="reopen_keep_visits" value="$(arg reopen_keep_visits)" unless="$(eval arg('reopen_keep_visits') == '')"/>
+    <param name="reopen_keep_values" value="$(arg reopen_keep_values)" unless="$(eval arg('reopen_keep_values') == '')"/>
     <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>
     <param name="max_linear_m_s" value="$(arg max_linear_m_s)" unless="$(eval arg('max_linear_m_s') == '')"/>
     <param name="max_angular_rad_s" value="$(arg max_angular_rad_s)" unless="$(eval arg('max_angular_rad_s') == '')"/>

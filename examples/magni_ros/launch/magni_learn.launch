@@ -35,6 +35,14 @@
   <arg name="alpha_min" default=""/>
   <arg name="reward" default=""/>
   <arg name="reward_scale_deg" default=""/>
+  <arg name="trim_gain" default=""/>
+  <arg name="trim_window_deg" default=""/>
+  <arg name="trim_limit_deg_s" default=""/>
+  <arg name="detect_change" default=""/>
+  <arg name="change_window_steps" default=""/>
+  <arg name="change_threshold" default=""/>
+  <arg name="reopen_keep_visits" default=""/>
+  <arg name="reopen_keep_values" default=""/>
   <!-- session -->
   <arg name="mode" default=""/>
   <arg name="episodes" default="10"/>

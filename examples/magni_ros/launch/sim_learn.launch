@@ -33,6 +33,14 @@
   <arg name="alpha_min" default=""/>
   <arg name="reward" default=""/>
   <arg name="reward_scale_deg" default=""/>
+  <arg name="trim_gain" default=""/>
+  <arg name="trim_window_deg" default=""/>
+  <arg name="trim_limit_deg_s" default=""/>
+  <arg name="detect_change" default=""/>
+  <arg name="change_window_steps" default=""/>
+  <arg name="change_threshold" default=""/>
+  <arg name="reopen_keep_visits" default=""/>
+  <arg name="reopen_keep_values" default=""/>
   <!-- latency_s (with the damage, below) goes to both nodes: the learner is told the fake's -->
   <!-- session -->
   <arg name="mode" default=""/>

@@ -202,6 +202,18 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
   // The reward.
   c.reward = magni::kind_param(pnh, "reward", c.reward);
   c.reward_scale_deg = magni::positive_param(pnh, "reward_scale_deg", c.reward_scale_deg, 180.0);
+  // Finer tracking: the learned trim.
+  c.trim_gain = magni::number_param(pnh, "trim_gain", c.trim_gain, 0.0, 100000.0);
+  c.trim_window_deg = magni::positive_param(pnh, "trim_window_deg", c.trim_window_deg, 180.0);
+  c.trim_limit_deg_s = magni::number_param(pnh, "trim_limit_deg_s", c.trim_limit_deg_s, 0.0, 1000.0);
+  // Re-adaptation when the damage changes.
+  AdaptationParams& a = c.adaptation;
+  a.signal = magni::kind_param(pnh, "detect_change", a.signal);
+  a.window_steps =
+      magni::count_param(pnh, "change_window_steps", a.window_steps, 1, max_change_window_steps);
+  a.threshold = magni::number_param(pnh, "change_threshold", a.threshold, 1.0, 1e6);
+  a.keep_visits = magni::number_param(pnh, "reopen_keep_visits", a.keep_visits, 0.0, 1.0);
+  a.keep_values = magni::number_param(pnh, "reopen_keep_values", a.keep_values, 0.0, 1.0);
   c.validate();
   return c;
 }
