@@ -10,16 +10,30 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <ctime>
 #include <exception>
 #include <mutex>
+#include <new>
+#include <optional>
+#include <string>
 #include <thread>
 
 namespace qrecover::sim {
 namespace {
+
+/// What one seed of one configuration did, before it is folded into its ConfigRuns.
+struct RunOutcome {
+  std::optional<std::size_t> episodes_to_learn;
+  bool forgot = false;       ///< a failed evaluation after the first pass
+  double final_rms_m = 0.0;  ///< greedy RMS cross-track at the end (docs/metrics.md)
+  bool final_passed = false;
+  std::optional<std::size_t> readapt_episodes;
+  std::uint64_t steps = 0;
+};
 
 /// The protocol of one seed: max_episodes training episodes, a greedy evaluation after every
 /// eval_every-th and after the last; the metrics come from the session. No allocation per step
@@ -51,41 +65,97 @@ void drive_learner(TrainerT& trainer, SimRobot& robot, const ExperimentOptions& 
   out.final_passed = r.final_passed();
 }
 
-struct Job {
-  std::size_t config;  ///< == configs.size() for the PI baseline
-  std::size_t seed;
-};
+std::uint32_t per_seed_count(const std::optional<std::size_t>& v) {
+  return v ? static_cast<std::uint32_t>(*v) : ConfigRuns::not_reached;
+}
+
+/// Folds one seed's outcome into its configuration's counters (under the caller's lock; the
+/// per-seed slots are the seed's own).
+void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& r, const std::uint8_t* passed_row) {
+  runs.episodes_by_seed[seed] = per_seed_count(r.episodes_to_learn);
+  if (r.episodes_to_learn) {
+    runs.episodes_to_learn.add(*r.episodes_to_learn);
+    runs.forgot += r.forgot ? 1U : 0U;
+  }
+  runs.final_rms_m[seed] = r.final_rms_m;
+  runs.final_passed += r.final_passed ? 1U : 0U;
+  if (!runs.readapt_by_seed.empty()) {
+    runs.readapt_by_seed[seed] = per_seed_count(r.readapt_episodes);
+    if (r.readapt_episodes) {
+      runs.readapt_episodes.add(*r.readapt_episodes);
+    }
+  }
+  runs.steps += r.steps;
+  for (std::size_t k = 0; k < runs.passed.size(); ++k) {
+    runs.passed[k] += passed_row[k];
+  }
+}
+
+std::size_t evaluation_points(const ExperimentOptions& o) {
+  return o.eval_every == 0 ? 0 : o.max_episodes / o.eval_every;
+}
+
+/// Runs `fn`; an out-of-memory in it becomes an Error saying what was being done.
+template <class Fn, class What>
+decltype(auto) naming_out_of_memory(const What& what, Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::bad_alloc&) {
+    throw Error(fmt::format("out of memory while {}", what()));
+  }
+}
 
 }  // namespace
 
-std::uint64_t experiment_result_bytes(const ExperimentOptions& o) noexcept {
+ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   constexpr std::uint64_t max = ~std::uint64_t{0};
   const auto mul = [](std::uint64_t a, std::uint64_t b) {
     return a != 0 && b > max / a ? max : a * b;
   };
   const auto add = [](std::uint64_t a, std::uint64_t b) { return b > max - a ? max : a + b; };
-  const std::uint64_t points = o.eval_every == 0 ? 0 : o.max_episodes / o.eval_every;
-  const std::uint64_t per_run =
-      add(sizeof(RunOutcome), mul(points, sizeof(std::uint8_t) + sizeof(double)));
-  const std::uint64_t runs = mul(o.configs.size(), o.seeds);
-  const std::uint64_t pi = o.run_pi ? mul(o.seeds, sizeof(double) + 1 + sizeof(std::uint64_t)) : 0;
-  const std::uint64_t jobs = mul(add(o.configs.size(), 1), mul(o.seeds, sizeof(Job)));
-  return add(add(mul(runs, per_run), pi), jobs);
+  const std::uint64_t points = evaluation_points(o);
+  const std::uint64_t configs = o.configs.size();
+  // Per seed and configuration: the final RMS, the episodes to learn (and to re-adapt) and the
+  // RMS at every evaluation; the PI baseline's final RMS; the summaries' sorted copies of one
+  // column of doubles (two at a time).
+  const std::uint64_t per_config = add(sizeof(double) + sizeof(std::uint32_t) *
+                                                            (o.scenario.change_at_episode ? 2 : 1),
+                                       mul(points, sizeof(double)));
+  ExperimentMemory m;
+  m.per_seed =
+      add(add(mul(configs, per_config), o.run_pi ? sizeof(double) : 0), 2 * sizeof(double));
+  // Per configuration: two histograms of the episodes, the curve's counters and its JSON
+  // output (ten numbers a point, about 48 bytes each as a value and as text).
+  m.fixed = mul(configs, add(mul(add(o.max_episodes, 1), 2 * sizeof(std::uint64_t)),
+                             mul(points, 2 * sizeof(std::uint64_t) + 10 * 48)));
+  m.total = add(mul(m.per_seed, o.seeds), m.fixed);
+  return m;
 }
 
 ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& progress) {
   require_parameter(o.seeds >= 1, "--seeds", o.seeds, "must be >= 1");
-  require_parameter(o.max_episodes >= 1, "--max-episodes", o.max_episodes, "must be >= 1");
+  require_parameter(o.max_episodes >= 1 && o.max_episodes < ConfigRuns::not_reached,
+                    "--max-episodes", o.max_episodes,
+                    fmt::format("must be in [1, {}]", ConfigRuns::not_reached - 1));
   require_parameter(o.eval_every >= 1, "--eval-every", o.eval_every, "must be >= 1");
-  // Up front, not gigabytes later: every run's outcome and curve stay in memory.
-  if (const std::uint64_t bytes = experiment_result_bytes(o); bytes > experiment_max_result_bytes) {
-    throw_invalid_parameter(
-        "--seeds", o.seeds,
-        fmt::format("{} runs ({} configurations) with {} evaluations each (--max-episodes {} / "
-                    "--eval-every {}) keep {} MiB of results, more than {} MiB: use fewer seeds "
-                    "or evaluations",
-                    o.seeds * o.configs.size(), o.configs.size(), o.max_episodes / o.eval_every,
-                    o.max_episodes, o.eval_every, bytes >> 20, experiment_max_result_bytes >> 20));
+  const std::size_t points = evaluation_points(o);
+  // Up front, not gigabytes later: what is kept per seed, and the curves' size, are known now.
+  if (const ExperimentMemory need = experiment_memory(o); need.total > experiment_max_result_bytes) {
+    const std::string what = fmt::format(
+        "{} seeds need {} MiB of results ({} bytes a seed: the final RMS and episodes of {} "
+        "configurations{}, and the RMS at each of their {} evaluations (--max-episodes {} / "
+        "--eval-every {}), kept for exact medians and quartiles; {} MiB of histograms and "
+        "curves), more than {} MiB",
+        o.seeds, need.total >> 20, need.per_seed, o.configs.size(),
+        o.run_pi ? " and the PI baseline" : "", points, o.max_episodes, o.eval_every,
+        need.fixed >> 20, experiment_max_result_bytes >> 20);
+    if (need.fixed > experiment_max_result_bytes / 2) {
+      throw_invalid_parameter("--eval-every", o.eval_every,
+                              what + ": use fewer evaluations (a larger --eval-every or fewer "
+                                     "--max-episodes)");
+    }
+    throw_invalid_parameter("--seeds", o.seeds,
+                            what + ": use fewer seeds, or fewer evaluations (--eval-every)");
   }
   for (const LearnerConfig& c : o.configs) {
     c.validate();
@@ -93,38 +163,38 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   // Fail before starting threads if the scenario is unusable.
   (void)o.scenario.sim_params(0);
 
-  ExperimentResult result;
-  const std::size_t points = o.max_episodes / o.eval_every;
-  for (const LearnerConfig& c : o.configs) {
-    ConfigRuns runs;
-    runs.config = c;
-    runs.runs.resize(o.seeds);
-    for (std::size_t k = 1; k <= points; ++k) {
-      runs.curves.training_episodes.push_back(k * o.eval_every);
-    }
-    runs.curves.passed.assign(o.seeds * points, 0U);
-    runs.curves.rms_m.assign(o.seeds * points, 0.0);
-    result.configs.push_back(std::move(runs));
-  }
-  if (o.run_pi) {
-    PiRuns pi;
-    pi.final_rms_m.assign(o.seeds, 0.0);
-    pi.final_passed.assign(o.seeds, 0U);
-    result.pi = std::move(pi);
-  }
-  std::vector<std::uint64_t> pi_steps(o.run_pi ? o.seeds : 0, 0);
-
-  std::vector<Job> jobs;
-  jobs.reserve((o.configs.size() + 1) * o.seeds);
-  // Seed-major order keeps the configurations side by side in the progress.
-  for (std::size_t i = 0; i < o.seeds; ++i) {
-    for (std::size_t c = 0; c < o.configs.size(); ++c) {
-      jobs.push_back({c, i});
-    }
-    if (o.run_pi) {
-      jobs.push_back({o.configs.size(), i});
-    }
-  }
+  // Every per-seed slot is taken now: an out-of-memory comes before any run, and says so.
+  ExperimentResult result = naming_out_of_memory(
+      [&] {
+        return fmt::format("keeping the results of {} seeds ({} MiB) for --seeds {}", o.seeds,
+                           experiment_memory(o).total >> 20, o.seeds);
+      },
+      [&] {
+        ExperimentResult r;
+        for (const LearnerConfig& c : o.configs) {
+          ConfigRuns runs;
+          runs.config = c;
+          runs.episodes_to_learn = stats::CountHistogram(o.max_episodes);
+          runs.episodes_by_seed.assign(o.seeds, ConfigRuns::not_reached);
+          runs.final_rms_m.assign(o.seeds, 0.0);
+          if (o.scenario.change_at_episode) {
+            runs.readapt_episodes = stats::CountHistogram(o.max_episodes);
+            runs.readapt_by_seed.assign(o.seeds, ConfigRuns::not_reached);
+          }
+          for (std::size_t k = 1; k <= points; ++k) {
+            runs.training_episodes.push_back(k * o.eval_every);
+          }
+          runs.passed.assign(points, 0U);
+          runs.rms_m.assign(o.seeds * points, 0.0);
+          r.configs.push_back(std::move(runs));
+        }
+        if (o.run_pi) {
+          PiRuns pi;
+          pi.final_rms_m.assign(o.seeds, 0.0);
+          r.pi = std::move(pi);
+        }
+        return r;
+      });
 
   const EpisodeSettings episode = o.scenario.episode_settings(false);
   PiEpisodeSettings pi_settings;
@@ -137,58 +207,76 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
     pi_settings.angle.lookahead_m = o.configs.front().lookahead_m;
   }
 
-  const auto run_job = [&](const Job& job) {
-    const std::uint64_t robot_seed = derive_seed(o.base_seed, job.seed, robot_stream);
-    if (job.config == o.configs.size()) {
+  // Jobs in seed-major order (the configurations side by side in the progress), by index: the
+  // last of a seed's jobs is the PI baseline's.
+  const std::size_t jobs_per_seed = o.configs.size() + (o.run_pi ? 1 : 0);
+  const std::size_t jobs = o.seeds * jobs_per_seed;
+  std::mutex mutex;  // guards the counters and histograms, and `error`
+  const auto run_job = [&](std::size_t job, std::vector<std::uint8_t>& passed_row) {
+    const std::size_t seed = job / jobs_per_seed;
+    const std::size_t config = job % jobs_per_seed;
+    const std::uint64_t robot_seed = derive_seed(o.base_seed, seed, robot_stream);
+    if (config == o.configs.size()) {
       // The PI baseline does not learn: one episode with the damage the learners end with.
       SimRobot robot(o.scenario.sim_params(robot_seed, /*final_damage=*/true));
       PiController pi(o.pi, o.scenario.period_s);
       const EpisodeSummary s = run_pi_episode(robot, Scenario::path(), pi, pi_settings);
-      result.pi->final_rms_m[job.seed] = evaluation_rms_m(s);
-      result.pi->final_passed[job.seed] = s.passed ? 1U : 0U;
-      pi_steps[job.seed] = s.steps;
+      result.pi->final_rms_m[seed] = evaluation_rms_m(s);
+      const std::lock_guard<std::mutex> lock(mutex);
+      result.pi->final_passed += s.passed ? 1U : 0U;
+      result.pi->steps += s.steps;
       return;
     }
-    ConfigRuns& runs = result.configs[job.config];
+    ConfigRuns& runs = result.configs[config];
     SimRobot robot(o.scenario.sim_params(robot_seed));
     const TrainerParams params =
-        trainer_params(runs.config, episode, derive_seed(o.base_seed, job.seed, learner_stream));
+        trainer_params(runs.config, episode, derive_seed(o.base_seed, seed, learner_stream));
+    RunOutcome outcome;
     with_trainer(runs.config, params, [&](auto& trainer) {
-      drive_learner(trainer, robot, o, runs.runs[job.seed],
-                    runs.curves.passed.data() + job.seed * points,
-                    runs.curves.rms_m.data() + job.seed * points);
+      drive_learner(trainer, robot, o, outcome, passed_row.data(),
+                    runs.rms_m.data() + seed * points);
     });
+    const std::lock_guard<std::mutex> lock(mutex);
+    fold(runs, seed, outcome, passed_row.data());
   };
 
   unsigned threads = o.threads > 0 ? o.threads : std::max(1U, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, jobs.size()));
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, jobs));
   result.threads = threads;
 
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
-  std::mutex mutex;
   std::condition_variable finished;
 
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   const auto worker = [&] {
-    for (;;) {
-      const std::size_t j = next.fetch_add(1, std::memory_order_relaxed);
-      if (j >= jobs.size() || failed.load(std::memory_order_relaxed)) {
-        break;
-      }
-      try {
-        run_job(jobs[j]);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error) {
-          error = std::current_exception();
+    std::size_t j = 0;
+    try {
+      std::vector<std::uint8_t> passed_row(points, 0U);
+      for (;;) {
+        j = next.fetch_add(1, std::memory_order_relaxed);
+        if (j >= jobs || failed.load(std::memory_order_relaxed)) {
+          break;
         }
-        failed = true;
+        naming_out_of_memory(
+            [&] {
+              const std::size_t c = j % jobs_per_seed;
+              return fmt::format("running seed {} of --seeds {} ({})", j / jobs_per_seed, o.seeds,
+                                 c < o.configs.size() ? "configuration '" + o.configs[c].name + "'"
+                                                      : std::string("the PI baseline"));
+            },
+            [&] { run_job(j, passed_row); });
+        done.fetch_add(1, std::memory_order_relaxed);
       }
-      done.fetch_add(1, std::memory_order_relaxed);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!error) {
+        error = std::current_exception();
+      }
+      failed = true;
     }
     const std::lock_guard<std::mutex> lock(mutex);
     finished.notify_all();
@@ -200,11 +288,11 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   }
   {
     std::unique_lock<std::mutex> lock(mutex);
-    while (done.load() < jobs.size() && !failed.load()) {
+    while (done.load() < jobs && !failed.load()) {
       finished.wait_for(lock, std::chrono::milliseconds(200));
       if (progress) {
         lock.unlock();
-        progress(done.load(), jobs.size());
+        progress(done.load(), jobs);
         lock.lock();
       }
     }
@@ -220,14 +308,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   }
 
   for (const ConfigRuns& runs : result.configs) {
-    for (const RunOutcome& r : runs.runs) {
-      result.steps += r.steps;
-    }
+    result.steps += runs.steps;
   }
   if (result.pi) {
-    for (const std::uint64_t s : pi_steps) {
-      result.pi->steps += s;
-    }
     result.steps += result.pi->steps;
   }
   return result;
@@ -241,70 +324,69 @@ using nlohmann::json;
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json distribution(const std::vector<double>& v) {
+/// The summary of one metric over seeds (docs/metrics.md).
+struct Distribution {
+  std::size_t n = 0;
+  double median = std::nan("");
+  double mean = std::nan("");
+  double p90 = std::nan("");
+  stats::Interval ci95;
+};
+
+Distribution distribution_of(const std::vector<double>& v) {
+  return {v.size(), stats::median(v), stats::mean(v), stats::quantile(v, 0.9),
+          stats::mean_ci95(v)};
+}
+
+/// Quantiles and mean from the exact histogram; the mean's interval from the per-seed counts in
+/// seed order (the order a vector of the values would have).
+Distribution distribution_of(const stats::CountHistogram& h,
+                             const std::vector<std::uint32_t>& by_seed) {
+  const auto each = [&by_seed](const auto& f) {
+    for (const std::uint32_t e : by_seed) {
+      if (e != ConfigRuns::not_reached) {
+        f(static_cast<double>(e));
+      }
+    }
+  };
+  return {static_cast<std::size_t>(h.size()), h.median(), h.mean(), h.quantile(0.9),
+          stats::mean_ci95_of(each, static_cast<std::size_t>(h.size()))};
+}
+
+json distribution(const Distribution& d) {
   json j;
-  j["n"] = v.size();
-  j["median"] = number_or_null(stats::median(v));
-  j["mean"] = number_or_null(stats::mean(v));
-  j["p90"] = number_or_null(stats::quantile(v, 0.9));
-  const stats::Interval ci = stats::mean_ci95(v);
-  j["ci95"] = json::array({number_or_null(ci.lo), number_or_null(ci.hi)});
+  j["n"] = d.n;
+  j["median"] = number_or_null(d.median);
+  j["mean"] = number_or_null(d.mean);
+  j["p90"] = number_or_null(d.p90);
+  j["ci95"] = json::array({number_or_null(d.ci95.lo), number_or_null(d.ci95.hi)});
   j["ci95_method"] = "normal approximation of the mean: mean +- 1.96 s / sqrt(n)";
   return j;
 }
 
-struct ConfigSummary {
-  std::size_t seeds = 0;
-  std::vector<double> episodes_to_learn;
-  std::size_t forgot = 0;
-  std::vector<double> final_rms;
-  std::size_t final_passed = 0;
-  std::vector<double> readapt;
-  std::uint64_t steps = 0;
-};
-
-ConfigSummary summarise(const ConfigRuns& runs) {
-  ConfigSummary s;
-  s.seeds = runs.runs.size();
-  for (const RunOutcome& r : runs.runs) {
-    if (r.episodes_to_learn) {
-      s.episodes_to_learn.push_back(static_cast<double>(*r.episodes_to_learn));
-      s.forgot += r.forgot ? 1U : 0U;
-    }
-    s.final_rms.push_back(r.final_rms_m);
-    s.final_passed += r.final_passed ? 1U : 0U;
-    if (r.readapt_episodes) {
-      s.readapt.push_back(static_cast<double>(*r.readapt_episodes));
-    }
-    s.steps += r.steps;
-  }
-  return s;
-}
-
-double fraction(std::size_t k, std::size_t n) {
+double fraction(std::uint64_t k, std::uint64_t n) {
   return n > 0 ? static_cast<double>(k) / static_cast<double>(n) : std::nan("");
 }
 
 json curves_json(const ConfigRuns& runs) {
-  const Curves& c = runs.curves;
-  const std::size_t points = c.training_episodes.size();
-  const std::size_t seeds = runs.runs.size();
+  const std::size_t points = runs.training_episodes.size();
+  const std::size_t seeds = runs.seeds();
   json pass_rate = json::array(), pass_lo = json::array(), pass_hi = json::array();
   json learned = json::array(), learned_lo = json::array(), learned_hi = json::array();
   json rms_median = json::array(), rms_q25 = json::array(), rms_q75 = json::array();
   std::vector<double> rms(seeds);
+  std::uint64_t learned_by = 0;  // seeds whose first pass came after at most this many episodes
+  std::size_t counted = 0;       // histogram values folded into learned_by
   for (std::size_t k = 0; k < points; ++k) {
-    std::size_t passed = 0;
-    std::size_t learned_by = 0;
-    for (std::size_t i = 0; i < seeds; ++i) {
-      passed += c.passed[i * points + k];
-      rms[i] = c.rms_m[i * points + k];
-      const auto& e = runs.runs[i].episodes_to_learn;
-      learned_by += e && *e <= c.training_episodes[k] ? 1U : 0U;
+    for (; counted <= runs.training_episodes[k]; ++counted) {
+      learned_by += runs.episodes_to_learn.count(counted);
     }
-    const stats::Interval p = stats::wilson_ci95(passed, seeds);
+    for (std::size_t i = 0; i < seeds; ++i) {
+      rms[i] = runs.rms_m[i * points + k];
+    }
+    const stats::Interval p = stats::wilson_ci95(runs.passed[k], seeds);
     const stats::Interval l = stats::wilson_ci95(learned_by, seeds);
-    pass_rate.push_back(fraction(passed, seeds));
+    pass_rate.push_back(fraction(runs.passed[k], seeds));
     pass_lo.push_back(p.lo);
     pass_hi.push_back(p.hi);
     learned.push_back(fraction(learned_by, seeds));
@@ -315,7 +397,7 @@ json curves_json(const ConfigRuns& runs) {
     rms_q75.push_back(stats::quantile(rms, 0.75));
   }
   json j;
-  j["training_episodes"] = c.training_episodes;
+  j["training_episodes"] = runs.training_episodes;
   j["pass_rate"] = pass_rate;
   j["pass_rate_ci95_lo"] = pass_lo;
   j["pass_rate_ci95_hi"] = pass_hi;
@@ -414,23 +496,23 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
                    {"base_seed", o.base_seed}};
   json configs = json::array();
   for (const ConfigRuns& runs : r.configs) {
-    const ConfigSummary s = summarise(runs);
+    const Distribution episodes = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
     json c;
     c["name"] = runs.config.name;
     c["config"] = config_json(runs.config);
-    c["seeds"] = s.seeds;
-    c["learned_seeds"] = s.episodes_to_learn.size();
-    c["learned_fraction"] = fraction(s.episodes_to_learn.size(), s.seeds);
-    c["episodes_to_learn"] = distribution(s.episodes_to_learn);
-    c["forgot_fraction"] = number_or_null(fraction(s.forgot, s.episodes_to_learn.size()));
-    c["final_rms_cross_track_m"] = distribution(s.final_rms);
-    c["final_pass_fraction"] = fraction(s.final_passed, s.seeds);
+    c["seeds"] = runs.seeds();
+    c["learned_seeds"] = episodes.n;
+    c["learned_fraction"] = fraction(episodes.n, runs.seeds());
+    c["episodes_to_learn"] = distribution(episodes);
+    c["forgot_fraction"] = number_or_null(fraction(runs.forgot, episodes.n));
+    c["final_rms_cross_track_m"] = distribution(distribution_of(runs.final_rms_m));
+    c["final_pass_fraction"] = fraction(runs.final_passed, runs.seeds());
     if (o.scenario.change_at_episode) {
-      json readapt = distribution(s.readapt);
-      readapt["fraction"] = fraction(s.readapt.size(), s.seeds);
+      json readapt = distribution(distribution_of(runs.readapt_episodes, runs.readapt_by_seed));
+      readapt["fraction"] = fraction(runs.readapt_episodes.size(), runs.seeds());
       c["readapt_episodes"] = readapt;
     }
-    c["steps"] = s.steps;
+    c["steps"] = runs.steps;
     c["curves"] = curves_json(runs);
     configs.push_back(c);
   }
@@ -439,10 +521,8 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
     j["pi_baseline"] = {
         {"gains", {{"kp", o.pi.kp}, {"ki", o.pi.ki}, {"limit_deg_s", o.pi.limit_deg_s}}},
         {"seeds", r.pi->final_rms_m.size()},
-        {"final_rms_cross_track_m", distribution(r.pi->final_rms_m)},
-        {"pass_fraction", fraction(static_cast<std::size_t>(std::count(
-                                       r.pi->final_passed.begin(), r.pi->final_passed.end(), 1U)),
-                                   r.pi->final_passed.size())},
+        {"final_rms_cross_track_m", distribution(distribution_of(r.pi->final_rms_m))},
+        {"pass_fraction", fraction(r.pi->final_passed, r.pi->final_rms_m.size())},
         {"steps", r.pi->steps}};
   } else {
     j["pi_baseline"] = nullptr;
@@ -476,19 +556,16 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
   };
   for (const ConfigRuns& runs : r.configs) {
-    const ConfigSummary s = summarise(runs);
-    const stats::Interval ci = stats::mean_ci95(s.episodes_to_learn);
-    const std::string mean_ci = fmt::format("{} [{}, {}]", num(stats::mean(s.episodes_to_learn), 2),
-                                            num(ci.lo, 2), num(ci.hi, 2));
-    fmt::print(
-        out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8}{}\n", runs.config.name,
-        s.seeds, 100.0 * fraction(s.episodes_to_learn.size(), s.seeds), mean_ci,
-        num(stats::quantile(s.episodes_to_learn, 0.9), 1),
-        num(stats::median(s.episodes_to_learn), 1),
-        s.episodes_to_learn.empty() ? 0.0 : 100.0 * fraction(s.forgot, s.episodes_to_learn.size()),
-        num(1000.0 * stats::median(s.final_rms), 2),
-        sc.change_at_episode ? fmt::format("  {:>15}", num(stats::median(s.readapt), 1))
-                             : std::string());
+    const Distribution e = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
+    const std::string mean_ci =
+        fmt::format("{} [{}, {}]", num(e.mean, 2), num(e.ci95.lo, 2), num(e.ci95.hi, 2));
+    fmt::print(out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8}{}\n",
+               runs.config.name, runs.seeds(), 100.0 * fraction(e.n, runs.seeds()), mean_ci,
+               num(e.p90, 1), num(e.median, 1), e.n == 0 ? 0.0 : 100.0 * fraction(runs.forgot, e.n),
+               num(1000.0 * stats::median(runs.final_rms_m), 2),
+               sc.change_at_episode
+                   ? fmt::format("  {:>15}", num(runs.readapt_episodes.median(), 1))
+                   : std::string());
   }
   if (r.pi) {
     fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}\n", "PI baseline",

@@ -11,7 +11,6 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -34,32 +33,34 @@ struct ExperimentOptions {
   PiGains pi{};
 };
 
-/// What one seed of one configuration did.
-struct RunOutcome {
-  std::optional<std::size_t> episodes_to_learn;
-  bool forgot = false;       ///< a failed evaluation after the first pass
-  double final_rms_m = 0.0;  ///< greedy RMS cross-track at the end (docs/metrics.md)
-  bool final_passed = false;
-  std::optional<std::size_t> readapt_episodes;
-  std::uint64_t steps = 0;
-};
-
-/// Per evaluation point: the training-episode count and, per seed, pass and RMS.
-struct Curves {
-  std::vector<std::size_t> training_episodes;
-  std::vector<std::uint8_t> passed;  ///< [seed * points + point]
-  std::vector<double> rms_m;         ///< [seed * points + point], window RMS
-};
-
+/// What is kept of one configuration's runs. Whole numbers (episodes, passes, steps) are
+/// counters and exact histograms, whatever the number of seeds; per seed only what exact
+/// medians and quartiles of real numbers, and the mean's interval in seed order, need.
 struct ConfigRuns {
+  /// A per-seed count that was never reached (the seed did not learn, or did not re-adapt).
+  static constexpr std::uint32_t not_reached = ~std::uint32_t{0};
+
   LearnerConfig config;
-  std::vector<RunOutcome> runs;
-  Curves curves;
+  stats::CountHistogram episodes_to_learn;      ///< over the seeds that learned
+  std::vector<std::uint32_t> episodes_by_seed;  ///< per seed, or not_reached
+  std::uint64_t forgot = 0;                     ///< seeds that learned and then failed
+  std::vector<double> final_rms_m;              ///< per seed (docs/metrics.md)
+  std::uint64_t final_passed = 0;
+  stats::CountHistogram readapt_episodes;       ///< with a damage change only
+  std::vector<std::uint32_t> readapt_by_seed;   ///< with a damage change only
+  std::uint64_t steps = 0;
+  /// The learning curve: per evaluation point, its training-episode count, how many seeds
+  /// passed, and per seed the window RMS ([seed * points + point]) for exact quartiles.
+  std::vector<std::size_t> training_episodes;
+  std::vector<std::uint64_t> passed;
+  std::vector<double> rms_m;
+
+  std::size_t seeds() const noexcept { return final_rms_m.size(); }
 };
 
 struct PiRuns {
-  std::vector<double> final_rms_m;
-  std::vector<std::uint8_t> final_passed;
+  std::vector<double> final_rms_m;  ///< per seed
+  std::uint64_t final_passed = 0;
   std::uint64_t steps = 0;
 };
 
@@ -75,9 +76,15 @@ struct ExperimentResult {
 /// Called from the main thread about five times a second with (runs done, runs total).
 using ProgressFn = std::function<void(std::size_t, std::size_t)>;
 
-/// What run_experiment keeps in memory for `options` (outcomes and curves of every run), in
-/// bytes, saturating; run_experiment refuses more than experiment_max_result_bytes up front.
-std::uint64_t experiment_result_bytes(const ExperimentOptions& options) noexcept;
+/// What run_experiment needs in memory for `options`, in bytes (saturating): the per-seed
+/// results, the summaries' scratch and the curves' output; it refuses more than
+/// experiment_max_result_bytes up front, naming the flag.
+struct ExperimentMemory {
+  std::uint64_t per_seed = 0;  ///< kept for every seed (all configurations and the PI baseline)
+  std::uint64_t fixed = 0;     ///< histograms, curves and their output, whatever the seeds
+  std::uint64_t total = 0;
+};
+ExperimentMemory experiment_memory(const ExperimentOptions& options) noexcept;
 inline constexpr std::uint64_t experiment_max_result_bytes = std::uint64_t{1} << 30;
 
 ExperimentResult run_experiment(const ExperimentOptions& options, const ProgressFn& progress = {});

@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "qrecover/error.hpp"
 #include "qrecover/io/atomic_file.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +9,8 @@
 #include <unistd.h>
 #include <cstdio>
 #include <iostream>
+#include <new>
+#include <string>
 
 namespace qrecover::sim::cli {
 
@@ -25,14 +28,23 @@ int run_experiment_command(const ExperimentOptions& options, const ExperimentFla
     fmt::print(stderr, "\r{:40}\r", "");
     std::fflush(stderr);
   }
-  const nlohmann::json j = to_json(options, result);
-  if (!flags.json_file.empty()) {
-    io::write_output_file(flags.json_file, j.dump(2) + "\n");
-  }
-  if (flags.json) {
-    std::cout << j.dump(2) << '\n';
-  } else {
-    print_table(std::cout, options, result);
+  // The JSON is built only when asked for: with many evaluations it is the largest thing.
+  try {
+    if (flags.json || !flags.json_file.empty()) {
+      const std::string text = to_json(options, result).dump(2) + "\n";
+      if (!flags.json_file.empty()) {
+        io::write_output_file(flags.json_file, text);
+      }
+      if (flags.json) {
+        std::cout << text;
+      }
+    }
+    if (!flags.json) {
+      print_table(std::cout, options, result);
+    }
+  } catch (const std::bad_alloc&) {
+    throw Error(fmt::format("out of memory while summarising the results of --seeds {}",
+                            options.seeds));
   }
   std::cout.flush();
   return std::cout.good() ? 0 : 1;
