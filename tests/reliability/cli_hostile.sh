@@ -280,13 +280,29 @@ case_14() {
 }
 
 # ---- 8. settings that would exhaust memory or time: refused up front, naming the flag ----
+# Whether $sim was built with a sanitizer: its shadow memory defeats ulimit -v and peak-memory
+# measurements, so those checks are skipped there.
+sanitized() { grep -qa -e __asan_init -e __tsan_init -e __msan_init "$sim"; }
+
+# peak_kib ARGS...: runs $sim ARGS (stdout discarded) and prints its peak resident memory in KiB.
+peak_kib() {
+  python3 - "$sim" "$@" <<'PY'
+import resource, subprocess, sys
+r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+if r.returncode != 0:
+    sys.exit("exit %d: %s" % (r.returncode, r.stderr.decode(errors="replace")[:300]))
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+PY
+}
+
 case_8() {
   local entry start
   for entry in \
     "--seeds|experiment --seeds 100000000" \
-    "--seeds|experiment --seeds 3000 --max-episodes 1000000 --eval-every 1" \
+    "--eval-every|experiment --seeds 3000 --max-episodes 1000000 --eval-every 1" \
     "--period|train --period 1e-6 --trajectory-csv $work/t.csv" \
     "--period|train --period 1e-9" \
+    "--period|train --period 0.0001" \
     "--trajectory-csv|train --episodes 1000000 --trajectory-csv $work/t.csv"; do
     start=$SECONDS
     # shellcheck disable=SC2086
@@ -294,6 +310,43 @@ case_8() {
     ((SECONDS - start < 5)) || fail "8 ${entry#*|}: refused only after $((SECONDS - start)) s"
   done
   [[ ! -e "$work/t.csv" ]] || fail "8: a CSV was written"
+  # What a refused run would need, in the refusal.
+  run_refused "8 --seeds 100000000 says what it needs" "MiB of results" experiment --seeds \
+    100000000 || true
+  if sanitized; then
+    echo "skip 8 memory: a sanitizer build"
+    return
+  fi
+  # Results memory per seed: counters and histograms for whole numbers, per seed only the
+  # doubles exact medians need (20 bytes a seed here; every run's record and its job were 100).
+  local run=(experiment --config basic --no-pi --threads 2 --max-episodes 1 --eval-every 1
+    --episode-length 0.2 --pass-window-m 0.1 --seed 1 --json)
+  local one many seeds=200000
+  one="$(peak_kib "${run[@]}" --seeds 1)" || { fail "8 memory: --seeds 1 failed"; return; }
+  many="$(peak_kib "${run[@]}" --seeds "$seeds")" || { fail "8 memory: --seeds $seeds failed"; return; }
+  local per_seed=$(((many - one) * 1024 / seeds))
+  if ((per_seed > 48)); then
+    fail "8 memory: --seeds $seeds peaks $((many - one)) KiB above --seeds 1 ($per_seed bytes a seed, at most 48)"
+  else
+    echo "ok   8 memory: --seeds $seeds peaks $((many - one)) KiB above --seeds 1 ($per_seed bytes a seed)"
+  fi
+  # An out-of-memory says what was being kept, for which flag, and exits non-zero (ulimit -v:
+  # 10^7 seeds keep about 200 MB, more than the limit allows; refused within a second).
+  local status=0
+  (
+    ulimit -v 150000
+    exec "$sim" experiment --config basic --no-pi --seeds 10000000 --max-episodes 1 --eval-every 1
+  ) >"$work/out" 2>"$work/err" || status=$?
+  if ((status == 0)); then
+    fail "8 out of memory: exited 0 under ulimit -v 150000"
+  elif ! grep -qF "out of memory while keeping the results of 10000000 seeds" "$work/err" ||
+    ! grep -qF -- "--seeds 10000000" "$work/err"; then
+    fail "8 out of memory: the error does not say what was kept for --seeds: $(head -c 300 "$work/err")"
+  elif grep -qF "bad_alloc" "$work/err"; then
+    fail "8 out of memory: a bare std::bad_alloc: $(head -c 300 "$work/err")"
+  else
+    echo "ok   8 out of memory: $(head -c 200 "$work/err")"
+  fi
 }
 
 # ---- 4. two trainers on one table: the second refuses, naming the file and the holder ----

@@ -118,9 +118,9 @@ ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   // Per seed and configuration: the final RMS, the episodes to learn (and to re-adapt) and the
   // RMS at every evaluation; the PI baseline's final RMS; the summaries' sorted copies of one
   // column of doubles (two at a time).
-  const std::uint64_t per_config = add(sizeof(double) + sizeof(std::uint32_t) *
-                                                            (o.scenario.change_at_episode ? 2 : 1),
-                                       mul(points, sizeof(double)));
+  const std::uint64_t per_config =
+      add(sizeof(double) + sizeof(std::uint32_t) * (o.scenario.change_at_episode ? 2 : 1),
+          mul(points, sizeof(double)));
   ExperimentMemory m;
   m.per_seed =
       add(add(mul(configs, per_config), o.run_pi ? sizeof(double) : 0), 2 * sizeof(double));
@@ -140,7 +140,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   require_parameter(o.eval_every >= 1, "--eval-every", o.eval_every, "must be >= 1");
   const std::size_t points = evaluation_points(o);
   // Up front, not gigabytes later: what is kept per seed, and the curves' size, are known now.
-  if (const ExperimentMemory need = experiment_memory(o); need.total > experiment_max_result_bytes) {
+  if (const ExperimentMemory need = experiment_memory(o);
+      need.total > experiment_max_result_bytes) {
     const std::string what = fmt::format(
         "{} seeds need {} MiB of results ({} bytes a seed: the final RMS and episodes of {} "
         "configurations{}, and the RMS at each of their {} evaluations (--max-episodes {} / "
@@ -151,8 +152,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
         need.fixed >> 20, experiment_max_result_bytes >> 20);
     if (need.fixed > experiment_max_result_bytes / 2) {
       throw_invalid_parameter("--eval-every", o.eval_every,
-                              what + ": use fewer evaluations (a larger --eval-every or fewer "
-                                     "--max-episodes)");
+                              what +
+                                  ": use fewer evaluations (a larger --eval-every or fewer "
+                                  "--max-episodes)");
     }
     throw_invalid_parameter("--seeds", o.seeds,
                             what + ": use fewer seeds, or fewer evaluations (--eval-every)");
@@ -334,8 +336,7 @@ struct Distribution {
 };
 
 Distribution distribution_of(const std::vector<double>& v) {
-  return {v.size(), stats::median(v), stats::mean(v), stats::quantile(v, 0.9),
-          stats::mean_ci95(v)};
+  return {v.size(), stats::median(v), stats::mean(v), stats::quantile(v, 0.9), stats::mean_ci95(v)};
 }
 
 /// Quantiles and mean from the exact histogram; the mean's interval from the per-seed counts in

@@ -46,8 +46,8 @@ struct ConfigRuns {
   std::uint64_t forgot = 0;                     ///< seeds that learned and then failed
   std::vector<double> final_rms_m;              ///< per seed (docs/metrics.md)
   std::uint64_t final_passed = 0;
-  stats::CountHistogram readapt_episodes;       ///< with a damage change only
-  std::vector<std::uint32_t> readapt_by_seed;   ///< with a damage change only
+  stats::CountHistogram readapt_episodes;      ///< with a damage change only
+  std::vector<std::uint32_t> readapt_by_seed;  ///< with a damage change only
   std::uint64_t steps = 0;
   /// The learning curve: per evaluation point, its training-episode count, how many seeds
   /// passed, and per seed the window RMS ([seed * points + point]) for exact quartiles.

@@ -43,8 +43,8 @@ int run_experiment_command(const ExperimentOptions& options, const ExperimentFla
       print_table(std::cout, options, result);
     }
   } catch (const std::bad_alloc&) {
-    throw Error(fmt::format("out of memory while summarising the results of --seeds {}",
-                            options.seeds));
+    throw Error(
+        fmt::format("out of memory while summarising the results of --seeds {}", options.seeds));
   }
   std::cout.flush();
   return std::cout.good() ? 0 : 1;

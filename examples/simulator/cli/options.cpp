@@ -239,7 +239,7 @@ void ScenarioFlags::add_to(CLI::App& app) {
       ->capture_default_str()
       ->group(robot);
   app.add_option("--period", s.period_s, "Control period (s)")
-      ->check(number_in(0, 10, true))
+      ->check(number_in(SimParams::min_period_s, 10))
       ->capture_default_str()
       ->group(robot);
   app.add_option("--episode-length", s.episode_length_m, "Path length of an episode (m)")

@@ -34,6 +34,9 @@ struct StartBounds {
 struct SimParams {
   /// Longest latency in control periods: the command ring holds this many and two more.
   static constexpr std::size_t max_latency_periods = 1000;
+  /// Shortest control period: 1 kHz, the fake Magni's fastest odometry. Shorter is no robot's
+  /// control loop and only makes episodes of millions of steps (--period 1e-9: hours each).
+  static constexpr double min_period_s = 1e-3;
 
   DiffDriveParams robot;
   DamageParams damage;
@@ -47,6 +50,8 @@ struct SimParams {
   void validate() const {
     require_parameter(std::isfinite(period_s) && period_s > 0.0, "SimParams.period_s", period_s,
                       "must be finite and > 0");
+    require_parameter(period_s >= min_period_s, "SimParams.period_s", period_s,
+                      fmt::format("must be at least {} s", min_period_s));
     require_parameter(std::isfinite(start.x), "SimParams.start.x", start.x, "must be finite");
     require_parameter(std::isfinite(start.y), "SimParams.start.y", start.y, "must be finite");
     require_parameter(std::isfinite(start.yaw), "SimParams.start.yaw", start.yaw, "must be finite");
