@@ -179,8 +179,9 @@ def plot_curves(json_path, out_dir, file_name="learning_curves.png"):
 
 
 def read_qtable(path):
-    """(bin_edges_deg, actions_deg_s, q rows, visit rows, config name) of a qrecover table file."""
-    edges, actions, q, visits, name = [], {}, {}, {}, "?"
+    """(bin_edges_deg, actions_deg_s, q rows, visit rows, config name, trim deg/s) of a qrecover
+    table file."""
+    edges, actions, q, visits, name, trim = [], {}, {}, {}, "?", 0.0
     with open(path) as f:
         lines = f.read().splitlines()
     if not lines or not lines[0].startswith("qrecover-qtable "):
@@ -190,6 +191,8 @@ def read_qtable(path):
         try:
             if key == "config":
                 name = rest
+            elif key == "trim_rad_s":
+                trim = float(rest) * 180.0 / 3.141592653589793
             elif key == "bin_edges_rad":
                 edges = [float(v) * 180.0 / 3.141592653589793 for v in rest.split()]
             elif key.startswith("action "):
@@ -204,7 +207,7 @@ def read_qtable(path):
         sys.exit(f"{path}: no Q rows or visit rows")
     states = sorted(q)
     return (edges, [actions[a] for a in sorted(actions)], [q[s] for s in states],
-            [visits[s] for s in states], name)
+            [visits[s] for s in states], name, trim)
 
 
 def state_labels(edges, states):
@@ -217,7 +220,7 @@ def state_labels(edges, states):
 
 
 def plot_table(qtable_path, out_dir):
-    edges, actions, q, visits, name = read_qtable(qtable_path)
+    edges, actions, q, visits, name, trim = read_qtable(qtable_path)
     states = len(q)
     fig, (ax_q, ax_n) = plt.subplots(1, 2, figsize=(13, 0.45 * states + 2.5), sharey=True)
     tried_q = [[v if n > 0 else float("nan") for v, n in zip(qr, nr)] for qr, nr in zip(q, visits)]
@@ -245,7 +248,8 @@ def plot_table(qtable_path, out_dir):
     ax_q.set_yticks(range(states))
     ax_q.set_yticklabels(state_labels(edges, states), fontsize=8)
     ax_q.set_ylabel("state: combined angle (deg)")
-    fig.suptitle(f"What '{name}' learnt ({os.path.basename(qtable_path)})", fontsize=12)
+    trimmed = f"; learned trim {trim:+.2f} deg/s added to every action" if trim else ""
+    fig.suptitle(f"What '{name}' learnt ({os.path.basename(qtable_path)}){trimmed}", fontsize=12)
     fig.tight_layout()
     path = os.path.join(out_dir, "table.png")
     fig.savefig(path, dpi=120)
