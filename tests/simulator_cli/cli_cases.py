@@ -246,9 +246,10 @@ def case_latency():
 
 def case_readapt():
     """best detects a damage change (bias or motor ratio), re-opens learning and tracks again
-    as well as from scratch; the JSON reports the detection delay."""
+    as well as from scratch; the JSON reports the detection delay. With 0.2 s of latency: on an
+    ideal robot without it the learned trim alone absorbs a bias change."""
     common = ("experiment", "--config", "best", "--seeds", "100", "--max-episodes", "20",
-              "--eval-every", "1", "--json", "--no-pi")
+              "--eval-every", "1", "--json", "--no-pi", "--latency-s", "0.2")
 
     def best(*args):
         return json.loads(run(*common, *args).stdout)["configs"][0]

@@ -205,7 +205,8 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
   // Finer tracking: the learned trim.
   c.trim_gain = magni::number_param(pnh, "trim_gain", c.trim_gain, 0.0, 100000.0);
   c.trim_window_deg = magni::positive_param(pnh, "trim_window_deg", c.trim_window_deg, 180.0);
-  c.trim_limit_deg_s = magni::number_param(pnh, "trim_limit_deg_s", c.trim_limit_deg_s, 0.0, 1000.0);
+  c.trim_limit_deg_s =
+      magni::number_param(pnh, "trim_limit_deg_s", c.trim_limit_deg_s, 0.0, 1000.0);
   // Re-adaptation when the damage changes.
   AdaptationParams& a = c.adaptation;
   a.signal = magni::kind_param(pnh, "detect_change", a.signal);

@@ -64,7 +64,7 @@ private:
   bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
   std::size_t greedy_after_ = 0;
   double count_bonus_ = 1.0, initial_value_ = 0.0;
-  double trim_gain_ = 0.0, trim_window_ = 5.0, trim_limit_ = 30.0;
+  double trim_gain_ = 0.0, trim_window_ = 20.0, trim_limit_ = 30.0;
   std::string change_signal_;
   std::size_t change_window_ = 100;
   double change_threshold_ = 3.0, keep_visits_ = 0.0, keep_values_ = 0.5;

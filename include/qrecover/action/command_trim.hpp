@@ -17,10 +17,10 @@ namespace qrecover {
 struct TrimParams {
   /// Trim change (rad/s) per second per metre of cross-track; 0: no trim (the seed's).
   double gain = 0.0;
-  /// The trim moves only while |combined angle| (rad) is below this: near the line, where the
-  /// table's own corrections are small. Far from it the table corrects and the trim would wind up.
-  double window_rad = 0.0873;  // 5 degrees: the two bins next to zero
-  double limit_rad_s = 0.5;    ///< |trim| never exceeds this (about 29 deg/s)
+  /// The trim moves only while |combined angle| (rad) is below this: near the line. Far from it
+  /// the recovery guard and the table's large turns correct, and the trim would wind up.
+  double window_rad = deg_to_rad(20.0);  // every bin but the seed's two extreme ones
+  double limit_rad_s = 0.5;              ///< |trim| never exceeds this (about 29 deg/s)
 
   bool enabled() const noexcept { return gain > 0.0; }
 

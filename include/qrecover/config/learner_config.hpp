@@ -158,7 +158,7 @@ struct LearnerConfig {
   /// deg/s per second per metre of cross-track while |combined angle| < trim_window_deg, and
   /// stays within +-trim_limit_deg_s. 0: no trim.
   double trim_gain = 0.0;
-  double trim_window_deg = 5.0;
+  double trim_window_deg = 20.0;
   double trim_limit_deg_s = 30.0;
 
   /// centred-bin: the seed's -|4.5 - new bin|; combined-angle: -|angle| / reward_scale_deg.

@@ -49,17 +49,17 @@ inline LearnerConfig optimized() {
 /// - the continuous combined-angle reward: no tie between the two middle bins;
 /// - with latency (latency_s, measured on the robot), the state predicted through the commands
 ///   in flight and the reward taken once the command has acted;
-/// - finer tracking: two 2.5-degree bins either side of zero instead of one 5-degree bin (11
-///   states), and a learned trim (20 deg/s per second per metre of cross-track within 5 degrees
-///   of the line) that moves the nine coarse turn rates until the switching between two of
-///   them settles on the line;
+/// - finer tracking: two 2.5-degree bins either side of zero instead of one 5-degree bin (12
+///   states), and a learned trim (10 deg/s per second per metre of cross-track within 20
+///   degrees of the line) that moves the nine coarse turn rates until the switching between two
+///   of them settles on the line;
 /// - re-adaptation: a jump of the mean |TD error| over 100 learnt steps to 3 times its learnt
-///   level re-opens learning (visit counts forgotten, values halved toward the initial 0).
+///   level re-opens learning (visit counts cut to a tenth, values halved toward the initial 0).
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
   c.bin_edges_deg = {-20, -15, -10, -5, -2.5, 0, 2.5, 5, 10, 15, 20};
-  c.trim_gain = 20.0;
+  c.trim_gain = 10.0;
   c.explorer = ExplorerKind::count_bonus;
   c.count_bonus = CountBonusExplorer{1.0};
   c.rate = RateKind::visit_count;
@@ -69,7 +69,7 @@ inline LearnerConfig best() {
   c.predict_state = true;
   c.delay_reward = true;
   c.exploit_tried_only = true;
-  c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.0, 0.5};
+  c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.1, 0.5};
   return c;
 }
 

@@ -98,7 +98,8 @@ TEST_CASE("shuttle: the damage change still applies after its training leg, with
 }
 
 TEST_CASE("shuttle: best learns on legs back and forth under the Magni's damage") {
-  const qrecover::LearnerConfig best = qrecover::presets::best();
+  qrecover::LearnerConfig best = qrecover::presets::best();
+  best.latency_s = magni(-10.0, 0.9).damage.latency_s;  // as the probe would measure it
   for (std::uint64_t seed : {1U, 2U, 3U}) {
     CAPTURE(seed);
     SimParams p = magni(-10.0, 0.9);
