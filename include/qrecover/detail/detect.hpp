@@ -64,6 +64,11 @@ using observe_t = decltype(std::declval<T&>().observe(
     std::declval<std::size_t>(), std::declval<std::size_t>(), std::declval<std::size_t>()));
 template <class T>
 inline constexpr bool has_observe_v = is_detected_v<observe_t, T>;
+/// `e.reopen(keep)`: an explorer with counts of its own scales them when learning re-opens.
+template <class T>
+using reopen_t = decltype(std::declval<T&>().reopen(std::declval<double>()));
+template <class T>
+inline constexpr bool has_reopen_v = is_detected_v<reopen_t, T>;
 
 /// `t.adaptation()` and `t.reopen_learning()`: a trainer that re-adapts (training/adaptation.hpp).
 template <class T>

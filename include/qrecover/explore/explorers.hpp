@@ -112,6 +112,20 @@ public:
     }
   }
 
+  /// Learning re-opens (Trainer::reopen_learning): every transition count is scaled by `keep`
+  /// in [0, 1], as the table's visit counts are, so the bonus again points at what changed.
+  void reopen(double keep) noexcept {
+    for (std::size_t pair = 0; pair < tried_.size(); ++pair) {
+      std::uint64_t kept = 0;
+      for (std::size_t next = 0; next < states_; ++next) {
+        std::uint64_t& n = transitions_[pair * states_ + next];
+        n = static_cast<std::uint64_t>(std::floor(static_cast<double>(n) * keep));
+        kept += n;
+      }
+      tried_[pair] = kept;  // the row's sum, so the expected novelty stays a mean
+    }
+  }
+
   /// Transitions observed from (state, action).
   std::uint64_t tried(std::size_t state, std::size_t action) const {
     return state < states_ && action < actions_ ? tried_[state * actions_ + action] : 0;

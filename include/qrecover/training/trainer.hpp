@@ -234,6 +234,9 @@ public:
   /// and values as AdaptationParams says, exploring resumed, the best table dropped.
   void reopen_learning() {
     adaptation_.reopen(table_, params_.initial_value);
+    if constexpr (detail::has_reopen_v<Explorer>) {
+      explorer_.reopen(adaptation_.params().keep_visits);
+    }
     passes_in_a_row_ = 0;
     best_table_.reset();
   }

@@ -401,6 +401,16 @@ TEST_CASE("directed exploration heads for the least-learnt successor states") {
     table.set_value(0, 4, -1.5);  // never observed: -1.5 + 1 = -0.5, the best
     CHECK(explorer.choose(table, 0, rng) == 4);
   }
+  SECTION("re-opening scales the transition counts as the table's visits are") {
+    explorer.observe(0, 2, 4);  // 4 to state 5 and 1 to state 4: halved, 2 and 0
+    explorer.reopen(0.5);
+    CHECK(explorer.tried(0, 2) == 2);
+    CHECK(explorer.tried(0, 6) == 2);
+    explorer.reopen(0.0);
+    CHECK(explorer.tried(0, 2) == 0);
+    table.set_value(0, 6, -1.95);  // both untried again: the higher value wins
+    CHECK(explorer.choose(table, 0, rng) == 2);
+  }
   SECTION("a table of another size is refused, naming both") {
     qrecover::QTable<qrecover::Dynamic, qrecover::Dynamic> other(3, 2);
     CHECK_THROWS_WITH(explorer.choose(other, 0, rng), Contains("3 x 2") && Contains("10 x 9"));

@@ -158,6 +158,28 @@ TEST_CASE(
   CHECK(trainer.table().total_visits() < learnt);  // the counts were forgotten
 }
 
+TEST_CASE("re-opening also scales the directed explorer's transition counts") {
+  using Directed = qrecover::Components<qrecover::SeedActionSet, qrecover::DirectedExplorer,
+                                        qrecover::VisitCountRate, qrecover::CombinedAngleReward>;
+  AdaptationParams p = td_detector();
+  p.keep_visits = 0.25;
+  qrecover::Trainer<Directed> trainer(best_params(p));
+  auto robot = biased(-10.0);
+  train(trainer, robot, 3);
+  std::uint64_t before = 0;
+  for (std::size_t a = 0; a < trainer.table().actions(); ++a) {
+    before += trainer.explorer().tried(4, a);
+  }
+  REQUIRE(before >= 8);
+  trainer.reopen_learning();
+  std::uint64_t after = 0;
+  for (std::size_t a = 0; a < trainer.table().actions(); ++a) {
+    after += trainer.explorer().tried(4, a);
+  }
+  CHECK(after <= before / 4);  // each count floored
+  CHECK(after > 0);            // scaled, not forgotten
+}
+
 TEST_CASE("without re-opening the old table keeps tracking worse than a re-opened one") {
   AdaptationParams off;
   qrecover::Trainer<Best> stale(best_params(off));
