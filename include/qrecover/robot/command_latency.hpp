@@ -1,10 +1,12 @@
 // Commands that act late: how a latency splits into control periods, the recent commands, and
-// the pose they will still move the robot to (model-based prediction with nominal kinematics).
+// the pose they will still move the robot to (model-based prediction with nominal kinematics,
+// and with the base's acceleration limits when they are known).
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
 #include "qrecover/geometry/arc.hpp"
 #include "qrecover/geometry/pose.hpp"
+#include "qrecover/robot/velocity_ramp.hpp"
 
 #include <array>
 #include <cmath>
@@ -97,5 +99,73 @@ Pose2D predict_pose(Pose2D pose, const CommandHistory<Capacity>& history, const 
   }
   return pose;
 }
+
+/// The robot as the learner models it: nominal kinematics, the latency and the acceleration
+/// limits it is told. With limits a command does not act at once even after the latency: the base
+/// ramps toward it from the velocity it has reached, so the model follows that velocity period by
+/// period (advance) and predicts through the commands in flight from it (predict). Without limits
+/// it is predict_pose.
+class NominalBase {
+public:
+  /// Longest piece of a ramp (s).
+  static constexpr double ramp_substep_s = 0.01;
+
+  NominalBase() = default;
+  NominalBase(const LatencySplit& latency, double period_s,
+              const AccelerationLimits& limits) noexcept
+      : latency_(latency), period_s_(period_s), limits_(limits) {}
+
+  /// At rest, as an episode starts.
+  void reset() noexcept { velocity_ = stop_command; }
+
+  /// One control period has passed since the last call: the velocity the base reached under the
+  /// commands that acted in it. `sent` must hold at least latency periods + 2 commands.
+  template <std::size_t Capacity>
+  void advance(const CommandHistory<Capacity>& sent) noexcept {
+    static_assert(Capacity >= 2, "the period just ended needs two commands");
+    if (limits_.none()) {
+      return;
+    }
+    // Over the period just ended the command sent k + 1 periods before its start acted for its
+    // last f seconds, then the one sent k periods before for the rest.
+    const std::size_t k = latency_.periods;
+    const double f = latency_.fraction_s;
+    const auto ignore = [](double, double, double) noexcept {};
+    if (f > 0.0) {
+      velocity_ = drive_ramped(velocity_, sent.ago(k + 1), limits_, f, ramp_substep_s, ignore);
+    }
+    velocity_ =
+        drive_ramped(velocity_, sent.ago(k), limits_, period_s_ - f, ramp_substep_s, ignore);
+  }
+
+  /// Where the commands in flight take `pose` (the pose at which the next command starts to act).
+  template <std::size_t Capacity>
+  Pose2D predict(Pose2D pose, const CommandHistory<Capacity>& sent) const noexcept {
+    if (limits_.none()) {
+      return predict_pose(pose, sent, latency_, period_s_);
+    }
+    const auto move = [&pose](double v, double w, double h) noexcept {
+      integrate_arc(pose, v, w, h);
+    };
+    VelocityCommand velocity = velocity_;
+    if (latency_.fraction_s > 0.0) {
+      velocity = drive_ramped(velocity, sent.ago(latency_.periods), limits_, latency_.fraction_s,
+                              ramp_substep_s, move);
+    }
+    for (std::size_t age = latency_.periods; age-- > 0;) {
+      velocity = drive_ramped(velocity, sent.ago(age), limits_, period_s_, ramp_substep_s, move);
+    }
+    return pose;
+  }
+
+  /// The velocity the model says the base moves at now.
+  const VelocityCommand& velocity() const noexcept { return velocity_; }
+
+private:
+  LatencySplit latency_{};
+  double period_s_ = 0.2;
+  AccelerationLimits limits_{};
+  VelocityCommand velocity_ = stop_command;
+};
 
 }  // namespace qrecover

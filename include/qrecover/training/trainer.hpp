@@ -81,6 +81,9 @@ struct TrainerParams {
   /// robot. The update waits for that measurement; the last decisions of an episode, whose
   /// measurement never comes, learn nothing.
   bool delay_reward = true;
+  /// The base's acceleration limits as a step test or its controller's configuration gives
+  /// them: the prediction then follows the ramp toward each command (NominalBase). Default: none.
+  AccelerationLimits acceleration{};
   /// A learned turn-rate trim added to every chosen action (CommandTrim); gain 0: none.
   TrimParams trim{};
   /// The longest latency, in control periods: the trainer keeps this many commands and one more.
@@ -101,6 +104,7 @@ struct TrainerParams {
         fmt::format("must be >= 0 and at most {} control periods of {} s", max_predicted_periods,
                     control_period_s));
     angle.validate();
+    acceleration.validate("TrainerParams.acceleration");
     trim.validate();
     learning.validate();
     guard.validate();
@@ -171,7 +175,8 @@ public:
         rng_(params_.seed),
         adaptation_(params_.adaptation),
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
-        reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0) {
+        reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0),
+        base_(latency_, params_.control_period_s, params_.acceleration) {
     explorer_.validate();
     if constexpr (detail::has_reserve_v<Explorer>) {
       explorer_.reserve(table_.states(), table_.actions());
@@ -261,6 +266,7 @@ public:
       throw_invalid_input("Trainer::act pose",
                           fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
+    base_.advance(sent_);  // a control period since the last call
     const Observation observation = observation_of(pose, path, acting_previous_);
     const EncodedState encoded = encoder_.encode(observation);
     const std::optional<std::size_t> forced =
@@ -280,6 +286,7 @@ public:
     guard_.reset();
     acting_previous_ = actions_.neutral();
     sent_.clear();
+    base_.reset();
   }
 
   const Table& table() const noexcept { return table_; }
@@ -376,6 +383,7 @@ private:
     greedy_.begin_episode(schedule_episode);
     guard_.reset();
     sent_.clear();  // an episode starts at rest
+    base_.reset();
     pending_.clear(PendingUpdate{});
 
     // The observation the next decision is made on, and whether it still needs binning: the
@@ -407,7 +415,7 @@ private:
 
       const VelocityCommand command = trim_.apply(actions_[action]);
       send(robot, command);
-      if (!robot.wait_for_tick()) {
+      if (!tick(robot)) {
         summary.abort_reason = AbortReason::shutdown;
         return EpisodeEnd::aborted;
       }
@@ -535,6 +543,15 @@ private:
     robot.command(command);
     sent_.push(command);
   }
+  /// Every wait for the next period goes through here: the model of the base moves on with it.
+  template <class Robot>
+  bool tick(Robot& robot) {
+    if (!robot.wait_for_tick()) {
+      return false;
+    }
+    base_.advance(sent_);
+    return true;
+  }
 
   template <class Robot, class PathT>
   std::optional<Observation> observe(Robot& robot, const PathT& path,
@@ -553,8 +570,7 @@ private:
     obs.pose = pose;
     obs.error = path.project(pose);
     obs.combined_angle = params_.predict_state && !latency_.none()
-                             ? params_.angle(path.project(
-                                   predict_pose(pose, sent_, latency_, params_.control_period_s)))
+                             ? params_.angle(path.project(base_.predict(pose, sent_)))
                              : params_.angle(obs.error);
     obs.previous_action = previous_action;
     return obs;
@@ -577,7 +593,7 @@ private:
         summary.abort_reason = AbortReason::stale_pose;
         return std::nullopt;
       }
-      if (!robot.wait_for_tick()) {
+      if (!tick(robot)) {
         summary.abort_reason = AbortReason::shutdown;
         return std::nullopt;
       }
@@ -604,7 +620,9 @@ private:
   Adaptation adaptation_;
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
-  CommandHistory<TrainerParams::max_predicted_periods + 1> sent_;
+  NominalBase base_;              ///< what the prediction knows of the robot
+  /// The commands in flight and the one before them (NominalBase::advance).
+  CommandHistory<TrainerParams::max_predicted_periods + 2> sent_;
   /// Decisions waiting for their reward (delay_reward), newest first.
   RecentValues<PendingUpdate, TrainerParams::max_predicted_periods + 2> pending_;
 };

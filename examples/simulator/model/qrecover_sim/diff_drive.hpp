@@ -6,6 +6,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/arc.hpp>
 #include <qrecover/geometry/pose.hpp>
+#include <qrecover/robot/velocity_ramp.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +27,12 @@ struct DiffDriveParams {
   double accel_substep_s = 0.01;
 
   void validate() const { validate_as("DiffDriveParams"); }
+
+  /// The limits the ramp applies (none without acceleration_limits).
+  AccelerationLimits acceleration() const noexcept {
+    return acceleration_limits ? AccelerationLimits{max_linear_accel_m_s2, max_angular_accel_rad_s2}
+                               : AccelerationLimits{};
+  }
 
   /// Same, naming fields `<prefix>.<field>` (e.g. "SimParams.robot").
   void validate_as(std::string_view prefix) const {
@@ -54,33 +61,5 @@ struct BodyVelocity {
 inline double clamp_abs(double value, double limit) noexcept {
   return std::clamp(value, -limit, limit);
 }
-
-/// A velocity that moves from `from` toward `to` at `accel` per second and then holds `to`.
-struct Ramp {
-  double from = 0.0;
-  double to = 0.0;
-  double accel = 1.0;
-
-  /// Seconds until `to` is reached.
-  double duration() const noexcept { return std::fabs(to - from) / accel; }
-
-  double value(double t) const noexcept {
-    return t >= duration() ? to : from + std::copysign(accel * t, to - from);
-  }
-
-  /// Exact mean over [t0, t1] (t1 > t0), so integrated quantities (yaw) stay exact.
-  double mean(double t0, double t1) const noexcept {
-    return (integral(t1) - integral(t0)) / (t1 - t0);
-  }
-
-private:
-  double integral(double t) const noexcept {
-    const double t_end = duration();
-    const double ramping = std::min(t, t_end);
-    const double ramp_part =
-        from * ramping + std::copysign(0.5 * accel * ramping * ramping, to - from);
-    return ramp_part + (t > t_end ? to * (t - t_end) : 0.0);
-  }
-};
 
 }  // namespace qrecover::sim

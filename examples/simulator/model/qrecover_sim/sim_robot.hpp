@@ -243,25 +243,8 @@ private:
   /// mean velocity.
   void advance_ramped(const VelocityCommand& target, double turn_noise, double dt) noexcept {
     const DiffDriveParams& r = params_.robot;
-    const Ramp linear{ramp_.linear, target.linear, r.max_linear_accel_m_s2};
-    const Ramp angular{ramp_.angular, target.angular, r.max_angular_accel_rad_s2};
-    const double ramp_time = std::min(std::max(linear.duration(), angular.duration()), dt);
-    double t = 0.0;
-    if (ramp_time > 0.0) {
-      const double pieces = std::ceil(ramp_time / r.accel_substep_s);
-      const auto n = static_cast<std::size_t>(std::max(1.0, pieces));
-      const double h = ramp_time / static_cast<double>(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const double t0 = static_cast<double>(i) * h;
-        const double t1 = i + 1 == n ? ramp_time : t0 + h;
-        advance(linear.mean(t0, t1), angular.mean(t0, t1), turn_noise, t1 - t0);
-      }
-      t = ramp_time;
-    }
-    if (dt - t > 0.0) {
-      advance(target.linear, target.angular, turn_noise, dt - t);
-    }
-    ramp_ = {linear.value(dt), angular.value(dt)};
+    ramp_ = drive_ramped(ramp_, target, r.acceleration(), dt, r.accel_substep_s,
+                         [&](double v, double w, double h) { advance(v, w, turn_noise, h); });
     // Report the velocity reached at the end of the period, not the last sub-step's mean.
     true_velocity_ = drive_.truth(ramp_.linear, ramp_.angular, turn_noise);
     odometry_velocity_ = odometry_diverged_ ? drive_.odometry(true_velocity_) : true_velocity_;
@@ -297,7 +280,7 @@ private:
   bool odometry_diverged_ = false;
   BodyVelocity true_velocity_{};
   BodyVelocity odometry_velocity_{};
-  BodyVelocity ramp_{};  ///< commanded velocity reached by the acceleration ramp
+  VelocityCommand ramp_{};  ///< commanded velocity reached by the acceleration ramp
   VelocityCommand held_ = stop_command;
   double noise_x_ = 0.0;
   double noise_y_ = 0.0;
