@@ -8,11 +8,13 @@
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/learning/learning_rate.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
+#include "qrecover/robot/velocity_ramp.hpp"
 #include "qrecover/training/adaptation.hpp"
 #include "qrecover/training/episode_record.hpp"
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -117,6 +119,11 @@ struct LearnerConfig {
   double latency_s = 0.0;
   bool predict_state = false;  ///< bin the angle predicted through the commands in flight
   bool delay_reward = false;   ///< reward with the measurement taken once the command acted
+  /// The base's acceleration limits as its controller is configured (the simulator's Magni: 1.1
+  /// m/s^2 and 5 rad/s^2 = 286.5 deg/s^2): the prediction then follows the ramp toward each
+  /// command (TrainerParams::acceleration). 0: no limit known.
+  double linear_accel_m_s2 = 0.0;
+  double angular_accel_deg_s2 = 0.0;
 
   /// How training episodes choose: random (basic), least-visited (optimized), epsilon-greedy.
   ExplorerKind explorer = ExplorerKind::random;
@@ -192,6 +199,12 @@ struct LearnerConfig {
                       lookahead_m, "must be > 0");
     require_parameter(std::isfinite(latency_s) && latency_s >= 0.0, "LearnerConfig.latency_s",
                       latency_s, "must be >= 0");
+    require_parameter(std::isfinite(linear_accel_m_s2) && linear_accel_m_s2 >= 0.0,
+                      "LearnerConfig.linear_accel_m_s2", linear_accel_m_s2,
+                      "must be >= 0 (0: no limit known)");
+    require_parameter(std::isfinite(angular_accel_deg_s2) && angular_accel_deg_s2 >= 0.0,
+                      "LearnerConfig.angular_accel_deg_s2", angular_accel_deg_s2,
+                      "must be >= 0 (0: no limit known)");
     epsilon.validate();
     count_bonus.validate();
     adaptation.validate();
@@ -205,6 +218,13 @@ struct LearnerConfig {
     trim_params().validate();
     require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
                       "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
+  }
+
+  /// The acceleration limits in the trainer's units; 0 is no limit.
+  AccelerationLimits acceleration() const noexcept {
+    constexpr double none = std::numeric_limits<double>::infinity();
+    return AccelerationLimits{linear_accel_m_s2 > 0.0 ? linear_accel_m_s2 : none,
+                              angular_accel_deg_s2 > 0.0 ? deg_to_rad(angular_accel_deg_s2) : none};
   }
 
   /// The trim in the trainer's units (rad).

@@ -83,6 +83,7 @@ inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSe
   p.latency_s = config.latency_s;
   p.predict_state = config.predict_state;
   p.delay_reward = config.delay_reward;
+  p.acceleration = config.acceleration();
   p.trim = config.trim_params();
   p.adaptation = config.adaptation;
   p.seed = seed;
