@@ -62,7 +62,9 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms"
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
   "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
-  "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them")
+  "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them"
+  "nodes: the fake Magni's damage change is refused without its trigger or its damage"
+  "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 find_package(nlohmann_json 3 REQUIRED)

@@ -186,9 +186,9 @@ struct World {
     nh.reset();
     ros::shutdown();
   }
-  void start_fake(std::vector<std::string> args) {
+  void start_fake(std::vector<std::string> args, const std::string& log = "fake.log") {
     args.insert(args.begin(), "qrecover_fake_magni");
-    fake = Process(args, dir.path() / "fake.log");
+    fake = Process(args, dir.path() / log);
   }
   void start_learner(std::vector<std::string> args, const std::string& log = "learner.log") {
     // Private parameters outlive the node on the parameter server: start each run clean.
@@ -947,4 +947,110 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
   CHECK(hyper(table, "delay_reward") == "off");
   CHECK(hyper(table, "exploit_tried_only") == "on");
   CHECK(hyper(table, "greedy_after_passes") == "2");
+}
+
+namespace {
+/// A number field of the learner's episode JSON (NaN when absent).
+double number_field(const std::string& json, const std::string& key) {
+  const std::string text = field(json, key);
+  return text.empty() || text == "null" ? std::nan("") : std::stod(text);
+}
+}  // namespace
+
+TEST_CASE("nodes: the fake Magni's damage change is refused without its trigger or its damage",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  const auto refused = [&](std::vector<std::string> args, const std::string& log) {
+    w.start_fake(std::move(args), log);
+    const std::optional<int> status = w.fake.wait_exit(20.0);
+    CHECK(status == std::optional<int>(2));
+    return w.fake.log_text();
+  };
+  const std::string no_damage = refused({"_change_after_m:=5"}, "f1.log");
+  CHECK(has(no_damage, "/qrecover_fake_magni/change_after_m = 5"));
+  CHECK(has(no_damage,
+            "needs /qrecover_fake_magni/bias_after_deg_s or "
+            "/qrecover_fake_magni/motor_ratio_after"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string no_trigger = refused({"_motor_ratio_after:=0.8"}, "f2.log");
+  CHECK(has(no_trigger, "/qrecover_fake_magni/motor_ratio_after = 0.8"));
+  CHECK(has(no_trigger, "needs /qrecover_fake_magni/change_after_m"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string range = refused({"_change_after_m:=5", "_bias_after_deg_s:=500"}, "f3.log");
+  CHECK(has(range, "/qrecover_fake_magni/bias_after_deg_s = 500"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string zero = refused({"_change_after_m:=0", "_bias_after_deg_s:=5"}, "f4.log");
+  CHECK(has(zero, "/qrecover_fake_magni/change_after_m = 0"));
+}
+
+TEST_CASE(
+    "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change "
+    "and "
+    "a pass again within 6 training episodes)",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  // The damage changes in the 6th or 7th episode (4 m each), after best has learnt -10 deg/s.
+  const double change_after_m = 30.0;
+  w.start_fake({"_latency_s:=0.2", "_bias_deg_s:=-10", "_change_after_m:=30",
+                "_bias_after_deg_s:=10", "_time_scale:=5"});
+  w.start_learner({"_latency_s:=0.2", "_episodes:=20", "_seed:=1"});
+  // The node counts what it drove in its episodes; the fake also counts the coasting after each
+  // (the latency): up to ~0.1 m an episode. Episodes more than this far from the change are
+  // before or after it.
+  const double margin_m = 1.5;
+  struct Readapted {
+    std::size_t trained_before = 0;  ///< training episodes that ended before the change
+    std::optional<std::size_t> learned_before, passed_after;
+  };
+  const auto readapted = [&] {
+    Readapted r;
+    double previous_end_m = 0.0;
+    for (const Episode& e : w.probe->episodes()) {
+      const double end_m = number_field(e.json, "driven_m");
+      const bool before = end_m < change_after_m - margin_m;
+      const bool after = previous_end_m > change_after_m + margin_m;
+      previous_end_m = end_m;
+      if (before && e.mode == "train") {
+        r.trained_before = e.training_episodes;
+      }
+      if (e.mode == "evaluate" && e.passed) {
+        if (before && !r.learned_before) {
+          r.learned_before = e.training_episodes;
+        } else if (after && !r.passed_after) {
+          r.passed_after = e.training_episodes - r.trained_before;
+        }
+      }
+    }
+    return r;
+  };
+  // The node would train on to its budget: stopped once it has passed after the change.
+  wait_until([&] { return readapted().passed_after.has_value() || !w.learner.running(); }, 200.0);
+  w.learner.signal(SIGINT);
+  REQUIRE(w.learner.wait_exit(30.0) == std::optional<int>(0));
+  const Readapted r = readapted();
+  REQUIRE(r.learned_before);
+  w.fake.stop();  // flushes its log
+  CHECK(has(w.fake.log_text(), "qrecover_fake_magni: damage changed after 30."));
+
+  std::optional<double> detected_m;
+  std::size_t false_alarms = 0;
+  for (const Episode& e : w.probe->episodes()) {
+    const double at_m = number_field(e.json, "change_detected_driven_m");
+    if (!std::isnan(at_m) && at_m < change_after_m - margin_m) {
+      ++false_alarms;
+    } else if (!std::isnan(at_m) && !detected_m) {
+      detected_m = at_m;
+    }
+  }
+  REQUIRE(detected_m);
+  CHECK(has(w.learner.log_text(), "damage change detected in training episode "));
+  std::fprintf(stderr,
+               "best learned after %zu training episodes; the change came after %zu, was detected "
+               "%.2f m after it (%zu false alarms before) and an evaluation passed again %s\n",
+               *r.learned_before, r.trained_before, *detected_m - change_after_m, false_alarms,
+               r.passed_after ? fmt::format("after {} training episodes", *r.passed_after).c_str()
+                              : "never");
+  CHECK(*detected_m - change_after_m < 8.0);  // within two episodes
+  REQUIRE(r.passed_after);
+  CHECK(*r.passed_after <= 6);
 }

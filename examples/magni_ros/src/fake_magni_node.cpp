@@ -3,9 +3,11 @@
 // Subscribes /cmd_vel (a command older than ~cmd_timeout_s of simulated time is dropped, as
 // the Magni's motor node does), publishes /odom at ~rate_hz and the tf odom -> base_footprint,
 // offers ~reset (std_srvs/Empty). With /use_sim_time it owns the clock: it publishes /clock,
-// ~time_scale times faster than the wall clock.
+// ~time_scale times faster than the wall clock. ~change_after_m changes the damage once the robot
+// has driven that far (re-adaptation).
 #include <qrecover_sim/sim_robot.hpp>
 
+#include "qrecover_magni/node_main.hpp"
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
@@ -24,6 +26,7 @@
 #include <csignal>
 #include <cstdint>
 #include <exception>
+#include <optional>
 #include <string>
 
 namespace {
@@ -36,8 +39,16 @@ namespace magni = qrecover::magni;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int /*sig*/) { g_stop = 1; }
 
+/// A damage change after the robot has driven `after_m` metres in all (the simulator's
+/// --change-at-episode counts episodes, which the fake does not see).
+struct FakeChange {
+  double after_m = 0.0;
+  qrecover::sim::DamageParams damage;
+};
+
 struct FakeParams {
   qrecover::sim::SimParams sim;
+  std::optional<FakeChange> change;
   double rate_hz = 50.0;
   double time_scale = 1.0;
   double cmd_timeout_s = 0.25;
@@ -47,6 +58,43 @@ struct FakeParams {
   std::string base_link_frame = "base_link";
   bool publish_tf = true;
 };
+
+double bias_param(const ros::NodeHandle& pnh, const std::string& name, double fallback_rad_s) {
+  return deg_to_rad(
+      magni::number_param(pnh, name, qrecover::rad_to_deg(fallback_rad_s), -120.0, 120.0));
+}
+
+double motor_ratio_param(const ros::NodeHandle& pnh, const std::string& name, double fallback) {
+  return magni::positive_param(pnh, name, fallback, 10.0);
+}
+
+/// ~change_after_m with ~bias_after_deg_s and/or ~motor_ratio_after (each the damage before when
+/// not given); either without the other is refused, as qrecover-sim refuses its flags.
+std::optional<FakeChange> read_change(const ros::NodeHandle& pnh,
+                                      const qrecover::sim::DamageParams& before) {
+  const bool trigger = pnh.hasParam("change_after_m");
+  const bool after = pnh.hasParam("bias_after_deg_s") || pnh.hasParam("motor_ratio_after");
+  if (trigger && !after) {
+    magni::throw_bad_param(pnh, "change_after_m", magni::detail::describe(pnh, "change_after_m"),
+                           fmt::format("needs {} or {}", pnh.resolveName("bias_after_deg_s"),
+                                       pnh.resolveName("motor_ratio_after")));
+  }
+  if (!trigger) {
+    for (const char* name : {"bias_after_deg_s", "motor_ratio_after"}) {
+      if (pnh.hasParam(name)) {
+        magni::throw_bad_param(pnh, name, magni::detail::describe(pnh, name),
+                               fmt::format("needs {}", pnh.resolveName("change_after_m")));
+      }
+    }
+    return std::nullopt;
+  }
+  FakeChange c;
+  c.after_m = magni::positive_param(pnh, "change_after_m", 1.0, 1e6);
+  c.damage = before;
+  c.damage.bias_rad_s = bias_param(pnh, "bias_after_deg_s", before.bias_rad_s);
+  c.damage.motor_ratio = motor_ratio_param(pnh, "motor_ratio_after", before.motor_ratio);
+  return c;
+}
 
 FakeParams read_params(const ros::NodeHandle& pnh) {
   FakeParams f;
@@ -66,8 +114,8 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   qrecover::sim::SimParams& s = f.sim;
   s.period_s = 1.0 / f.rate_hz;  // one physics step per odometry message
   auto& d = s.damage;
-  d.bias_rad_s = deg_to_rad(magni::number_param(pnh, "bias_deg_s", 0.0, -120.0, 120.0));
-  d.motor_ratio = magni::positive_param(pnh, "motor_ratio", 1.0, 10.0);
+  d.bias_rad_s = bias_param(pnh, "bias_deg_s", 0.0);
+  d.motor_ratio = motor_ratio_param(pnh, "motor_ratio", 1.0);
   d.wheel_radius_scale = magni::positive_param(pnh, "wheel_radius_scale", 1.0, 10.0);
   d.odom_yaw_drift_rad_per_m =
       deg_to_rad(magni::number_param(pnh, "odom_yaw_drift_deg_per_m", 0.0, -90.0, 90.0));
@@ -86,6 +134,7 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
       pnh, "start_yaw_spread_deg", qrecover::rad_to_deg(s.start_bounds.yaw_rad), 0.0, 180.0));
   s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
   s.validate();
+  f.change = read_change(pnh, d);
   return f;
 }
 
@@ -124,6 +173,13 @@ public:
              params_.rate_hz, params_.sim_clock ? "simulated" : "wall", params_.time_scale,
              qrecover::rad_to_deg(robot_.active_damage().bias_rad_s),
              robot_.active_damage().motor_ratio);
+    if (params_.change) {
+      ROS_INFO(
+          "qrecover_fake_magni: after %.2f m driven the damage becomes bias %.2f deg/s, "
+          "motor ratio %.3f",
+          params_.change->after_m, qrecover::rad_to_deg(params_.change->damage.bias_rad_s),
+          params_.change->damage.motor_ratio);
+    }
     for (std::uint64_t k = 0; !g_stop && ros::ok(); ++k) {
       step_ = k;
       const ros::Time now = sim_time(k);
@@ -140,11 +196,26 @@ public:
           !have_cmd_ || static_cast<double>(k + 1 - cmd_step_) * dt > params_.cmd_timeout_s;
       robot_.command(timed_out ? qrecover::stop_command : cmd_);
       robot_.wait_for_tick();
+      driven_m_ += std::fabs(robot_.true_velocity().linear) * dt;
+      change_damage_when_due(sim_time(k + 1));
     }
     return 0;
   }
 
 private:
+  void change_damage_when_due(const ros::Time& now) {
+    if (!params_.change || changed_ || driven_m_ < params_.change->after_m) {
+      return;
+    }
+    robot_.set_damage(params_.change->damage);
+    changed_ = true;
+    ROS_INFO(
+        "qrecover_fake_magni: damage changed after %.2f m driven (ROS time %.3f): bias "
+        "%.2f deg/s, motor ratio %.3f",
+        driven_m_, now.toSec(), qrecover::rad_to_deg(robot_.active_damage().bias_rad_s),
+        robot_.active_damage().motor_ratio);
+  }
+
   static double wall_epoch() { return std::floor(ros::WallTime::now().toSec()); }
 
   ros::Time sim_time(std::uint64_t k) const {
@@ -228,24 +299,20 @@ private:
   std::uint64_t step_ = 0;
   std::size_t resets_ = 0;
   double sim_start_ = 0.0;
+  double driven_m_ = 0.0;  ///< true distance since start, resets not counted (~change_after_m)
+  bool changed_ = false;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "qrecover_fake_magni", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
+  magni::init_node(argc, argv, "qrecover_fake_magni", on_signal);
+  const int status = magni::run_reporting_errors("qrecover_fake_magni", [] {
     ros::NodeHandle nh;
     ros::NodeHandle pnh("~");
     FakeMagni fake(nh, pnh, read_params(pnh));
-    const int status = fake.run();
-    ros::shutdown();
-    return status;
-  } catch (const std::exception& e) {
-    ROS_FATAL("qrecover_fake_magni: %s", e.what());
-    std::fprintf(stderr, "qrecover_fake_magni: %s\n", e.what());
-    return 2;
-  }
+    return fake.run();
+  });
+  ros::shutdown();
+  return status;
 }

@@ -5,6 +5,7 @@
 // ~latency_s to configure. It moves only with ~floor_is_clear true, and leaves zero velocity on
 // every way out.
 #include "qrecover_magni/latency_probe.hpp"
+#include "qrecover_magni/node_main.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <fmt/format.h>
@@ -205,17 +206,8 @@ int run_node() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "qrecover_latency_probe", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  int status = 0;
-  try {
-    status = run_node();
-  } catch (const std::exception& e) {
-    ROS_FATAL("qrecover_latency_probe: %s", e.what());
-    std::fprintf(stderr, "qrecover_latency_probe: %s\n", e.what());
-    status = 2;
-  }
+  magni::init_node(argc, argv, "qrecover_latency_probe", on_signal);
+  const int status = magni::run_reporting_errors("qrecover_latency_probe", run_node);
   ros::shutdown();
   return status;
 }

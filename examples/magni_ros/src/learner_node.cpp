@@ -5,6 +5,7 @@
 // /qrecover/target_path and /qrecover/trajectory (nav_msgs/Path), /qrecover/markers
 // (visualization_msgs/MarkerArray: combined angle, state, action). Parameters: docs/magni.md.
 #include "qrecover_magni/magni_robot_io.hpp"
+#include "qrecover_magni/node_main.hpp"
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
@@ -364,34 +365,64 @@ private:
   nav_msgs::Path trajectory_;
 };
 
+/// Metres the robot drove in an episode that began at `start`, up to and including step `upto`:
+/// with ~change_after_m of the fake Magni this tells when a detection came after the change.
+double driven_m(const Pose2D& start, const std::vector<StepRecord>& steps, std::size_t upto) {
+  double d = 0.0;
+  Point2D last{start.x, start.y};
+  for (std::size_t i = 0; i < steps.size() && i <= upto; ++i) {
+    const Point2D p{steps[i].pose.x, steps[i].pose.y};
+    d += std::hypot(p.x - last.x, p.y - last.y);
+    last = p;
+  }
+  return d;
+}
+
+/// The detector's report of an episode, for its JSON and its log lines.
+struct EpisodeDetection {
+  std::size_t count = 0;
+  std::optional<std::size_t> step;
+  double driven_m = 0.0;  ///< by this node when the first one came
+};
+
 std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes, bool learned,
-                         const std::string& config) {
-  const nlohmann::json j = {{"episode", s.index},
-                            {"mode", to_string(s.mode)},
-                            {"learned", learned},
-                            {"passed", s.passed},
-                            {"training_episodes", training_episodes},
-                            {"config", config},
-                            {"end", to_string(s.end)},
-                            {"steps", s.steps},
-                            {"learned_steps", s.learned_steps},
-                            {"guarded_steps", s.guarded_steps},
-                            {"stale_ticks", s.stale_ticks},
-                            {"progress_m", s.progress_m},
-                            {"rms_cross_track_m", s.rms_cross_track_m},
-                            {"window_max_abs_cross_track_m", s.window_max_abs_cross_track_m},
-                            {"total_reward", s.total_reward}};
+                         const std::string& config, double driven_total_m,
+                         const EpisodeDetection& detection) {
+  nlohmann::json j = {{"episode", s.index},
+                      {"mode", to_string(s.mode)},
+                      {"learned", learned},
+                      {"passed", s.passed},
+                      {"training_episodes", training_episodes},
+                      {"config", config},
+                      {"end", to_string(s.end)},
+                      {"steps", s.steps},
+                      {"learned_steps", s.learned_steps},
+                      {"guarded_steps", s.guarded_steps},
+                      {"stale_ticks", s.stale_ticks},
+                      {"progress_m", s.progress_m},
+                      {"rms_cross_track_m", s.rms_cross_track_m},
+                      {"window_max_abs_cross_track_m", s.window_max_abs_cross_track_m},
+                      {"total_reward", s.total_reward},
+                      {"driven_m", driven_total_m},
+                      {"change_detections", detection.count}};
+  if (detection.step) {
+    j["change_detected_at_step"] = *detection.step;
+    j["change_detected_driven_m"] = detection.driven_m;
+  }
   return j.dump();
 }
 
 /// The one line a person reads per episode; the JSON topic carries the rest.
 std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
-                         const std::optional<std::size_t>& learned_after) {
+                         const std::optional<std::size_t>& learned_after,
+                         const EpisodeDetection& detection) {
   const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
   if (s.mode == EpisodeMode::train) {
     return fmt::format(
-        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm", s.index,
-        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm);
+        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm{}", s.index,
+        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm,
+        detection.step ? fmt::format(", damage change detected at step {}", *detection.step)
+                       : std::string());
   }
   const std::string learned =
       learned_after ? fmt::format("learned after {} training episodes", *learned_after)
@@ -449,10 +480,13 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   bool learned = false;
   std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
   bool cut_short = false;
+  double driven_total_m = 0.0;  ///< by this node, in every episode
+  Pose2D episode_start;
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
       telemetry.begin(io.path());
+      episode_start = e.observation.pose;
     }
     telemetry.step(e.observation.pose, e.observation.combined_angle, e.state.state, e.action,
                    e.command);
@@ -468,10 +502,24 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     if (s.mode == EpisodeMode::evaluate) {
       learned = s.passed;
     }
-    const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name);
+    EpisodeDetection detection;
+    detection.count = event.session.episode_detections;
+    if (event.session.episode_detection) {
+      detection.step = event.session.episode_detection->step;
+      detection.driven_m = driven_total_m + driven_m(episode_start, record.steps, *detection.step);
+    }
+    driven_total_m += driven_m(episode_start, record.steps, record.steps.size());
+    const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name,
+                                          driven_total_m, detection);
     telemetry.end(record, json);
-    ROS_INFO("qrecover: %s",
-             episode_line(s, trainer.training_episodes(), event.session.episodes_to_learn).c_str());
+    if (const std::optional<std::string> line = detection_line(event.session)) {
+      // On the robot nobody tells the node when the damage changed: where it noticed, and how
+      // far it had driven (the fake Magni logs the distance of its change).
+      ROS_WARN("qrecover: %s; %.2f m driven by this node", line->c_str(), detection.driven_m);
+    }
+    ROS_INFO("qrecover: %s", episode_line(s, trainer.training_episodes(),
+                                          event.session.episodes_to_learn, detection)
+                                 .c_str());
     if (!p.trajectory_csv.empty()) {
       append_trajectory_csv(csv, record, io.params().control_period_s);
       io::write_output_file(p.trajectory_csv, csv);
@@ -578,17 +626,8 @@ void end_parent_launch() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "qrecover_magni_node", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  int status = 0;
-  try {
-    status = run_node();
-  } catch (const std::exception& e) {
-    ROS_FATAL("qrecover_magni_node: %s", e.what());
-    std::fprintf(stderr, "qrecover_magni_node: %s\n", e.what());
-    status = 2;
-  }
+  magni::init_node(argc, argv, "qrecover_magni_node", on_signal);
+  const int status = magni::run_reporting_errors("qrecover_magni_node", run_node);
   if (status == 0) {
     end_parent_launch();
   }

@@ -85,6 +85,9 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
       if (!o.quiet) {
         print_episode(r.summary, trainer.training_episodes(), event.session.episodes_to_learn,
                       scenario.pass_window_m);
+        if (const std::optional<std::string> line = detection_line(event.session)) {
+          fmt::print("{}\n", *line);
+        }
       }
       if (!o.qtable.empty()) {
         io::save_learner(o.qtable, config, trainer);
@@ -94,6 +97,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     session.episodes = o.episodes;
     session.eval_every = o.eval_every;
     session.evaluate_first = o.eval_untrained;
+    session.damage_change_after = scenario.change_at_episode;  // for the detection delay
     EpisodeRecord episode;
     const auto run = [&](auto& io, const auto& path) {
       return run_session(trainer, io, path, session, episode, after);

@@ -6,10 +6,14 @@
 #include "qrecover/detail/detect.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/robot/robot_io.hpp"
+#include "qrecover/training/adaptation.hpp"
 #include "qrecover/training/episode_record.hpp"
+
+#include <fmt/format.h>
 
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -92,6 +96,10 @@ struct SessionResult {
   /// with the new damage), after this many training steps with the new damage.
   std::optional<std::size_t> detect_episodes;
   std::optional<std::size_t> detect_steps;
+  /// The episode just run, for the per-episode callback: the detections in it and the first
+  /// of them (0 and none for an evaluation).
+  std::size_t episode_detections = 0;
+  std::optional<ChangeDetection> episode_detection;
   std::optional<EpisodeSummary> last_evaluation;
   SessionEnd end = SessionEnd::budget;
 
@@ -106,6 +114,28 @@ struct SessionResult {
   }
   bool final_passed() const noexcept { return last_evaluation && last_evaluation->passed; }
 };
+
+/// The line every program prints for an episode in which the trainer's detector fired (none for
+/// another): where, and when the session knows the change (SessionParams::damage_change_after),
+/// the delay of the first detection after it. One wording for the simulator and the ROS node.
+inline std::optional<std::string> detection_line(const SessionResult& r) {
+  if (!r.episode_detection) {
+    return std::nullopt;
+  }
+  const ChangeDetection& d = *r.episode_detection;
+  std::string line = fmt::format("damage change detected in training episode {} at step {}",
+                                 d.training_episode, d.step);
+  if (r.episode_detections > 1) {
+    line += fmt::format(" ({} detections in it)", r.episode_detections);
+  }
+  line += ": learning re-opened";
+  // The first detection after the change is this episode's when none came between.
+  if (r.detect_steps && r.detections - r.episode_detections == r.detections_before_change) {
+    line += fmt::format("; {} training steps after the change (training episode {} after it)",
+                        *r.detect_steps, *r.detect_episodes);
+  }
+  return line;
+}
 
 /// What the per-episode callback sees.
 struct SessionEvent {
@@ -157,6 +187,10 @@ void count_detections(SessionResult& r, const TrainerT& trainer, std::size_t det
   if constexpr (has_adaptation_v<TrainerT>) {
     const std::size_t found = trainer.adaptation().detections() - detections_before;
     r.detections += found;
+    r.episode_detections = found;
+    if (found > 0) {
+      r.episode_detection = trainer.adaptation().first_in_episode();
+    }
     if (found > 0 && !after_change) {
       r.detections_before_change += found;
     } else if (found > 0 && !r.detect_episodes) {
@@ -205,6 +239,8 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
   // Runs one episode; false when the session must end (result.end says why).
   const auto episode = [&](EpisodeMode mode, EpisodeRole role) -> bool {
     for (;;) {
+      result.episode_detections = 0;
+      result.episode_detection.reset();
       std::size_t detections_before = 0;
       if constexpr (detail::has_adaptation_v<TrainerT>) {
         detections_before = trainer.adaptation().detections();
