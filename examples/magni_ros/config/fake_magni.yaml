@@ -11,6 +11,8 @@ odom_yaw_drift_deg_per_m: 0.0
 latency_s: 0.0
 turn_noise_deg_s: 0.0
 pose_noise_m: 0.0
+# A damage change (change_after_m, bias_after_deg_s, motor_ratio_after): unset here, since
+# setting change_after_m schedules one; give them as launch arguments.
 # Start (the path is the line through it along its heading)
 start_x: 0.0
 start_y: 0.0

@@ -15,6 +15,9 @@
     <param name="latency_s" value="$(arg latency_s)" unless="$(eval arg('latency_s') == '')"/>
     <param name="turn_noise_deg_s" value="$(arg turn_noise_deg_s)" unless="$(eval arg('turn_noise_deg_s') == '')"/>
     <param name="pose_noise_m" value="$(arg pose_noise_m)" unless="$(eval arg('pose_noise_m') == '')"/>
+    <param name="change_after_m" value="$(arg change_after_m)" unless="$(eval arg('change_after_m') == '')"/>
+    <param name="bias_after_deg_s" value="$(arg bias_after_deg_s)" unless="$(eval arg('bias_after_deg_s') == '')"/>
+    <param name="motor_ratio_after" value="$(arg motor_ratio_after)" unless="$(eval arg('motor_ratio_after') == '')"/>
     <param name="start_x" value="$(arg start_x)" unless="$(eval arg('start_x') == '')"/>
     <param name="start_y" value="$(arg start_y)" unless="$(eval arg('start_y') == '')"/>
     <param name="start_yaw_deg" value="$(arg start_yaw_deg)" unless="$(eval arg('start_yaw_deg') == '')"/>

@@ -92,6 +92,10 @@
   <arg name="latency_s" default=""/>
   <arg name="turn_noise_deg_s" default=""/>
   <arg name="pose_noise_m" default=""/>
+  <!-- a damage change after change_after_m metres driven (docs/magni.md) -->
+  <arg name="change_after_m" default=""/>
+  <arg name="bias_after_deg_s" default=""/>
+  <arg name="motor_ratio_after" default=""/>
   <!-- its start -->
   <arg name="start_x" default=""/>
   <arg name="start_y" default=""/>

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 using Catch::Matchers::Contains;
 using qrecover::AdaptationParams;
@@ -212,7 +213,31 @@ TEST_CASE("the session reports the detection delay and re-opens when told of the
       }
     } robot{early, late};
     session.episodes = 4;
-    const qrecover::SessionResult r = qrecover::run_session(trainer, robot, line, session, record);
+    // What a program prints after each episode (qrecover-sim train, the ROS node).
+    std::vector<std::optional<std::string>> lines;
+    std::vector<std::size_t> counts;
+    std::vector<std::optional<qrecover::ChangeDetection>> found;
+    const qrecover::SessionResult r = qrecover::run_session(
+        trainer, robot, line, session, record, [&](const qrecover::SessionEvent& e) {
+          lines.push_back(qrecover::detection_line(e.session));
+          counts.push_back(e.session.episode_detections);
+          found.push_back(e.session.episode_detection);
+        });
+    REQUIRE(lines.size() == 4);
+    CHECK(!lines[0]);
+    CHECK(!lines[1]);
+    REQUIRE(lines[2]);
+    CHECK(counts[2] >= 1);
+    REQUIRE(found[2]);
+    CHECK(found[2]->training_episode == 3);
+    CHECK_THAT(*lines[2], Contains(fmt::format(
+                              "damage change detected in training episode 3 at step {}: learning "
+                              "re-opened; {} training steps after the change (training episode 1 "
+                              "after it)",
+                              found[2]->step, found[2]->step + 1)));
+    CHECK(lines[3].has_value() == found[3].has_value());
+    // A later detection, if any, is not the first after the change: no delay.
+    CHECK((!lines[3] || lines[3]->find("after the change") == std::string::npos));
     CHECK(r.detections_before_change == 0);
     REQUIRE(r.detect_episodes.has_value());
     CHECK(*r.detect_episodes == 1);
