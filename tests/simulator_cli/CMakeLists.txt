@@ -17,3 +17,15 @@ target_include_directories(simulator_cli.learners PRIVATE
 qrecover_set_warnings(simulator_cli.learners)
 add_test(NAME simulator_cli.learners COMMAND simulator_cli.learners)
 set_tests_properties(simulator_cli.learners PROPERTIES LABELS "unit;simulator_cli")
+
+# qrecover-sim's learner flags against the table of learner fields.
+find_package(CLI11 REQUIRED)
+add_executable(simulator_cli.learner_flags test_learner_flags.cpp
+  "${PROJECT_SOURCE_DIR}/examples/simulator/cli/options.cpp")
+target_link_libraries(simulator_cli.learner_flags PRIVATE
+  qrecover_catch_main qrecover_sim_model qrecover_sim_learners CLI11::CLI11 fmt::fmt)
+target_include_directories(simulator_cli.learner_flags PRIVATE
+  "${PROJECT_SOURCE_DIR}/examples/simulator/cli")
+qrecover_set_warnings(simulator_cli.learner_flags)
+add_test(NAME simulator_cli.learner_flags COMMAND simulator_cli.learner_flags)
+set_tests_properties(simulator_cli.learner_flags PROPERTIES LABELS "unit;simulator_cli")

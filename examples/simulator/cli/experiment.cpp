@@ -3,6 +3,7 @@
 
 #include "qrecover_sim/sim_robot.hpp"
 
+#include "qrecover/config/learner_fields.hpp"
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/training/session.hpp"
 
@@ -22,6 +23,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 namespace qrecover::sim {
 namespace {
@@ -506,59 +508,26 @@ nlohmann::json scenario_json(const Scenario& s) {
 }
 
 nlohmann::json config_json(const LearnerConfig& c) {
-  json j;
-  j["bin_edges_deg"] = c.bin_edges_deg;
-  j["actions_deg_s"] = c.actions_deg_s;
-  j["speed_m_s"] = c.speed_m_s;
-  j["lookahead_m"] = c.lookahead_m;
-  j["state"] = to_string(c.state);
-  j["latency_s"] = c.latency_s;
-  j["predict_state"] = c.predict_state;
-  j["delay_reward"] = c.delay_reward;
-  j["greedy_after_passes"] = c.greedy_after_passes;
-  j["restore_best"] = c.restore_best;
-  j["exploit_tried_only"] = c.exploit_tried_only;
-  if (c.trim_gain > 0.0) {
-    j["trim"] = {{"gain", c.trim_gain},
-                 {"window_deg", c.trim_window_deg},
-                 {"limit_deg_s", c.trim_limit_deg_s}};
-  }
-  j["change_signal"] = to_string(c.adaptation.signal);
-  if (c.adaptation.enabled()) {
-    j["change_window_steps"] = c.adaptation.window_steps;
-    j["change_threshold"] = c.adaptation.threshold;
-    j["reopen_keep_visits"] = c.adaptation.keep_visits;
-    j["reopen_keep_values"] = c.adaptation.keep_values;
-  }
-  j["explorer"] = to_string(c.explorer);
-  if (c.explorer == ExplorerKind::epsilon_greedy) {
-    j["epsilon"] = {{"start", c.epsilon.start}, {"decay", c.epsilon.decay}, {"min", c.epsilon.min}};
-  }
-  if (c.explorer == ExplorerKind::count_bonus || c.explorer == ExplorerKind::directed) {
-    j["count_bonus"] = c.count_bonus.bonus;
-  }
-  j["initial_value"] = c.initial_value;
-  j["rate"] = to_string(c.rate);
-  switch (c.rate) {
-    case RateKind::constant:
-      j["alpha"] = c.constant_rate.value;
-      break;
-    case RateKind::episode_decay:
-      j["alpha"] = {{"start", c.decay_rate.start},
-                    {"end", c.decay_rate.end},
-                    {"step", c.decay_rate.decrement},
-                    {"every_episodes", c.decay_rate.every_episodes}};
-      break;
-    case RateKind::visit_count:
-      j["alpha"] = {{"omega", c.visit_rate.omega}, {"alpha_min", c.visit_rate.alpha_min}};
-      break;
-  }
-  j["gamma"] = c.gamma;
-  j["recovery"] = c.recovery_enabled ? json(c.recovery_steps) : json(false);
-  j["reward"] = to_string(c.reward);
-  if (c.reward == RewardKind::combined_angle) {
-    j["reward_scale_deg"] = c.reward_scale_deg;
-  }
+  // Every field with a JSON path while active, as table files write them (learner_meta): the
+  // paths keep the block's layout ("epsilon": {"start": ...}, "alpha" a number or an object),
+  // an inactive recovery guard is "recovery": false.
+  json j = json::object();
+  for_each_learner_field([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    if (f.name.json == nullptr) {
+      return;  // recovery_enabled: "recovery" is false when it is off
+    }
+    const json::json_pointer at(std::string("/") + f.name.json);
+    if (f.active(c)) {
+      if constexpr (std::is_enum_v<T>) {
+        j[at] = to_string(f.of(c));
+      } else {
+        j[at] = f.of(c);
+      }
+    } else if (f.off_when_inactive) {
+      j[at] = false;
+    }
+  });
   return j;
 }
 

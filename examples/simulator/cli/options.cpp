@@ -6,13 +6,18 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace qrecover::sim::cli {
@@ -26,15 +31,6 @@ std::string bound_text(double lo, double hi, bool lo_open, bool hi_open) {
   return fmt::format("{}{}, {}{}", lo_open ? "(" : "[", show(lo), show(hi), hi_open ? ")" : "]");
 }
 
-void require_increasing(const std::vector<double>& values, const char* flag) {
-  for (std::size_t i = 1; i < values.size(); ++i) {
-    if (!(values[i] > values[i - 1])) {
-      throw CLI::ValidationError(
-          flag, fmt::format("values must be strictly increasing, but item {} ({}) follows {}",
-                            i + 1, values[i], values[i - 1]));
-    }
-  }
-}
 }  // namespace
 
 void require_output_file(const std::string& file, const char* flag, bool streams,
@@ -133,18 +129,6 @@ std::vector<double> number_list(const std::string& text, const char* flag, doubl
       return values;
     }
     start = comma + 1;
-  }
-}
-
-void require_unique(const std::vector<double>& values, const char* flag) {
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (values[i] == values[j]) {
-        throw CLI::ValidationError(
-            flag, fmt::format("item {} ({}) repeats item {}: every value must differ", i + 1,
-                              values[i], j + 1));
-      }
-    }
   }
 }
 
@@ -334,279 +318,139 @@ void ScenarioFlags::check() {
   }
 }
 
+namespace {
+
+template <class F>
+using value_of = typename std::decay_t<F>::value_type;
+
+/// A field's help on the command line: the table's text with unit, list rule and the schedule a
+/// flag selects.
+template <class F>
+std::string flag_help(const F& f) {
+  std::string help = f.help;
+  if constexpr (std::is_same_v<value_of<F>, std::vector<double>>) {
+    help += fmt::format(", comma list ({}{}, each in {})", f.unit,
+                        f.order == ListOrder::increasing ? ", increasing"
+                        : f.order == ListOrder::distinct ? ", all different"
+                                                         : "",
+                        f.bounds.text());
+  } else if (*f.unit != '\0') {
+    help += fmt::format(" ({})", f.unit);
+  }
+  if (const std::optional<RateKind> schedule = schedule_of(f.when)) {
+    help += fmt::format(" (selects --rate {})", to_string(*schedule));
+  }
+  return help;
+}
+
+}  // namespace
+
 void LearnerFlags::add_to(CLI::App& app) {
   const char* g = "Learner (overrides the named configuration)";
-  bins_opt_ = app.add_option("--bin-edges-deg", bin_edges_text_,
-                             "Combined-angle bin edges, comma list (deg, increasing, each in "
-                             "(-180, 180)); n edges make n + 1 states [default "
-                             "-20,-15,-10,-5,0,5,10,15,20]")
-                  ->group(g);
-  actions_opt_ = app.add_option("--actions-deg-s", actions_text_,
-                                "Turn rates to choose from, comma list (deg/s, all different, each "
-                                "in [-1000, 1000]) [default -50,-25,-15,-5,0,5,15,25,50]")
-                     ->group(g);
-  lookahead_opt_ = app.add_option("--lookahead", lookahead_,
-                                  "Look-ahead distance of the combined angle (m) [default 0.5]")
-                       ->check(number_in(0, 100, true))
-                       ->group(g);
-  state_opt_ = app.add_option("--state", state_,
-                              "angle: the combined-angle bin (the seed's); angle-previous-action: "
-                              "the bin crossed with the action commanded before")
-                   ->check(CLI::IsMember(kind_names<StateKind>()))
-                   ->group(g);
-  known_latency_opt_ =
-      app.add_option("--known-latency-s", known_latency_,
-                     "The latency the learner is told (s), as a step test on the robot would "
-                     "measure it [default: the simulated latency]")
-          ->check(number_in(0, 10))
-          ->group(g);
-  predict_state_opt_ =
-      app.add_option("--predict-state", predict_state_,
-                     "true: bin the angle of the pose predicted through the commands in flight "
-                     "(nominal kinematics)")
-          ->group(g);
-  delay_reward_opt_ = app.add_option("--delay-reward", delay_reward_,
-                                     "true: reward a decision with the measurement taken once its "
-                                     "command has acted")
-                          ->group(g);
-  greedy_after_opt_ =
-      app.add_option("--greedy-after-passes", greedy_after_,
-                     "After this many passing evaluations in a row, train greedily until one "
-                     "fails (0: always explore)")
-          ->check(count_in(0, 1000000))
-          ->group(g);
-  restore_best_opt_ = app.add_option("--restore-best", restore_best_,
-                                     "true: when an evaluation fails, go back once to the table "
-                                     "of the best passing evaluation")
-                          ->group(g);
-  tried_only_opt_ = app.add_option("--exploit-tried-only", tried_only_,
-                                   "true: greedy choices pick among the actions already tried "
-                                   "in the state")
-                        ->group(g);
-  count_bonus_opt_ =
-      app.add_option("--count-bonus", count_bonus_,
-                     "Count-bonus and directed explorers: the bonus (count-bonus: Q + "
-                     "bonus / sqrt(1 + updates))")
-          ->check(number_in(0, 1000))
-          ->group(g);
-  initial_value_opt_ = app.add_option("--initial-value", initial_value_,
-                                      "Every Q value before learning (0: optimistic, the "
-                                      "rewards are <= 0)")
-                           ->check(number_in(-1000, 1000))
-                           ->group(g);
-  trim_gain_opt_ = app.add_option("--trim-gain", trim_gain_,
-                                  "Learned trim added to every turn rate: it moves by this many "
-                                  "deg/s per second per metre of cross-track near the line (0: "
-                                  "no trim)")
-                       ->check(number_in(0, 100000))
-                       ->group(g);
-  trim_window_opt_ =
-      app.add_option("--trim-window-deg", trim_window_,
-                     "The trim moves only while |combined angle| is below this (deg)")
-          ->check(number_in(0, 180, true))
-          ->group(g);
-  trim_limit_opt_ =
-      app.add_option("--trim-limit-deg-s", trim_limit_, "The trim stays within +- this (deg/s)")
-          ->check(number_in(0, 1000))
-          ->group(g);
-  change_signal_opt_ =
-      app.add_option("--detect-change", change_signal_,
-                     "Re-adaptation: what the damage-change detector watches (td-error: |TD "
-                     "error| of learnt steps; tracking: |cross-track|; off)")
-          ->check(CLI::IsMember(kind_names<ChangeSignal>()))
-          ->group(g);
-  change_window_opt_ = app.add_option("--change-window-steps", change_window_,
-                                      "Re-adaptation: learnt steps in the detector's window")
-                           ->check(count_in(1, max_change_window_steps))
-                           ->group(g);
-  change_threshold_opt_ =
-      app.add_option("--change-threshold", change_threshold_,
-                     "Re-adaptation: a change when the window mean exceeds this times the "
-                     "lowest window mean since learning (re-)started")
-          ->check(number_in(1, 1e6, true))
-          ->group(g);
-  keep_visits_opt_ = app.add_option("--reopen-keep-visits", keep_visits_,
-                                    "Re-adaptation: on a detected change every visit count is "
-                                    "scaled by this (0: forgotten, 1: kept, exploring resumes)")
-                         ->check(number_in(0, 1))
-                         ->group(g);
-  keep_values_opt_ = app.add_option("--reopen-keep-values", keep_values_,
-                                    "Re-adaptation: on a detected change every value moves toward "
-                                    "the initial value, keeping this fraction of the difference")
-                         ->check(number_in(0, 1))
-                         ->group(g);
-  explorer_opt_ = app.add_option("--explorer", explorer_, "Exploration while training")
-                      ->check(CLI::IsMember(kind_names<ExplorerKind>()))
-                      ->group(g);
-  rate_opt_ = app.add_option("--rate", rate_,
-                             "Learning-rate schedule (the alpha flags below pick one by "
-                             "themselves)")
-                  ->check(CLI::IsMember(kind_names<RateKind>()))
-                  ->group(g);
-  alpha_opt_ = app.add_option("--alpha", alpha_, "Constant learning rate (selects --rate constant)")
-                   ->check(number_in(0, 1, true))
-                   ->group(g);
-  alpha_start_opt_ = app.add_option("--alpha-start", alpha_start_,
-                                    "Episode decay: first alpha (selects --rate episode-decay)")
-                         ->check(number_in(0, 1, true))
-                         ->group(g);
-  alpha_end_opt_ = app.add_option("--alpha-end", alpha_end_, "Episode decay: lowest alpha")
-                       ->check(number_in(0, 1, true))
-                       ->group(g);
-  alpha_step_opt_ = app.add_option("--alpha-step", alpha_step_,
-                                   "Episode decay: alpha drops by this much per step")
-                        ->check(number_in(0, 1))
-                        ->group(g);
-  alpha_every_opt_ = app.add_option("--alpha-every", alpha_every_,
-                                    "Episode decay: one step every this many training episodes")
-                         ->check(count_in(1, 1000000))
-                         ->group(g);
-  omega_opt_ = app.add_option("--omega", omega_,
-                              "Visit-count rate: alpha = 1 / (1 + n)^omega (selects --rate "
-                              "visit-count)")
-                   ->check(number_in(0, 1, true))
-                   ->group(g);
-  alpha_min_opt_ = app.add_option("--alpha-min", alpha_min_, "Visit-count rate: lowest alpha")
-                       ->check(number_in(0, 1))
-                       ->group(g);
-  gamma_opt_ =
-      app.add_option("--gamma", gamma_, "Discount factor")->check(number_in(0, 1))->group(g);
-  recovery_opt_ = app.add_option("--recovery-steps", recovery_steps_,
-                                 "Recovery guard: steer back after this many consecutive steps "
-                                 "in an extreme bin [default 3]")
-                      ->check(count_in(0, 1000000))
-                      ->group(g);
+  for_each_learner_field([&](const auto& f) {
+    using T = value_of<decltype(f)>;
+    if (f.name.flag == nullptr) {
+      return;  // speed: the scenario's --speed; recovery_enabled: --no-recovery below
+    }
+    Given& slot = given_[f.name.flag];
+    std::string help = flag_help(f);
+    if (std::string_view(f.name.key) == "latency_s") {
+      help += " [default: the simulated latency]";  // not the named configuration's: apply()
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      slot.option =
+          app.add_option(f.name.flag, f.of(values_), help)
+              ->check(number_in(f.bounds.lo, f.bounds.hi, f.bounds.lo_open, f.bounds.hi_open));
+    } else if constexpr (std::is_same_v<T, std::size_t>) {
+      slot.option = app.add_option(f.name.flag, f.of(values_), help)
+                        ->check(count_in(static_cast<std::uint64_t>(f.bounds.lo),
+                                         static_cast<std::uint64_t>(f.bounds.hi)));
+    } else if constexpr (std::is_same_v<T, bool>) {
+      slot.option = app.add_option(f.name.flag, f.of(values_), help);
+    } else if constexpr (std::is_enum_v<T>) {
+      slot.option =
+          app.add_option(f.name.flag, slot.text, help)->check(CLI::IsMember(kind_names<T>()));
+    } else {
+      slot.option = app.add_option(f.name.flag, slot.text, help);
+    }
+    slot.option->group(g);
+  });
   // The help text is set apart: as C++20, add_flag(name, "literal") is ambiguous in CLI11 2.1
   // (a char array is constructible from an integer there, so the flag-with-default overload fits).
   no_recovery_opt_ =
       app.add_flag("--no-recovery")->description("Turn the recovery guard off")->group(g);
-  eps_start_opt_ = app.add_option("--epsilon-start", eps_start_,
-                                  "Epsilon-greedy: epsilon = max(min, start * decay^episode)")
-                       ->check(number_in(0, 1))
-                       ->group(g);
-  eps_decay_opt_ = app.add_option("--epsilon-decay", eps_decay_, "Epsilon-greedy: decay")
-                       ->check(number_in(0, 1, true))
-                       ->group(g);
-  eps_min_opt_ = app.add_option("--epsilon-min", eps_min_, "Epsilon-greedy: floor")
-                     ->check(number_in(0, 1))
-                     ->group(g);
-  reward_opt_ = app.add_option("--reward", reward_,
-                               "centred-bin: -|centre - new bin| (the seed's); combined-angle: "
-                               "-|angle| / --reward-scale-deg")
-                    ->check(CLI::IsMember(kind_names<RewardKind>()))
-                    ->group(g);
-  reward_scale_opt_ =
-      app.add_option("--reward-scale-deg", reward_scale_, "Combined-angle reward scale (deg)")
-          ->check(number_in(0, 180, true))
-          ->group(g);
 }
 
 void LearnerFlags::check() {
-  if (bins_opt_->count() > 0) {
-    bin_edges_deg_ = number_list(bin_edges_text_, "--bin-edges-deg", -180, 180, true, true);
-    require_increasing(bin_edges_deg_, "--bin-edges-deg");
+  std::vector<RateKind> schedules;  // of the given flags, for the rule below
+  std::string schedule_flags;
+  for_each_learner_field([&](const auto& f) {
+    using T = value_of<decltype(f)>;
+    if (f.name.flag == nullptr) {
+      return;
+    }
+    if (const std::optional<RateKind> schedule = schedule_of(f.when)) {
+      schedule_flags += fmt::format("{}{}", schedule_flags.empty() ? "" : ", ", f.name.flag);
+      if (given(f.name.flag) &&
+          std::find(schedules.begin(), schedules.end(), *schedule) == schedules.end()) {
+        schedules.push_back(*schedule);
+      }
+    }
+    if (!given(f.name.flag)) {
+      return;
+    }
+    const std::string& text = given_.at(f.name.flag).text;
+    if constexpr (std::is_enum_v<T>) {
+      f.of(values_) = *parse_kind<T>(text);  // CLI11 checked the name
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      std::vector<double> values = number_list(text, f.name.flag, f.bounds.lo, f.bounds.hi,
+                                               f.bounds.lo_open, f.bounds.hi_open);
+      if (const std::optional<ListProblem> p = find_list_problem(values, f.bounds, f.order)) {
+        throw CLI::ValidationError(
+            f.name.flag, fmt::format("item {} ({}) {}", p->index + 1, values[p->index], p->rule));
+      }
+      f.of(values_) = std::move(values);
+    }
+  });
+  if (!given("--rate") && schedules.size() > 1) {
+    throw CLI::ValidationError("--alpha", fmt::format("flags of different learning-rate schedules "
+                                                      "given together ({}); choose one with --rate",
+                                                      schedule_flags));
   }
-  if (actions_opt_->count() > 0) {
-    actions_deg_s_ = number_list(actions_text_, "--actions-deg-s", -1000, 1000, false, false);
-    require_unique(actions_deg_s_, "--actions-deg-s");
-  }
-  const bool constant = alpha_opt_->count() > 0;
-  const bool decay = alpha_start_opt_->count() + alpha_end_opt_->count() +
-                         alpha_step_opt_->count() + alpha_every_opt_->count() >
-                     0;
-  const bool visits = omega_opt_->count() + alpha_min_opt_->count() > 0;
-  if (rate_opt_->count() == 0 && int{constant} + int{decay} + int{visits} > 1) {
-    throw CLI::ValidationError("--alpha",
-                               "flags of different learning-rate schedules given together "
-                               "(--alpha / --alpha-start,-end,-step,-every / --omega, "
-                               "--alpha-min); choose one with --rate");
-  }
-  if (no_recovery_opt_->count() > 0 && recovery_opt_->count() > 0) {
+  if (no_recovery_opt_->count() > 0 && given("--recovery-steps")) {
     throw CLI::ValidationError("--no-recovery", "contradicts --recovery-steps");
   }
 }
 
 LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) const {
-  c.speed_m_s = scenario.speed_m_s;
-  if (bins_opt_->count() > 0) {
-    c.bin_edges_deg = bin_edges_deg_;
-  }
-  if (actions_opt_->count() > 0) {
-    c.actions_deg_s = actions_deg_s_;
-  }
-  if (lookahead_opt_->count() > 0) {
-    c.lookahead_m = lookahead_;
-  }
-  if (state_opt_->count() > 0) {
-    c.state = *parse_kind<StateKind>(state_);  // CLI11 checked the name
-  }
-  if (explorer_opt_->count() > 0) {
-    c.explorer = *parse_kind<ExplorerKind>(explorer_);
-  }
-  if (alpha_opt_->count() > 0) {
-    c.constant_rate.value = alpha_;
-    c.rate = RateKind::constant;
-  }
-  const auto set_if = [](const CLI::Option* opt, auto& field, const auto& value) {
-    if (opt->count() > 0) {
-      field = value;
+  std::optional<RateKind> selected;  // by a schedule's flag (check() allows one)
+  for_each_learner_field([&](const auto& f) {
+    if (f.name.flag != nullptr && given(f.name.flag)) {
+      f.of(c) = f.of(values_);
+      if (schedule_of(f.when)) {
+        selected = schedule_of(f.when);
+      }
     }
-  };
-  set_if(alpha_start_opt_, c.decay_rate.start, alpha_start_);
-  set_if(alpha_end_opt_, c.decay_rate.end, alpha_end_);
-  set_if(alpha_step_opt_, c.decay_rate.decrement, alpha_step_);
-  set_if(alpha_every_opt_, c.decay_rate.every_episodes, alpha_every_);
-  if (alpha_start_opt_->count() + alpha_end_opt_->count() + alpha_step_opt_->count() +
-          alpha_every_opt_->count() >
-      0) {
-    c.rate = RateKind::episode_decay;
+  });
+  if (selected && !given("--rate")) {
+    c.rate = *selected;
   }
-  set_if(omega_opt_, c.visit_rate.omega, omega_);
-  set_if(alpha_min_opt_, c.visit_rate.alpha_min, alpha_min_);
-  if (omega_opt_->count() + alpha_min_opt_->count() > 0) {
-    c.rate = RateKind::visit_count;
+  c.speed_m_s = scenario.speed_m_s;
+  if (!given("--known-latency-s")) {
+    c.latency_s = scenario.latency();
   }
-  if (rate_opt_->count() > 0) {
-    c.rate = *parse_kind<RateKind>(rate_);
-  }
-  set_if(gamma_opt_, c.gamma, gamma_);
-  set_if(recovery_opt_, c.recovery_steps, recovery_steps_);
   if (no_recovery_opt_->count() > 0) {
     c.recovery_enabled = false;
   }
-  set_if(eps_start_opt_, c.epsilon.start, eps_start_);
-  set_if(eps_decay_opt_, c.epsilon.decay, eps_decay_);
-  set_if(eps_min_opt_, c.epsilon.min, eps_min_);
-  if (reward_opt_->count() > 0) {
-    c.reward = *parse_kind<RewardKind>(reward_);
-  }
-  set_if(reward_scale_opt_, c.reward_scale_deg, reward_scale_);
-  c.latency_s = known_latency_opt_->count() > 0 ? known_latency_ : scenario.latency();
-  set_if(predict_state_opt_, c.predict_state, predict_state_);
-  set_if(delay_reward_opt_, c.delay_reward, delay_reward_);
-  set_if(greedy_after_opt_, c.greedy_after_passes, greedy_after_);
-  set_if(restore_best_opt_, c.restore_best, restore_best_);
-  set_if(tried_only_opt_, c.exploit_tried_only, tried_only_);
-  set_if(count_bonus_opt_, c.count_bonus.bonus, count_bonus_);
-  set_if(initial_value_opt_, c.initial_value, initial_value_);
-  set_if(trim_gain_opt_, c.trim_gain, trim_gain_);
-  set_if(trim_window_opt_, c.trim_window_deg, trim_window_);
-  set_if(trim_limit_opt_, c.trim_limit_deg_s, trim_limit_);
-  if (change_signal_opt_->count() > 0) {
-    c.adaptation.signal = *parse_kind<ChangeSignal>(change_signal_);
-  }
-  set_if(change_window_opt_, c.adaptation.window_steps, change_window_);
-  set_if(change_threshold_opt_, c.adaptation.threshold, change_threshold_);
-  set_if(keep_visits_opt_, c.adaptation.keep_visits, keep_visits_);
-  set_if(keep_values_opt_, c.adaptation.keep_values, keep_values_);
   // Cross-field rules the named configuration and the flags must satisfy together.
-  if (c.decay_rate.end > c.decay_rate.start) {
-    throw CLI::ValidationError("--alpha-end", fmt::format("{} must be <= --alpha-start ({})",
-                                                          c.decay_rate.end, c.decay_rate.start));
-  }
-  if (c.epsilon.min > c.epsilon.start) {
-    throw CLI::ValidationError("--epsilon-min", fmt::format("{} must be <= --epsilon-start ({})",
-                                                            c.epsilon.min, c.epsilon.start));
+  for (const FieldOrder& rule : learner_field_orders) {
+    const double lower = learner_field_number(c, rule.lower);
+    const double upper = learner_field_number(c, rule.upper);
+    if (lower > upper) {
+      const char* upper_flag = learner_field_names(rule.upper).flag;
+      throw CLI::ValidationError(learner_field_names(rule.lower).flag,
+                                 fmt::format("{} must be <= {} ({})", lower, upper_flag, upper));
+    }
   }
   c.validate();
   return c;

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,49 +42,29 @@ private:
   CLI::Option* ratio_after_opt_ = nullptr;
 };
 
-/// Learner hyperparameter overrides, applied on top of each named configuration.
+/// Learner hyperparameter overrides, applied on top of each named configuration: one flag per
+/// field of the table in qrecover/config/learner_fields.hpp, plus --no-recovery.
 class LearnerFlags {
 public:
   void add_to(CLI::App& app);
   /// The named configuration with every given flag applied and speed set from the scenario.
   LearnerConfig apply(LearnerConfig base, const Scenario& scenario) const;
-  /// Reads the comma lists and makes the cross-flag checks; throws CLI::ValidationError naming
-  /// the flag.
+  /// Reads the comma lists and the kind names and makes the cross-flag checks; throws
+  /// CLI::ValidationError naming the flag.
   void check();
 
 private:
-  std::string bin_edges_text_, actions_text_;  ///< comma lists, read by check()
-  std::vector<double> bin_edges_deg_, actions_deg_s_;
-  double lookahead_ = 0.5, alpha_ = 0.1, alpha_start_ = 0.5, alpha_end_ = 0.1, alpha_step_ = 0.1;
-  std::size_t alpha_every_ = 1;
-  double omega_ = 1.0, alpha_min_ = 0.0, gamma_ = 0.0;
-  std::size_t recovery_steps_ = 3;
-  double eps_start_ = 0.3, eps_decay_ = 0.85, eps_min_ = 0.02;
-  std::string explorer_, rate_, reward_, state_;
-  double reward_scale_ = 5.0, known_latency_ = 0.0;
-  bool predict_state_ = false, delay_reward_ = false, restore_best_ = false, tried_only_ = false;
-  std::size_t greedy_after_ = 0;
-  double count_bonus_ = 1.0, initial_value_ = 0.0;
-  double trim_gain_ = 0.0, trim_window_ = 20.0, trim_limit_ = 30.0;
-  std::string change_signal_;
-  std::size_t change_window_ = 100;
-  double change_threshold_ = 3.0, keep_visits_ = 0.0, keep_values_ = 0.5;
+  /// One field's flag. Numbers, counts and true/false are read by CLI11 straight into the
+  /// field of values_; kind names and comma lists into `text`, read by check().
+  struct Given {
+    CLI::Option* option = nullptr;
+    std::string text;
+  };
+  bool given(const char* flag) const { return given_.at(flag).option->count() > 0; }
 
-  CLI::Option *bins_opt_ = nullptr, *actions_opt_ = nullptr, *lookahead_opt_ = nullptr;
-  CLI::Option *alpha_opt_ = nullptr, *alpha_start_opt_ = nullptr, *alpha_end_opt_ = nullptr;
-  CLI::Option *alpha_step_opt_ = nullptr, *alpha_every_opt_ = nullptr, *omega_opt_ = nullptr;
-  CLI::Option *alpha_min_opt_ = nullptr, *gamma_opt_ = nullptr, *recovery_opt_ = nullptr;
-  CLI::Option *no_recovery_opt_ = nullptr, *eps_start_opt_ = nullptr, *eps_decay_opt_ = nullptr;
-  CLI::Option *eps_min_opt_ = nullptr, *explorer_opt_ = nullptr, *rate_opt_ = nullptr;
-  CLI::Option *reward_opt_ = nullptr, *reward_scale_opt_ = nullptr, *state_opt_ = nullptr;
-  CLI::Option *known_latency_opt_ = nullptr, *predict_state_opt_ = nullptr;
-  CLI::Option *delay_reward_opt_ = nullptr, *greedy_after_opt_ = nullptr;
-  CLI::Option *restore_best_opt_ = nullptr, *tried_only_opt_ = nullptr;
-  CLI::Option *count_bonus_opt_ = nullptr, *initial_value_opt_ = nullptr;
-  CLI::Option *trim_gain_opt_ = nullptr, *trim_window_opt_ = nullptr, *trim_limit_opt_ = nullptr;
-  CLI::Option *change_signal_opt_ = nullptr, *change_window_opt_ = nullptr;
-  CLI::Option *change_threshold_opt_ = nullptr, *keep_visits_opt_ = nullptr;
-  CLI::Option* keep_values_opt_ = nullptr;
+  LearnerConfig values_;                ///< the given flags' values, field by field
+  std::map<std::string, Given> given_;  ///< by flag (a map: CLI11 keeps references to `text`)
+  CLI::Option* no_recovery_opt_ = nullptr;
 };
 
 /// PI baseline gains.

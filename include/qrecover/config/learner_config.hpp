@@ -1,9 +1,12 @@
 // A learner described at run time: everything that defines it, in the units people use
 // (degrees, deg/s, metres). The named ones are in qrecover/config/presets.hpp; with_trainer
-// (qrecover/config/with_trainer.hpp) turns a description into a compile-time Trainer type.
+// (qrecover/config/with_trainer.hpp) turns a description into a compile-time Trainer type; the
+// fields' names, ranges and help for every consumer are in qrecover/config/learner_fields.hpp.
 #pragma once
 
 #include "qrecover/action/command_trim.hpp"
+#include "qrecover/config/kinds.hpp"
+#include "qrecover/config/learner_fields.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/learning/learning_rate.hpp"
@@ -13,87 +16,10 @@
 
 #include <cmath>
 #include <cstddef>
-#include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace qrecover {
-
-enum class ExplorerKind { random, least_visited, epsilon_greedy, count_bonus, directed };
-enum class RateKind { constant, episode_decay, visit_count };
-enum class RewardKind { centred_bin, combined_angle };
-enum class StateKind { angle, angle_and_previous_action };
-
-/// A kind and the name the command line, the ROS parameters and table files use for it.
-template <class Kind>
-struct KindName {
-  Kind kind;
-  const char* name;
-};
-
-// One list per kind: printing, parsing and the lists of choices all read it.
-inline constexpr KindName<ExplorerKind> explorer_kind_names[] = {
-    {ExplorerKind::random, "random"},
-    {ExplorerKind::least_visited, "least-visited"},
-    {ExplorerKind::epsilon_greedy, "epsilon-greedy"},
-    {ExplorerKind::count_bonus, "count-bonus"},
-    {ExplorerKind::directed, "directed"}};
-inline constexpr KindName<RateKind> rate_kind_names[] = {{RateKind::constant, "constant"},
-                                                         {RateKind::episode_decay, "episode-decay"},
-                                                         {RateKind::visit_count, "visit-count"}};
-inline constexpr KindName<RewardKind> reward_kind_names[] = {
-    {RewardKind::centred_bin, "centred-bin"}, {RewardKind::combined_angle, "combined-angle"}};
-
-inline constexpr KindName<StateKind> state_kind_names[] = {
-    {StateKind::angle, "angle"}, {StateKind::angle_and_previous_action, "angle-previous-action"}};
-
-inline constexpr KindName<ChangeSignal> change_signal_names[] = {
-    {ChangeSignal::off, "off"},
-    {ChangeSignal::td_error, "td-error"},
-    {ChangeSignal::tracking, "tracking"}};
-
-inline constexpr const auto& names_of(ChangeSignal /*tag*/) noexcept { return change_signal_names; }
-inline constexpr const auto& names_of(ExplorerKind /*tag*/) noexcept { return explorer_kind_names; }
-inline constexpr const auto& names_of(RateKind /*tag*/) noexcept { return rate_kind_names; }
-inline constexpr const auto& names_of(RewardKind /*tag*/) noexcept { return reward_kind_names; }
-inline constexpr const auto& names_of(StateKind /*tag*/) noexcept { return state_kind_names; }
-
-template <class Kind>
-const char* kind_name(Kind kind) noexcept {
-  for (const KindName<Kind>& entry : names_of(Kind{})) {
-    if (entry.kind == kind) {
-      return entry.name;
-    }
-  }
-  return "?";
-}
-inline const char* to_string(ExplorerKind k) noexcept { return kind_name(k); }
-inline const char* to_string(RateKind k) noexcept { return kind_name(k); }
-inline const char* to_string(RewardKind k) noexcept { return kind_name(k); }
-inline const char* to_string(StateKind k) noexcept { return kind_name(k); }
-inline const char* to_string(ChangeSignal k) noexcept { return kind_name(k); }
-
-/// The kind called `name`; nullopt when no kind is.
-template <class Kind>
-std::optional<Kind> parse_kind(std::string_view name) noexcept {
-  for (const KindName<Kind>& entry : names_of(Kind{})) {
-    if (name == entry.name) {
-      return entry.kind;
-    }
-  }
-  return std::nullopt;
-}
-
-/// Every name of a kind, in declaration order.
-template <class Kind>
-std::vector<std::string> kind_names() {
-  std::vector<std::string> out;
-  for (const KindName<Kind>& entry : names_of(Kind{})) {
-    out.emplace_back(entry.name);
-  }
-  return out;
-}
 
 /// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s. The
 /// defaults are the seed report's state, actions and episode; the learning fields default to
@@ -165,46 +91,18 @@ struct LearnerConfig {
   RewardKind reward = RewardKind::centred_bin;
   double reward_scale_deg = 5.0;
 
-  /// Throws InvalidParameter naming the field (LearnerConfig.<field>) and its value.
+  /// Throws InvalidParameter naming the field (LearnerConfig.<field>) and its value: the ranges
+  /// of the table of fields (learner_fields.hpp), then each component's own rules (e.g. an
+  /// alpha end above its start, an epsilon floor above its start: learner_field_orders).
   void validate() const {
-    require_parameter(!bin_edges_deg.empty(), "LearnerConfig.bin_edges_deg.size()",
-                      bin_edges_deg.size(), "needs at least 1 edge (2 states)");
-    for (std::size_t i = 0; i < bin_edges_deg.size(); ++i) {
-      require_parameter(std::isfinite(bin_edges_deg[i]) && std::fabs(bin_edges_deg[i]) < 180.0,
-                        fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
-                        "must be finite and within (-180, 180)");
-      if (i > 0) {
-        require_parameter(bin_edges_deg[i] > bin_edges_deg[i - 1],
-                          fmt::format("LearnerConfig.bin_edges_deg[{}]", i), bin_edges_deg[i],
-                          "edges must be strictly increasing");
-      }
-    }
-    require_parameter(!actions_deg_s.empty(), "LearnerConfig.actions_deg_s.size()",
-                      actions_deg_s.size(), "needs at least 1 action");
-    for (std::size_t i = 0; i < actions_deg_s.size(); ++i) {
-      require_parameter(std::isfinite(actions_deg_s[i]),
-                        fmt::format("LearnerConfig.actions_deg_s[{}]", i), actions_deg_s[i],
-                        "must be finite");
-    }
-    require_parameter(std::isfinite(speed_m_s) && speed_m_s > 0.0, "LearnerConfig.speed_m_s",
-                      speed_m_s, "must be > 0");
-    require_parameter(std::isfinite(lookahead_m) && lookahead_m > 0.0, "LearnerConfig.lookahead_m",
-                      lookahead_m, "must be > 0");
-    require_parameter(std::isfinite(latency_s) && latency_s >= 0.0, "LearnerConfig.latency_s",
-                      latency_s, "must be >= 0");
+    for_each_learner_field([this](const auto& f) { detail::require_field(f, f.of(*this)); });
     epsilon.validate();
     count_bonus.validate();
     adaptation.validate();
-    require_parameter(std::isfinite(initial_value), "LearnerConfig.initial_value", initial_value,
-                      "must be finite");
     constant_rate.validate();
     decay_rate.validate();
     visit_rate.validate();
-    require_parameter(std::isfinite(gamma) && gamma >= 0.0 && gamma <= 1.0, "LearnerConfig.gamma",
-                      gamma, "must be in [0, 1]");
     trim_params().validate();
-    require_parameter(std::isfinite(reward_scale_deg) && reward_scale_deg > 0.0,
-                      "LearnerConfig.reward_scale_deg", reward_scale_deg, "must be > 0");
   }
 
   /// The trim in the trainer's units (rad).

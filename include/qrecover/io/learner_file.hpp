@@ -24,10 +24,32 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 namespace qrecover::io {
+
+namespace detail {
+/// A field's value as a record: numbers in the shortest form that reads back, kinds by name,
+/// flags on or off.
+template <class T>
+std::string record_text(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "on" : "off";
+  } else if constexpr (std::is_enum_v<T>) {
+    return to_string(v);
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    return fmt::format("{}", v);
+  } else {  // a list (none is a record today)
+    std::string out;
+    for (const double x : v) {
+      out += fmt::format("{}{}", out.empty() ? "" : ",", x);
+    }
+    return out;
+  }
+}
+}  // namespace detail
 
 /// The file header of a table learnt under `c`: its meaning (name, edges, actions) and every
 /// hyperparameter, in the units of LearnerConfig.
@@ -42,61 +64,17 @@ inline TableMeta learner_meta(const LearnerConfig& c, std::size_t training_episo
   for (const double w : c.actions_deg_s) {
     m.actions.push_back(VelocityCommand{c.speed_m_s, deg_to_rad(w)});
   }
-  auto& h = m.hyperparameters;
-  h.emplace_back("explorer", to_string(c.explorer));
-  if (c.explorer == ExplorerKind::epsilon_greedy) {
-    h.emplace_back("epsilon_start", fmt::format("{}", c.epsilon.start));
-    h.emplace_back("epsilon_decay", fmt::format("{}", c.epsilon.decay));
-    h.emplace_back("epsilon_min", fmt::format("{}", c.epsilon.min));
-  }
-  if (c.explorer == ExplorerKind::count_bonus || c.explorer == ExplorerKind::directed) {
-    h.emplace_back("count_bonus", fmt::format("{}", c.count_bonus.bonus));
-  }
-  h.emplace_back("initial_value", fmt::format("{}", c.initial_value));
-  h.emplace_back("rate", to_string(c.rate));
-  switch (c.rate) {
-    case RateKind::constant:
-      h.emplace_back("alpha", fmt::format("{}", c.constant_rate.value));
-      break;
-    case RateKind::episode_decay:
-      h.emplace_back("alpha_start", fmt::format("{}", c.decay_rate.start));
-      h.emplace_back("alpha_end", fmt::format("{}", c.decay_rate.end));
-      h.emplace_back("alpha_step", fmt::format("{}", c.decay_rate.decrement));
-      h.emplace_back("alpha_every_episodes", fmt::format("{}", c.decay_rate.every_episodes));
-      break;
-    case RateKind::visit_count:
-      h.emplace_back("omega", fmt::format("{}", c.visit_rate.omega));
-      h.emplace_back("alpha_min", fmt::format("{}", c.visit_rate.alpha_min));
-      break;
-  }
-  h.emplace_back("gamma", fmt::format("{}", c.gamma));
-  h.emplace_back("lookahead_m", fmt::format("{}", c.lookahead_m));
-  h.emplace_back("reward", to_string(c.reward));
-  if (c.reward == RewardKind::combined_angle) {
-    h.emplace_back("reward_scale_deg", fmt::format("{}", c.reward_scale_deg));
-  }
-  h.emplace_back("recovery_steps",
-                 c.recovery_enabled ? fmt::format("{}", c.recovery_steps) : std::string("off"));
-  h.emplace_back("state", to_string(c.state));
-  h.emplace_back("latency_s", fmt::format("{}", c.latency_s));
-  const auto on_off = [](bool b) { return std::string(b ? "on" : "off"); };
-  h.emplace_back("predict_state", on_off(c.predict_state));
-  h.emplace_back("delay_reward", on_off(c.delay_reward));
-  h.emplace_back("exploit_tried_only", on_off(c.exploit_tried_only));
-  h.emplace_back("greedy_after_passes", fmt::format("{}", c.greedy_after_passes));
-  h.emplace_back("restore_best", on_off(c.restore_best));
-  if (c.trim_gain > 0.0) {
-    h.emplace_back("trim_gain", fmt::format("{}", c.trim_gain));
-    h.emplace_back("trim_window_deg", fmt::format("{}", c.trim_window_deg));
-    h.emplace_back("trim_limit_deg_s", fmt::format("{}", c.trim_limit_deg_s));
-  }
-  h.emplace_back("change_signal", to_string(c.adaptation.signal));
-  if (c.adaptation.enabled()) {
-    h.emplace_back("change_window_steps", fmt::format("{}", c.adaptation.window_steps));
-    h.emplace_back("change_threshold", fmt::format("{}", c.adaptation.threshold));
-    h.emplace_back("reopen_keep_visits", fmt::format("{}", c.adaptation.keep_visits));
-    h.emplace_back("reopen_keep_values", fmt::format("{}", c.adaptation.keep_values));
-  }
+  // Every other field is a record while active (for_each_learner_field's order is the records').
+  for_each_learner_field([&](const auto& f) {
+    if (f.name.record == nullptr) {
+      return;  // the edges, actions and speed above; recovery_enabled as recovery_steps "off"
+    }
+    if (f.active(c)) {
+      m.hyperparameters.emplace_back(f.name.record, detail::record_text(f.of(c)));
+    } else if (f.off_when_inactive) {
+      m.hyperparameters.emplace_back(f.name.record, "off");
+    }
+  });
   m.training_episodes = training_episodes;
   return m;
 }

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 
 using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
@@ -203,4 +205,143 @@ TEST_CASE("a config that does not describe the trainer is refused on save and on
                Contains("does not describe this trainer"));
     return 0;
   });
+}
+
+TEST_CASE("the header records of the named learners and of each branch stay as they are") {
+  // Pinned: files written before must keep loading with the same notes, and scripts read
+  // these keys. A change here is a format change (docs/reliability.md).
+  using Records = std::vector<std::pair<std::string, std::string>>;
+  const auto records = [](const LearnerConfig& c) {
+    return qrecover::io::learner_meta(c, 0).hyperparameters;
+  };
+  CHECK(records(qrecover::presets::basic()) == Records{
+                                                   {"explorer", "random"},
+                                                   {"initial_value", "0"},
+                                                   {"rate", "episode-decay"},
+                                                   {"alpha_start", "0.5"},
+                                                   {"alpha_end", "0.1"},
+                                                   {"alpha_step", "0.1"},
+                                                   {"alpha_every_episodes", "2"},
+                                                   {"gamma", "0"},
+                                                   {"lookahead_m", "0.5"},
+                                                   {"reward", "centred-bin"},
+                                                   {"recovery_steps", "3"},
+                                                   {"state", "angle"},
+                                                   {"latency_s", "0"},
+                                                   {"predict_state", "off"},
+                                                   {"delay_reward", "off"},
+                                                   {"exploit_tried_only", "off"},
+                                                   {"greedy_after_passes", "0"},
+                                                   {"restore_best", "off"},
+                                                   {"change_signal", "off"},
+                                               });
+  CHECK(records(qrecover::presets::optimized()) == Records{
+                                                       {"explorer", "least-visited"},
+                                                       {"initial_value", "0"},
+                                                       {"rate", "visit-count"},
+                                                       {"omega", "1"},
+                                                       {"alpha_min", "0"},
+                                                       {"gamma", "0.5"},
+                                                       {"lookahead_m", "0.5"},
+                                                       {"reward", "centred-bin"},
+                                                       {"recovery_steps", "3"},
+                                                       {"state", "angle"},
+                                                       {"latency_s", "0"},
+                                                       {"predict_state", "off"},
+                                                       {"delay_reward", "off"},
+                                                       {"exploit_tried_only", "off"},
+                                                       {"greedy_after_passes", "0"},
+                                                       {"restore_best", "off"},
+                                                       {"change_signal", "off"},
+                                                   });
+  CHECK(records(qrecover::presets::best()) == Records{
+                                                  {"explorer", "count-bonus"},
+                                                  {"count_bonus", "1"},
+                                                  {"initial_value", "0"},
+                                                  {"rate", "visit-count"},
+                                                  {"omega", "1"},
+                                                  {"alpha_min", "0"},
+                                                  {"gamma", "0.5"},
+                                                  {"lookahead_m", "0.5"},
+                                                  {"reward", "combined-angle"},
+                                                  {"reward_scale_deg", "5"},
+                                                  {"recovery_steps", "3"},
+                                                  {"state", "angle"},
+                                                  {"latency_s", "0"},
+                                                  {"predict_state", "on"},
+                                                  {"delay_reward", "on"},
+                                                  {"exploit_tried_only", "on"},
+                                                  {"greedy_after_passes", "0"},
+                                                  {"restore_best", "off"},
+                                                  {"trim_gain", "10"},
+                                                  {"trim_window_deg", "20"},
+                                                  {"trim_limit_deg_s", "30"},
+                                                  {"change_signal", "td-error"},
+                                                  {"change_window_steps", "100"},
+                                                  {"change_threshold", "3"},
+                                                  {"reopen_keep_visits", "0.1"},
+                                                  {"reopen_keep_values", "0.5"},
+                                              });
+  // The branches the presets do not take: epsilon-greedy, a constant rate, the combined-angle
+  // reward, no recovery guard; directed with a trim and change detection.
+  LearnerConfig e = qrecover::presets::basic();
+  e.explorer = qrecover::ExplorerKind::epsilon_greedy;
+  e.rate = qrecover::RateKind::constant;
+  e.reward = qrecover::RewardKind::combined_angle;
+  e.recovery_enabled = false;
+  CHECK(records(e) == Records{
+                          {"explorer", "epsilon-greedy"},
+                          {"epsilon_start", "0.3"},
+                          {"epsilon_decay", "0.85"},
+                          {"epsilon_min", "0.02"},
+                          {"initial_value", "0"},
+                          {"rate", "constant"},
+                          {"alpha", "0.1"},
+                          {"gamma", "0"},
+                          {"lookahead_m", "0.5"},
+                          {"reward", "combined-angle"},
+                          {"reward_scale_deg", "5"},
+                          {"recovery_steps", "off"},
+                          {"state", "angle"},
+                          {"latency_s", "0"},
+                          {"predict_state", "off"},
+                          {"delay_reward", "off"},
+                          {"exploit_tried_only", "off"},
+                          {"greedy_after_passes", "0"},
+                          {"restore_best", "off"},
+                          {"change_signal", "off"},
+                      });
+  LearnerConfig d = qrecover::presets::basic();
+  d.explorer = qrecover::ExplorerKind::directed;
+  d.trim_gain = 5;
+  d.adaptation.signal = qrecover::ChangeSignal::td_error;
+  CHECK(records(d) == Records{
+                          {"explorer", "directed"},
+                          {"count_bonus", "1"},
+                          {"initial_value", "0"},
+                          {"rate", "episode-decay"},
+                          {"alpha_start", "0.5"},
+                          {"alpha_end", "0.1"},
+                          {"alpha_step", "0.1"},
+                          {"alpha_every_episodes", "2"},
+                          {"gamma", "0"},
+                          {"lookahead_m", "0.5"},
+                          {"reward", "centred-bin"},
+                          {"recovery_steps", "3"},
+                          {"state", "angle"},
+                          {"latency_s", "0"},
+                          {"predict_state", "off"},
+                          {"delay_reward", "off"},
+                          {"exploit_tried_only", "off"},
+                          {"greedy_after_passes", "0"},
+                          {"restore_best", "off"},
+                          {"trim_gain", "5"},
+                          {"trim_window_deg", "20"},
+                          {"trim_limit_deg_s", "30"},
+                          {"change_signal", "td-error"},
+                          {"change_window_steps", "100"},
+                          {"change_threshold", "3"},
+                          {"reopen_keep_visits", "0"},
+                          {"reopen_keep_values", "0.5"},
+                      });
 }
