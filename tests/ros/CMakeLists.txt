@@ -98,9 +98,14 @@ set_tests_properties(ros.latency_probe_timing PROPERTIES LABELS "ros;unit")
 # argument of both launch files (roslaunch --dump-params: nothing runs, no master).
 find_program(QRECOVER_ROSLAUNCH roslaunch)
 if(QRECOVER_ROSLAUNCH)
+  # The learner's parameters read through the table of learner fields, for the test below.
+  add_executable(qrecover_learner_params learner_params.cpp)
+  target_link_libraries(qrecover_learner_params PRIVATE qrecover::qrecover)
+  qrecover_set_warnings(qrecover_learner_params)
   add_test(NAME ros.launch_arguments
            COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/launch_args_test.py"
-                   "${PROJECT_SOURCE_DIR}/examples/magni_ros")
+                   "${PROJECT_SOURCE_DIR}/examples/magni_ros"
+                   $<TARGET_FILE:qrecover_learner_params>)
   set_tests_properties(ros.launch_arguments PROPERTIES LABELS "ros" TIMEOUT 120)
   add_test(NAME ros.sim_learn_launch
            COMMAND "${QRECOVER_NETNS}" "${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh"

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Every parameter the nodes read is an argument of the launch files that start them, and each
 argument reaches its node's parameter. roslaunch --dump-params resolves the launch files
-without starting anything. Usage: launch_args_test.py <package dir>"""
+without starting anything. Usage: launch_args_test.py <package dir> <learner params program>
+(the program prints the parameters the learner reads through the table of learner fields,
+qrecover/config/learner_fields.hpp: they are not literal in its sources)."""
 import os
 import re
 import subprocess
@@ -10,6 +12,8 @@ import sys
 import yaml
 
 pkg = os.path.abspath(sys.argv[1])
+learner_fields = subprocess.run([sys.argv[2]], capture_output=True, text=True, check=True,
+                                timeout=60).stdout.split()
 
 
 def node_params(*sources):
@@ -21,10 +25,11 @@ def node_params(*sources):
     return names
 
 
-learner = node_params("learner_node.cpp", "magni_robot_io.cpp")
+learner = node_params("learner_node.cpp", "magni_robot_io.cpp") | set(learner_fields)
 fake = node_params("fake_magni_node.cpp")
 probe = node_params("latency_probe_node.cpp")
-assert len(learner) > 50 and len(fake) > 15 and len(probe) > 8, (learner, fake, probe)
+assert len(learner_fields) > 30 and len(learner) > 50 and len(fake) > 15 and len(probe) > 8, (
+    learner, fake, probe)
 launches = {
     "latency_probe.launch": {"qrecover_latency_probe": probe},
     "magni_learn.launch": {"qrecover_magni_node": learner},
@@ -47,6 +52,11 @@ for launch, nodes in launches.items():
             got = params.get(f"/{node}/{name}")
             if got != f"given_{name}":
                 failures.append(f"{launch}: {name}:=given_{name} gives /{node}/{name} = {got!r}")
+# docs/magni.md lists every learner field's parameter.
+with open(os.path.join(pkg, "..", "..", "docs", "magni.md")) as f:
+    docs = f.read()
+failures += [f"docs/magni.md does not list the parameter `{n}`" for n in learner_fields
+             if f"`{n}`" not in docs]
 for failure in failures:
     print(failure)
 if failures:

@@ -63,11 +63,6 @@ struct NodeParams {
   std::string trajectory_csv;
 };
 
-std::vector<double> list_param(const ros::NodeHandle& pnh, const std::string& name,
-                               const std::vector<double>& fallback) {
-  return magni::param_or<std::vector<double>>(pnh, name, fallback);
-}
-
 /// Bytes to probe the CSV's folder with: its size is not known before the end.
 constexpr std::size_t csv_probe_bytes = std::size_t{64} << 10;
 
@@ -111,29 +106,20 @@ void require_distinct(const ros::NodeHandle& pnh, const std::string& name, const
   }
 }
 
-/// The values of each learning-rate schedule: given while ~rate selects another schedule, they
-/// would do nothing, so they are refused, naming both parameters.
-struct ScheduleParam {
-  const char* name;
-  RateKind owner;
-};
-constexpr ScheduleParam schedule_params[] = {{"alpha", RateKind::constant},
-                                             {"alpha_start", RateKind::episode_decay},
-                                             {"alpha_end", RateKind::episode_decay},
-                                             {"alpha_step", RateKind::episode_decay},
-                                             {"alpha_every", RateKind::episode_decay},
-                                             {"omega", RateKind::visit_count},
-                                             {"alpha_min", RateKind::visit_count}};
-
+/// The values of each learning-rate schedule (the table's fields of a schedule): given while
+/// ~rate selects another schedule, they would do nothing, so they are refused, naming both
+/// parameters. (qrecover-sim's flags select their schedule instead: a command line is one
+/// run, a parameter server keeps values from earlier launches.)
 void require_active_schedule(const ros::NodeHandle& pnh, RateKind rate) {
-  for (const ScheduleParam& sp : schedule_params) {
-    if (sp.owner != rate && pnh.hasParam(sp.name)) {
+  for_each_learner_field([&](const auto& f) {
+    const std::optional<RateKind> owner = schedule_of(f.when);
+    if (owner && *owner != rate && pnh.hasParam(f.name.param)) {
       magni::throw_bad_param(
-          pnh, sp.name, magni::detail::describe(pnh, sp.name),
-          fmt::format("sets the {} schedule, but {} is {} (set it to {} too)", to_string(sp.owner),
-                      pnh.resolveName("rate"), to_string(rate), to_string(sp.owner)));
+          pnh, f.name.param, magni::detail::describe(pnh, f.name.param),
+          fmt::format("sets the {} schedule, but {} is {} (set it to {} too)", to_string(*owner),
+                      pnh.resolveName("rate"), to_string(rate), to_string(*owner)));
     }
-  }
+  });
 }
 
 /// `value` of ~name must not exceed ~other's.
@@ -150,71 +136,27 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
 /// (docs/magni.md, "Then: learn with best").
 constexpr double assumed_latency_s = 0.2;
 
-/// The named configuration (~config) with every field the simulator's command line can set
-/// overridden by the parameter of the same name (qrecover-sim --help: --alpha-start is
-/// ~alpha_start, --known-latency-s is ~latency_s).
+/// The named configuration (~config) with every learner field overridden by its parameter
+/// (qrecover/config/learner_fields.hpp: the names, ranges and kinds qrecover-sim's flags have;
+/// --alpha-start is ~alpha_start, --known-latency-s is ~latency_s).
 LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
   LearnerConfig c = presets::by_name(magni::choice_param(pnh, "config", "best", presets::names()));
-  c.speed_m_s = magni::positive_param(pnh, "speed", 0.2, 1.0);
-  c.gamma = magni::number_param(pnh, "gamma", c.gamma, 0.0, 1.0);
-  c.lookahead_m = magni::positive_param(pnh, "lookahead_m", c.lookahead_m, 100.0);
-  c.bin_edges_deg = list_param(pnh, "bin_edges_deg", c.bin_edges_deg);
-  c.actions_deg_s = list_param(pnh, "actions_deg_s", c.actions_deg_s);
-  c.recovery_enabled = magni::param_or<bool>(pnh, "recovery_enabled", c.recovery_enabled);
-  c.recovery_steps = magni::count_param(pnh, "recovery_steps", c.recovery_steps, 1, 1000);
-  c.state = magni::kind_param(pnh, "state", c.state);
+  c.speed_m_s = LearnerConfig{}.speed_m_s;  // ~speed is the robot's, not the named config's
+  for_each_learner_field([&](const auto& f) { f.of(c) = magni::field_param(pnh, f, f.of(c)); });
+  require_active_schedule(pnh, c.rate);
+  for (const FieldOrder& rule : learner_field_orders) {
+    require_at_most(pnh, learner_field_names(rule.lower).param, learner_field_number(c, rule.lower),
+                    learner_field_names(rule.upper).param, learner_field_number(c, rule.upper));
+  }
   // Latency: measure it first (qrecover_latency_probe); run_node bounds it by the period.
-  c.predict_state = magni::param_or<bool>(pnh, "predict_state", c.predict_state);
-  c.delay_reward = magni::param_or<bool>(pnh, "delay_reward", c.delay_reward);
-  const bool handles_latency = c.predict_state || c.delay_reward;
-  c.latency_s = magni::number_param(pnh, "latency_s",
-                                    handles_latency ? assumed_latency_s : c.latency_s, 0.0, 10.0);
-  if (handles_latency && !pnh.hasParam("latency_s")) {
+  // Unset under a configuration that handles latency, a guess is better than none.
+  if ((c.predict_state || c.delay_reward) && !pnh.hasParam("latency_s")) {
+    c.latency_s = assumed_latency_s;
     ROS_WARN(
         "qrecover: %s is not set: assuming %.1f s; measure this robot's with "
         "qrecover_latency_probe (docs/magni.md) and set it",
         pnh.resolveName("latency_s").c_str(), assumed_latency_s);
   }
-  // Exploration.
-  c.explorer = magni::kind_param(pnh, "explorer", c.explorer);
-  c.count_bonus.bonus = magni::number_param(pnh, "count_bonus", c.count_bonus.bonus, 0.0, 1000.0);
-  c.epsilon.start = magni::number_param(pnh, "epsilon_start", c.epsilon.start, 0.0, 1.0);
-  c.epsilon.decay = magni::positive_param(pnh, "epsilon_decay", c.epsilon.decay, 1.0);
-  c.epsilon.min = magni::number_param(pnh, "epsilon_min", c.epsilon.min, 0.0, 1.0);
-  require_at_most(pnh, "epsilon_min", c.epsilon.min, "epsilon_start", c.epsilon.start);
-  c.initial_value = magni::number_param(pnh, "initial_value", c.initial_value, -1000.0, 1000.0);
-  c.exploit_tried_only = magni::param_or<bool>(pnh, "exploit_tried_only", c.exploit_tried_only);
-  c.greedy_after_passes =
-      magni::count_param(pnh, "greedy_after_passes", c.greedy_after_passes, 0, 1000000);
-  c.restore_best = magni::param_or<bool>(pnh, "restore_best", c.restore_best);
-  // The learning rate: ~rate picks the schedule, the others set its values.
-  c.rate = magni::kind_param(pnh, "rate", c.rate);
-  require_active_schedule(pnh, c.rate);
-  c.constant_rate.value = magni::positive_param(pnh, "alpha", c.constant_rate.value, 1.0);
-  EpisodeDecayRate& d = c.decay_rate;
-  d.start = magni::positive_param(pnh, "alpha_start", d.start, 1.0);
-  d.end = magni::positive_param(pnh, "alpha_end", d.end, 1.0);
-  require_at_most(pnh, "alpha_end", d.end, "alpha_start", d.start);
-  d.decrement = magni::number_param(pnh, "alpha_step", d.decrement, 0.0, 1.0);
-  d.every_episodes = magni::count_param(pnh, "alpha_every", d.every_episodes, 1, 1000000);
-  c.visit_rate.omega = magni::positive_param(pnh, "omega", c.visit_rate.omega, 1.0);
-  c.visit_rate.alpha_min = magni::number_param(pnh, "alpha_min", c.visit_rate.alpha_min, 0.0, 1.0);
-  // The reward.
-  c.reward = magni::kind_param(pnh, "reward", c.reward);
-  c.reward_scale_deg = magni::positive_param(pnh, "reward_scale_deg", c.reward_scale_deg, 180.0);
-  // Finer tracking: the learned trim.
-  c.trim_gain = magni::number_param(pnh, "trim_gain", c.trim_gain, 0.0, 100000.0);
-  c.trim_window_deg = magni::positive_param(pnh, "trim_window_deg", c.trim_window_deg, 180.0);
-  c.trim_limit_deg_s =
-      magni::number_param(pnh, "trim_limit_deg_s", c.trim_limit_deg_s, 0.0, 1000.0);
-  // Re-adaptation when the damage changes.
-  AdaptationParams& a = c.adaptation;
-  a.signal = magni::kind_param(pnh, "detect_change", a.signal);
-  a.window_steps =
-      magni::count_param(pnh, "change_window_steps", a.window_steps, 1, max_change_window_steps);
-  a.threshold = magni::number_param(pnh, "change_threshold", a.threshold, 1.0, 1e6);
-  a.keep_visits = magni::number_param(pnh, "reopen_keep_visits", a.keep_visits, 0.0, 1.0);
-  a.keep_values = magni::number_param(pnh, "reopen_keep_values", a.keep_values, 0.0, 1.0);
   c.validate();
   return c;
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -210,6 +211,36 @@ inline std::string choice_param(const ros::NodeHandle& nh, const std::string& na
 template <class Kind>
 Kind kind_param(const ros::NodeHandle& nh, const std::string& name, Kind fallback) {
   return *parse_kind<Kind>(choice_param(nh, name, kind_name(fallback), kind_names<Kind>()));
+}
+
+/// A learner field (qrecover/config/learner_fields.hpp) from its parameter, `fallback` when it
+/// is not set: a number or count within the field's bounds, a kind by name, a list by the
+/// field's rule. The bounds are the table's, as validate() and qrecover-sim read them.
+template <class F, class T>
+T field_param(const ros::NodeHandle& nh, const F& f, const T& fallback) {
+  const std::string name = f.name.param;
+  if constexpr (std::is_same_v<T, double>) {
+    const double v = param_or<double>(nh, name, fallback);
+    if (!f.bounds.contains(v)) {
+      throw_bad_param(nh, name, fmt::format("{}", v), "must be within " + f.bounds.text());
+    }
+    return v;
+  } else if constexpr (std::is_same_v<T, std::size_t>) {
+    return count_param(nh, name, fallback, static_cast<std::size_t>(f.bounds.lo),
+                       static_cast<std::size_t>(f.bounds.hi));
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return param_or<bool>(nh, name, fallback);
+  } else if constexpr (std::is_enum_v<T>) {
+    return kind_param(nh, name, fallback);
+  } else {
+    T v = param_or<T>(nh, name, fallback);
+    if (const std::optional<ListProblem> p = find_list_problem(v, f.bounds, f.order)) {
+      throw_bad_param(
+          nh, name, detail::describe(nh, name),
+          v.empty() ? p->rule : fmt::format("item {} ({}) {}", p->index + 1, v[p->index], p->rule));
+    }
+    return v;
+  }
 }
 
 }  // namespace qrecover::magni
