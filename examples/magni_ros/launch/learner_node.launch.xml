@@ -1,6 +1,10 @@
 <!-- The learner node with every parameter as a launch argument: included by magni_learn.launch
      and sim_learn.launch with pass_all_args, which declare every argument used here. An empty
-     argument leaves the parameter at config/learner.yaml's value (or the named config's). -->
+     argument leaves the parameter at config/learner.yaml's value (or the named config's).
+     The learner fields (qrecover/config/learner_fields.hpp) are listed one by one, as in the two
+     launch files: roslaunch cannot loop over a table, and `name:=value` on the command line is
+     how users set them. ros.launch_arguments (tests/ros/launch_args_test.py) fails when one is
+     missing. -->
 <launch>
   <node pkg="qrecover_magni" type="qrecover_magni_node" name="qrecover_magni_node"
         output="screen" required="true">

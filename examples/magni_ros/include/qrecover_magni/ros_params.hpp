@@ -207,7 +207,7 @@ inline std::string choice_param(const ros::NodeHandle& nh, const std::string& na
   throw_bad_param(nh, name, v, "must be one of " + known);
 }
 
-/// One of a kind's names (qrecover/config/learner_config.hpp), as the command line spells them.
+/// One of a kind's names (qrecover/config/kinds.hpp), as the command line spells them.
 template <class Kind>
 Kind kind_param(const ros::NodeHandle& nh, const std::string& name, Kind fallback) {
   return *parse_kind<Kind>(choice_param(nh, name, kind_name(fallback), kind_names<Kind>()));
