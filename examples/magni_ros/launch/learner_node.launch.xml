@@ -1,6 +1,10 @@
 <!-- The learner node with every parameter as a launch argument: included by magni_learn.launch
      and sim_learn.launch with pass_all_args, which declare every argument used here. An empty
-     argument leaves the parameter at config/learner.yaml's value (or the named config's). -->
+     argument leaves the parameter at config/learner.yaml's value (or the named config's).
+     The learner fields (qrecover/config/learner_fields.hpp) are listed one by one, as in the two
+     launch files: roslaunch cannot loop over a table, and `name:=value` on the command line is
+     how users set them. ros.launch_arguments (tests/ros/launch_args_test.py) fails when one is
+     missing. -->
 <launch>
   <node pkg="qrecover_magni" type="qrecover_magni_node" name="qrecover_magni_node"
         output="screen" required="true">
@@ -30,6 +34,8 @@
     <param name="latency_s" value="$(arg latency_s)" unless="$(eval arg('latency_s') == '')"/>
     <param name="predict_state" value="$(arg predict_state)" unless="$(eval arg('predict_state') == '')"/>
     <param name="delay_reward" value="$(arg delay_reward)" unless="$(eval arg('delay_reward') == '')"/>
+    <param name="linear_accel_m_s2" value="$(arg linear_accel_m_s2)" unless="$(eval arg('linear_accel_m_s2') == '')"/>
+    <param name="angular_accel_deg_s2" value="$(arg angular_accel_deg_s2)" unless="$(eval arg('angular_accel_deg_s2') == '')"/>
     <param name="explorer" type="str" value="$(arg explorer)" unless="$(eval arg('explorer') == '')"/>
     <param name="count_bonus" value="$(arg count_bonus)" unless="$(eval arg('count_bonus') == '')"/>
     <param name="epsilon_start" value="$(arg epsilon_start)" unless="$(eval arg('epsilon_start') == '')"/>

@@ -16,6 +16,8 @@
   <arg name="latency_s" default=""/>
   <arg name="predict_state" default=""/>
   <arg name="delay_reward" default=""/>
+  <arg name="linear_accel_m_s2" default=""/>
+  <arg name="angular_accel_deg_s2" default=""/>
   <arg name="explorer" default=""/>
   <arg name="count_bonus" default=""/>
   <arg name="epsilon_start" default=""/>

@@ -86,6 +86,13 @@ struct Scenario {
   /// What the runs count: a shuttle's legs, or episodes.
   const char* unit() const noexcept { return shuttle ? "legs" : "episodes"; }
 
+  /// The simulated base's acceleration limits (none without --magni-limits).
+  AccelerationLimits acceleration() const noexcept {
+    DiffDriveParams robot;
+    robot.acceleration_limits = magni_limits;
+    return robot.acceleration();
+  }
+
   /// How late commands act (s): latency_s, or latency_steps whole periods.
   double latency() const noexcept {
     return latency_steps > 0 ? static_cast<double>(latency_steps) * period_s : latency_s;
