@@ -57,6 +57,9 @@ struct Ramp {
 private:
   double integral(double t) const noexcept {
     const double t_end = duration();
+    if (t_end <= 0.0) {
+      return to * t;  // there already, or at once (an infinite accel would make 0 x inf here)
+    }
     const double ramping = std::min(t, t_end);
     const double ramp_part =
         from * ramping + std::copysign(0.5 * accel * ramping * ramping, to - from);

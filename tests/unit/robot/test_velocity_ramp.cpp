@@ -74,6 +74,16 @@ TEST_CASE("a ramped interval is cut into pieces whose mean velocities integrate 
     CHECK(q.size() == 10);
     CHECK(reached.angular == Approx(0.0));
   }
+  SECTION("one limit alone: the other component is at its target in every piece") {
+    const AccelerationLimits linear_only{1.1, std::numeric_limits<double>::infinity()};
+    const std::vector<Piece> q =
+        pieces_of({0.0, -0.5}, {0.2, 0.5}, linear_only, 0.3, 0.01, &reached);
+    REQUIRE(q.size() == 20);  // 0.18 s of ramp in 19 pieces, then the rest
+    for (const Piece& x : q) {
+      CHECK(x.w == 0.5);
+    }
+    CHECK(reached.angular == 0.5);
+  }
   SECTION("without limits the whole interval is one piece at the target") {
     const std::vector<Piece> q =
         pieces_of({0.0, -0.5}, {0.2, 0.5}, AccelerationLimits{}, 0.2, 0.01, &reached);
