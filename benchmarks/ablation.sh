@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The ablation of docs/results.md ("What each mechanism buys"): every configuration (the seed's
 # two, each new mechanism added alone to optimized, best, and best with each choice undone) in
-# five scenarios, 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
+# six scenarios, 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
 # Writes OUT_DIR/<scenario>/<label>.json (the runner's JSON) and prints one Markdown table per
 # scenario.
 #
@@ -20,9 +20,10 @@ declare -A scenarios=(
   [ideal-between-actions]="--bias-deg-s -13"
   [latency-1-period]="--bias-deg-s -10 --latency-steps 1"
   [latency-half-period]="--bias-deg-s -10 --latency-s 0.1"
+  [latency-and-limits]="--bias-deg-s -10 --latency-s 0.2 --magni-limits"
   [realistic-magni]="--bias-deg-s -10 --latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9"
 )
-order=(ideal ideal-between-actions latency-1-period latency-half-period realistic-magni)
+order=(ideal ideal-between-actions latency-1-period latency-half-period latency-and-limits realistic-magni)
 
 # label|flags: the configuration is the flags' --config with the flags after it applied.
 configs=(
@@ -53,6 +54,7 @@ configs=(
   "best, measured state|--config best --predict-state false"
   "best, undelayed reward|--config best --delay-reward false"
   "best, no latency handling|--config best --predict-state false --delay-reward false"
+  "best, not told the acceleration limits|--config best --known-linear-accel-m-s2 0 --known-angular-accel-deg-s2 0"
   "best, angle x previous action state|--config best --state angle-previous-action --predict-state false --delay-reward false"
   "best + greedy after 1 pass|--config best --greedy-after-passes 1"
   "best + restore best|--config best --restore-best true"

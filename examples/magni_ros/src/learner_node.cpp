@@ -136,6 +136,11 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
 /// the simulator's realistic Magni's. Too long a guess costs little there, too short a lot
 /// (docs/magni.md, "Then: learn with best").
 constexpr double assumed_latency_s = 0.2;
+/// The acceleration limits assumed by a predicting configuration when neither is given: the
+/// Magni's controller's (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits
+/// the base lacks cost little in the simulator, not told limits it has a lot (docs/magni.md).
+constexpr double assumed_linear_accel_m_s2 = 1.1;
+constexpr double assumed_angular_accel_deg_s2 = 286.4788975654116;  // 5 rad/s^2
 
 /// The named configuration (~config) with every learner field overridden by its parameter
 /// (qrecover/config/learner_fields.hpp: the names, ranges and kinds qrecover-sim's flags have;
@@ -157,6 +162,17 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
         "qrecover: %s is not set: assuming %.1f s; measure this robot's with "
         "qrecover_latency_probe (docs/magni.md) and set it",
         pnh.resolveName("latency_s").c_str(), assumed_latency_s);
+  }
+  if (c.predict_state && !pnh.hasParam("linear_accel_m_s2") &&
+      !pnh.hasParam("angular_accel_deg_s2")) {
+    c.linear_accel_m_s2 = assumed_linear_accel_m_s2;
+    c.angular_accel_deg_s2 = assumed_angular_accel_deg_s2;
+    ROS_INFO(
+        "qrecover: assuming the Magni controller's acceleration limits, %.1f m/s^2 and %.1f "
+        "deg/s^2; set %s and %s (0: none) for another base",
+        assumed_linear_accel_m_s2, assumed_angular_accel_deg_s2,
+        pnh.resolveName("linear_accel_m_s2").c_str(),
+        pnh.resolveName("angular_accel_deg_s2").c_str());
   }
   c.validate();
   return c;
