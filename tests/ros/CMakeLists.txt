@@ -59,7 +59,7 @@ qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
   "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
   "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
   "nodes: a pose that jumps mid-episode is warned"
-  "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms"
+  "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms and its angular acceleration within 20 %"
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
   "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
   "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them"

@@ -1,5 +1,6 @@
 // The latency probe's timing and statistics (no ROS): closed loop against a synthetic 50 Hz
-// odometry of a robot that acts on its commands a known time late.
+// odometry of a robot that acts on its commands a known time late and ramps under a known
+// angular acceleration.
 #include "qrecover_magni/latency_probe.hpp"
 
 #include <catch2/catch.hpp>
@@ -8,6 +9,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,11 +19,13 @@ using namespace qrecover::magni;
 
 namespace {
 
-/// A robot turning on the spot: the turn rate it executes is `gain` x the command sent
-/// `latency_s` earlier, plus `bias` and Gaussian noise per odometry interval while that command
-/// is not zero (a stopped drive stays still). Yaw is integrated in 0.1 ms pieces.
+/// A robot turning on the spot, as the fake Magni does: the command sent `latency_s` earlier,
+/// ramped at `accel_rad_s2` (infinite: at once), times `gain`, plus `bias` and Gaussian noise per
+/// odometry interval while the ramped command is not zero (a stopped drive stays still). Yaw is
+/// integrated in 0.1 ms pieces.
 struct Plant {
   double latency_s = 0.0;
+  double accel_rad_s2 = std::numeric_limits<double>::infinity();
   double gain = 1.0;
   double bias_rad_s = 0.0;
   double noise_rad_s = 0.0;
@@ -47,6 +51,7 @@ Run run(const Plant& plant, const LatencyProbeParams& params) {
   double t = 1000.0;  // stamps are absolute times, never 0
   double yaw = 0.0;
   std::size_t acting = 0;  // index into sent of the command acting now (0: none yet)
+  double ramped = 0.0;     // the acting command after the acceleration ramp
   for (std::size_t k = 0; k < 200000 && !r.probe.done(); ++k) {
     const double cmd = r.probe.on_odometry(t, yaw);
     if (r.sent.empty() || r.sent.back().rate != cmd) {
@@ -61,8 +66,10 @@ Run run(const Plant& plant, const LatencyProbeParams& params) {
         ++acting;
       }
       const double c = acting == 0 ? 0.0 : r.sent[acting - 1].rate;
-      const double rate =
-          plant.rest_rate_rad_s + (c == 0.0 ? 0.0 : plant.gain * c + plant.bias_rad_s + noise);
+      const double reach = plant.accel_rad_s2 * h;
+      ramped = c > ramped ? std::min(c, ramped + reach) : std::max(c, ramped - reach);
+      const double rate = plant.rest_rate_rad_s +
+                          (ramped == 0.0 ? 0.0 : plant.gain * ramped + plant.bias_rad_s + noise);
       yaw = qrecover::wrap_angle(yaw + rate * h);
     }
     t += plant.period_s;
@@ -83,9 +90,76 @@ TEST_CASE("latency probe: a pure delay is found to within 2 ms, also between odo
     const LatencyReport rep = r.probe.report();
     CHECK(rep.steps == 10);
     CHECK(rep.measured == 10);
-    CHECK(rep.median_s == Approx(latency).margin(0.002));
-    CHECK(rep.max_s - rep.min_s < 0.002);
+    CHECK(rep.latency_s.median == Approx(latency).margin(0.002));
+    CHECK(rep.latency_s.max - rep.latency_s.min < 0.002);
     CHECK(rep.recommended_latency_s() == Approx(latency).margin(0.002));
+    CHECK(rep.limited == 0);  // a step: no limit measured
+    CHECK(!rep.limit_measured());
+    CHECK(rep.recommended_angular_accel_deg_s2() == 0.0);
+  }
+}
+
+TEST_CASE("latency probe: under an acceleration limit the dead time and the ramp are both found") {
+  for (const double accel : {2.0, 5.0, 10.0}) {
+    for (const double latency : {0.0, 0.05, 0.1, 0.13, 0.2}) {
+      Plant plant;
+      plant.latency_s = latency;
+      plant.accel_rad_s2 = accel;
+      const Run r = run(plant, LatencyProbeParams{});
+      INFO("latency " << latency << ", accel " << accel);
+      REQUIRE(r.probe.done());
+      CHECK(r.probe.problems().empty());
+      const LatencyReport rep = r.probe.report();
+      CHECK(rep.measured == 10);
+      CHECK(rep.limited == 10);
+      CHECK(rep.latency_s.median == Approx(latency).margin(0.002));
+      CHECK(rep.latency_s.max - rep.latency_s.min < 0.004);
+      REQUIRE(rep.limit_measured());
+      CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(accel).epsilon(0.03));
+      CHECK(rep.recommended_angular_accel_deg_s2() ==
+            Approx(qrecover::rad_to_deg(accel)).epsilon(0.03));
+    }
+  }
+}
+
+TEST_CASE("latency probe: a ramp too fast for the odometry rate is no limit measured") {
+  // 0.5 rad/s at 50 rad/s^2: 10 ms, half an odometry period.
+  Plant plant;
+  plant.latency_s = 0.2;
+  plant.accel_rad_s2 = 50.0;
+  const Run r = run(plant, LatencyProbeParams{});
+  const LatencyReport rep = r.probe.report();
+  CHECK(rep.measured == 10);
+  CHECK(rep.limited == 0);
+  CHECK(!rep.limit_measured());
+  CHECK(rep.recommended_angular_accel_deg_s2() == 0.0);
+  for (const StepResponse& s : r.probe.measured()) {
+    CHECK(s.ramp_readings < min_ramp_readings);
+    CHECK(std::isinf(s.accel_rad_s2()));
+  }
+  // Within the ramp's half width of the true dead time.
+  CHECK(rep.latency_s.median == Approx(0.2).margin(0.006));
+}
+
+TEST_CASE(
+    "latency probe: the fake Magni's damage and noise under its limits (bias, ratio, noise)") {
+  // The bias acts only while the motors drive: a jump at the onset, against the step or with it.
+  Plant plant;
+  plant.latency_s = 0.2;
+  plant.accel_rad_s2 = 5.0;
+  plant.gain = 0.9;
+  plant.bias_rad_s = deg_to_rad(-10.0);
+  plant.noise_rad_s = deg_to_rad(3.0);
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    plant.seed = seed;
+    const Run r = run(plant, LatencyProbeParams{});
+    INFO("seed " << seed);
+    CHECK(r.probe.problems().empty());
+    const LatencyReport rep = r.probe.report();
+    CHECK(rep.latency_s.median == Approx(0.2).margin(0.01));
+    REQUIRE(rep.limit_measured());
+    // 5 readings on each ramp, 3 deg/s of noise on each: 30 seeds fell within +-25 %.
+    CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(5.0).epsilon(0.15));
   }
 }
 
@@ -100,7 +174,7 @@ TEST_CASE("latency probe: bias, motor ratio and turn noise do not move the estim
     const Run r = run(plant, LatencyProbeParams{});
     INFO("seed " << seed);
     CHECK(r.probe.problems().empty());
-    CHECK(r.probe.report().median_s == Approx(0.2).margin(0.01));
+    CHECK(r.probe.report().latency_s.median == Approx(0.2).margin(0.01));
   }
 }
 
@@ -148,6 +222,17 @@ TEST_CASE("latency probe: no response, no standstill and a latency beyond the wi
     REQUIRE(!r.probe.problems().empty());
     CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
   }
+  SECTION("a ramp longer than half the step") {
+    Plant plant;
+    plant.latency_s = 0.1;
+    plant.accel_rad_s2 = 1.0;  // 0.5 s of ramp
+    LatencyProbeParams p;
+    p.hold_s = 0.8;
+    const Run r = run(plant, p);
+    CHECK(r.probe.report().measured == 0);
+    REQUIRE(!r.probe.problems().empty());
+    CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
+  }
   SECTION("a reading whose stamp does not advance is ignored") {
     LatencyProbe probe(LatencyProbeParams{});
     CHECK(probe.on_odometry(10.0, 0.0) == 0.0);
@@ -171,8 +256,8 @@ TEST_CASE("latency probe: its parameters are checked, naming the field") {
   p.steps = 0;
   CHECK(message(p).find("LatencyProbeParams.steps") != std::string::npos);
   p = {};
-  p.response_fraction = 1.0;
-  CHECK(message(p).find("LatencyProbeParams.response_fraction") != std::string::npos);
+  p.turn_rate_rad_s = -1.0;
+  CHECK(message(p).find("LatencyProbeParams.turn_rate_rad_s") != std::string::npos);
   p = {};
   p.hold_s = std::nan("");
   CHECK(message(p).find("LatencyProbeParams.hold_s") != std::string::npos);

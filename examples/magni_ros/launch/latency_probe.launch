@@ -8,8 +8,6 @@
   <arg name="turn_rate_rad_s" default=""/>
   <arg name="settle_s" default=""/>
   <arg name="hold_s" default=""/>
-  <arg name="response_fraction" default=""/>
-  <arg name="confirm_samples" default=""/>
   <arg name="odom_topic" default=""/>
   <arg name="cmd_vel_topic" default=""/>
   <arg name="stale_timeout_s" default=""/>
@@ -22,8 +20,6 @@
     <param name="turn_rate_rad_s" value="$(arg turn_rate_rad_s)" unless="$(eval arg('turn_rate_rad_s') == '')"/>
     <param name="settle_s" value="$(arg settle_s)" unless="$(eval arg('settle_s') == '')"/>
     <param name="hold_s" value="$(arg hold_s)" unless="$(eval arg('hold_s') == '')"/>
-    <param name="response_fraction" value="$(arg response_fraction)" unless="$(eval arg('response_fraction') == '')"/>
-    <param name="confirm_samples" value="$(arg confirm_samples)" unless="$(eval arg('confirm_samples') == '')"/>
     <param name="odom_topic" type="str" value="$(arg odom_topic)" unless="$(eval arg('odom_topic') == '')"/>
     <param name="cmd_vel_topic" type="str" value="$(arg cmd_vel_topic)" unless="$(eval arg('cmd_vel_topic') == '')"/>
     <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>

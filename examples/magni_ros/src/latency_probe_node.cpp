@@ -1,8 +1,9 @@
-// qrecover_latency_probe: measures how late the robot acts on a turn command, for the learner's
-// ~latency_s. From standstill it commands turn-rate steps on the spot (alternating in sign, so
-// the robot turns back) and times, in /odom's own stamps, when the odometry's turn rate responds
-// (qrecover_magni/latency_probe.hpp); it prints the median and spread over ~steps steps and the
-// ~latency_s to configure. It moves only with ~floor_is_clear true, and leaves zero velocity on
+// qrecover_latency_probe: measures how late the robot acts on a turn command and how fast its
+// turn rate then ramps, for the learner's ~latency_s and ~angular_accel_deg_s2. From standstill
+// it commands turn-rate steps on the spot (alternating in sign, so the robot turns back) and fits,
+// in /odom's own stamps, the dead time and the ramp of the odometry's turn rate
+// (qrecover_magni/latency_probe.hpp); it prints the median and spread of both over ~steps steps
+// and the pair to configure. It moves only with ~floor_is_clear true, and leaves zero velocity on
 // every way out.
 #include "qrecover_magni/latency_probe.hpp"
 #include "qrecover_magni/node_main.hpp"
@@ -47,9 +48,6 @@ ProbeNodeParams read_params(const ros::NodeHandle& pnh) {
   q.turn_rate_rad_s = magni::positive_param(pnh, "turn_rate_rad_s", q.turn_rate_rad_s, 2.0);
   q.settle_s = magni::positive_param(pnh, "settle_s", q.settle_s, 60.0);
   q.hold_s = magni::positive_param(pnh, "hold_s", q.hold_s, 60.0);
-  q.response_fraction =
-      magni::number_param(pnh, "response_fraction", q.response_fraction, 0.05, 0.95);
-  q.confirm_samples = magni::count_param(pnh, "confirm_samples", q.confirm_samples, 1, 100);
   q.validate();
   p.odom_topic = magni::param_or<std::string>(pnh, "odom_topic", p.odom_topic);
   p.cmd_vel_topic = magni::param_or<std::string>(pnh, "cmd_vel_topic", p.cmd_vel_topic);
@@ -131,10 +129,15 @@ private:
   void log_step() const {
     const magni::StepResponse& r = *probe_.last_response();
     if (r.latency_s) {
+      const std::string ramp =
+          r.ramp_s_per_rad_s > 0.0
+              ? fmt::format("ramp {:.0f} deg/s^2 over {} readings", rad_to_deg(r.accel_rad_s2()),
+                            r.ramp_readings)
+              : fmt::format("no ramp resolved ({} readings within it)", r.ramp_readings);
       ROS_INFO(
-          "qrecover_latency_probe: step %zu/%zu: responded after %.3f s (turn rate %.3f -> "
+          "qrecover_latency_probe: step %zu/%zu: dead time %.3f s, %s (turn rate %.3f -> "
           "%.3f rad/s)",
-          probe_.steps_done(), params_.probe.steps, *r.latency_s, r.baseline_rad_s,
+          probe_.steps_done(), params_.probe.steps, *r.latency_s, ramp.c_str(), r.baseline_rad_s,
           r.settled_rad_s);
     } else {
       ROS_WARN("qrecover_latency_probe: %s", probe_.problems().back().c_str());
@@ -166,12 +169,33 @@ private:
       std::fprintf(stderr, "qrecover_latency_probe: no step gave a latency (%zu steps)\n", r.steps);
       return 1;
     }
+    const magni::Spread& l = r.latency_s;
+    const magni::Spread& ramp = r.ramp_s_per_rad_s;
+    // Acceleration is 1 / ramp time: its quartiles are the ramp's, swapped.
+    const auto accel = [](double ramp_s_per_rad_s) {
+      return ramp_s_per_rad_s > 0.0 ? fmt::format("{:.0f}", rad_to_deg(1.0 / ramp_s_per_rad_s))
+                                    : std::string("no limit");
+    };
+    const std::string accel_line =
+        r.limit_measured()
+            ? fmt::format(
+                  "angular acceleration median {} deg/s^2, quartiles {} .. {}, range {} .. "
+                  "{} ({} of {} steps resolved a ramp)",
+                  accel(ramp.median), accel(ramp.q75), accel(ramp.q25), accel(ramp.max),
+                  accel(ramp.min), r.limited, r.measured)
+            : fmt::format(
+                  "angular acceleration: no limit measured (the ramp was too fast to "
+                  "resolve at this odometry rate in {} of {} steps)",
+                  r.measured - r.limited, r.measured);
+    const double latency = r.recommended_latency_s();
+    const double accel_deg = r.recommended_angular_accel_deg_s2();
     const std::string text = fmt::format(
-        "qrecover latency probe: {} of {} steps measured: latency median {:.3f} s, quartiles "
-        "{:.3f} .. {:.3f} s, range {:.3f} .. {:.3f} s\n"
-        "configure the learner with latency_s:={:.3f} (rosrun: _latency_s:={:.3f})",
-        r.measured, r.steps, r.median_s, r.q25_s, r.q75_s, r.min_s, r.max_s,
-        r.recommended_latency_s(), r.recommended_latency_s());
+        "qrecover latency probe: {} of {} steps measured: dead time median {:.3f} s, quartiles "
+        "{:.3f} .. {:.3f} s, range {:.3f} .. {:.3f} s; {}\n"
+        "configure the learner with latency_s:={:.3f} angular_accel_deg_s2:={:.0f}{} (rosrun: "
+        "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f})",
+        r.measured, r.steps, l.median, l.q25, l.q75, l.min, l.max, accel_line, latency, accel_deg,
+        r.limit_measured() ? "" : " (0: no limit known)", latency, accel_deg);
     ROS_INFO("%s", text.c_str());
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);

@@ -1,13 +1,17 @@
 // The latency probe's timing and statistics, without ROS: from standstill it commands turn-rate
-// steps and finds, in the odometry's own timestamps, when the odometry's turn rate responds.
+// steps and finds, in the odometry's own timestamps, how late the base starts to follow (its dead
+// time, the learner's latency_s) and how fast it then ramps (its angular acceleration, the
+// learner's angular_accel_deg_s2).
 //
-// "Responds": the turn rate crosses `response_fraction` (half) of the way from its level before
-// the step (the baseline) to its level late in the step (the settled level, which bias and motor
-// ratio make differ from the command), and stays across for `confirm_samples` readings, so one
-// noisy reading does not count. The turn rate is the yaw difference of two consecutive readings
-// over their stamps' difference: the mean over that interval, placed at its middle; the crossing
-// is interpolated between the two readings around it. For a pure delay this recovers the delay
-// to within a small part of the odometry period, also between whole periods.
+// The turn rate is the yaw difference of two consecutive readings over their stamps' difference:
+// the mean over that interval. Each step's readings are fitted, by least squares on those interval
+// means, with the model the learner uses: the baseline until the onset, then a straight ramp to
+// the settled level (its level late in the step, which bias and motor ratio make differ from the
+// command). The ramp may start with a jump (the fake Magni's bias acts only while the motors
+// drive), so the onset is not the ramp's line extrapolated to the baseline. The acceleration is
+// the commanded step over the ramp's duration (the learner ramps the command; a motor ratio
+// scales the ramp's height, not its duration). A ramp holding fewer than 2 readings is too fast
+// to resolve at this odometry rate: no limit measured.
 //
 // The step's command time is the stamp of the reading on which it was decided: the node sends
 // the command as soon as that reading arrives (qrecover_latency_probe).
@@ -22,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,12 +36,10 @@ namespace qrecover::magni {
 struct LatencyProbeParams {
   std::size_t steps = 10;        ///< turn-rate steps, alternating in sign (the robot turns back)
   double turn_rate_rad_s = 0.5;  ///< size of each step
-  /// Standing still before each step, and each step's length: latencies up to half of either
-  /// are measured (the second halves give the baseline and the settled level).
+  /// Standing still before each step, and each step's length: a latency plus ramp up to half of
+  /// either is measured (the second halves give the baseline and the settled level).
   double settle_s = 1.0;
   double hold_s = 1.5;
-  double response_fraction = 0.5;   ///< how far from baseline to settled level counts as responded
-  std::size_t confirm_samples = 3;  ///< readings in a row beyond that level
 
   /// Throws InvalidParameter naming LatencyProbeParams.<field>.
   void validate() const {
@@ -47,26 +50,33 @@ struct LatencyProbeParams {
                       settle_s, "must be > 0");
     require_parameter(std::isfinite(hold_s) && hold_s > 0.0, "LatencyProbeParams.hold_s", hold_s,
                       "must be > 0");
-    require_parameter(
-        std::isfinite(response_fraction) && response_fraction > 0.0 && response_fraction < 1.0,
-        "LatencyProbeParams.response_fraction", response_fraction, "must be in (0, 1)");
-    require_parameter(confirm_samples >= 1, "LatencyProbeParams.confirm_samples", confirm_samples,
-                      "must be >= 1");
   }
 };
 
-/// The odometry's turn rate over one interval between readings, placed at its middle.
+/// The odometry's mean turn rate over one interval between readings, [from_s, to_s].
 struct TurnRateSample {
-  double t_s;
+  double from_s;
+  double to_s;
   double rate_rad_s;
+  double mid_s() const noexcept { return 0.5 * (from_s + to_s); }
 };
 
-/// One step's outcome: the latency, or why there is none.
+/// One step's outcome: the dead time and the ramp, or why there is none.
 struct StepResponse {
-  std::optional<double> latency_s;
-  std::string problem;  ///< empty when latency_s is set
+  std::optional<double> latency_s;  ///< the dead time: command to the onset of the response
+  /// Seconds the ramp takes per rad/s of command (1 / angular acceleration); 0: the ramp held
+  /// fewer than 2 readings, too fast to resolve (no limit measured). Set with latency_s.
+  double ramp_s_per_rad_s = 0.0;
+  std::size_t ramp_readings = 0;  ///< odometry readings within the ramp
+  std::string problem;            ///< empty when latency_s is set
   double baseline_rad_s = 0.0;
   double settled_rad_s = 0.0;
+
+  /// The angular acceleration (rad/s^2); infinite when no limit was measured.
+  double accel_rad_s2() const noexcept {
+    return ramp_s_per_rad_s > 0.0 ? 1.0 / ramp_s_per_rad_s
+                                  : std::numeric_limits<double>::infinity();
+  }
 };
 
 /// Smallest change of the turn rate, as a fraction of the commanded step, that counts as a
@@ -74,25 +84,133 @@ struct StepResponse {
 inline constexpr double min_response_ratio = 0.25;
 /// Largest |baseline| before a step, as a fraction of the step: more is not standstill.
 inline constexpr double max_baseline_ratio = 0.1;
+/// Fewest odometry readings within a ramp that resolve it.
+inline constexpr std::size_t min_ramp_readings = 2;
 
-/// When the turn rate responded to a step of `commanded_rad_s` sent at `command_s`; `samples`
-/// cover the settle window before it and the hold window after it, in time order.
+/// The response model fitted to one step: `baseline` until `onset_s`, a straight ramp from
+/// baseline + `jump` there to `settled` at `end_s` (end_s == onset_s: a pure step), then settled.
+struct RampFit {
+  double onset_s = 0.0;
+  double end_s = 0.0;
+  double jump = 0.0;
+  double sse = std::numeric_limits<double>::infinity();  ///< sum of squared residuals
+};
+
+namespace detail {
+
+/// The model's mean over one sample's interval is p + jump * q; returns {p, q}.
+struct ModelMean {
+  double p;
+  double q;
+};
+
+inline ModelMean model_mean(const TurnRateSample& s, double onset, double end, double base,
+                            double settled) noexcept {
+  const auto overlap = [&](double lo, double hi) {
+    return std::max(0.0, std::min(s.to_s, hi) - std::max(s.from_s, lo));
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const double span = s.to_s - s.from_s;
+  const double before = overlap(-inf, onset);
+  const double after = overlap(std::max(onset, end), inf);
+  double ramp = 0.0;
+  double w = 0.0;  // integral of the ramp's weight (1 at the onset, 0 at the end) over the overlap
+  if (end > onset) {
+    const double lo = std::max(s.from_s, onset);
+    const double hi = std::min(s.to_s, end);
+    if (hi > lo) {
+      ramp = hi - lo;
+      w = ((end - lo) * (end - lo) - (end - hi) * (end - hi)) / (2.0 * (end - onset));
+    }
+  }
+  // On the ramp the level is settled + (base + jump - settled) * weight.
+  const double p = (base * before + settled * (ramp + after) + (base - settled) * w) / span;
+  return {p, w / span};
+}
+
+/// The best jump for one (onset, end) and its residual, in closed form (the model is linear in
+/// it). The ramp must rise at least `min_rise` toward the settled level: a jump all the way would
+/// make any ramp flat, and every end fit a pure step.
+inline RampFit fit_at(const std::vector<TurnRateSample>& samples, double onset, double end,
+                      double base, double settled, double min_rise) noexcept {
+  double sqq = 0.0;
+  double sqr = 0.0;
+  for (const TurnRateSample& s : samples) {
+    const ModelMean m = model_mean(s, onset, end, base, settled);
+    sqq += m.q * m.q;
+    sqr += m.q * (s.rate_rad_s - m.p);
+  }
+  RampFit f{onset, end, sqq > 1e-12 ? sqr / sqq : 0.0, 0.0};
+  const double up = settled >= base ? 1.0 : -1.0;
+  f.jump = up * std::min(up * f.jump, std::fabs(settled - base) - min_rise);
+  for (const TurnRateSample& s : samples) {
+    const ModelMean m = model_mean(s, onset, end, base, settled);
+    const double r = s.rate_rad_s - m.p - f.jump * m.q;
+    f.sse += r * r;
+  }
+  return f;
+}
+
+/// The best fit on a grid of `step` over onset in [lo_onset, hi_onset], end in [lo_end, hi_end]
+/// and onset <= end <= onset + max_ramp.
+inline RampFit grid_fit(const std::vector<TurnRateSample>& samples, double lo_onset,
+                        double hi_onset, double lo_end, double hi_end, double max_ramp, double step,
+                        double base, double settled, double min_rise) noexcept {
+  RampFit best;
+  for (double onset = lo_onset; onset <= hi_onset + 1e-12; onset += step) {
+    const double last_end = std::min(hi_end, onset + max_ramp);
+    for (double end = std::max(onset, lo_end); end <= last_end + 1e-12; end += step) {
+      const RampFit f = fit_at(samples, onset, end, base, settled, min_rise);
+      if (f.sse < best.sse) {
+        best = f;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace detail
+
+/// Fits the response model to `samples` (all after the command, before `to_s`), with ramps up to
+/// `max_ramp` s (0: a pure step): a coarse grid of a quarter of the shortest odometry interval
+/// over [from_s, to_s], refined around its best.
+inline RampFit fit_ramp(const std::vector<TurnRateSample>& samples, double from_s, double to_s,
+                        double max_ramp, double base, double settled, double min_rise) {
+  double shortest = to_s - from_s;
+  for (const TurnRateSample& s : samples) {
+    shortest = std::min(shortest, s.to_s - s.from_s);
+  }
+  const double coarse = 0.25 * shortest;
+  const RampFit c = detail::grid_fit(samples, from_s, to_s, from_s, to_s, max_ramp, coarse, base,
+                                     settled, min_rise);
+  const double fine = coarse / 20.0;
+  return detail::grid_fit(samples, std::max(from_s, c.onset_s - coarse),
+                          std::min(to_s, c.onset_s + coarse), std::max(from_s, c.end_s - coarse),
+                          std::min(to_s, c.end_s + coarse), max_ramp, fine, base, settled,
+                          min_rise);
+}
+
+/// The dead time and ramp of a step of `commanded_rad_s` sent at `command_s`; `samples` cover
+/// the settle window before it and the hold window after it, in time order.
 inline StepResponse analyse_step(const std::vector<TurnRateSample>& samples, double command_s,
                                  double commanded_rad_s, const LatencyProbeParams& p) {
   StepResponse r;
   std::vector<double> before;
   std::vector<double> late;
+  std::vector<TurnRateSample> response;
   // The second half of each window: the previous step may still act early in the settle window
   // (latency), and this one early in the hold window.
   const double still_from = command_s - 0.5 * p.settle_s;
   const double late_from = command_s + 0.5 * p.hold_s;
   for (const TurnRateSample& s : samples) {
-    if (s.t_s <= command_s) {
-      if (s.t_s >= still_from) {
+    if (s.to_s <= command_s) {
+      if (s.from_s >= still_from) {
         before.push_back(s.rate_rad_s);
       }
-    } else if (s.t_s >= late_from) {
+    } else if (s.from_s >= late_from) {
       late.push_back(s.rate_rad_s);
+    } else if (s.from_s >= command_s) {
+      response.push_back(s);
     }
   }
   if (before.size() < 3 || late.size() < 3) {
@@ -116,64 +234,86 @@ inline StepResponse analyse_step(const std::vector<TurnRateSample>& samples, dou
         commanded_rad_s, r.baseline_rad_s, r.settled_rad_s);
     return r;
   }
-  const double level = r.baseline_rad_s + p.response_fraction * change;
-  const auto beyond = [&](const TurnRateSample& s) { return (s.rate_rad_s - level) * change > 0; };
-  std::size_t run = 0;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (samples[i].t_s <= command_s || !beyond(samples[i])) {
-      run = 0;
-      continue;
-    }
-    if (++run < p.confirm_samples) {
-      continue;
-    }
-    const std::size_t first = i + 1 - run;  // the first reading of the run, after the command
-    const TurnRateSample& b = samples[first];
-    double crossing = b.t_s;
-    if (first > 0) {
-      const TurnRateSample& a = samples[first - 1];
-      crossing = a.t_s + (level - a.rate_rad_s) / (b.rate_rad_s - a.rate_rad_s) * (b.t_s - a.t_s);
-    }
-    if (crossing >= late_from) {
-      break;
-    }
-    r.latency_s = crossing - command_s;
+  const double fit_to = response.empty() ? late_from : response.back().to_s;
+  const auto fit = [&](double max_ramp) {
+    return fit_ramp(response, command_s, fit_to, max_ramp, r.baseline_rad_s, r.settled_rad_s,
+                    min_response_ratio * step);
+  };
+  RampFit f = fit(fit_to - command_s);
+  // A response still ramping at the end of the fitted window is not measured.
+  const double last_span = response.empty() ? 0.0 : response.back().to_s - response.back().from_s;
+  if (response.empty() || f.end_s > fit_to - last_span) {
+    r.problem = fmt::format(
+        "the turn rate had not settled {:.2f} s into the step: raise hold_s and settle_s "
+        "(a latency plus ramp up to half of each is measured)",
+        0.5 * p.hold_s);
     return r;
   }
-  r.problem = fmt::format(
-      "the turn rate responded no earlier than {:.2f} s into the step: raise "
-      "hold_s and settle_s (latencies up to half of each are measured)",
-      0.5 * p.hold_s);
+  for (const TurnRateSample& s : response) {
+    r.ramp_readings += s.to_s > f.onset_s && s.to_s < f.end_s ? 1 : 0;
+  }
+  if (r.ramp_readings >= min_ramp_readings) {
+    r.ramp_s_per_rad_s = (f.end_s - f.onset_s) / step;
+  } else {
+    f = fit(0.0);  // within one reading the ramp is not resolved: its onset would not be either
+  }
+  r.latency_s = f.onset_s - command_s;
   return r;
 }
 
-/// The latencies measured: quantiles over the steps that gave one.
+/// Median, quartiles and range of one measured quantity over the steps.
+struct Spread {
+  double median = 0.0;
+  double q25 = 0.0;
+  double q75 = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+
+inline Spread spread_of(const std::vector<double>& values) {
+  if (values.empty()) {
+    return {};
+  }
+  return {stats::median(values), stats::quantile(values, 0.25), stats::quantile(values, 0.75),
+          stats::quantile(values, 0.0), stats::quantile(values, 1.0)};
+}
+
+/// The steps' dead times and ramps.
 struct LatencyReport {
   std::size_t steps = 0;     ///< steps run
-  std::size_t measured = 0;  ///< steps that gave a latency
-  double median_s = 0.0;
-  double q25_s = 0.0;
-  double q75_s = 0.0;
-  double min_s = 0.0;
-  double max_s = 0.0;
+  std::size_t measured = 0;  ///< steps that gave a latency (and a ramp)
+  Spread latency_s;
+  /// Seconds of ramp per rad/s of step (1 / acceleration): 0 for a step too fast to resolve, so
+  /// the median says whether most steps measured a limit.
+  Spread ramp_s_per_rad_s;
+  std::size_t limited = 0;  ///< steps whose ramp was resolved
+
   /// The learner's ~latency_s: the median, at least 0, to the millisecond.
   double recommended_latency_s() const noexcept {
-    return std::max(0.0, std::round(median_s * 1e3) / 1e3);
+    return std::max(0.0, std::round(latency_s.median * 1e3) / 1e3);
+  }
+  /// False when the median step was too fast to resolve: no limit measured.
+  bool limit_measured() const noexcept { return ramp_s_per_rad_s.median > 0.0; }
+  /// The learner's ~angular_accel_deg_s2: 1 / the median ramp time, to the degree; 0 (the
+  /// learner's "no limit known") when no limit was measured.
+  double recommended_angular_accel_deg_s2() const noexcept {
+    return limit_measured() ? std::round(rad_to_deg(1.0 / ramp_s_per_rad_s.median)) : 0.0;
   }
 };
 
-inline LatencyReport latency_report(const std::vector<double>& latencies, std::size_t steps) {
+inline LatencyReport latency_report(const std::vector<StepResponse>& measured, std::size_t steps) {
   LatencyReport r;
   r.steps = steps;
-  r.measured = latencies.size();
-  if (latencies.empty()) {
-    return r;
+  r.measured = measured.size();
+  std::vector<double> latencies;
+  std::vector<double> ramps;
+  for (const StepResponse& m : measured) {
+    latencies.push_back(*m.latency_s);
+    ramps.push_back(m.ramp_s_per_rad_s);
+    r.limited += m.ramp_s_per_rad_s > 0.0 ? 1 : 0;
   }
-  r.median_s = stats::median(latencies);
-  r.q25_s = stats::quantile(latencies, 0.25);
-  r.q75_s = stats::quantile(latencies, 0.75);
-  r.min_s = stats::quantile(latencies, 0.0);
-  r.max_s = stats::quantile(latencies, 1.0);
+  r.latency_s = spread_of(latencies);
+  r.ramp_s_per_rad_s = spread_of(ramps);
   return r;
 }
 
@@ -197,7 +337,7 @@ public:
     if (!(stamp_s > last_->stamp_s)) {
       return command_;
     }
-    samples_.push_back({0.5 * (last_->stamp_s + stamp_s),
+    samples_.push_back({last_->stamp_s, stamp_s,
                         wrap_angle(yaw_rad - last_->yaw_rad) / (stamp_s - last_->stamp_s)});
     last_ = Reading{stamp_s, yaw_rad};
     if (command_ == 0.0 && stamp_s >= phase_start_s_ + p_.settle_s) {
@@ -207,7 +347,7 @@ public:
       StepResponse r = analyse_step(samples_, command_s_, command_, p_);
       last_response_ = r;
       if (r.latency_s) {
-        latencies_.push_back(*r.latency_s);
+        measured_.push_back(r);
       } else {
         problems_.push_back(fmt::format("step {}: {}", step_ + 1, r.problem));
       }
@@ -224,9 +364,10 @@ public:
   std::size_t steps_done() const noexcept { return step_; }
   /// The response of the step that finished last (nullopt before the first).
   const std::optional<StepResponse>& last_response() const noexcept { return last_response_; }
-  const std::vector<double>& latencies() const noexcept { return latencies_; }
+  /// The steps that gave a latency.
+  const std::vector<StepResponse>& measured() const noexcept { return measured_; }
   const std::vector<std::string>& problems() const noexcept { return problems_; }
-  LatencyReport report() const { return latency_report(latencies_, step_); }
+  LatencyReport report() const { return latency_report(measured_, step_); }
   const LatencyProbeParams& params() const noexcept { return p_; }
 
 private:
@@ -243,7 +384,7 @@ private:
   LatencyProbeParams p_;
   std::optional<Reading> last_;
   std::vector<TurnRateSample> samples_;
-  std::vector<double> latencies_;
+  std::vector<StepResponse> measured_;
   std::vector<std::string> problems_;
   std::optional<StepResponse> last_response_;
   std::size_t step_ = 0;
