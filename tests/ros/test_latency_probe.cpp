@@ -79,29 +79,12 @@ Run run(const Plant& plant, const LatencyProbeParams& params) {
 
 }  // namespace
 
-TEST_CASE("latency probe: a pure delay is found to within 2 ms, also between odometry periods") {
-  for (const double latency : {0.0, 0.05, 0.1, 0.13, 0.2, 0.25, 0.41}) {
-    Plant plant;
-    plant.latency_s = latency;
-    const Run r = run(plant, LatencyProbeParams{});
-    INFO("latency " << latency);
-    REQUIRE(r.probe.done());
-    CHECK(r.probe.problems().empty());
-    const LatencyReport rep = r.probe.report();
-    CHECK(rep.steps == 10);
-    CHECK(rep.measured == 10);
-    CHECK(rep.latency_s.median == Approx(latency).margin(0.002));
-    CHECK(rep.latency_s.max - rep.latency_s.min < 0.002);
-    CHECK(rep.recommended_latency_s() == Approx(latency).margin(0.002));
-    CHECK(rep.limited == 0);  // a step: no limit measured
-    CHECK(!rep.limit_measured());
-    CHECK(rep.recommended_angular_accel_deg_s2() == 0.0);
-  }
-}
-
-TEST_CASE("latency probe: under an acceleration limit the dead time and the ramp are both found") {
-  for (const double accel : {2.0, 5.0, 10.0}) {
-    for (const double latency : {0.0, 0.05, 0.1, 0.13, 0.2}) {
+TEST_CASE(
+    "latency probe: a pure delay, or a delay and a ramp, is found to within 2 ms, also between "
+    "odometry periods, and the ramp's acceleration within 3 %") {
+  const double none = std::numeric_limits<double>::infinity();
+  for (const double accel : {none, 2.0, 5.0, 10.0}) {
+    for (const double latency : {0.0, 0.05, 0.1, 0.13, 0.2, 0.25, 0.41}) {
       Plant plant;
       plant.latency_s = latency;
       plant.accel_rad_s2 = accel;
@@ -110,14 +93,22 @@ TEST_CASE("latency probe: under an acceleration limit the dead time and the ramp
       REQUIRE(r.probe.done());
       CHECK(r.probe.problems().empty());
       const LatencyReport rep = r.probe.report();
+      CHECK(rep.steps == 10);
       CHECK(rep.measured == 10);
-      CHECK(rep.limited == 10);
       CHECK(rep.latency_s.median == Approx(latency).margin(0.002));
-      CHECK(rep.latency_s.max - rep.latency_s.min < 0.004);
-      REQUIRE(rep.limit_measured());
-      CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(accel).epsilon(0.03));
-      CHECK(rep.recommended_angular_accel_deg_s2() ==
-            Approx(qrecover::rad_to_deg(accel)).epsilon(0.03));
+      CHECK(rep.latency_s.max - rep.latency_s.min < (accel == none ? 0.002 : 0.004));
+      CHECK(rep.recommended_latency_s() == Approx(latency).margin(0.002));
+      if (accel == none) {
+        CHECK(rep.limited == 0);  // a step: no limit measured
+        CHECK(!rep.limit_measured());
+        CHECK(rep.recommended_angular_accel_deg_s2() == 0.0);
+      } else {
+        CHECK(rep.limited == 10);
+        REQUIRE(rep.limit_measured());
+        CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(accel).epsilon(0.03));
+        CHECK(rep.recommended_angular_accel_deg_s2() ==
+              Approx(qrecover::rad_to_deg(accel)).epsilon(0.03));
+      }
     }
   }
 }
@@ -142,39 +133,32 @@ TEST_CASE("latency probe: a ramp too fast for the odometry rate is no limit meas
 }
 
 TEST_CASE(
-    "latency probe: the fake Magni's damage and noise under its limits (bias, ratio, noise)") {
-  // The bias acts only while the motors drive: a jump at the onset, against the step or with it.
-  Plant plant;
-  plant.latency_s = 0.2;
-  plant.accel_rad_s2 = 5.0;
-  plant.gain = 0.9;
-  plant.bias_rad_s = deg_to_rad(-10.0);
-  plant.noise_rad_s = deg_to_rad(3.0);
-  for (unsigned seed = 1; seed <= 5; ++seed) {
-    plant.seed = seed;
-    const Run r = run(plant, LatencyProbeParams{});
-    INFO("seed " << seed);
-    CHECK(r.probe.problems().empty());
-    const LatencyReport rep = r.probe.report();
-    CHECK(rep.latency_s.median == Approx(0.2).margin(0.01));
-    REQUIRE(rep.limit_measured());
-    // 5 readings on each ramp, 3 deg/s of noise on each: 30 seeds fell within +-25 %.
-    CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(5.0).epsilon(0.15));
-  }
-}
-
-TEST_CASE("latency probe: bias, motor ratio and turn noise do not move the estimate") {
+    "latency probe: bias, motor ratio and turn noise move neither estimate, with or without "
+    "a limit") {
+  // As in the fake Magni, the bias acts only while the motors drive: under a limit, a jump at
+  // the onset, against the step or with it.
+  const double none = std::numeric_limits<double>::infinity();
   Plant plant;
   plant.latency_s = 0.2;
   plant.gain = 0.9;
   plant.bias_rad_s = deg_to_rad(-10.0);
   plant.noise_rad_s = deg_to_rad(3.0);
-  for (unsigned seed = 1; seed <= 5; ++seed) {
-    plant.seed = seed;
-    const Run r = run(plant, LatencyProbeParams{});
-    INFO("seed " << seed);
-    CHECK(r.probe.problems().empty());
-    CHECK(r.probe.report().latency_s.median == Approx(0.2).margin(0.01));
+  for (const double accel : {none, 5.0}) {
+    plant.accel_rad_s2 = accel;
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      plant.seed = seed;
+      const Run r = run(plant, LatencyProbeParams{});
+      INFO("accel " << accel << ", seed " << seed);
+      CHECK(r.probe.problems().empty());
+      const LatencyReport rep = r.probe.report();
+      CHECK(rep.latency_s.median == Approx(0.2).margin(0.01));
+      REQUIRE(rep.limit_measured() == (accel != none));
+      if (accel != none) {
+        // 5 readings on each ramp, 3 deg/s of noise on each: seeds 1-5 within 13 %, 30 within
+        // 25 %.
+        CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(accel).epsilon(0.15));
+      }
+    }
   }
 }
 
@@ -212,26 +196,21 @@ TEST_CASE("latency probe: no response, no standstill and a latency beyond the wi
     REQUIRE(!r.probe.problems().empty());
     CHECK(r.probe.problems()[0].find("not at standstill") != std::string::npos);
   }
-  SECTION("a latency longer than half the step") {
-    Plant plant;
-    plant.latency_s = 0.5;
-    LatencyProbeParams p;
-    p.hold_s = 0.8;
-    const Run r = run(plant, p);
-    CHECK(r.probe.report().measured == 0);
-    REQUIRE(!r.probe.problems().empty());
-    CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
-  }
-  SECTION("a ramp longer than half the step") {
-    Plant plant;
-    plant.latency_s = 0.1;
-    plant.accel_rad_s2 = 1.0;  // 0.5 s of ramp
-    LatencyProbeParams p;
-    p.hold_s = 0.8;
-    const Run r = run(plant, p);
-    CHECK(r.probe.report().measured == 0);
-    REQUIRE(!r.probe.problems().empty());
-    CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
+  SECTION("a latency, or a latency and a ramp, longer than half the step") {
+    Plant late;
+    late.latency_s = 0.5;
+    Plant slow;
+    slow.latency_s = 0.1;
+    slow.accel_rad_s2 = 1.0;  // 0.5 s of ramp
+    for (const Plant& plant : {late, slow}) {
+      LatencyProbeParams p;
+      p.hold_s = 0.8;
+      const Run r = run(plant, p);
+      INFO("latency " << plant.latency_s << ", accel " << plant.accel_rad_s2);
+      CHECK(r.probe.report().measured == 0);
+      REQUIRE(!r.probe.problems().empty());
+      CHECK(r.probe.problems()[0].find("raise hold_s") != std::string::npos);
+    }
   }
   SECTION("a reading whose stamp does not advance is ignored") {
     LatencyProbe probe(LatencyProbeParams{});

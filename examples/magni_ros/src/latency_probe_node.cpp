@@ -192,10 +192,10 @@ private:
     const std::string text = fmt::format(
         "qrecover latency probe: {} of {} steps measured: dead time median {:.3f} s, quartiles "
         "{:.3f} .. {:.3f} s, range {:.3f} .. {:.3f} s; {}\n"
-        "configure the learner with latency_s:={:.3f} angular_accel_deg_s2:={:.0f}{} (rosrun: "
-        "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f})",
+        "configure the learner with latency_s:={:.3f} angular_accel_deg_s2:={:.0f} (rosrun: "
+        "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f}){}",
         r.measured, r.steps, l.median, l.q25, l.q75, l.min, l.max, accel_line, latency, accel_deg,
-        r.limit_measured() ? "" : " (0: no limit known)", latency, accel_deg);
+        latency, accel_deg, r.limit_measured() ? "" : "; 0 is the learner's \"no limit known\"");
     ROS_INFO("%s", text.c_str());
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);
