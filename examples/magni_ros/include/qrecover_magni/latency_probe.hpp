@@ -58,7 +58,6 @@ struct TurnRateSample {
   double from_s;
   double to_s;
   double rate_rad_s;
-  double mid_s() const noexcept { return 0.5 * (from_s + to_s); }
 };
 
 /// One step's outcome: the dead time and the ramp, or why there is none.
