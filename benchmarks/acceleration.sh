@@ -7,11 +7,8 @@
 #   benchmarks/acceleration.sh BUILD_DIR [SEEDS]
 set -euo pipefail
 
-[ $# -ge 1 ] || { echo "usage: $0 BUILD_DIR [SEEDS]" >&2; exit 2; }
-sim="$1/examples/simulator/cli/qrecover-sim"
-seeds="${2:-1000}"
-[ -x "$sim" ] || { echo "error: $sim not found (cmake --build $1 --target qrecover-sim)" >&2; exit 1; }
-python=/usr/bin/python3
+# shellcheck source=sim_env.sh
+source "$(dirname "$0")/sim_env.sh" "$@"
 noise=(--turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
 
 # One experiment as "learned | mean [CI] | p90 | forgot | RMS | PI RMS | false alarms".
