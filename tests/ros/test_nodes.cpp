@@ -953,16 +953,24 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
     return std::string("(none)");
   };
   CHECK(hyper(assumed, "latency_s") == "0.2");
+  // ... and the Magni controller's acceleration limits, saying so.
+  CHECK(has(w.learner.log_text(), "assuming the Magni controller's acceleration limits"));
+  CHECK(hyper(assumed, "linear_accel_m_s2") == "1.1");
+  CHECK(std::stod(hyper(assumed, "angular_accel_deg_s2")) == Approx(286.4789));
 
   const std::filesystem::path table = w.dir.path() / "given.qtable";
-  w.start_learner({"_config:=basic", "_explorer:=count-bonus", "_count_bonus:=2", "_rate:=constant",
-                   "_alpha:=0.3", "_reward:=combined-angle", "_reward_scale_deg:=4",
-                   "_latency_s:=0.1", "_predict_state:=true", "_exploit_tried_only:=true",
-                   "_greedy_after_passes:=2", "_qtable_path:=" + table.string(), "_episodes:=1",
-                   "_eval_every:=0", "_episode_length_m:=1.0"},
-                  "p6.log");
+  w.start_learner(
+      {"_config:=basic", "_explorer:=count-bonus", "_count_bonus:=2", "_rate:=constant",
+       "_alpha:=0.3", "_reward:=combined-angle", "_reward_scale_deg:=4", "_latency_s:=0.1",
+       "_predict_state:=true", "_exploit_tried_only:=true", "_greedy_after_passes:=2",
+       "_angular_accel_deg_s2:=200", "_qtable_path:=" + table.string(), "_episodes:=1",
+       "_eval_every:=0", "_episode_length_m:=1.0"},
+      "p6.log");
   REQUIRE(w.learner.wait_exit(60.0) == std::optional<int>(0));
   CHECK(!has(w.learner.log_text(), "is not set"));
+  CHECK(!has(w.learner.log_text(), "assuming the Magni controller's"));  // one limit given
+  CHECK(hyper(table, "angular_accel_deg_s2") == "200");
+  CHECK(hyper(table, "linear_accel_m_s2") == "0");
   CHECK(hyper(table, "explorer") == "count-bonus");
   CHECK(hyper(table, "rate") == "constant");
   CHECK(hyper(table, "alpha") == "0.3");
