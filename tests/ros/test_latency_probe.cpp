@@ -32,6 +32,8 @@ struct Plant {
   double rest_rate_rad_s = 0.0;  ///< turns even when still (not standstill)
   double period_s = 0.02;
   unsigned seed = 1;
+  /// Every 50th interval an extra reading 0.1 ms after the regular one (a loaded robot's odometry).
+  bool close_pairs = false;
 };
 
 struct Sent {
@@ -71,6 +73,12 @@ Run run(const Plant& plant, const LatencyProbeParams& params) {
       const double rate = plant.rest_rate_rad_s +
                           (ramped == 0.0 ? 0.0 : plant.gain * ramped + plant.bias_rad_s + noise);
       yaw = qrecover::wrap_angle(yaw + rate * h);
+      if (plant.close_pairs && k % 50 == 25 && i == 0) {
+        const double extra = r.probe.on_odometry(t + h, yaw);
+        if (r.sent.back().rate != extra) {
+          r.sent.push_back({t + h, extra});
+        }
+      }
     }
     t += plant.period_s;
   }
@@ -111,6 +119,22 @@ TEST_CASE(
       }
     }
   }
+}
+
+TEST_CASE("latency probe: two readings stamped 0.1 ms apart change neither estimate") {
+  // The fit's grid follows the typical odometry interval, not the shortest: a 0.1 ms pair once
+  // made one step's analysis take minutes inside the odometry callback.
+  Plant plant;
+  plant.latency_s = 0.2;
+  plant.accel_rad_s2 = 5.0;
+  plant.close_pairs = true;
+  const Run r = run(plant, LatencyProbeParams{});
+  REQUIRE(r.probe.done());
+  const LatencyReport rep = r.probe.report();
+  CHECK(rep.measured == 10);
+  CHECK(rep.latency_s.median == Approx(0.2).margin(0.003));
+  REQUIRE(rep.limit_measured());
+  CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(5.0).epsilon(0.05));
 }
 
 TEST_CASE("latency probe: a ramp too fast for the odometry rate is no limit measured") {

@@ -954,7 +954,8 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
   };
   CHECK(hyper(assumed, "latency_s") == "0.2");
   // ... and the Magni controller's acceleration limits, saying so.
-  CHECK(has(w.learner.log_text(), "assuming the Magni controller's acceleration limits"));
+  CHECK(has(w.learner.log_text(),
+            "angular_accel_deg_s2 is not set: assuming the Magni controller's"));
   CHECK(hyper(assumed, "linear_accel_m_s2") == "1.1");
   CHECK(std::stod(hyper(assumed, "angular_accel_deg_s2")) == Approx(286.4789));
 
@@ -967,10 +968,12 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
        "_eval_every:=0", "_episode_length_m:=1.0"},
       "p6.log");
   REQUIRE(w.learner.wait_exit(60.0) == std::optional<int>(0));
-  CHECK(!has(w.learner.log_text(), "is not set"));
-  CHECK(!has(w.learner.log_text(), "assuming the Magni controller's"));  // one limit given
+  CHECK(!has(w.learner.log_text(), "latency_s is not set"));
+  // One limit given (as the probe measures it): the other is still assumed.
+  CHECK(!has(w.learner.log_text(), "angular_accel_deg_s2 is not set"));
+  CHECK(has(w.learner.log_text(), "linear_accel_m_s2 is not set: assuming"));
   CHECK(hyper(table, "angular_accel_deg_s2") == "200");
-  CHECK(hyper(table, "linear_accel_m_s2") == "0");
+  CHECK(hyper(table, "linear_accel_m_s2") == "1.1");
   CHECK(hyper(table, "explorer") == "count-bonus");
   CHECK(hyper(table, "rate") == "constant");
   CHECK(hyper(table, "alpha") == "0.3");

@@ -1,7 +1,7 @@
 # Defaults of qrecover_magni_node (every key is a private parameter; see docs/magni.md).
 config: best               # a named learner configuration of the simulator: basic | optimized | best
 # latency_s: measure it with qrecover_latency_probe; unset, best assumes 0.2 s
-# linear_accel_m_s2, angular_accel_deg_s2: the base's limits; unset, best assumes the Magni's (1.1, 286.5)
+# linear_accel_m_s2, angular_accel_deg_s2: the base's limits; each unset, best assumes the Magni's (1.1, 286.5)
 mode: train                # train | evaluate
 episodes: 30               # training episodes (evaluations in evaluate mode), then exit 0
 eval_every: 2              # a greedy evaluation after every N training episodes; 0: never

@@ -136,11 +136,11 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
 /// the simulator's realistic Magni's. Too long a guess costs little there, too short a lot
 /// (docs/magni.md, "Then: learn with best").
 constexpr double assumed_latency_s = 0.2;
-/// The acceleration limits assumed by a predicting configuration when neither is given: the
+/// The acceleration limits a predicting configuration assumes, each when not given: the
 /// Magni's controller's (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits
 /// the base lacks cost little in the simulator, not told limits it has a lot (docs/magni.md).
 constexpr double assumed_linear_accel_m_s2 = 1.1;
-constexpr double assumed_angular_accel_deg_s2 = 286.4788975654116;  // 5 rad/s^2
+constexpr double assumed_angular_accel_deg_s2 = rad_to_deg(5.0);
 
 /// The named configuration (~config) with every learner field overridden by its parameter
 /// (qrecover/config/learner_fields.hpp: the names, ranges and kinds qrecover-sim's flags have;
@@ -148,7 +148,11 @@ constexpr double assumed_angular_accel_deg_s2 = 286.4788975654116;  // 5 rad/s^2
 LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
   LearnerConfig c = presets::by_name(magni::choice_param(pnh, "config", "best", presets::names()));
   c.speed_m_s = LearnerConfig{}.speed_m_s;  // ~speed is the robot's, not the named config's
-  for_each_learner_field([&](const auto& f) { f.of(c) = magni::field_param(pnh, f, f.of(c)); });
+  for_each_learner_field([&](const auto& f) {
+    if (f.name.param != nullptr) {  // a field the node sets in its own way has no parameter
+      f.of(c) = magni::field_param(pnh, f, f.of(c));
+    }
+  });
   require_active_schedule(pnh, c.rate);
   for (const FieldOrder& rule : learner_field_orders) {
     require_at_most(pnh, learner_field_names(rule.lower).param, learner_field_number(c, rule.lower),
@@ -163,16 +167,18 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
         "qrecover_latency_probe (docs/magni.md) and set it",
         pnh.resolveName("latency_s").c_str(), assumed_latency_s);
   }
-  if (c.predict_state && !pnh.hasParam("linear_accel_m_s2") &&
-      !pnh.hasParam("angular_accel_deg_s2")) {
-    c.linear_accel_m_s2 = assumed_linear_accel_m_s2;
-    c.angular_accel_deg_s2 = assumed_angular_accel_deg_s2;
-    ROS_INFO(
-        "qrecover: assuming the Magni controller's acceleration limits, %.1f m/s^2 and %.1f "
-        "deg/s^2; set %s and %s (0: none) for another base",
-        assumed_linear_accel_m_s2, assumed_angular_accel_deg_s2,
-        pnh.resolveName("linear_accel_m_s2").c_str(),
-        pnh.resolveName("angular_accel_deg_s2").c_str());
+  // Each limit not given, a predicting configuration assumes the Magni controller's: the probe
+  // measures only the turn rate's.
+  if (c.predict_state) {
+    const auto assume = [&pnh](const char* name, double& value, double assumed, const char* unit) {
+      if (!pnh.hasParam(name)) {
+        value = assumed;
+        ROS_INFO("qrecover: %s is not set: assuming the Magni controller's %.1f %s (0: no limit)",
+                 pnh.resolveName(name).c_str(), assumed, unit);
+      }
+    };
+    assume("linear_accel_m_s2", c.linear_accel_m_s2, assumed_linear_accel_m_s2, "m/s^2");
+    assume("angular_accel_deg_s2", c.angular_accel_deg_s2, assumed_angular_accel_deg_s2, "deg/s^2");
   }
   c.validate();
   return c;
@@ -325,10 +331,12 @@ private:
 
 /// Metres the robot drove in an episode that began at `start`, up to and including step `upto`:
 /// with ~change_after_m of the fake Magni this tells when a detection came after the change.
-double driven_m(const Pose2D& start, const std::vector<StepRecord>& steps, std::size_t upto) {
+double driven_m(const Pose2D& start, const std::vector<StepRecord>& steps,
+                std::size_t upto = std::numeric_limits<std::size_t>::max()) {
   double d = 0.0;
   Point2D last{start.x, start.y};
-  for (std::size_t i = 0; i < steps.size() && i <= upto; ++i) {
+  // By the trainer's step numbers: steps lost to a gap in the poses are not recorded.
+  for (std::size_t i = 0; i < steps.size() && steps[i].step <= upto; ++i) {
     const Point2D p{steps[i].pose.x, steps[i].pose.y};
     d += std::hypot(p.x - last.x, p.y - last.y);
     last = p;
@@ -439,12 +447,10 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
   bool cut_short = false;
   double driven_total_m = 0.0;  ///< by this node, in every episode
-  Pose2D episode_start;
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
       telemetry.begin(io.path());
-      episode_start = e.observation.pose;
     }
     telemetry.step(e.observation.pose, e.observation.combined_angle, e.state.state, e.action,
                    e.command);
@@ -464,9 +470,9 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     detection.count = event.session.episode_detections;
     if (event.session.episode_detection) {
       detection.step = event.session.episode_detection->step;
-      detection.driven_m = driven_total_m + driven_m(episode_start, record.steps, *detection.step);
+      detection.driven_m = driven_total_m + driven_m(s.start_pose, record.steps, *detection.step);
     }
-    driven_total_m += driven_m(episode_start, record.steps, record.steps.size());
+    driven_total_m += driven_m(s.start_pose, record.steps);
     const std::string json = episode_json(s, trainer.training_episodes(), learned, p.config.name,
                                           driven_total_m, detection);
     telemetry.end(record, json);

@@ -61,7 +61,7 @@ enum class When {
   combined_angle,    ///< reward combined-angle
   recovery,          ///< the recovery guard on
   trim,              ///< trim_gain > 0
-  acceleration,      ///< an acceleration limit known (either > 0)
+  acceleration,      ///< a limit known (either > 0) and used: the state predicted under latency
   change_detection,  ///< a change signal other than off
 };
 
@@ -100,7 +100,8 @@ bool is_active(When w, const Config& c) noexcept {
     case When::trim:
       return c.trim_gain > 0.0;
     case When::acceleration:
-      return c.linear_accel_m_s2 > 0.0 || c.angular_accel_deg_s2 > 0.0;
+      return c.predict_state && c.latency_s > 0.0 &&
+             (c.linear_accel_m_s2 > 0.0 || c.angular_accel_deg_s2 > 0.0);
     case When::change_detection:
       return c.adaptation.enabled();
   }

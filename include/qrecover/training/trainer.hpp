@@ -176,7 +176,9 @@ public:
         adaptation_(params_.adaptation),
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0),
-        base_(latency_, params_.control_period_s, params_.acceleration) {
+        // Only the prediction reads the base's model: without it, nothing to follow.
+        base_(latency_, params_.control_period_s,
+              params_.predict_state ? params_.acceleration : AccelerationLimits{}) {
     explorer_.validate();
     if constexpr (detail::has_reserve_v<Explorer>) {
       explorer_.reserve(table_.states(), table_.actions());

@@ -9,6 +9,7 @@
 #include "support/qrecover_test/toy_robot.hpp"
 
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -344,4 +345,34 @@ TEST_CASE("the header records of the named learners and of each branch stay as t
                           {"reopen_keep_visits", "0"},
                           {"reopen_keep_values", "0.5"},
                       });
+}
+
+TEST_CASE("the acceleration limits are recorded only where the prediction uses them") {
+  const auto has_record = [](const LearnerConfig& c, const std::string& key) {
+    for (const auto& [k, v] : qrecover::io::learner_meta(c, 0).hyperparameters) {
+      if (k == key) {
+        return true;
+      }
+    }
+    return false;
+  };
+  LearnerConfig best = qrecover::presets::best();
+  best.latency_s = 0.2;
+  best.linear_accel_m_s2 = 1.1;
+  best.angular_accel_deg_s2 = 286.5;
+  CHECK(has_record(best, "linear_accel_m_s2"));
+  CHECK(has_record(best, "angular_accel_deg_s2"));
+  CHECK(best.acceleration().angular_rad_s2 == Approx(5.0).epsilon(1e-3));
+  LearnerConfig told_only = best;
+  told_only.angular_accel_deg_s2 = 0.0;  // 0: no limit known
+  CHECK(std::isinf(told_only.acceleration().angular_rad_s2));
+  CHECK(has_record(told_only, "angular_accel_deg_s2"));  // the pair, as one record set
+  LearnerConfig no_latency = best;
+  no_latency.latency_s = 0.0;  // nothing in flight: nothing predicted
+  CHECK_FALSE(has_record(no_latency, "linear_accel_m_s2"));
+  LearnerConfig basic = qrecover::presets::basic();  // measures, never predicts
+  basic.latency_s = 0.2;
+  basic.linear_accel_m_s2 = 1.1;
+  CHECK_FALSE(has_record(basic, "linear_accel_m_s2"));
+  CHECK_FALSE(has_record(basic, "angular_accel_deg_s2"));
 }

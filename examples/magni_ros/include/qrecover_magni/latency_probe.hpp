@@ -170,16 +170,30 @@ inline RampFit grid_fit(const std::vector<TurnRateSample>& samples, double lo_on
 
 }  // namespace detail
 
+/// The coarse grid's step: a quarter of the median odometry interval, and never below 1 ms, so
+/// one pair of readings stamped close together cannot make the grid (and the time in the
+/// odometry callback) explode.
+inline double coarse_grid_step(const std::vector<TurnRateSample>& samples, double span_s) {
+  std::vector<double> intervals;
+  intervals.reserve(samples.size());
+  for (const TurnRateSample& s : samples) {
+    intervals.push_back(s.to_s - s.from_s);
+  }
+  double typical = span_s;
+  if (!intervals.empty()) {
+    const auto middle = intervals.begin() + static_cast<std::ptrdiff_t>(intervals.size() / 2);
+    std::nth_element(intervals.begin(), middle, intervals.end());
+    typical = std::min(typical, *middle);
+  }
+  return std::max(0.25 * typical, 1e-3);
+}
+
 /// Fits the response model to `samples` (all after the command, before `to_s`), with ramps up to
-/// `max_ramp` s (0: a pure step): a coarse grid of a quarter of the shortest odometry interval
-/// over [from_s, to_s], refined around its best.
+/// `max_ramp` s (0: a pure step): a coarse grid (coarse_grid_step) over [from_s, to_s], refined
+/// around its best.
 inline RampFit fit_ramp(const std::vector<TurnRateSample>& samples, double from_s, double to_s,
                         double max_ramp, double base, double settled, double min_rise) {
-  double shortest = to_s - from_s;
-  for (const TurnRateSample& s : samples) {
-    shortest = std::min(shortest, s.to_s - s.from_s);
-  }
-  const double coarse = 0.25 * shortest;
+  const double coarse = coarse_grid_step(samples, to_s - from_s);
   const RampFit c = detail::grid_fit(samples, from_s, to_s, from_s, to_s, max_ramp, coarse, base,
                                      settled, min_rise);
   const double fine = coarse / 20.0;
