@@ -8,6 +8,7 @@ add_executable(qrecover-sim
   options.cpp
   train_command.cpp
   experiment.cpp
+  experiment_report.cpp
   experiment_command.cpp
   inspect_command.cpp)
 target_link_libraries(qrecover-sim PRIVATE

@@ -22,6 +22,7 @@
 #include "qrecover/table/q_table.hpp"
 #include "qrecover/training/adaptation.hpp"
 #include "qrecover/training/episode_record.hpp"
+#include "qrecover/training/trainer_params.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -32,86 +33,6 @@
 #include <utility>
 
 namespace qrecover {
-
-/// What the trainer does with its own greedy evaluations: a learner that has driven the path
-/// should stop disturbing what it learnt, and go back to learning when it no longer drives it.
-struct ConvergenceParams {
-  /// After this many passing evaluations in a row, training episodes act greedily (they still
-  /// learn) until an evaluation fails; 0: always explore.
-  std::size_t greedy_after_passes = 0;
-  /// Keep a copy of the table of the best passing evaluation (lowest RMS); when a later
-  /// evaluation fails, go back to it, once: the copy is then dropped, so a robot whose damage
-  /// changed learns on instead of returning to a stale table. One table copy per improvement.
-  bool restore_best = false;
-};
-
-struct TrainerParams {
-  double episode_length_m = 4.0;  ///< progress at which an episode terminates (the goal)
-  std::size_t max_steps = 300;    ///< decisions before an episode is truncated
-  /// Consecutive ticks without a usable pose before the episode is aborted (robot stopped).
-  std::size_t max_stale_ticks = 5;
-  CombinedAngle angle{};
-  QLearningParams learning{};
-  RecoveryGuardParams guard{};
-  PassCriterion pass{};
-  ConvergenceParams convergence{};
-  AdaptationParams adaptation{};  ///< detect a damage change and re-open learning
-  /// Greedy choices (evaluation, act(), converged training) pick among the actions already
-  /// tried in the state: an initial value is not knowledge (GreedyExplorer::tried_only).
-  bool exploit_tried_only = false;
-  /// Every Q value before learning (the table's visits start at 0 whatever it is).
-  double initial_value = 0.0;
-  bool record_steps = true;  ///< keep every step in EpisodeRecord::steps
-  std::uint64_t seed = 0;    ///< seeds every random choice of the trainer
-  /// The robot's control period (s). With the actions' forward speed it tells whether
-  /// max_steps can reach episode_length_m at all; a cap that cannot is refused up front.
-  double control_period_s = 0.2;
-  /// How late the robot acts on a command (s), as a step test measures it. With latency the
-  /// measured angle is not the one the next command acts on, and the next measurement does not
-  /// show the command's effect yet: the angle alone is not Markov. The two switches below handle
-  /// it; with latency_s = 0 both are no-ops. At most max_predicted_periods control periods.
-  double latency_s = 0.0;
-  /// Bin the combined angle of the pose predicted through the commands still in flight, with
-  /// nominal kinematics and no knowledge of the damage (model-based prediction, as a Smith
-  /// predictor does): the table stays the size of the undelayed one.
-  bool predict_state = true;
-  /// Reward a decision with the measurement taken once its command has acted, ceil(latency_s /
-  /// control_period_s) steps later, instead of with the next (predicted) state: the prediction
-  /// does not know the damage, so rewarding it would learn to centre the prediction, not the
-  /// robot. The update waits for that measurement; the last decisions of an episode, whose
-  /// measurement never comes, learn nothing.
-  bool delay_reward = true;
-  /// The base's acceleration limits as a step test or its controller's configuration gives
-  /// them: the prediction then follows the ramp toward each command (NominalBase). Default: none.
-  AccelerationLimits acceleration{};
-  /// A learned turn-rate trim added to every chosen action (CommandTrim); gain 0: none.
-  TrimParams trim{};
-  /// The longest latency, in control periods: the trainer keeps this many commands and one more.
-  static constexpr std::size_t max_predicted_periods = 7;
-
-  void validate() const {
-    require_parameter(std::isfinite(episode_length_m) && episode_length_m > 0.0,
-                      "TrainerParams.episode_length_m", episode_length_m, "must be > 0");
-    require_parameter(max_steps >= 1, "TrainerParams.max_steps", max_steps, "must be >= 1");
-    require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
-                      "TrainerParams.control_period_s", control_period_s, "must be > 0");
-    require_parameter(std::isfinite(initial_value), "TrainerParams.initial_value", initial_value,
-                      "must be finite");
-    require_parameter(
-        std::isfinite(latency_s) && latency_s >= 0.0 &&
-            LatencySplit::of(latency_s, control_period_s).periods <= max_predicted_periods,
-        "TrainerParams.latency_s", latency_s,
-        fmt::format("must be >= 0 and at most {} control periods of {} s", max_predicted_periods,
-                    control_period_s));
-    angle.validate();
-    acceleration.validate("TrainerParams.acceleration");
-    trim.validate();
-    learning.validate();
-    guard.validate();
-    pass.validate();
-    adaptation.validate();
-  }
-};
 
 /// The trainer's components, each a type with a default (the seed's optimised learner). To swap
 /// one alone, derive and override it:

@@ -1,0 +1,307 @@
+// What an experiment's results say: the JSON document (scenario, configurations, metrics per
+// configuration and for the PI baseline) and the console table.
+#include "experiment.hpp"
+
+#include "qrecover/config/learner_fields.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace qrecover::sim {
+
+namespace {
+
+using nlohmann::json;
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+/// The summary of one metric over seeds (docs/metrics.md).
+struct Distribution {
+  std::size_t n = 0;
+  double median = std::nan("");
+  double mean = std::nan("");
+  double p90 = std::nan("");
+  stats::Interval ci95;
+};
+
+Distribution distribution_of(const std::vector<double>& v) {
+  return {v.size(), stats::median(v), stats::mean(v), stats::quantile(v, 0.9), stats::mean_ci95(v)};
+}
+
+/// Quantiles and mean from the exact histogram; the mean's interval from the per-seed counts in
+/// seed order (the order a vector of the values would have).
+Distribution distribution_of(const stats::CountHistogram& h,
+                             const std::vector<std::uint32_t>& by_seed) {
+  const auto each = [&by_seed](const auto& f) {
+    for (const std::uint32_t e : by_seed) {
+      if (e != ConfigRuns::not_reached) {
+        f(static_cast<double>(e));
+      }
+    }
+  };
+  return {static_cast<std::size_t>(h.size()), h.median(), h.mean(), h.quantile(0.9),
+          stats::mean_ci95_of(each, static_cast<std::size_t>(h.size()))};
+}
+
+/// The per-seed counts that were reached, in seed order.
+std::vector<double> reached(const std::vector<std::uint32_t>& by_seed) {
+  std::vector<double> out;
+  for (const std::uint32_t e : by_seed) {
+    if (e != ConfigRuns::not_reached) {
+      out.push_back(static_cast<double>(e));
+    }
+  }
+  return out;
+}
+
+json distribution(const Distribution& d) {
+  json j;
+  j["n"] = d.n;
+  j["median"] = number_or_null(d.median);
+  j["mean"] = number_or_null(d.mean);
+  j["p90"] = number_or_null(d.p90);
+  j["ci95"] = json::array({number_or_null(d.ci95.lo), number_or_null(d.ci95.hi)});
+  j["ci95_method"] = "normal approximation of the mean: mean +- 1.96 s / sqrt(n)";
+  return j;
+}
+
+double fraction(std::uint64_t k, std::uint64_t n) {
+  return n > 0 ? static_cast<double>(k) / static_cast<double>(n) : std::nan("");
+}
+
+/// The detector's record (docs/metrics.md): its delay after the change, and false alarms.
+json change_detection_json(const ConfigRuns& runs, bool change) {
+  json j;
+  j["detections_per_run"] = distribution(distribution_of(reached(runs.detections_by_seed)));
+  j["false_alarm_fraction"] = fraction(runs.false_alarm_runs, runs.seeds());
+  if (change) {
+    const std::vector<double> episodes = reached(runs.detect_episodes_by_seed);
+    json delay = distribution(distribution_of(episodes));
+    delay["fraction"] = fraction(episodes.size(), runs.seeds());
+    j["delay_episodes"] = delay;
+    j["delay_steps"] = distribution(distribution_of(reached(runs.detect_steps_by_seed)));
+  }
+  return j;
+}
+
+json curves_json(const ConfigRuns& runs) {
+  const std::size_t points = runs.training_episodes.size();
+  const std::size_t seeds = runs.seeds();
+  json pass_rate = json::array(), pass_lo = json::array(), pass_hi = json::array();
+  json learned = json::array(), learned_lo = json::array(), learned_hi = json::array();
+  json rms_median = json::array(), rms_q25 = json::array(), rms_q75 = json::array();
+  std::vector<double> rms(seeds);
+  std::uint64_t learned_by = 0;  // seeds whose first pass came after at most this many episodes
+  std::size_t counted = 0;       // histogram values folded into learned_by
+  for (std::size_t k = 0; k < points; ++k) {
+    for (; counted <= runs.training_episodes[k]; ++counted) {
+      learned_by += runs.episodes_to_learn.count(counted);
+    }
+    for (std::size_t i = 0; i < seeds; ++i) {
+      rms[i] = runs.rms_m[i * points + k];
+    }
+    const stats::Interval p = stats::wilson_ci95(runs.passed[k], seeds);
+    const stats::Interval l = stats::wilson_ci95(learned_by, seeds);
+    pass_rate.push_back(fraction(runs.passed[k], seeds));
+    pass_lo.push_back(p.lo);
+    pass_hi.push_back(p.hi);
+    learned.push_back(fraction(learned_by, seeds));
+    learned_lo.push_back(l.lo);
+    learned_hi.push_back(l.hi);
+    rms_median.push_back(stats::quantile(rms, 0.5));
+    rms_q25.push_back(stats::quantile(rms, 0.25));
+    rms_q75.push_back(stats::quantile(rms, 0.75));
+  }
+  json j;
+  j["training_episodes"] = runs.training_episodes;
+  j["pass_rate"] = pass_rate;
+  j["pass_rate_ci95_lo"] = pass_lo;
+  j["pass_rate_ci95_hi"] = pass_hi;
+  j["learned_fraction"] = learned;
+  j["learned_fraction_ci95_lo"] = learned_lo;
+  j["learned_fraction_ci95_hi"] = learned_hi;
+  j["rms_cross_track_m_median"] = rms_median;
+  j["rms_cross_track_m_q25"] = rms_q25;
+  j["rms_cross_track_m_q75"] = rms_q75;
+  j["ci_method"] = "pass and learned fractions: 95 % Wilson score interval; RMS: quartiles";
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json scenario_json(const Scenario& s) {
+  json j;
+  j["bias_deg_s"] = s.bias_deg_s;
+  j["motor_ratio"] = s.motor_ratio;
+  j["wheel_radius_scale"] = s.wheel_radius_scale;
+  j["odom_yaw_drift_deg_per_m"] = s.odom_yaw_drift_deg_per_m;
+  j["latency_steps"] = s.latency_steps;
+  j["latency_s"] = s.latency();
+  j["turn_noise_deg_s"] = s.turn_noise_deg_s;
+  j["pose_noise_m"] = s.pose_noise_m;
+  j["magni_limits"] = s.magni_limits;
+  j["speed_m_s"] = s.speed_m_s;
+  j["period_s"] = s.period_s;
+  j["episode_length_m"] = s.episode_length_m;
+  j["random_start"] = s.random_start;
+  if (s.shuttle) {
+    j["shuttle"] = true;  // absent otherwise: the JSON of reset runs is unchanged
+  }
+  if (s.random_start) {
+    j["start_y_max_m"] = s.start_y_max_m;
+    j["start_yaw_max_deg"] = s.start_yaw_max_deg;
+  }
+  if (s.change_at_episode) {
+    j["change_at_episode"] = *s.change_at_episode;
+    j["bias_after_deg_s"] = s.bias_after_deg_s;
+    j["motor_ratio_after"] = s.motor_ratio_after;
+  }
+  j["pass_tolerance_m"] = s.pass_tolerance_m;
+  j["pass_window_m"] = s.pass_window_m;
+  j["max_steps"] = s.step_cap();
+  return j;
+}
+
+nlohmann::json config_json(const LearnerConfig& c) {
+  // Every field with a JSON path while active, as table files write them (learner_meta): the
+  // paths keep the block's layout ("epsilon": {"start": ...}, "alpha" a number or an object),
+  // an inactive recovery guard is "recovery": false.
+  json j = json::object();
+  for_each_learner_field([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    if (f.name.json == nullptr) {
+      return;  // recovery_enabled: "recovery" is false when it is off
+    }
+    const json::json_pointer at(std::string("/") + f.name.json);
+    if (f.active(c)) {
+      if constexpr (std::is_enum_v<T>) {
+        j[at] = to_string(f.of(c));
+      } else {
+        j[at] = f.of(c);
+      }
+    } else if (f.off_when_inactive) {
+      j[at] = false;
+    }
+  });
+  return j;
+}
+
+nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
+  json j;
+  j["scenario"] = scenario_json(o.scenario);
+  j["protocol"] = {{"seeds", o.seeds},
+                   {"max_episodes", o.max_episodes},
+                   {"eval_every", o.eval_every},
+                   {"base_seed", o.base_seed}};
+  if (o.scenario.shuttle) {
+    j["unit"] = "legs";  // every count of episodes below counts shuttle legs
+    j["protocol"]["unit"] = "legs";
+  }
+  json configs = json::array();
+  for (const ConfigRuns& runs : r.configs) {
+    const Distribution episodes = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
+    json c;
+    c["name"] = runs.config.name;
+    c["config"] = config_json(runs.config);
+    c["seeds"] = runs.seeds();
+    c["learned_seeds"] = episodes.n;
+    c["learned_fraction"] = fraction(episodes.n, runs.seeds());
+    c["episodes_to_learn"] = distribution(episodes);
+    c["forgot_fraction"] = number_or_null(fraction(runs.forgot, episodes.n));
+    c["final_rms_cross_track_m"] = distribution(distribution_of(runs.final_rms_m));
+    c["final_pass_fraction"] = fraction(runs.final_passed, runs.seeds());
+    if (o.scenario.change_at_episode) {
+      json readapt = distribution(distribution_of(runs.readapt_episodes, runs.readapt_by_seed));
+      readapt["fraction"] = fraction(runs.readapt_episodes.size(), runs.seeds());
+      c["readapt_episodes"] = readapt;
+    }
+    if (runs.config.adaptation.enabled()) {
+      c["change_detection"] = change_detection_json(runs, o.scenario.change_at_episode.has_value());
+    }
+    c["steps"] = runs.steps;
+    c["curves"] = curves_json(runs);
+    configs.push_back(c);
+  }
+  j["configs"] = configs;
+  if (r.pi) {
+    j["pi_baseline"] = {
+        {"gains", {{"kp", o.pi.kp}, {"ki", o.pi.ki}, {"limit_deg_s", o.pi.limit_deg_s}}},
+        {"seeds", r.pi->final_rms_m.size()},
+        {"final_rms_cross_track_m", distribution(distribution_of(r.pi->final_rms_m))},
+        {"pass_fraction", fraction(r.pi->final_passed, r.pi->final_rms_m.size())},
+        {"steps", r.pi->steps}};
+  } else {
+    j["pi_baseline"] = nullptr;
+  }
+  j["steps"] = r.steps;
+  j["threads"] = r.threads;
+  j["wall_seconds"] = r.wall_seconds;
+  j["steps_per_second"] =
+      number_or_null(r.wall_seconds > 0.0 ? static_cast<double>(r.steps) / r.wall_seconds : 0.0);
+  j["cpu_seconds"] = r.cpu_seconds;
+  j["steps_per_cpu_second"] =
+      number_or_null(r.cpu_seconds > 0.0 ? static_cast<double>(r.steps) / r.cpu_seconds : 0.0);
+  return j;
+}
+
+void print_table(std::ostream& out, const ExperimentOptions& o, const ExperimentResult& r) {
+  const Scenario& sc = o.scenario;
+  fmt::print(out,
+             "scenario: bias {} deg/s{}, speed {} m/s, period {} s, {} m {}{}{}; {} seeds, "
+             "up to {} training {}, greedy evaluation every {}\n",
+             sc.bias_deg_s, sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m,
+             sc.unit(),
+             sc.shuttle        ? ", shuttle (no reset)"
+             : sc.random_start ? ", random start"
+                               : ", start on the line",
+             sc.change_at_episode
+                 ? fmt::format(", bias {} deg/s, motor ratio {} after episode {}",
+                               sc.bias_after_deg_s, sc.motor_ratio_after, *sc.change_at_episode)
+                 : std::string(),
+             o.seeds, o.max_episodes, sc.unit(), o.eval_every);
+  fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}{}\n", "config", "seeds",
+             "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90", "median", "forgot",
+             "RMS mm", sc.change_at_episode ? "  readapt median  detect steps" : "");
+  const auto num = [](double v, int digits) {
+    return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
+  };
+  for (const ConfigRuns& runs : r.configs) {
+    const Distribution e = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
+    const std::string mean_ci =
+        fmt::format("{} [{}, {}]", num(e.mean, 2), num(e.ci95.lo, 2), num(e.ci95.hi, 2));
+    fmt::print(out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8}{}\n",
+               runs.config.name, runs.seeds(), 100.0 * fraction(e.n, runs.seeds()), mean_ci,
+               num(e.p90, 1), num(e.median, 1), e.n == 0 ? 0.0 : 100.0 * fraction(runs.forgot, e.n),
+               num(1000.0 * stats::median(runs.final_rms_m), 2),
+               sc.change_at_episode
+                   ? fmt::format("  {:>14} {:>13}", num(runs.readapt_episodes.median(), 1),
+                                 num(stats::median(reached(runs.detect_steps_by_seed)), 0))
+                   : std::string());
+  }
+  if (r.pi) {
+    fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}\n", "PI baseline",
+               r.pi->final_rms_m.size(), "-", "-", "-", "-", "-",
+               num(1000.0 * stats::median(r.pi->final_rms_m), 2));
+  }
+  fmt::print(out,
+             "{0}: training {0} to the first passing evaluation, over the seeds that "
+             "learned; RMS: median final greedy RMS cross-track over the last {1} m\n",
+             sc.unit(), sc.pass_window_m);
+  fmt::print(out,
+             "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s ({:.2f} million per "
+             "CPU-second)\n",
+             r.steps, r.wall_seconds, r.threads,
+             r.wall_seconds > 0.0 ? static_cast<double>(r.steps) / r.wall_seconds / 1e6 : 0.0,
+             r.cpu_seconds > 0.0 ? static_cast<double>(r.steps) / r.cpu_seconds / 1e6 : 0.0);
+}
+
+}  // namespace qrecover::sim
