@@ -104,6 +104,12 @@ if(QRECOVER_ROSLAUNCH)
   add_executable(qrecover_learner_params learner_params.cpp)
   target_link_libraries(qrecover_learner_params PRIVATE qrecover::qrecover)
   qrecover_set_warnings(qrecover_learner_params)
+  # The launch files' blocks of learner fields, rewritten from the table (launch_fields.py).
+  add_custom_target(qrecover_launch_fields
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/launch_fields.py" write
+            "${PROJECT_SOURCE_DIR}/examples/magni_ros" $<TARGET_FILE:qrecover_learner_params>
+    DEPENDS qrecover_learner_params
+    COMMENT "Writing the learner fields of the launch files from the table of learner fields")
   add_test(NAME ros.launch_arguments
            COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/launch_args_test.py"
                    "${PROJECT_SOURCE_DIR}/examples/magni_ros"

@@ -3,7 +3,8 @@
 argument reaches its node's parameter. roslaunch --dump-params resolves the launch files
 without starting anything. Usage: launch_args_test.py <package dir> <learner params program>
 (the program prints the parameters the learner reads through the table of learner fields,
-qrecover/config/learner_fields.hpp: they are not literal in its sources)."""
+qrecover/config/learner_fields.hpp: they are not literal in its sources). The launch files'
+blocks of learner fields are checked against that table too (launch_fields.py)."""
 import os
 import re
 import subprocess
@@ -12,8 +13,10 @@ import sys
 import yaml
 
 pkg = os.path.abspath(sys.argv[1])
-learner_fields = subprocess.run([sys.argv[2]], capture_output=True, text=True, check=True,
-                                timeout=60).stdout.split()
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import launch_fields  # noqa: E402
+
+learner_fields = [name for name, _ in launch_fields.read_fields(sys.argv[2])]
 
 
 def node_params(*sources):
@@ -37,6 +40,10 @@ launches = {
 }
 env = dict(os.environ, ROS_PACKAGE_PATH=os.path.dirname(pkg))
 failures = []
+# The generated blocks are what the table says.
+if subprocess.run([os.path.join(os.path.dirname(os.path.abspath(__file__)), "launch_fields.py"),
+                   "check", pkg, sys.argv[2]]).returncode != 0:
+    failures.append("the launch files' blocks of learner fields differ from the table (above)")
 for launch, nodes in launches.items():
     names = sorted(set().union(*nodes.values()))
     # A value no default has, per argument; roslaunch drops an undeclared argument silently.

@@ -94,16 +94,39 @@ TEST_CASE("every learner field with a flag is set by its flag and nothing else")
   CHECK(flags == 38);
 }
 
-TEST_CASE("--no-recovery and the simulated latency are the special cases") {
+TEST_CASE("--no-recovery is the special case; speed and latency are the scenario's") {
   const LearnerConfig base = qrecover::presets::basic();
-  CHECK(!applied({"--no-recovery"}, base).recovery_enabled);
-  CHECK(applied({}, base).recovery_enabled);
+  CHECK(!applied({"--no-recovery"}, base).guard.enabled);
+  CHECK(applied({}, base).guard.enabled);
   qrecover::sim::Scenario scenario;
   scenario.latency_s = 0.15;
   scenario.speed_m_s = 0.3;
   CHECK(applied({}, base, scenario).latency_s == 0.15);
   CHECK(applied({}, base, scenario).speed_m_s == 0.3);
   CHECK(applied({"--known-latency-s", "0.05"}, base, scenario).latency_s == 0.05);
+}
+
+TEST_CASE("a field whose default is the robot's is told the simulated robot's unless given") {
+  qrecover::sim::Scenario scenario;
+  scenario.latency_s = 0.15;
+  scenario.magni_limits = true;
+  const LearnerConfig base = qrecover::presets::best();  // told nothing: 0 latency, no limits
+  const LearnerConfig told = applied({}, base, scenario);
+  CHECK(told.latency_s == 0.15);
+  CHECK(told.acceleration().linear_m_s2 == scenario.acceleration().linear_m_s2);
+  CHECK(told.acceleration().angular_rad_s2 == Approx(scenario.acceleration().angular_rad_s2));
+  std::size_t robot_fields = 0;
+  qrecover::for_each_learner_field([&](const auto& f) {
+    if (f.default_from != qrecover::Default::robot) {
+      return;
+    }
+    ++robot_fields;
+    INFO(f.name.flag);
+    CHECK(f.of(told) != f.of(base));
+    const LearnerConfig given = applied({f.name.flag, other_value(f, f.of(told))}, base, scenario);
+    CHECK(f.of(given) != f.of(told));
+  });
+  CHECK(robot_fields == 3);
 }
 
 TEST_CASE("the cross-field rules and the schedule rule name the flag") {

@@ -25,7 +25,7 @@ TEST_CASE("named configurations are the seed's", "[learners]") {
   const LearnerConfig basic = presets::by_name("basic");
   CHECK(basic.explorer == ExplorerKind::random);
   CHECK(basic.rate == RateKind::episode_decay);
-  CHECK(basic.gamma == 0.0);
+  CHECK(basic.learning.gamma == 0.0);
   CHECK(basic.state_count() == 10);
   CHECK(basic.action_count() == 9);
   // 0.5 for two training episodes, then 0.1 lower every second one, floor 0.1.
@@ -36,7 +36,7 @@ TEST_CASE("named configurations are the seed's", "[learners]") {
   const LearnerConfig optimized = presets::by_name("optimized");
   CHECK(optimized.explorer == ExplorerKind::least_visited);
   CHECK(optimized.rate == RateKind::visit_count);
-  CHECK(optimized.gamma == 0.5);
+  CHECK(optimized.learning.gamma == 0.5);
   CHECK(optimized.visit_rate.alpha(0, 0) == 1.0);
   CHECK(optimized.visit_rate.alpha(0, 3) == Approx(0.25));
   CHECK_THROWS_WITH(presets::by_name("nosuch"), Catch::Contains("basic, optimized"));
@@ -47,7 +47,7 @@ TEST_CASE("invalid configurations name the field", "[learners]") {
   c.bin_edges_deg = {0, -5};
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("bin_edges_deg[1]"));
   c = presets::basic();
-  c.gamma = 1.5;
+  c.learning.gamma = 1.5;
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("gamma"));
   c = presets::basic();
   c.actions_deg_s.clear();
@@ -83,8 +83,8 @@ TEST_CASE("with_trainer builds the concrete trainer the configuration names", "[
 
   custom.bin_edges_deg = {-10, 0, 10};
   custom.actions_deg_s = {-20, 0, 20};
-  custom.gamma = 0.25;
-  custom.lookahead_m = 0.8;
+  custom.learning.gamma = 0.25;
+  custom.angle.lookahead_m = 0.8;
   with_trainer(custom, trainer_params(custom, episode, 1), [](auto& trainer) {
     CHECK(trainer.table().states() == 4);
     CHECK(trainer.table().actions() == 3);

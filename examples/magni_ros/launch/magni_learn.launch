@@ -6,27 +6,16 @@
 <launch>
   <arg name="config" default="best"/>
   <!-- learner (empty: the named config's value) -->
-  <arg name="gamma" default=""/>
-  <arg name="lookahead_m" default=""/>
+  <!-- learner fields: generated from the table of learner fields (launch_fields.py) -->
   <arg name="bin_edges_deg" default=""/>
   <arg name="actions_deg_s" default=""/>
-  <arg name="recovery_enabled" default=""/>
-  <arg name="recovery_steps" default=""/>
-  <arg name="state" default=""/>
-  <arg name="latency_s" default=""/>
-  <arg name="predict_state" default=""/>
-  <arg name="delay_reward" default=""/>
-  <arg name="linear_accel_m_s2" default=""/>
-  <arg name="angular_accel_deg_s2" default=""/>
+  <arg name="speed" default=""/>
   <arg name="explorer" default=""/>
-  <arg name="count_bonus" default=""/>
   <arg name="epsilon_start" default=""/>
   <arg name="epsilon_decay" default=""/>
   <arg name="epsilon_min" default=""/>
+  <arg name="count_bonus" default=""/>
   <arg name="initial_value" default=""/>
-  <arg name="exploit_tried_only" default=""/>
-  <arg name="greedy_after_passes" default=""/>
-  <arg name="restore_best" default=""/>
   <arg name="rate" default=""/>
   <arg name="alpha" default=""/>
   <arg name="alpha_start" default=""/>
@@ -35,8 +24,21 @@
   <arg name="alpha_every" default=""/>
   <arg name="omega" default=""/>
   <arg name="alpha_min" default=""/>
+  <arg name="gamma" default=""/>
+  <arg name="lookahead_m" default=""/>
   <arg name="reward" default=""/>
   <arg name="reward_scale_deg" default=""/>
+  <arg name="recovery_enabled" default=""/>
+  <arg name="recovery_steps" default=""/>
+  <arg name="state" default=""/>
+  <arg name="latency_s" default=""/>
+  <arg name="predict_state" default=""/>
+  <arg name="delay_reward" default=""/>
+  <arg name="linear_accel_m_s2" default=""/>
+  <arg name="angular_accel_deg_s2" default=""/>
+  <arg name="exploit_tried_only" default=""/>
+  <arg name="greedy_after_passes" default=""/>
+  <arg name="restore_best" default=""/>
   <arg name="trim_gain" default=""/>
   <arg name="trim_window_deg" default=""/>
   <arg name="trim_limit_deg_s" default=""/>
@@ -45,6 +47,7 @@
   <arg name="change_threshold" default=""/>
   <arg name="reopen_keep_visits" default=""/>
   <arg name="reopen_keep_values" default=""/>
+  <!-- end of learner fields -->
   <!-- session -->
   <arg name="mode" default=""/>
   <arg name="episodes" default="10"/>
@@ -55,7 +58,6 @@
   <arg name="pass_window_m" default=""/>
   <arg name="pass_tolerance_m" default=""/>
   <arg name="control_period_s" default=""/>
-  <arg name="speed" default=""/>
   <arg name="seed" default=""/>
   <!-- files -->
   <arg name="qtable_path" default="$(env HOME)/.ros/qrecover_magni.qtable"/>

@@ -39,6 +39,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <unistd.h>
@@ -132,15 +133,17 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
   }
 }
 
-/// The latency assumed, by a configuration that handles latency, when ~latency_s is not given:
-/// the simulator's realistic Magni's. Too long a guess costs little there, too short a lot
-/// (docs/magni.md, "Then: learn with best").
-constexpr double assumed_latency_s = 0.2;
-/// The acceleration limits a predicting configuration assumes, each when not given: the
-/// Magni's controller's (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits
-/// the base lacks cost little in the simulator, not told limits it has a lot (docs/magni.md).
-constexpr double assumed_linear_accel_m_s2 = 1.1;
-constexpr double assumed_angular_accel_deg_s2 = rad_to_deg(5.0);
+/// What a configuration that handles latency assumes of the robot, for each field whose default
+/// is the robot's (Default::robot) and that is not set: the Magni's. The latency is the
+/// simulator's realistic Magni's (too long a guess costs little there, too short a lot:
+/// docs/magni.md, "Then: learn with best"); the acceleration limits are the Magni controller's
+/// (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits the base lacks cost
+/// little in the simulator, not told limits it has a lot.
+LearnerConfig assumed_magni(LearnerConfig c) {
+  c.latency_s = 0.2;
+  c.set_acceleration(AccelerationLimits{1.1, 5.0});
+  return c;
+}
 
 /// The named configuration (~config) with every learner field overridden by its parameter
 /// (qrecover/config/learner_fields.hpp: the names, ranges and kinds qrecover-sim's flags have;
@@ -158,27 +161,25 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
     require_at_most(pnh, learner_field_names(rule.lower).param, learner_field_number(c, rule.lower),
                     learner_field_names(rule.upper).param, learner_field_number(c, rule.upper));
   }
-  // Latency: measure it first (qrecover_latency_probe); run_node bounds it by the period.
-  // Unset under a configuration that handles latency, a guess is better than none.
-  if ((c.predict_state || c.delay_reward) && !pnh.hasParam("latency_s")) {
-    c.latency_s = assumed_latency_s;
-    ROS_WARN(
-        "qrecover: %s is not set: assuming %.1f s; measure this robot's with "
-        "qrecover_latency_probe (docs/magni.md) and set it",
-        pnh.resolveName("latency_s").c_str(), assumed_latency_s);
-  }
-  // Each limit not given, a predicting configuration assumes the Magni controller's: the probe
-  // measures only the turn rate's.
-  if (c.predict_state) {
-    const auto assume = [&pnh](const char* name, double& value, double assumed, const char* unit) {
-      if (!pnh.hasParam(name)) {
-        value = assumed;
-        ROS_INFO("qrecover: %s is not set: assuming the Magni controller's %.1f %s (0: no limit)",
-                 pnh.resolveName(name).c_str(), assumed, unit);
+  // Latency and limits: measure them first (qrecover_latency_probe); run_node bounds the latency
+  // by the period. Unset under a configuration that handles latency, a guess is better than none.
+  if (c.predict_state || c.delay_reward) {
+    const LearnerConfig assumed = assumed_magni(c);
+    for_each_learner_field([&](const auto& f) {
+      if constexpr (std::is_same_v<typename std::decay_t<decltype(f)>::value_type, double>) {
+        if (f.default_from == Default::robot && !pnh.hasParam(f.name.param)) {
+          f.of(c) = f.of(assumed);
+          if (f.active(c)) {
+            ROS_WARN(
+                "qrecover: %s is not set: assuming %s, the Magni's; set this robot's "
+                "(qrecover_latency_probe measures the latency and the turn-rate limit: "
+                "docs/magni.md)",
+                pnh.resolveName(f.name.param).c_str(),
+                fmt::format("{:.4g} {}", f.of(c), f.unit).c_str());
+          }
+        }
       }
-    };
-    assume("linear_accel_m_s2", c.linear_accel_m_s2, assumed_linear_accel_m_s2, "m/s^2");
-    assume("angular_accel_deg_s2", c.angular_accel_deg_s2, assumed_angular_accel_deg_s2, "deg/s^2");
+    });
   }
   c.validate();
   return c;

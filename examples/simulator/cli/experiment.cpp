@@ -234,7 +234,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   pi_settings.max_steps = episode.max_steps;
   pi_settings.pass = episode.pass;
   if (!o.configs.empty()) {
-    pi_settings.angle.lookahead_m = o.configs.front().lookahead_m;
+    pi_settings.angle = o.configs.front().angle;
   }
 
   // Jobs in seed-major order (the configurations side by side in the progress), by index: the

@@ -354,12 +354,8 @@ void LearnerFlags::add_to(CLI::App& app) {
     }
     Given& slot = given_[f.name.flag];
     std::string help = flag_help(f);
-    if (std::string_view(f.name.key) == "latency_s") {
-      help += " [default: the simulated latency]";  // not the named configuration's: apply()
-    }
-    if (std::string_view(f.name.key) == "linear_accel_m_s2" ||
-        std::string_view(f.name.key) == "angular_accel_deg_s2") {
-      help += " [default: the simulated limit, 0 without --magni-limits]";  // apply()
+    if (f.default_from == Default::robot) {
+      help += " [default: the simulated robot's]";  // not the named configuration's: apply()
     }
     if constexpr (std::is_same_v<T, double>) {
       slot.option =
@@ -440,20 +436,17 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
     c.rate = *selected;
   }
   c.speed_m_s = scenario.speed_m_s;
-  if (!given("--known-latency-s")) {
-    c.latency_s = scenario.latency();
-  }
-  // Told what the simulated base has, as for the latency.
-  const AccelerationLimits simulated = scenario.acceleration();
-  if (!given("--known-linear-accel-m-s2")) {
-    c.linear_accel_m_s2 = std::isinf(simulated.linear_m_s2) ? 0.0 : simulated.linear_m_s2;
-  }
-  if (!given("--known-angular-accel-deg-s2")) {
-    c.angular_accel_deg_s2 =
-        std::isinf(simulated.angular_rad_s2) ? 0.0 : rad_to_deg(simulated.angular_rad_s2);
-  }
+  // A field whose default is the robot's, not given, is told what the simulated robot has.
+  LearnerConfig simulated = c;
+  simulated.latency_s = scenario.latency();
+  simulated.set_acceleration(scenario.acceleration());
+  for_each_learner_field([&](const auto& f) {
+    if (f.default_from == Default::robot && !given(f.name.flag)) {
+      f.of(c) = f.of(simulated);
+    }
+  });
   if (no_recovery_opt_->count() > 0) {
-    c.recovery_enabled = false;
+    c.guard.enabled = false;
   }
   // Cross-field rules the named configuration and the flags must satisfy together.
   for (const FieldOrder& rule : learner_field_orders) {

@@ -10,10 +10,8 @@
 #include "qrecover/error.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/learning/learning_rate.hpp"
-#include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/velocity_ramp.hpp"
-#include "qrecover/training/adaptation.hpp"
-#include "qrecover/training/episode_record.hpp"
+#include "qrecover/training/trainer_params.hpp"
 
 #include <cmath>
 #include <cstddef>
@@ -25,8 +23,16 @@ namespace qrecover {
 
 /// Everything that defines a learner. Units at the edges: degrees, deg/s, metres, m/s. The
 /// defaults are the seed report's state, actions and episode; the learning fields default to
-/// its basic learner (presets::basic()).
-struct LearnerConfig {
+/// its basic learner (presets::basic()). The settings the trainer takes as they are (the
+/// look-ahead, gamma, the guard, convergence, adaptation, latency handling, initial values) are
+/// the LearnerSettings base, in the trainer's own struct and units.
+struct LearnerConfig : LearnerSettings {
+  /// The seed's basic learner handles no latency.
+  LearnerConfig() noexcept {
+    predict_state = false;
+    delay_reward = false;
+  }
+
   /// Written into table files and refused on resume when it differs.
   std::string name = "custom";
   /// Combined-angle bin edges (deg, strictly increasing): n edges give n + 1 states. The seed's
@@ -34,17 +40,11 @@ struct LearnerConfig {
   std::vector<double> bin_edges_deg{-20, -15, -10, -5, 0, 5, 10, 15, 20};
   /// Turn rates to choose from (deg/s), each at speed_m_s.
   std::vector<double> actions_deg_s{-50, -25, -15, -5, 0, 5, 15, 25, 50};
-  double speed_m_s = 0.2;    ///< forward speed of every action
-  double lookahead_m = 0.5;  ///< the combined angle's look-ahead distance: atan2(xt, lookahead)
+  double speed_m_s = 0.2;  ///< forward speed of every action
   /// angle: the seed's, the bin alone; angle-previous-action: the bin crossed with the action
   /// commanded before (the exact Markov state under one period of latency, action_count times
   /// the table).
   StateKind state = StateKind::angle;
-  /// How late the robot acts on a command (s), as a step test measures it on the robot; what the
-  /// two switches below do with it is TrainerParams::latency_s's. 0: no latency handling.
-  double latency_s = 0.0;
-  bool predict_state = false;  ///< bin the angle predicted through the commands in flight
-  bool delay_reward = false;   ///< reward with the measurement taken once the command acted
   /// The base's acceleration limits as its controller is configured (the simulator's Magni: 1.1
   /// m/s^2 and 5 rad/s^2 = 286.5 deg/s^2): the prediction then follows the ramp toward each
   /// command (TrainerParams::acceleration). 0: no limit known.
@@ -66,26 +66,6 @@ struct LearnerConfig {
   EpisodeDecayRate decay_rate{0.5, 0.1, 0.1, 2};
   /// alpha = max(alpha_min, 1 / (1 + n)^omega) for the n-th update of a pair.
   VisitCountRate visit_rate{1.0, 0.0};
-
-  double gamma = 0.0;  ///< discount in [0, 1]; the seed's basic learner does not bootstrap
-  /// The recovery guard: after recovery_steps consecutive steps in an extreme bin it forces the
-  /// strongest turn back and nothing is learnt from those steps.
-  bool recovery_enabled = true;
-  std::size_t recovery_steps = 3;
-
-  /// After this many passing evaluations in a row training acts greedily until one fails; 0:
-  /// always explore. restore_best: go back once to the best evaluated table when an evaluation
-  /// fails (ConvergenceParams).
-  std::size_t greedy_after_passes = 0;
-  bool restore_best = false;
-  /// Every Q value before learning. The rewards are <= 0, so 0 is optimistic: an untried action
-  /// looks best and greedy choices try it (optimistic initial values); -10 is pessimistic.
-  double initial_value = 0.0;
-  /// Greedy choices pick among the actions already tried in a state (TrainerParams).
-  bool exploit_tried_only = false;
-  /// Re-adaptation when the damage changes (training/adaptation.hpp): the signal the change
-  /// detector watches (off: none), its window and threshold, the visit counts kept on re-opening.
-  AdaptationParams adaptation{};
 
   /// A learned trim added to every chosen turn rate (TrimParams): the trim moves by trim_gain
   /// deg/s per second per metre of cross-track while |combined angle| < trim_window_deg, and
@@ -118,6 +98,12 @@ struct LearnerConfig {
     return AccelerationLimits{linear_accel_m_s2 > 0.0 ? linear_accel_m_s2 : none,
                               angular_accel_deg_s2 > 0.0 ? deg_to_rad(angular_accel_deg_s2) : none};
   }
+  /// The reverse of acceleration(): a robot's limits (infinite: none) into the fields.
+  void set_acceleration(const AccelerationLimits& limits) noexcept {
+    linear_accel_m_s2 = std::isinf(limits.linear_m_s2) ? 0.0 : limits.linear_m_s2;
+    angular_accel_deg_s2 =
+        std::isinf(limits.angular_rad_s2) ? 0.0 : rad_to_deg(limits.angular_rad_s2);
+  }
 
   /// The trim in the trainer's units (rad).
   TrimParams trim_params() const noexcept {
@@ -130,16 +116,6 @@ struct LearnerConfig {
     return state == StateKind::angle ? angle_bin_count() : angle_bin_count() * action_count();
   }
   std::size_t action_count() const noexcept { return actions_deg_s.size(); }
-};
-
-/// What an episode is, independent of the learner.
-struct EpisodeSettings {
-  double episode_length_m = 4.0;  ///< progress along the path at which an episode terminates
-  std::size_t max_steps = 300;    ///< decisions before an episode is truncated
-  PassCriterion pass{};           ///< when a greedy evaluation counts as driving the path
-  bool record_steps = true;       ///< keep every step in the EpisodeRecord
-  /// The robot's control period (s): with the speed, checks that max_steps can reach the goal.
-  double control_period_s = 0.2;
 };
 
 }  // namespace qrecover

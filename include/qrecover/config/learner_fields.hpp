@@ -96,7 +96,7 @@ bool is_active(When w, const Config& c) noexcept {
     case When::combined_angle:
       return c.reward == RewardKind::combined_angle;
     case When::recovery:
-      return c.recovery_enabled;
+      return c.guard.enabled;
     case When::trim:
       return c.trim_gain > 0.0;
     case When::acceleration:
@@ -107,6 +107,14 @@ bool is_active(When w, const Config& c) noexcept {
   }
   return true;
 }
+
+/// Where a field's value comes from when nobody sets it.
+enum class Default {
+  config,  ///< the named configuration's
+  /// The robot's: a fact measured on the robot, not a choice of the learner. qrecover-sim tells
+  /// the simulated robot's; the ROS node assumes the Magni's under a configuration that uses it.
+  robot,
+};
 
 /// What a list must hold beyond each item's bounds.
 enum class ListOrder { any, increasing, distinct };
@@ -134,6 +142,7 @@ struct Field {
   ListOrder order;         ///< lists only
   bool off_when_inactive;  ///< inactive, a record says "off" and the JSON false, not nothing
   Access access;
+  Default default_from = Default::config;
 
   template <class Config>
   auto& of(Config& c) const noexcept {
@@ -168,6 +177,12 @@ template <class Access>
 constexpr Field<std::vector<double>, Access> list(FieldNames n, const char* help, const char* unit,
                                                   Bounds item, ListOrder order, Access a) {
   return {n, help, unit, item, When::always, order, false, a};
+}
+/// `f` with its default taken from the robot (Default::robot).
+template <class F>
+constexpr F from_robot(F f) {
+  f.default_from = Default::robot;
+  return f;
 }
 }  // namespace fields
 
@@ -248,12 +263,12 @@ void for_each_learner_field(Visit&& visit) {
       "Visit-count rate: lowest alpha", "", closed(0, 1), W::visit_rate,
       [](auto& c) -> auto& { return c.visit_rate.alpha_min; }));
   visit(number(
-      {"gamma", "--gamma", "gamma", "gamma", "gamma"}, "Discount factor", "", closed(0, 1),
-      W::always, [](auto& c) -> auto& { return c.gamma; }));
+      {"learning.gamma", "--gamma", "gamma", "gamma", "gamma"}, "Discount factor", "", closed(0, 1),
+      W::always, [](auto& c) -> auto& { return c.learning.gamma; }));
   visit(number(
-      {"lookahead_m", "--lookahead", "lookahead_m", "lookahead_m", "lookahead_m"},
+      {"angle.lookahead_m", "--lookahead", "lookahead_m", "lookahead_m", "lookahead_m"},
       "Look-ahead distance of the combined angle", "m", open_closed(0, 100), W::always,
-      [](auto& c) -> auto& { return c.lookahead_m; }));
+      [](auto& c) -> auto& { return c.angle.lookahead_m; }));
   // The reward.
   visit(kind<RewardKind>(
       {"reward", "--reward", "reward", "reward", "reward"},
@@ -268,23 +283,24 @@ void for_each_learner_field(Visit&& visit) {
   // The recovery guard. Off, the file's recovery_steps record says "off" and the JSON's
   // "recovery" false; qrecover-sim turns it off with --no-recovery (a flag without a value).
   visit(boolean(
-      {"recovery_enabled", nullptr, "recovery_enabled", nullptr, nullptr}, "The recovery guard on",
-      [](auto& c) -> auto& { return c.recovery_enabled; }));
+      {"guard.enabled", nullptr, "recovery_enabled", nullptr, nullptr}, "The recovery guard on",
+      [](auto& c) -> auto& { return c.guard.enabled; }));
   visit(count(
-      {"recovery_steps", "--recovery-steps", "recovery_steps", "recovery_steps", "recovery"},
+      {"guard.max_extreme_steps", "--recovery-steps", "recovery_steps", "recovery_steps",
+       "recovery"},
       "Recovery guard: steer back after this many consecutive steps in an extreme bin",
-      closed(0, 1000000), W::recovery, [](auto& c) -> auto& { return c.recovery_steps; },
+      closed(0, 1000000), W::recovery, [](auto& c) -> auto& { return c.guard.max_extreme_steps; },
       /*off_when_inactive=*/true));
   visit(kind<StateKind>(
       {"state", "--state", "state", "state", "state"},
       "angle: the combined-angle bin (the seed's); angle-previous-action: the "
       "bin crossed with the action commanded before",
       [](auto& c) -> auto& { return c.state; }));
-  // Latency. Unset, qrecover-sim tells the simulated latency and the ROS node assumes one.
-  visit(number(
+  // Latency and the base's acceleration limits: the robot's (Default::robot).
+  visit(from_robot(number(
       {"latency_s", "--known-latency-s", "latency_s", "latency_s", "latency_s"},
       "The latency the learner is told, as a step test on the robot would measure it", "s",
-      closed(0, 10), W::always, [](auto& c) -> auto& { return c.latency_s; }));
+      closed(0, 10), W::always, [](auto& c) -> auto& { return c.latency_s; })));
   visit(boolean(
       {"predict_state", "--predict-state", "predict_state", "predict_state", "predict_state"},
       "true: bin the angle of the pose predicted through the commands in flight "
@@ -294,21 +310,20 @@ void for_each_learner_field(Visit&& visit) {
       {"delay_reward", "--delay-reward", "delay_reward", "delay_reward", "delay_reward"},
       "true: reward a decision with the measurement taken once its command has acted",
       [](auto& c) -> auto& { return c.delay_reward; }));
-  // The base's acceleration limits. Unset, qrecover-sim tells the simulated ones.
-  visit(number(
+  visit(from_robot(number(
       {"linear_accel_m_s2", "--known-linear-accel-m-s2", "linear_accel_m_s2", "linear_accel_m_s2",
        "acceleration/linear_m_s2"},
       "The base's forward acceleration limit the learner is told, as its controller is "
       "configured: the prediction follows the ramp (0: none known)",
       "m/s^2", closed(0, 1000), W::acceleration,
-      [](auto& c) -> auto& { return c.linear_accel_m_s2; }));
-  visit(number(
+      [](auto& c) -> auto& { return c.linear_accel_m_s2; })));
+  visit(from_robot(number(
       {"angular_accel_deg_s2", "--known-angular-accel-deg-s2", "angular_accel_deg_s2",
        "angular_accel_deg_s2", "acceleration/angular_deg_s2"},
       "The base's turn-rate acceleration limit the learner is told (the Magni's 5 rad/s^2 "
       "is 286.5 deg/s^2; 0: none known)",
       "deg/s^2", closed(0, 100000), W::acceleration,
-      [](auto& c) -> auto& { return c.angular_accel_deg_s2; }));
+      [](auto& c) -> auto& { return c.angular_accel_deg_s2; })));
   // Convergence.
   visit(boolean(
       {"exploit_tried_only", "--exploit-tried-only", "exploit_tried_only", "exploit_tried_only",
@@ -316,16 +331,18 @@ void for_each_learner_field(Visit&& visit) {
       "true: greedy choices pick among the actions already tried in the state",
       [](auto& c) -> auto& { return c.exploit_tried_only; }));
   visit(count(
-      {"greedy_after_passes", "--greedy-after-passes", "greedy_after_passes", "greedy_after_passes",
-       "greedy_after_passes"},
+      {"convergence.greedy_after_passes", "--greedy-after-passes", "greedy_after_passes",
+       "greedy_after_passes", "greedy_after_passes"},
       "After this many passing evaluations in a row, train greedily until one fails (0: "
       "always explore)",
-      closed(0, 1000000), W::always, [](auto& c) -> auto& { return c.greedy_after_passes; }));
+      closed(0, 1000000), W::always,
+      [](auto& c) -> auto& { return c.convergence.greedy_after_passes; }));
   visit(boolean(
-      {"restore_best", "--restore-best", "restore_best", "restore_best", "restore_best"},
+      {"convergence.restore_best", "--restore-best", "restore_best", "restore_best",
+       "restore_best"},
       "true: when an evaluation fails, go back once to the table of the best passing "
       "evaluation",
-      [](auto& c) -> auto& { return c.restore_best; }));
+      [](auto& c) -> auto& { return c.convergence.restore_best; }));
   // Finer tracking: the learned trim.
   visit(number(
       {"trim_gain", "--trim-gain", "trim_gain", "trim_gain", "trim/gain"},

@@ -25,7 +25,7 @@ inline LearnerConfig basic() {
   c.name = "basic";
   c.explorer = ExplorerKind::random;
   c.rate = RateKind::episode_decay;
-  c.gamma = 0.0;
+  c.learning.gamma = 0.0;
   return c;
 }
 
@@ -36,7 +36,7 @@ inline LearnerConfig optimized() {
   c.explorer = ExplorerKind::least_visited;
   c.rate = RateKind::visit_count;
   c.visit_rate = VisitCountRate{1.0, 0.0};
-  c.gamma = 0.5;
+  c.learning.gamma = 0.5;
   return c;
 }
 
@@ -64,7 +64,7 @@ inline LearnerConfig best() {
   c.count_bonus = CountBonusExplorer{1.0};
   c.rate = RateKind::visit_count;
   c.visit_rate = VisitCountRate{1.0, 0.0};
-  c.gamma = 0.5;
+  c.learning.gamma = 0.5;
   c.reward = RewardKind::combined_angle;
   c.predict_state = true;
   c.delay_reward = true;

@@ -67,25 +67,10 @@ using ConfigTrainer =
 inline TrainerParams trainer_params(const LearnerConfig& config, const EpisodeSettings& episode,
                                     std::uint64_t seed) {
   TrainerParams p;
-  p.episode_length_m = episode.episode_length_m;
-  p.max_steps = episode.max_steps;
-  p.angle.lookahead_m = config.lookahead_m;
-  p.learning.gamma = config.gamma;
-  p.guard.enabled = config.recovery_enabled;
-  p.guard.max_extreme_steps = config.recovery_steps;
-  p.pass = episode.pass;
-  p.record_steps = episode.record_steps;
-  p.control_period_s = episode.control_period_s;
-  p.convergence.greedy_after_passes = config.greedy_after_passes;
-  p.convergence.restore_best = config.restore_best;
-  p.exploit_tried_only = config.exploit_tried_only;
-  p.initial_value = config.initial_value;
-  p.latency_s = config.latency_s;
-  p.predict_state = config.predict_state;
-  p.delay_reward = config.delay_reward;
-  p.acceleration = config.acceleration();
+  static_cast<EpisodeSettings&>(p) = episode;
+  static_cast<LearnerSettings&>(p) = config;  // the settings the trainer takes as they are
+  p.acceleration = config.acceleration();     // and those in other units
   p.trim = config.trim_params();
-  p.adaptation = config.adaptation;
   p.seed = seed;
   return p;
 }

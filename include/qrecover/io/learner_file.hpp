@@ -100,13 +100,13 @@ void require_describes(const LearnerConfig& c, const TrainerT& trainer,
       }
     }
   }
-  if (trainer.params().learning.gamma != c.gamma) {
-    problems.push_back(fmt::format("gamma is {} in the config, {} in the trainer", c.gamma,
+  if (trainer.params().learning.gamma != c.learning.gamma) {
+    problems.push_back(fmt::format("gamma is {} in the config, {} in the trainer", c.learning.gamma,
                                    trainer.params().learning.gamma));
   }
-  if (trainer.params().angle.lookahead_m != c.lookahead_m) {
+  if (trainer.params().angle.lookahead_m != c.angle.lookahead_m) {
     problems.push_back(fmt::format("lookahead_m is {} in the config, {} in the trainer",
-                                   c.lookahead_m, trainer.params().angle.lookahead_m));
+                                   c.angle.lookahead_m, trainer.params().angle.lookahead_m));
   }
   if (!problems.empty()) {
     std::string cause = fmt::format("config '{}' does not describe this trainer: ", c.name);

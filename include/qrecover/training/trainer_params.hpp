@@ -32,15 +32,24 @@ struct ConvergenceParams {
   bool restore_best = false;
 };
 
-struct TrainerParams {
+/// What an episode is, independent of the learner.
+struct EpisodeSettings {
   double episode_length_m = 4.0;  ///< progress at which an episode terminates (the goal)
   std::size_t max_steps = 300;    ///< decisions before an episode is truncated
-  /// Consecutive ticks without a usable pose before the episode is aborted (robot stopped).
-  std::size_t max_stale_ticks = 5;
+  PassCriterion pass{};           ///< when a greedy evaluation counts as driving the path
+  bool record_steps = true;       ///< keep every step in EpisodeRecord::steps
+  /// The robot's control period (s). With the actions' forward speed it tells whether
+  /// max_steps can reach episode_length_m at all; a cap that cannot is refused up front.
+  double control_period_s = 0.2;
+};
+
+/// What a learner decides beyond its components, in the trainer's units. LearnerConfig holds it
+/// as it is: a new setting is a member here (or in one of these structs) and one line in
+/// config/learner_fields.hpp.
+struct LearnerSettings {
   CombinedAngle angle{};
   QLearningParams learning{};
   RecoveryGuardParams guard{};
-  PassCriterion pass{};
   ConvergenceParams convergence{};
   AdaptationParams adaptation{};  ///< detect a damage change and re-open learning
   /// Greedy choices (evaluation, act(), converged training) pick among the actions already
@@ -48,15 +57,11 @@ struct TrainerParams {
   bool exploit_tried_only = false;
   /// Every Q value before learning (the table's visits start at 0 whatever it is).
   double initial_value = 0.0;
-  bool record_steps = true;  ///< keep every step in EpisodeRecord::steps
-  std::uint64_t seed = 0;    ///< seeds every random choice of the trainer
-  /// The robot's control period (s). With the actions' forward speed it tells whether
-  /// max_steps can reach episode_length_m at all; a cap that cannot is refused up front.
-  double control_period_s = 0.2;
   /// How late the robot acts on a command (s), as a step test measures it. With latency the
   /// measured angle is not the one the next command acts on, and the next measurement does not
   /// show the command's effect yet: the angle alone is not Markov. The two switches below handle
-  /// it; with latency_s = 0 both are no-ops. At most max_predicted_periods control periods.
+  /// it; with latency_s = 0 both are no-ops. At most TrainerParams::max_predicted_periods
+  /// control periods.
   double latency_s = 0.0;
   /// Bin the combined angle of the pose predicted through the commands still in flight, with
   /// nominal kinematics and no knowledge of the damage (model-based prediction, as a Smith
@@ -68,6 +73,14 @@ struct TrainerParams {
   /// robot. The update waits for that measurement; the last decisions of an episode, whose
   /// measurement never comes, learn nothing.
   bool delay_reward = true;
+};
+
+/// Everything a Trainer is given: the episode, the learner's settings, and what only the trainer
+/// has (the seed, the stale-pose rule, the limits and the trim in its own units).
+struct TrainerParams : EpisodeSettings, LearnerSettings {
+  /// Consecutive ticks without a usable pose before the episode is aborted (robot stopped).
+  std::size_t max_stale_ticks = 5;
+  std::uint64_t seed = 0;  ///< seeds every random choice of the trainer
   /// The base's acceleration limits as a step test or its controller's configuration gives
   /// them: the prediction then follows the ramp toward each command (NominalBase). Default: none.
   AccelerationLimits acceleration{};

@@ -35,7 +35,7 @@ std::vector<LearnerConfig> branches() {
     c.explorer = k;
     c.rate = qrecover::RateKind::constant;
     c.reward = qrecover::RewardKind::combined_angle;
-    c.recovery_enabled = false;
+    c.guard.enabled = false;
     out.push_back(c);
   }
   return out;
@@ -142,7 +142,7 @@ TEST_CASE("a table file's header holds every active field once and no inactive o
   }
   // The fields without a record are in the header's own lines.
   LearnerConfig c = qrecover::presets::basic();
-  c.recovery_enabled = false;
+  c.guard.enabled = false;
   for (const auto& [key, value] : qrecover::io::learner_meta(c, 0).hyperparameters) {
     if (key == "recovery_steps") {
       CHECK(value == "off");

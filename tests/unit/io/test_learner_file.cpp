@@ -99,7 +99,7 @@ TEST_CASE("every hyperparameter of the config is in the file") {
   c.reward_scale_deg = 2.5;
   c.latency_s = 0.15;
   c.predict_state = true;
-  c.greedy_after_passes = 3;
+  c.convergence.greedy_after_passes = 3;
   c.adaptation = qrecover::AdaptationParams{qrecover::ChangeSignal::td_error, 70, 4.5, 0.25, 0.75};
   const fs::path file = temp_file("hyper.qtable");
   train_and_save(c, file, 1);
@@ -169,7 +169,7 @@ TEST_CASE("other hyperparameters load, with a note naming each difference") {
   const LearnerConfig saved = qrecover::presets::optimized();
   train_and_save(saved, file);
   LearnerConfig tuned = saved;
-  tuned.gamma = 0.9;
+  tuned.learning.gamma = 0.9;
   tuned.visit_rate.alpha_min = 0.1;
   qrecover::with_trainer(tuned, params_of(tuned), [&](auto& trainer) {
     const auto restored = qrecover::io::load_learner(file, tuned, trainer);
@@ -186,7 +186,7 @@ TEST_CASE("a config that does not describe the trainer is refused on save and on
   const fs::path file = temp_file("describe.qtable");
   const LearnerConfig c = qrecover::presets::optimized();
   LearnerConfig other = c;
-  other.gamma = 0.25;
+  other.learning.gamma = 0.25;
   other.actions_deg_s[0] = -45.0;
   qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
     const auto message = [&](auto&& call) {
@@ -289,7 +289,7 @@ TEST_CASE("the header records of the named learners and of each branch stay as t
   e.explorer = qrecover::ExplorerKind::epsilon_greedy;
   e.rate = qrecover::RateKind::constant;
   e.reward = qrecover::RewardKind::combined_angle;
-  e.recovery_enabled = false;
+  e.guard.enabled = false;
   CHECK(records(e) == Records{
                           {"explorer", "epsilon-greedy"},
                           {"epsilon_start", "0.3"},
