@@ -64,7 +64,8 @@ target_link_libraries(qrecover_fake_magni PRIVATE qrecover_magni_io qrecover_mag
 qrecover_magni_target(qrecover_fake_magni)
 
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(qrecover_magni_node src/learner_node.cpp)
+add_executable(qrecover_magni_node src/learner_node.cpp src/learner_params.cpp
+                                   src/learner_telemetry.cpp)
 target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim
                                                   nlohmann_json::nlohmann_json)
 qrecover_magni_target(qrecover_magni_node)

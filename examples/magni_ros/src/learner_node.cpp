@@ -4,12 +4,14 @@
 // Publishes /qrecover/episode (std_msgs/String, one JSON object per episode),
 // /qrecover/target_path and /qrecover/trajectory (nav_msgs/Path), /qrecover/markers
 // (visualization_msgs/MarkerArray: combined angle, state, action). Parameters: docs/magni.md.
+#include "learner_params.hpp"
+#include "learner_telemetry.hpp"
+
 #include "qrecover_magni/magni_robot_io.hpp"
 #include "qrecover_magni/node_main.hpp"
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
-#include <qrecover/config/presets.hpp>
 #include <qrecover/config/with_trainer.hpp>
 
 #include <qrecover/geometry/angles.hpp>
@@ -21,11 +23,7 @@
 #include <qrecover/training/trajectory_csv.hpp>
 
 #include <fmt/format.h>
-#include <nav_msgs/Path.h>
 #include <ros/ros.h>
-#include <std_msgs/String.h>
-#include <visualization_msgs/MarkerArray.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -39,7 +37,6 @@
 #include <limits>
 #include <optional>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include <unistd.h>
@@ -47,195 +44,17 @@
 namespace {
 
 using namespace qrecover;
+using magni::driven_m;
+using magni::episode_json;
+using magni::episode_line;
+using magni::EpisodeDetection;
 using magni::MagniRobotIO;
+using magni::NodeParams;
+using magni::read_params;
+using magni::Telemetry;
 namespace fs = std::filesystem;
 
 void on_signal(int /*sig*/) { MagniRobotIO::request_stop(); }
-
-struct NodeParams {
-  LearnerConfig config;
-  EpisodeSettings episode;
-  std::uint64_t seed = 0;
-  EpisodeMode mode = EpisodeMode::train;
-  std::size_t episodes = 30;  ///< training episodes (train) or evaluations (evaluate)
-  std::size_t eval_every = 2;
-  bool stop_when_passed = false;
-  std::string qtable_path;
-  bool force_new = false;  ///< keep an existing ~qtable_path file as FILE.bak and start fresh
-  std::string trajectory_csv;
-};
-
-/// Bytes to probe the CSV's folder with: its size is not known before the end.
-constexpr std::size_t csv_probe_bytes = std::size_t{64} << 10;
-
-/// The library's rule for an output (io::output_target, io::probe_output), applied before the
-/// robot moves, not after the first episode: a regular file or a new name (with `streams`, also
-/// /dev/null and this process's standard output or error); a device, FIFO or folder is refused,
-/// and so is a folder that cannot take a test file of `bytes`. Missing folders are created (a
-/// fresh ~/.ros). Errors name the parameter and its value.
-void require_output(const ros::NodeHandle& pnh, const std::string& name, const std::string& file,
-                    bool streams, std::size_t bytes) {
-  if (file.empty()) {
-    return;
-  }
-  try {
-    if (io::output_target(file, streams) != io::OutputTarget::file) {
-      return;  // a stream: nothing to create or probe
-    }
-    const fs::path target(file);
-    const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::error_code ec;
-    fs::create_directories(folder, ec);
-    if (ec) {
-      magni::throw_bad_param(
-          pnh, name, file,
-          fmt::format("cannot create its folder {}: {}", folder.string(), ec.message()));
-    }
-    io::probe_output(file, streams, bytes);
-  } catch (const io::FileError& e) {
-    magni::throw_bad_param(pnh, name, file, e.cause());
-  }
-}
-
-/// Two outputs, or the table read and an output, that are one file would destroy each other.
-/// `other_what` names the other file ("parameter /node/qtable_path").
-void require_distinct(const ros::NodeHandle& pnh, const std::string& name, const std::string& file,
-                      const std::string& other_what, const std::string& other) {
-  if (!file.empty() && !other.empty() && io::same_file(file, other)) {
-    magni::throw_bad_param(
-        pnh, name, file,
-        fmt::format("is the same file as {} = {}: one would destroy the other", other_what, other));
-  }
-}
-
-/// The values of each learning-rate schedule (the table's fields of a schedule): given while
-/// ~rate selects another schedule, they would do nothing, so they are refused, naming both
-/// parameters. (qrecover-sim's flags select their schedule instead: a command line is one
-/// run, a parameter server keeps values from earlier launches.)
-void require_active_schedule(const ros::NodeHandle& pnh, RateKind rate) {
-  for_each_learner_field([&](const auto& f) {
-    const std::optional<RateKind> owner = schedule_of(f.when);
-    if (owner && *owner != rate && pnh.hasParam(f.name.param)) {
-      magni::throw_bad_param(
-          pnh, f.name.param, magni::detail::describe(pnh, f.name.param),
-          fmt::format("sets the {} schedule, but {} is {} (set it to {} too)", to_string(*owner),
-                      pnh.resolveName("rate"), to_string(rate), to_string(*owner)));
-    }
-  });
-}
-
-/// `value` of ~name must not exceed ~other's.
-void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double value,
-                     const std::string& other, double other_value) {
-  if (value > other_value) {
-    magni::throw_bad_param(pnh, name, fmt::format("{}", value),
-                           fmt::format("must be <= {} ({})", pnh.resolveName(other), other_value));
-  }
-}
-
-/// What a configuration that handles latency assumes of the robot, for each field whose default
-/// is the robot's (Default::robot) and that is not set: the Magni's. The latency is the
-/// simulator's realistic Magni's (too long a guess costs little there, too short a lot:
-/// docs/magni.md, "Then: learn with best"); the acceleration limits are the Magni controller's
-/// (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits the base lacks cost
-/// little in the simulator, not told limits it has a lot.
-LearnerConfig assumed_magni(LearnerConfig c) {
-  c.latency_s = 0.2;
-  c.set_acceleration(AccelerationLimits{1.1, 5.0});
-  return c;
-}
-
-/// The named configuration (~config) with every learner field overridden by its parameter
-/// (qrecover/config/learner_fields.hpp: the names, ranges and kinds qrecover-sim's flags have;
-/// --alpha-start is ~alpha_start, --known-latency-s is ~latency_s).
-LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
-  LearnerConfig c = presets::by_name(magni::choice_param(pnh, "config", "best", presets::names()));
-  c.speed_m_s = LearnerConfig{}.speed_m_s;  // ~speed is the robot's, not the named config's
-  for_each_learner_field([&](const auto& f) {
-    if (f.name.param != nullptr) {  // a field the node sets in its own way has no parameter
-      f.of(c) = magni::field_param(pnh, f, f.of(c));
-    }
-  });
-  require_active_schedule(pnh, c.rate);
-  for (const FieldOrder& rule : learner_field_orders) {
-    require_at_most(pnh, learner_field_names(rule.lower).param, learner_field_number(c, rule.lower),
-                    learner_field_names(rule.upper).param, learner_field_number(c, rule.upper));
-  }
-  // Latency and limits: measure them first (qrecover_latency_probe); run_node bounds the latency
-  // by the period. Unset under a configuration that handles latency, a guess is better than none.
-  if (c.predict_state || c.delay_reward) {
-    const LearnerConfig assumed = assumed_magni(c);
-    for_each_learner_field([&](const auto& f) {
-      if constexpr (std::is_same_v<typename std::decay_t<decltype(f)>::value_type, double>) {
-        if (f.default_from == Default::robot && !pnh.hasParam(f.name.param)) {
-          f.of(c) = f.of(assumed);
-          if (f.active(c)) {
-            ROS_WARN(
-                "qrecover: %s is not set: assuming %s, the Magni's; set this robot's "
-                "(qrecover_latency_probe measures the latency and the turn-rate limit: "
-                "docs/magni.md)",
-                pnh.resolveName(f.name.param).c_str(),
-                fmt::format("{:.4g} {}", f.of(c), f.unit).c_str());
-          }
-        }
-      }
-    });
-  }
-  c.validate();
-  return c;
-}
-
-NodeParams read_params(const ros::NodeHandle& pnh) {
-  NodeParams p;
-  p.config = read_learner_config(pnh);
-  const LearnerConfig& c = p.config;
-
-  p.episode.episode_length_m = magni::positive_param(pnh, "episode_length_m", 4.0, 1000.0);
-  p.episode.max_steps = magni::count_param(pnh, "max_steps", 300, 1, 100000);
-  p.episode.pass.window_m =
-      magni::positive_param(pnh, "pass_window_m", p.episode.pass.window_m, 1000.0);
-  p.episode.pass.tolerance_m =
-      magni::positive_param(pnh, "pass_tolerance_m", p.episode.pass.tolerance_m, 10.0);
-  p.episode.record_steps = true;  // the trajectory topic and CSV need every step
-  p.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
-  p.mode = magni::choice_param(pnh, "mode", "train", {"train", "evaluate"}) == "train"
-               ? EpisodeMode::train
-               : EpisodeMode::evaluate;
-  p.episodes = magni::count_param(pnh, "episodes", 30, 1, 1000000);
-  p.eval_every = magni::count_param(pnh, "eval_every", 2, 0, 1000000);
-  p.stop_when_passed = magni::param_or<bool>(pnh, "stop_when_passed", false);
-  p.qtable_path = magni::param_or<std::string>(pnh, "qtable_path", "");
-  p.force_new = magni::param_or<bool>(pnh, "force_new", false);
-  p.trajectory_csv = magni::param_or<std::string>(pnh, "trajectory_csv", "");
-  if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
-    ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");
-  }
-  if (!p.qtable_path.empty()) {
-    // Before the robot moves, not after: a table that could not be saved or loaded.
-    if (const std::optional<std::string> problem = io::learner_file_problem(p.config)) {
-      magni::throw_bad_param(pnh, "qtable_path", p.qtable_path, *problem);
-    }
-  }
-  const std::string table_param = "parameter " + pnh.resolveName("qtable_path");
-  require_distinct(pnh, "trajectory_csv", p.trajectory_csv, table_param, p.qtable_path);
-  if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {  // evaluate only reads the table
-    require_distinct(pnh, "trajectory_csv", p.trajectory_csv, "the lock file of " + table_param,
-                     io::lock_file_for(p.qtable_path).string());
-    require_output(pnh, "qtable_path", p.qtable_path, false,
-                   4096 + 46 * c.state_count() * c.action_count());
-  }
-  require_output(pnh, "trajectory_csv", p.trajectory_csv, true, csv_probe_bytes);
-  return p;
-}
-
-geometry_msgs::PoseStamped pose_stamped(const Pose2D& p, const std::string& frame) {
-  geometry_msgs::PoseStamped s;
-  s.header.frame_id = frame;
-  s.pose.position.x = p.x;
-  s.pose.position.y = p.y;
-  s.pose.orientation = magni::yaw_quaternion(p.yaw);
-  return s;
-}
 
 /// The line of the current episode, which begin_episode may move (shuttle, operator).
 struct CurrentPath {
@@ -243,161 +62,6 @@ struct CurrentPath {
   PathError project(const Pose2D& pose) const noexcept { return io->path().project(pose); }
   static constexpr double length() noexcept { return std::numeric_limits<double>::infinity(); }
 };
-
-/// The topics that show what the learner does.
-class Telemetry {
-public:
-  Telemetry(ros::NodeHandle& nh, std::string frame, double episode_length_m)
-      : frame_(std::move(frame)), episode_length_m_(episode_length_m) {
-    episode_pub_ = nh.advertise<std_msgs::String>("qrecover/episode", 100, true);
-    target_pub_ = nh.advertise<nav_msgs::Path>("qrecover/target_path", 1, true);
-    trajectory_pub_ = nh.advertise<nav_msgs::Path>("qrecover/trajectory", 5, true);
-    marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("qrecover/markers", 10);
-  }
-
-  void begin(const StraightLine& line) {
-    nav_msgs::Path target;
-    target.header.frame_id = frame_;
-    target.header.stamp = ros::Time::now();
-    const Point2D o = line.origin();
-    const double h = line.heading();
-    const double length = episode_length_m_ + 0.5;
-    for (const double s : {-0.5, length}) {
-      target.poses.push_back(
-          pose_stamped({o.x + s * std::cos(h), o.y + s * std::sin(h), h}, frame_));
-    }
-    target_pub_.publish(target);
-    trajectory_.poses.clear();
-    trajectory_.header.frame_id = frame_;
-  }
-
-  void step(const Pose2D& pose, double combined_angle, std::size_t state, std::size_t action,
-            const VelocityCommand& cmd) {
-    trajectory_.poses.push_back(pose_stamped(pose, frame_));
-    if (trajectory_.poses.size() % 10 == 1) {
-      trajectory_.header.stamp = ros::Time::now();
-      trajectory_pub_.publish(trajectory_);
-    }
-    visualization_msgs::MarkerArray markers;
-    visualization_msgs::Marker arrow;
-    arrow.header.frame_id = frame_;
-    arrow.header.stamp = ros::Time::now();
-    arrow.ns = "qrecover";
-    arrow.id = 0;
-    arrow.type = visualization_msgs::Marker::ARROW;
-    arrow.action = visualization_msgs::Marker::ADD;
-    arrow.pose = pose_stamped({pose.x, pose.y, pose.yaw + combined_angle}, frame_).pose;
-    arrow.scale.x = 0.5;
-    arrow.scale.y = 0.03;
-    arrow.scale.z = 0.03;
-    arrow.color.r = 1.0F;
-    arrow.color.g = 0.6F;
-    arrow.color.a = 1.0F;
-    markers.markers.push_back(arrow);
-    visualization_msgs::Marker text = arrow;
-    text.id = 1;
-    text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
-    text.pose = pose_stamped({pose.x, pose.y, 0.0}, frame_).pose;
-    text.pose.position.z = 0.5;
-    text.scale.x = text.scale.y = 0.0;
-    text.scale.z = 0.12;
-    text.color.r = text.color.g = text.color.b = 1.0F;
-    text.text = fmt::format("angle {:+.1f} deg  state {}  action {} ({:+.0f} deg/s)",
-                            rad_to_deg(combined_angle), state, action, rad_to_deg(cmd.angular));
-    markers.markers.push_back(text);
-    marker_pub_.publish(markers);
-  }
-
-  void end(const EpisodeRecord& record, const std::string& json) {
-    trajectory_.poses.clear();
-    for (const StepRecord& s : record.steps) {
-      trajectory_.poses.push_back(pose_stamped(s.pose, frame_));
-    }
-    trajectory_.header.stamp = ros::Time::now();
-    trajectory_pub_.publish(trajectory_);
-    std_msgs::String msg;
-    msg.data = json;
-    episode_pub_.publish(msg);
-  }
-
-private:
-  std::string frame_;
-  double episode_length_m_;
-  ros::Publisher episode_pub_;
-  ros::Publisher target_pub_;
-  ros::Publisher trajectory_pub_;
-  ros::Publisher marker_pub_;
-  nav_msgs::Path trajectory_;
-};
-
-/// Metres the robot drove in an episode that began at `start`, up to and including step `upto`:
-/// with ~change_after_m of the fake Magni this tells when a detection came after the change.
-double driven_m(const Pose2D& start, const std::vector<StepRecord>& steps,
-                std::size_t upto = std::numeric_limits<std::size_t>::max()) {
-  double d = 0.0;
-  Point2D last{start.x, start.y};
-  // By the trainer's step numbers: steps lost to a gap in the poses are not recorded.
-  for (std::size_t i = 0; i < steps.size() && steps[i].step <= upto; ++i) {
-    const Point2D p{steps[i].pose.x, steps[i].pose.y};
-    d += std::hypot(p.x - last.x, p.y - last.y);
-    last = p;
-  }
-  return d;
-}
-
-/// The detector's report of an episode, for its JSON and its log lines.
-struct EpisodeDetection {
-  std::size_t count = 0;
-  std::optional<std::size_t> step;
-  double driven_m = 0.0;  ///< by this node when the first one came
-};
-
-std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes, bool learned,
-                         const std::string& config, double driven_total_m,
-                         const EpisodeDetection& detection) {
-  nlohmann::json j = {{"episode", s.index},
-                      {"mode", to_string(s.mode)},
-                      {"learned", learned},
-                      {"passed", s.passed},
-                      {"training_episodes", training_episodes},
-                      {"config", config},
-                      {"end", to_string(s.end)},
-                      {"steps", s.steps},
-                      {"learned_steps", s.learned_steps},
-                      {"guarded_steps", s.guarded_steps},
-                      {"stale_ticks", s.stale_ticks},
-                      {"progress_m", s.progress_m},
-                      {"rms_cross_track_m", s.rms_cross_track_m},
-                      {"window_max_abs_cross_track_m", s.window_max_abs_cross_track_m},
-                      {"total_reward", s.total_reward},
-                      {"driven_m", driven_total_m},
-                      {"change_detections", detection.count}};
-  if (detection.step) {
-    j["change_detected_at_step"] = *detection.step;
-    j["change_detected_driven_m"] = detection.driven_m;
-  }
-  return j.dump();
-}
-
-/// The one line a person reads per episode; the JSON topic carries the rest.
-std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
-                         const std::optional<std::size_t>& learned_after,
-                         const EpisodeDetection& detection) {
-  const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
-  if (s.mode == EpisodeMode::train) {
-    return fmt::format(
-        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm{}", s.index,
-        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm,
-        detection.step ? fmt::format(", damage change detected at step {}", *detection.step)
-                       : std::string());
-  }
-  const std::string learned =
-      learned_after ? fmt::format("learned after {} training episodes", *learned_after)
-                    : std::string("not learned yet");
-  return fmt::format("evaluation {} {}: {}, RMS {} mm{}", s.index, s.passed ? "passed" : "failed",
-                     learned, rms_mm,
-                     s.end == EpisodeEnd::terminated ? "" : fmt::format(" ({})", to_string(s.end)));
-}
 
 void report_latency(const MagniRobotIO& io) {
   const auto& a = io.pose_to_command_s();

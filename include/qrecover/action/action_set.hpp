@@ -29,24 +29,14 @@ struct VelocityCommand {
 
 inline constexpr VelocityCommand stop_command{0.0, 0.0};
 
-namespace detail {
-template <int N>
-struct CommandStorage {
-  static_assert(N >= 1, "an ActionSet needs at least one action");
-  using type = std::array<VelocityCommand, static_cast<std::size_t>(N)>;
-};
-template <>
-struct CommandStorage<Dynamic> {
-  using type = std::vector<VelocityCommand>;
-};
-}  // namespace detail
-
 /// An indexed set of velocity commands; N actions fixed at compile time or Dynamic.
 template <int N = Dynamic>
 class ActionSet {
+  static_assert(N == Dynamic || N >= 1, "an ActionSet needs at least one action");
+
 public:
   static constexpr int static_actions = N;
-  using Commands = typename detail::CommandStorage<N>::type;
+  using Commands = SizedStorage<VelocityCommand, N>;
 
   explicit ActionSet(const Commands& commands) : commands_(commands) { validate(); }
   ActionSet(std::initializer_list<VelocityCommand> commands) {

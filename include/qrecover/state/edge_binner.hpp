@@ -18,16 +18,6 @@
 namespace qrecover {
 
 namespace detail {
-template <int Bins>
-struct EdgeStorage {
-  static_assert(Bins >= 2, "EdgeBinner needs at least 2 bins (1 edge)");
-  using type = std::array<double, static_cast<std::size_t>(Bins - 1)>;
-};
-template <>
-struct EdgeStorage<Dynamic> {
-  using type = std::vector<double>;
-};
-
 inline void throw_non_finite_bin_input(double value) {
   throw_invalid_input("binner value", value, "must be finite to fall in a bin");
 }
@@ -35,9 +25,11 @@ inline void throw_non_finite_bin_input(double value) {
 
 template <int Bins = Dynamic>
 class EdgeBinner {
+  static_assert(Bins == Dynamic || Bins >= 2, "EdgeBinner needs at least 2 bins (1 edge)");
+
 public:
   static constexpr int static_bins = Bins;
-  using Edges = typename detail::EdgeStorage<Bins>::type;
+  using Edges = SizedStorage<double, Bins == Dynamic ? Dynamic : Bins - 1>;
 
   template <int B = Bins, std::enable_if_t<B != Dynamic, int> = 0>
   explicit EdgeBinner(const Edges& edges) : edges_(edges) {

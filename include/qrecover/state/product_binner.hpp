@@ -17,10 +17,7 @@ public:
 
   explicit IndexDimension(std::size_t count = Count == Dynamic ? 0 : Count) : count_(count) {
     require_parameter(count >= 1, "IndexDimension.count", count, "must be >= 1");
-    if constexpr (Count != Dynamic) {
-      require_parameter(count == static_cast<std::size_t>(Count), "IndexDimension.count", count,
-                        fmt::format("must equal the compile-time count {}", Count));
-    }
+    require_static_count<Count>("IndexDimension.count", count);
   }
   std::size_t bin_count() const noexcept { return count_; }
   std::size_t bin(std::size_t index) const {

@@ -24,10 +24,7 @@ public:
     require_parameter(std::isfinite(hi) && hi > lo, "UniformBinner.hi", hi,
                       fmt::format("must be finite and greater than lo = {}", lo));
     require_parameter(bins >= 1, "UniformBinner.bins", bins, "must be >= 1");
-    if constexpr (Bins != Dynamic) {
-      require_parameter(bins == static_cast<std::size_t>(Bins), "UniformBinner.bins", bins,
-                        fmt::format("must equal the compile-time count {}", Bins));
-    }
+    require_static_count<Bins>("UniformBinner.bins", bins);
     width_ = (hi - lo) / static_cast<double>(bins);
     // hi - lo can overflow, and a tiny range over many bins can underflow to zero width.
     require_parameter(
