@@ -96,10 +96,10 @@ TEST_CASE("the fixed-size seed trainers and the named configurations are the sam
   const auto b = qrecover::presets::basic_trainer(1);
   CHECK(b.learner().rate().every_episodes == basic.decay_rate.every_episodes);
   CHECK(b.learner().rate().start == basic.decay_rate.start);
-  CHECK(b.params().learning.gamma == basic.gamma);
+  CHECK(b.params().learning.gamma == basic.learning.gamma);
   const qrecover::LearnerConfig optimized = qrecover::presets::optimized();
   const auto o = qrecover::presets::optimized_trainer(1);
-  CHECK(o.params().learning.gamma == optimized.gamma);
+  CHECK(o.params().learning.gamma == optimized.learning.gamma);
   CHECK(o.learner().rate().omega == optimized.visit_rate.omega);
   const auto edges = qrecover::seed_binner().edges();
   REQUIRE(static_cast<std::size_t>(edges.size()) == basic.bin_edges_deg.size());
