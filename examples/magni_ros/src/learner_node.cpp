@@ -15,6 +15,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/io/atomic_file.hpp>
 #include <qrecover/io/learner_file.hpp>
+#include <qrecover/io/learner_store.hpp>
 #include <qrecover/io/table_lock.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
@@ -420,20 +421,21 @@ bool began(const EpisodeSummary& s) {
 }
 
 template <class TrainerT>
-int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry) {
-  if (!p.qtable_path.empty() && p.force_new) {
-    if (const auto backup = io::backup_existing_table(p.qtable_path)) {
+int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry,
+          std::optional<io::LearnerStore>& store) {
+  if (store) {
+    const io::StoreStart start = store->start(trainer);
+    if (start.backup) {
       ROS_WARN("qrecover: ~force_new: kept the old table as %s; starting empty",
-               backup->string().c_str());
+               start.backup->string().c_str());
     }
-  } else if (!p.qtable_path.empty()) {
-    if (const auto restored = io::load_learner(p.qtable_path, p.config, trainer)) {
+    if (start.restored) {
       ROS_INFO("qrecover: resumed from %s (%zu training episodes)", p.qtable_path.c_str(),
-               restored->training_episodes);
-      for (const std::string& note : restored->notes) {
+               start.restored->training_episodes);
+      for (const std::string& note : start.restored->notes) {
         ROS_WARN("qrecover: %s", note.c_str());
       }
-    } else {
+    } else if (!p.force_new) {
       ROS_INFO("qrecover: no table at %s yet; starting empty", p.qtable_path.c_str());
     }
   }
@@ -491,8 +493,8 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
         csv.clear();
       }
     }
-    if (s.mode == EpisodeMode::train && !p.qtable_path.empty()) {
-      io::save_learner(p.qtable_path, p.config, trainer);
+    if (store) {
+      store->save(trainer);  // evaluations too: the trim moves in them (learner_store.hpp)
     }
     return MagniRobotIO::ok();
   };
@@ -538,11 +540,13 @@ int run_node() {
   ros::NodeHandle pnh("~");
   NodeParams p = read_params(pnh);
   // One trainer per table, held until the node exits: a second learner on the same file stops
-  // here, before it moves the robot, naming the holder's pid.
-  std::optional<io::TableLock> table_lock;
-  if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {
-    table_lock = io::TableLock::acquire(p.qtable_path);
-    for (const fs::path& stale : table_lock->removed_temporaries()) {
+  // here, before it moves the robot, naming the holder's pid. Evaluating only reads the file.
+  std::optional<io::LearnerStore> store;
+  if (!p.qtable_path.empty()) {
+    const io::StoreUse use =
+        p.mode == EpisodeMode::train ? io::StoreUse::train : io::StoreUse::evaluate;
+    store = io::LearnerStore::open(p.qtable_path, p.config, {use, p.force_new});
+    for (const fs::path& stale : store->removed_temporaries()) {
       ROS_INFO("qrecover: removed %s: a temporary file left by a save that was killed",
                stale.string().c_str());
     }
@@ -567,7 +571,7 @@ int run_node() {
       p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
       io_params.control_period_s, p.config.speed_m_s, p.config.latency_s);
   return with_trainer(p.config, tp,
-                      [&](auto& trainer) { return learn(trainer, p, io, telemetry); });
+                      [&](auto& trainer) { return learn(trainer, p, io, telemetry, store); });
 }
 
 /// Under roslaunch, a finished learner ends the launch as Ctrl-C would: roslaunch then stops every

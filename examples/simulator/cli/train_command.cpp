@@ -5,8 +5,7 @@
 
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/io/atomic_file.hpp"
-#include "qrecover/io/learner_file.hpp"
-#include "qrecover/io/table_lock.hpp"
+#include "qrecover/io/learner_store.hpp"
 #include "qrecover/training/session.hpp"
 #include "qrecover/training/trajectory_csv.hpp"
 
@@ -40,10 +39,10 @@ void print_episode(const EpisodeSummary& s, std::size_t training_episodes,
 int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario& scenario) {
   const bool record = !o.trajectory_csv.empty();
   // Held for the whole run: a second trainer on this table would silently lose training.
-  std::optional<io::TableLock> lock;
+  std::optional<io::LearnerStore> store;
   if (!o.qtable.empty()) {
-    lock = io::TableLock::acquire(o.qtable);
-    for (const auto& stale : lock->removed_temporaries()) {
+    store = io::LearnerStore::open(o.qtable, config, {io::StoreUse::train, o.force_new});
+    for (const auto& stale : store->removed_temporaries()) {
       fmt::print("removed {}: a temporary file left by a save that was killed\n", stale.string());
     }
   }
@@ -51,15 +50,16 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
                                               derive_seed(o.seed, 0, learner_stream));
   return with_trainer(config, params, [&](auto& trainer) {
-    if (!o.qtable.empty() && o.force_new) {
-      if (const auto backup = io::backup_existing_table(o.qtable)) {
-        fmt::print("--force-new: kept the old table as {}; starting fresh\n", backup->string());
+    if (store) {
+      const io::StoreStart start = store->start(trainer);
+      if (start.backup) {
+        fmt::print("--force-new: kept the old table as {}; starting fresh\n",
+                   start.backup->string());
       }
-    } else if (!o.qtable.empty()) {
-      if (const auto restored = io::load_learner(o.qtable, config, trainer)) {
+      if (start.restored) {
         fmt::print("loaded {} ({} training episodes so far)\n", o.qtable,
-                   restored->training_episodes);
-        for (const std::string& note : restored->notes) {
+                   start.restored->training_episodes);
+        for (const std::string& note : start.restored->notes) {
           fmt::print("note: {}\n", note);
         }
       }
@@ -89,8 +89,8 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
           fmt::print("{}\n", *line);
         }
       }
-      if (!o.qtable.empty()) {
-        io::save_learner(o.qtable, config, trainer);
+      if (store) {
+        store->save(trainer);
       }
     };
     SessionParams session;
@@ -129,7 +129,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     if (record) {
       fmt::print("wrote {}\n", o.trajectory_csv);
     }
-    if (!o.qtable.empty()) {
+    if (store) {
       fmt::print("saved {}\n", o.qtable);
     }
     return 0;

@@ -1,17 +1,18 @@
 // Reading a table file: parse_table checks every byte of a file held in memory, load_table
 // reads one from disk. The format is described in docs/reliability.md.
+// The frame is checked in table_lines.hpp, the records are read in table_records.hpp; here, what
+// they mean (the meta, the rows) and the bounded read from disk.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
-#include "qrecover/io/crc32.hpp"
+#include "qrecover/io/table_lines.hpp"
 #include "qrecover/io/table_meta.hpp"
+#include "qrecover/io/table_records.hpp"
 #include "qrecover/io/table_text.hpp"
-#include "qrecover/version.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -19,166 +20,12 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <utility>
 #include <vector>
 
 namespace qrecover::io {
 
 namespace detail {
-
-struct LineRecord {
-  std::size_t line = 0;
-  std::string_view value;
-};
-
-/// The lines of a file body, by key, with their line numbers for messages and duplicates.
-struct Records {
-  std::map<std::string_view, LineRecord> scalars;
-  std::map<std::string_view, LineRecord> hyperparameters;
-  std::vector<std::pair<std::string_view, LineRecord>> hyperparameter_order;
-  std::map<std::uint64_t, LineRecord> actions;
-  std::map<std::uint64_t, LineRecord> q_rows;
-  std::map<std::uint64_t, LineRecord> visit_rows;
-};
-
-inline constexpr std::string_view scalar_keys[] = {
-    "library_version", "config",        "training_episodes", "states",
-    "actions",         "bin_edges_rad", "trim_rad_s"};
-
-inline bool is_scalar_key(std::string_view key) {
-  for (const std::string_view k : scalar_keys) {
-    if (k == key) {
-      return true;
-    }
-  }
-  return false;
-}
-
-/// A record line cut into its key's words and its value: `KEY [ARGUMENT]: VALUE`, blanks
-/// (spaces and tabs) around each part not counting.
-struct RecordText {
-  std::string_view word;      ///< e.g. "q"
-  std::string_view argument;  ///< e.g. "3"; empty when the key is one word
-  std::string_view key;       ///< the whole key, for messages
-  std::string_view value;
-};
-
-inline RecordText split_record(std::string_view text, std::size_t line,
-                               const std::filesystem::path& file) {
-  const std::size_t colon = text.find(':');
-  if (colon == std::string_view::npos) {
-    fail(file, line, fmt::format("expected 'key: value', found '{}'", excerpt(text)));
-  }
-  RecordText r;
-  r.key = trim_blanks(text.substr(0, colon));
-  const std::string_view rest = text.substr(colon + 1);
-  if (!rest.empty() && !is_blank(rest.front())) {
-    fail(file, line, fmt::format("expected a blank after '{}:'", excerpt(r.key)));
-  }
-  r.value = trim_blanks(rest);
-  const std::vector<std::string_view> words = split_blanks(r.key);
-  if (words.empty() || words.size() > 2) {
-    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
-  }
-  r.word = words[0];
-  r.argument = words.size() == 2 ? words[1] : std::string_view();
-  return r;
-}
-
-/// A line that holds no record: empty, blanks only, or a comment ('#' after any blanks).
-inline bool is_comment_or_blank(std::string_view line) {
-  const std::string_view text = trim_blanks(line);
-  return text.empty() || text.front() == '#';
-}
-
-/// The first records of every table file, in this order: everything else is sized from them.
-inline constexpr std::string_view header_keys[] = {"library_version", "config", "training_episodes",
-                                                   "states", "actions"};
-
-/// Refuses a file whose `n`-th record (0-based) is not the header's `n`-th key.
-inline void check_header_record(std::size_t n, const RecordText& r, std::size_t line,
-                                const std::filesystem::path& file) {
-  if (n < std::size(header_keys) && (r.word != header_keys[n] || !r.argument.empty())) {
-    fail(file, line,
-         fmt::format("expected '{}: ...', found '{}': a table file starts with library_version, "
-                     "config, training_episodes, states and actions, in this order",
-                     header_keys[n], excerpt(r.key)));
-  }
-}
-
-inline void read_record(const RecordText& r, std::size_t line, const std::filesystem::path& file,
-                        Records& records) {
-  const std::string_view word = r.word;
-  const std::string_view argument = r.argument;
-  const std::string_view value = r.value;
-  auto insert_unique = [&](auto& map, auto map_key, std::string_view shown_key) {
-    const auto [it, inserted] = map.emplace(map_key, LineRecord{line, value});
-    if (!inserted) {
-      fail(file, line,
-           fmt::format("duplicate key '{}' (first given on line {})", excerpt(shown_key),
-                       it->second.line));
-    }
-  };
-  auto index_of = [&](std::string_view what) {
-    if (argument.empty()) {
-      fail(file, line, fmt::format("key '{}' needs an index, e.g. '{} 0:'", word, word));
-    }
-    return parse_count(argument, file, line, fmt::format("{} index", what));
-  };
-
-  if (is_scalar_key(word)) {
-    if (!argument.empty()) {
-      fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
-    }
-    insert_unique(records.scalars, word, r.key);
-  } else if (word == "hyperparameter") {  // the name is checked with the meta
-    insert_unique(records.hyperparameters, argument, r.key);
-    records.hyperparameter_order.emplace_back(argument, LineRecord{line, value});
-  } else if (word == "action") {
-    insert_unique(records.actions, index_of("action"), r.key);
-  } else if (word == "q") {
-    insert_unique(records.q_rows, index_of("state"), r.key);
-  } else if (word == "visits") {
-    insert_unique(records.visit_rows, index_of("state"), r.key);
-  } else {
-    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
-  }
-}
-
-inline const LineRecord& require_scalar(const Records& records, std::string_view key,
-                                        const std::filesystem::path& file) {
-  const auto it = records.scalars.find(key);
-  if (it == records.scalars.end()) {
-    fail(file, 0, fmt::format("missing line '{}: ...'", key));
-  }
-  return it->second;
-}
-
-/// Checks that an indexed group holds exactly the indices 0 .. count-1.
-inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::uint64_t count,
-                         std::string_view key, std::string_view count_key,
-                         const std::filesystem::path& file) {
-  for (const auto& [index, record] : rows) {
-    if (index >= count) {
-      fail(file, record.line,
-           fmt::format("'{} {}' is out of range: the file declares {}: {}", key, index, count_key,
-                       count));
-    }
-  }
-  if (rows.size() != count) {  // indices are unique and < count, so some are missing
-    std::uint64_t expected = 0;
-    for (const auto& entry : rows) {
-      if (entry.first != expected) {
-        break;
-      }
-      ++expected;
-    }
-    fail(file, 0,
-         fmt::format("missing line '{} {}: ...' (the file declares {}: {})", key, expected,
-                     count_key, count));
-  }
-}
 
 /// The line of the record a meta problem comes from (0 when no one line is at fault).
 inline std::size_t line_of(const MetaProblem& problem, const Records& records) {
@@ -206,153 +53,6 @@ inline void check_file_size(std::uint64_t bytes, std::uint64_t states, std::uint
                      "({} bytes, comments included)",
                      bytes, states, actions, table_file_size_limit(states, actions)));
   }
-}
-
-/// 1. The first line says what the file is; nothing else is read from a file that is not ours.
-inline void check_first_line(std::string_view text, const std::filesystem::path& file) {
-  if (text.empty()) {
-    fail(file, 0, "the file is empty (0 bytes): not a Q-table file");
-  }
-  if (text.size() > table_file_max_bytes) {
-    fail(file, 0, fmt::format("the file is larger than {} bytes", table_file_max_bytes));
-  }
-
-  const std::string_view first_line = text.substr(0, text.find('\n'));
-  const std::string_view magic_prefix = "qrecover-qtable ";
-  if (first_line.substr(0, magic_prefix.size()) != magic_prefix) {
-    fail(file, 1,
-         fmt::format("not a qrecover Q-table file: the first line should be '{} {}', found '{}'",
-                     table_file_magic, table_file_format_version, excerpt(first_line)));
-  }
-  {
-    const std::string_view version_text = first_line.substr(magic_prefix.size());
-    std::uint64_t version = 0;
-    const char* const end = version_text.data() + version_text.size();
-    const auto [ptr, ec] = std::from_chars(version_text.data(), end, version);
-    if (ec != std::errc() || ptr != end || (version_text.size() > 1 && version_text[0] == '0')) {
-      fail(file, 1,
-           fmt::format("format version '{}' is not an integer in plain decimal",
-                       excerpt(version_text)));
-    }
-    if (version != static_cast<std::uint64_t>(table_file_format_version)) {
-      fail(file, 1,
-           fmt::format("unsupported format version {}: this library ({}) reads version {}", version,
-                       version_string, table_file_format_version));
-    }
-  }
-}
-
-struct Lines {
-  std::vector<std::string_view> lines;
-  bool ends_with_newline = false;
-};
-
-/// 2. The lines; only printable ASCII and tabs belong in a table file.
-inline Lines split_lines(std::string_view text, const std::filesystem::path& file) {
-  Lines out;
-  std::vector<std::string_view>& lines = out.lines;
-  std::size_t line_start = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c == '\n') {
-      lines.push_back(text.substr(line_start, i - line_start));
-      line_start = i + 1;
-      continue;
-    }
-    const std::size_t line = lines.size() + 1;
-    if (i - line_start >= table_file_max_line_bytes) {
-      fail(file, line, fmt::format("line is longer than {} bytes", table_file_max_line_bytes));
-    }
-    if (c == '\r') {
-      fail(file, line,
-           "carriage return (CR) byte: the file has Windows line endings or was damaged");
-    }
-    if ((c < 0x20 && c != '\t') || c >= 0x7f) {
-      fail(file, line,
-           fmt::format("binary byte 0x{:02x} at byte offset {}: a table file is plain text", c, i));
-    }
-  }
-  out.ends_with_newline = line_start == text.size();
-  if (!out.ends_with_newline) {
-    lines.push_back(text.substr(line_start));
-  }
-
-  return out;
-}
-
-/// 3. The checksum line comes last and covers every byte before it; returns its index.
-inline std::size_t check_checksum(std::string_view text, const Lines& split,
-                                  const std::filesystem::path& file) {
-  const std::vector<std::string_view>& lines = split.lines;
-  const bool ends_with_newline = split.ends_with_newline;
-  std::size_t crc_index = lines.size();
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    if (lines[i].substr(0, 6) == "crc32:") {
-      crc_index = i;
-      break;
-    }
-  }
-  if (crc_index == lines.size()) {
-    fail(file, lines.size(),
-         ends_with_newline
-             ? "truncated: the file ends without its checksum line 'crc32: ...'"
-             : "truncated: the file ends in the middle of a line, without its checksum line");
-  }
-  if (crc_index + 1 != lines.size()) {
-    fail(file, crc_index + 2,
-         fmt::format(
-             "trailing data after the checksum line (line {}): {} more bytes", crc_index + 1,
-             text.size() - static_cast<std::size_t>(lines[crc_index + 1].data() - text.data())));
-  }
-  const std::size_t crc_line = crc_index + 1;
-  const std::string_view crc_text = lines[crc_index];
-  if (!ends_with_newline) {
-    fail(file, crc_line, "truncated: the checksum line has no line end");
-  }
-  std::uint32_t stored_crc = 0;
-  {
-    const std::string_view digits = crc_text.substr(6);
-    bool ok = digits.size() == 9 && digits.front() == ' ';
-    for (std::size_t i = 1; ok && i < digits.size(); ++i) {
-      const char c = digits[i];
-      ok = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
-    }
-    if (!ok) {
-      fail(file, crc_line,
-           fmt::format("malformed checksum line '{}': expected 'crc32: ' and 8 lowercase hex "
-                       "digits",
-                       excerpt(crc_text)));
-    }
-    std::from_chars(digits.data() + 1, digits.data() + digits.size(), stored_crc, 16);
-  }
-  const std::string_view body =
-      text.substr(0, static_cast<std::size_t>(crc_text.data() - text.data()));
-  const std::uint32_t actual_crc = crc32(body);
-  if (actual_crc != stored_crc) {
-    fail(file, crc_line,
-         fmt::format("checksum mismatch: the file says {:08x}, its contents give {:08x} (the file "
-                     "is damaged or was edited by hand)",
-                     stored_crc, actual_crc));
-  }
-
-  return crc_index;
-}
-
-/// 4. The records between the first line and the checksum, each known key exactly once.
-inline Records read_records(const std::vector<std::string_view>& lines, std::size_t crc_index,
-                            const std::filesystem::path& file) {
-  Records records;
-  std::size_t n = 0;
-  for (std::size_t i = 1; i < crc_index; ++i) {
-    if (is_comment_or_blank(lines[i])) {
-      continue;
-    }
-    const RecordText r = split_record(lines[i], i + 1, file);
-    check_header_record(n++, r, i + 1, file);
-    read_record(r, i + 1, file, records);
-  }
-
-  return records;
 }
 
 /// 5. What the table means, checked against the rules every meta keeps.

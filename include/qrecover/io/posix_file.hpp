@@ -1,0 +1,126 @@
+// The POSIX pieces every file operation of qrecover/io shares: the system's reason as text, a
+// descriptor that closes itself, whole writes, the folder of a path, symbolic links followed,
+// what kind a file is.
+#pragma once
+
+#include <fmt/format.h>
+
+#if !defined(__unix__) && !defined(__APPLE__)
+#error "qrecover/io needs POSIX (open, fsync, rename, link): qrecover targets POSIX robots"
+#endif
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+namespace qrecover::io::detail {
+
+inline std::string errno_text(int error) {
+  return fmt::format("{} (errno {})", std::generic_category().message(error), error);
+}
+
+inline std::filesystem::path directory_of(const std::filesystem::path& file) {
+  return file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+}
+
+/// The file a path names once its symbolic links are followed, even when the last one is
+/// dangling (the file it names does not exist yet): writing there keeps the link. A path that
+/// is not a link is returned as it is; a loop ends after 40 links and is left to open() to
+/// report (ELOOP).
+inline std::filesystem::path resolve_link(const std::filesystem::path& file) {
+  std::filesystem::path p = file;
+  for (int hop = 0; hop < 40; ++hop) {
+    struct ::stat status {};
+    if (::lstat(p.c_str(), &status) != 0 || !S_ISLNK(status.st_mode)) {
+      return p;
+    }
+    std::error_code ec;
+    const std::filesystem::path target = std::filesystem::read_symlink(p, ec);
+    if (ec) {
+      return p;
+    }
+    p = target.is_absolute() ? target : directory_of(p) / target;
+  }
+  return p;
+}
+
+class UniqueFd {
+public:
+  explicit UniqueFd(int fd = -1) noexcept : fd_(fd) {}
+  UniqueFd(const UniqueFd&) = delete;
+  UniqueFd& operator=(const UniqueFd&) = delete;
+  UniqueFd(UniqueFd&& other) noexcept : fd_(other.release()) {}
+  UniqueFd& operator=(UniqueFd&& other) noexcept {
+    reset(other.release());
+    return *this;
+  }
+  ~UniqueFd() {
+    if (fd_ >= 0) {
+      ::close(fd_);
+    }
+  }
+  /// Takes ownership of `fd`, closing the descriptor held before.
+  void reset(int fd) noexcept {
+    close();
+    fd_ = fd;
+  }
+  int get() const noexcept { return fd_; }
+  /// Gives up ownership: the caller closes the descriptor.
+  int release() noexcept { return std::exchange(fd_, -1); }
+  /// Closes now and reports close()'s result (it can carry a deferred write error).
+  int close() noexcept {
+    const int fd = std::exchange(fd_, -1);
+    return fd >= 0 ? ::close(fd) : 0;
+  }
+
+private:
+  int fd_;
+};
+
+inline int write_all(int fd, std::string_view bytes) noexcept {
+  while (!bytes.empty()) {
+    const ::ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      return errno;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return 0;
+}
+
+/// "a FIFO", "a character device", ...: what a non-regular file is, for messages.
+inline const char* kind_of(mode_t mode) noexcept {
+  if (S_ISDIR(mode)) {
+    return "a directory";
+  }
+  if (S_ISCHR(mode)) {
+    return "a character device";
+  }
+  if (S_ISBLK(mode)) {
+    return "a block device";
+  }
+  if (S_ISFIFO(mode)) {
+    return "a FIFO (named pipe)";
+  }
+  if (S_ISSOCK(mode)) {
+    return "a socket";
+  }
+  return S_ISLNK(mode) ? "a symbolic link" : "not a regular file";
+}
+
+inline bool same_inode(const struct ::stat& a, const struct ::stat& b) noexcept {
+  return a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+}  // namespace qrecover::io::detail

@@ -1,0 +1,193 @@
+// The records of a table file's body (`KEY [ARGUMENT]: VALUE`), by key, with their line numbers
+// for messages: each known key exactly once, the header's keys first and in order. Step 4 of
+// parse_table (table_reader.hpp).
+#pragma once
+
+#include "qrecover/io/table_meta.hpp"
+#include "qrecover/io/table_text.hpp"
+
+#include <fmt/format.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <iterator>
+#include <map>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace qrecover::io::detail {
+
+struct LineRecord {
+  std::size_t line = 0;
+  std::string_view value;
+};
+
+/// The lines of a file body, by key, with their line numbers for messages and duplicates.
+struct Records {
+  std::map<std::string_view, LineRecord> scalars;
+  std::map<std::string_view, LineRecord> hyperparameters;
+  std::vector<std::pair<std::string_view, LineRecord>> hyperparameter_order;
+  std::map<std::uint64_t, LineRecord> actions;
+  std::map<std::uint64_t, LineRecord> q_rows;
+  std::map<std::uint64_t, LineRecord> visit_rows;
+};
+
+inline constexpr std::string_view scalar_keys[] = {
+    "library_version", "config",        "training_episodes", "states",
+    "actions",         "bin_edges_rad", "trim_rad_s"};
+
+inline bool is_scalar_key(std::string_view key) {
+  for (const std::string_view k : scalar_keys) {
+    if (k == key) {
+      return true;
+    }
+  }
+  return false;
+}
+
+/// A record line cut into its key's words and its value: `KEY [ARGUMENT]: VALUE`, blanks
+/// (spaces and tabs) around each part not counting.
+struct RecordText {
+  std::string_view word;      ///< e.g. "q"
+  std::string_view argument;  ///< e.g. "3"; empty when the key is one word
+  std::string_view key;       ///< the whole key, for messages
+  std::string_view value;
+};
+
+inline RecordText split_record(std::string_view text, std::size_t line,
+                               const std::filesystem::path& file) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string_view::npos) {
+    fail(file, line, fmt::format("expected 'key: value', found '{}'", excerpt(text)));
+  }
+  RecordText r;
+  r.key = trim_blanks(text.substr(0, colon));
+  const std::string_view rest = text.substr(colon + 1);
+  if (!rest.empty() && !is_blank(rest.front())) {
+    fail(file, line, fmt::format("expected a blank after '{}:'", excerpt(r.key)));
+  }
+  r.value = trim_blanks(rest);
+  const std::vector<std::string_view> words = split_blanks(r.key);
+  if (words.empty() || words.size() > 2) {
+    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
+  }
+  r.word = words[0];
+  r.argument = words.size() == 2 ? words[1] : std::string_view();
+  return r;
+}
+
+/// A line that holds no record: empty, blanks only, or a comment ('#' after any blanks).
+inline bool is_comment_or_blank(std::string_view line) {
+  const std::string_view text = trim_blanks(line);
+  return text.empty() || text.front() == '#';
+}
+
+/// The first records of every table file, in this order: everything else is sized from them.
+inline constexpr std::string_view header_keys[] = {"library_version", "config", "training_episodes",
+                                                   "states", "actions"};
+
+/// Refuses a file whose `n`-th record (0-based) is not the header's `n`-th key.
+inline void check_header_record(std::size_t n, const RecordText& r, std::size_t line,
+                                const std::filesystem::path& file) {
+  if (n < std::size(header_keys) && (r.word != header_keys[n] || !r.argument.empty())) {
+    fail(file, line,
+         fmt::format("expected '{}: ...', found '{}': a table file starts with library_version, "
+                     "config, training_episodes, states and actions, in this order",
+                     header_keys[n], excerpt(r.key)));
+  }
+}
+
+inline void read_record(const RecordText& r, std::size_t line, const std::filesystem::path& file,
+                        Records& records) {
+  const std::string_view word = r.word;
+  const std::string_view argument = r.argument;
+  const std::string_view value = r.value;
+  auto insert_unique = [&](auto& map, auto map_key, std::string_view shown_key) {
+    const auto [it, inserted] = map.emplace(map_key, LineRecord{line, value});
+    if (!inserted) {
+      fail(file, line,
+           fmt::format("duplicate key '{}' (first given on line {})", excerpt(shown_key),
+                       it->second.line));
+    }
+  };
+  auto index_of = [&](std::string_view what) {
+    if (argument.empty()) {
+      fail(file, line, fmt::format("key '{}' needs an index, e.g. '{} 0:'", word, word));
+    }
+    return parse_count(argument, file, line, fmt::format("{} index", what));
+  };
+
+  if (is_scalar_key(word)) {
+    if (!argument.empty()) {
+      fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
+    }
+    insert_unique(records.scalars, word, r.key);
+  } else if (word == "hyperparameter") {  // the name is checked with the meta
+    insert_unique(records.hyperparameters, argument, r.key);
+    records.hyperparameter_order.emplace_back(argument, LineRecord{line, value});
+  } else if (word == "action") {
+    insert_unique(records.actions, index_of("action"), r.key);
+  } else if (word == "q") {
+    insert_unique(records.q_rows, index_of("state"), r.key);
+  } else if (word == "visits") {
+    insert_unique(records.visit_rows, index_of("state"), r.key);
+  } else {
+    fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
+  }
+}
+
+inline const LineRecord& require_scalar(const Records& records, std::string_view key,
+                                        const std::filesystem::path& file) {
+  const auto it = records.scalars.find(key);
+  if (it == records.scalars.end()) {
+    fail(file, 0, fmt::format("missing line '{}: ...'", key));
+  }
+  return it->second;
+}
+
+/// Checks that an indexed group holds exactly the indices 0 .. count-1.
+inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::uint64_t count,
+                         std::string_view key, std::string_view count_key,
+                         const std::filesystem::path& file) {
+  for (const auto& [index, record] : rows) {
+    if (index >= count) {
+      fail(file, record.line,
+           fmt::format("'{} {}' is out of range: the file declares {}: {}", key, index, count_key,
+                       count));
+    }
+  }
+  if (rows.size() != count) {  // indices are unique and < count, so some are missing
+    std::uint64_t expected = 0;
+    for (const auto& entry : rows) {
+      if (entry.first != expected) {
+        break;
+      }
+      ++expected;
+    }
+    fail(file, 0,
+         fmt::format("missing line '{} {}: ...' (the file declares {}: {})", key, expected,
+                     count_key, count));
+  }
+}
+
+/// 4. The records between the first line and the checksum, each known key exactly once.
+inline Records read_records(const std::vector<std::string_view>& lines, std::size_t crc_index,
+                            const std::filesystem::path& file) {
+  Records records;
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < crc_index; ++i) {
+    if (is_comment_or_blank(lines[i])) {
+      continue;
+    }
+    const RecordText r = split_record(lines[i], i + 1, file);
+    check_header_record(n++, r, i + 1, file);
+    read_record(r, i + 1, file, records);
+  }
+
+  return records;
+}
+
+}  // namespace qrecover::io::detail

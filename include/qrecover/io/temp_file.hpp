@@ -1,0 +1,159 @@
+// The temporary file a save writes next to its target, filled, flushed and synced before any
+// rename; the steps of a save, with the test seam that stops one at each.
+#pragma once
+
+#include "qrecover/io/file_error.hpp"
+#include "qrecover/io/posix_file.hpp"
+
+#include <fmt/format.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace qrecover::io {
+
+/// The steps of write_file_atomically (and, up to `synced`, of backup_file), in order.
+enum class SaveStep {
+  temp_created,    ///< the temporary file exists, empty
+  partly_written,  ///< the first half of the bytes is written
+  written,         ///< all bytes written, not yet fsynced
+  synced,          ///< the temporary file is fsynced and closed
+  renamed,         ///< renamed over the target, directory not yet fsynced
+  directory_synced,
+};
+
+/// Test seam: when set, called after each SaveStep, so that a test can throw or _exit there to
+/// see what a crash at that point leaves on disk. Null (do nothing) in real programs; tests
+/// that set it run the save in a forked child.
+inline void (*save_step_hook)(SaveStep) = nullptr;
+
+namespace detail {
+
+inline void reached(SaveStep step) {
+  if (save_step_hook != nullptr) {
+    save_step_hook(step);
+  }
+}
+
+/// The start of the name of every temporary file for `target`: ".NAME.tmp.", followed by the
+/// saver's pid, '.' and a counter. NAME is cut to 200 bytes so that a target name near the
+/// file system's 255-byte limit still has room for its temporaries.
+inline std::string temp_name_prefix(const std::filesystem::path& target) {
+  return fmt::format(".{}.tmp.", target.filename().string().substr(0, 200));
+}
+
+/// A temporary file in the same directory as `target` (rename only works within one file
+/// system). The name starts with '.' and holds the pid and a counter, so concurrent savers
+/// never share one; O_EXCL makes sure an existing file is never reused.
+class TempFile {
+public:
+  /// `untouched` ends every error message: what became of the file being replaced.
+  TempFile(const std::filesystem::path& target, const std::filesystem::path& reported_file,
+           std::string_view untouched) {
+    static std::atomic<unsigned> counter{0};
+    const std::filesystem::path dir = directory_of(target);
+    int last_error = 0;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      path_ = dir / fmt::format("{}{}.{}", temp_name_prefix(target), static_cast<long>(::getpid()),
+                                counter.fetch_add(1));
+      // 0666 lets the umask decide, as for any newly created file.
+      const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd >= 0) {
+        fd_.reset(fd);
+        return;
+      }
+      last_error = errno;
+      if (last_error != EEXIST) {
+        break;
+      }
+    }
+    path_.clear();
+    throw FileError(reported_file, 0,
+                    fmt::format("cannot create a temporary file in directory '{}': {}; {}",
+                                dir.string(), errno_text(last_error), untouched));
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    fd_.close();
+    if (!path_.empty()) {
+      ::unlink(path_.c_str());
+    }
+  }
+  int fd() const noexcept { return fd_.get(); }
+  int close() noexcept { return fd_.close(); }
+  const std::filesystem::path& path() const noexcept { return path_; }
+  /// The file now lives under another name: do not remove it.
+  void release() noexcept { path_.clear(); }
+
+private:
+  std::filesystem::path path_;
+  UniqueFd fd_;
+};
+
+/// Writes, flushes to the device and closes; on failure names the step and the reason.
+inline void fill_temp_file(TempFile& temp, std::string_view bytes,
+                           const std::string& permissions_from,
+                           const std::filesystem::path& reported_file, std::string_view untouched) {
+  auto fail = [&](std::string_view step, int error) {
+    throw FileError(reported_file, 0,
+                    fmt::format("cannot {} temporary file '{}': {}; {}", step, temp.path().string(),
+                                errno_text(error), untouched));
+  };
+  reached(SaveStep::temp_created);
+  // Keep the permissions of the file being replaced (best effort: a failure only means the
+  // new file gets the default ones).
+  struct ::stat old_status {};
+  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0) {
+    (void)::fchmod(temp.fd(), old_status.st_mode & 07777);
+  }
+  // Two writes, so that a test can stop a save between them (see SaveStep).
+  const std::size_t half = bytes.size() / 2;
+  if (const int error = write_all(temp.fd(), bytes.substr(0, half)); error != 0) {
+    fail("write", error);
+  }
+  reached(SaveStep::partly_written);
+  if (const int error = write_all(temp.fd(), bytes.substr(half)); error != 0) {
+    fail("write", error);
+  }
+  reached(SaveStep::written);
+  if (::fsync(temp.fd()) != 0) {
+    fail("flush (fsync)", errno);
+  }
+  if (temp.close() != 0) {
+    fail("close", errno);
+  }
+  reached(SaveStep::synced);
+}
+
+/// Makes a rename or link in `dir` durable. File systems that cannot sync a directory
+/// answer EINVAL; there is nothing more to do on them.
+inline void sync_directory(const std::filesystem::path& dir,
+                           const std::filesystem::path& reported_file,
+                           std::string_view what_happened) {
+  UniqueFd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  int error = 0;
+  if (dir_fd.get() < 0) {
+    error = errno;
+  } else if (::fsync(dir_fd.get()) != 0) {
+    error = errno;
+  }
+  if (error != 0 && error != EINVAL) {
+    throw FileError(reported_file, 0,
+                    fmt::format("{}, but syncing directory '{}' failed: {}; the new contents are "
+                                "in place but may not survive a power cut",
+                                what_happened, dir.string(), errno_text(error)));
+  }
+}
+
+}  // namespace detail
+
+}  // namespace qrecover::io
