@@ -13,7 +13,7 @@ max_steps: 300
 pass_window_m: 3.0         # an evaluation passes when it reaches the end and, over the last
 pass_tolerance_m: 0.05     #   pass_window_m, |cross-track| stays below pass_tolerance_m
 seed: 0
-qtable_path: ""            # loaded at start when present, saved atomically after every episode
+qtable_path: ""            # loaded at start when present; in train mode saved atomically after every episode (evaluations too), in evaluate mode only read
 force_new: false           # true: keep an existing (e.g. damaged) qtable_path file as FILE.bak and start fresh
 trajectory_csv: ""         # every step, in qrecover-sim's CSV columns
 

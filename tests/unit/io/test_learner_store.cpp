@@ -43,14 +43,22 @@ void run(TrainerT& trainer, std::size_t episodes,
   }
 }
 
+/// Starts a fresh trainer for `c` from `store` and hands both to `body(trainer, start)`.
+template <class Body>
+void with_started(LearnerStore& store, const LearnerConfig& c, Body&& body) {
+  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
+    const StoreStart start = store.start(trainer);
+    body(trainer, start);
+    return 0;
+  });
+}
+
 /// Opens `file` for training, starts a fresh trainer from it, trains `episodes` and saves.
 void train_into(const fs::path& file, const LearnerConfig& c, std::size_t episodes) {
   LearnerStore store = LearnerStore::open(file, c);
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    store.start(trainer);
+  with_started(store, c, [&](auto& trainer, const StoreStart&) {
     run(trainer, episodes);
     store.save(trainer);
-    return 0;
   });
 }
 
@@ -63,14 +71,12 @@ TEST_CASE("a store on a new file starts fresh, holds the lock and creates the fi
   LearnerStore store = LearnerStore::open(file, c);
   CHECK(store.removed_temporaries().empty());
   CHECK(fs::exists(dir / "new.qtable.lock"));
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    const StoreStart start = store.start(trainer);
+  with_started(store, c, [&](auto& trainer, const StoreStart& start) {
     CHECK(!start.backup);
     CHECK(!start.restored);
     CHECK(!fs::exists(file));  // nothing is written before the first save
     run(trainer, 2);
     store.save(trainer);
-    return 0;
   });
   CHECK(qrecover::io::load_table(file).meta.training_episodes == 2);
 }
@@ -84,8 +90,7 @@ TEST_CASE("a store restores an existing file into the trainer, with a note per d
   LearnerConfig tuned = saved;
   tuned.gamma = 0.9;
   LearnerStore store = LearnerStore::open(file, tuned);
-  qrecover::with_trainer(tuned, params_of(tuned), [&](auto& trainer) {
-    const StoreStart start = store.start(trainer);
+  with_started(store, tuned, [&](auto& trainer, const StoreStart& start) {
     CHECK(!start.backup);
     REQUIRE(start.restored);
     CHECK(start.restored->training_episodes == 3);
@@ -97,7 +102,6 @@ TEST_CASE("a store restores an existing file into the trainer, with a note per d
     // Training goes on from the file: the next save counts on.
     run(trainer, 1);
     store.save(trainer);
-    return 0;
   });
   CHECK(qrecover::io::load_table(file).meta.training_episodes == 4);
 }
@@ -109,8 +113,7 @@ TEST_CASE("force_new keeps the old file as FILE.bak and starts a fresh table") {
   train_into(file, c, 3);
   const std::string old_bytes = slurp(file);
   LearnerStore store = LearnerStore::open(file, c, {StoreUse::train, /*force_new=*/true});
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    const StoreStart start = store.start(trainer);
+  with_started(store, c, [&](auto& trainer, const StoreStart& start) {
     REQUIRE(start.backup);
     CHECK(*start.backup == dir / "forced.qtable.bak");
     CHECK(!start.restored);
@@ -120,7 +123,6 @@ TEST_CASE("force_new keeps the old file as FILE.bak and starts a fresh table") {
     CHECK(trainer.table().visit_counts().sum() == 0);
     run(trainer, 1);
     store.save(trainer);
-    return 0;
   });
   CHECK(qrecover::io::load_table(file).meta.training_episodes == 1);
   CHECK(slurp(dir / "forced.qtable.bak") == old_bytes);
@@ -130,11 +132,9 @@ TEST_CASE("force_new on a file that does not exist backs nothing up") {
   ScratchDir dir;
   const LearnerConfig c = qrecover::presets::optimized();
   LearnerStore store = LearnerStore::open(dir / "none.qtable", c, {StoreUse::train, true});
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    const StoreStart start = store.start(trainer);
+  with_started(store, c, [&](auto&, const StoreStart& start) {
     CHECK(!start.backup);
     CHECK(!start.restored);
-    return 0;
   });
   CHECK(!fs::exists(dir / "none.qtable.bak"));
 }
@@ -184,8 +184,7 @@ TEST_CASE("an evaluation changes what the file holds, so a save after it writes 
   const fs::path file = dir / "evaluated.qtable";
   const LearnerConfig c = qrecover::presets::best();
   LearnerStore store = LearnerStore::open(file, c);
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    store.start(trainer);
+  with_started(store, c, [&](auto& trainer, const StoreStart&) {
     run(trainer, 2);
     store.save(trainer);
     const std::string after_training = slurp(file);
@@ -196,7 +195,6 @@ TEST_CASE("an evaluation changes what the file holds, so a save after it writes 
     CHECK(slurp(file) != after_training);
     CHECK(qrecover::io::load_table(file).meta.trim_rad_s == trainer.trim().rate_rad_s());
     CHECK(qrecover::io::load_table(file).meta.training_episodes == 2);
-    return 0;
   });
 }
 
@@ -207,11 +205,10 @@ TEST_CASE("an evaluating store loads the file and never writes it") {
   train_into(file, c, 2);
   const std::string before = slurp(file);
   LearnerStore store = LearnerStore::open(file, c, {StoreUse::evaluate, false});
-  qrecover::with_trainer(c, params_of(c), [&](auto& trainer) {
-    REQUIRE(store.start(trainer).restored);
+  with_started(store, c, [&](auto& trainer, const StoreStart& start) {
+    REQUIRE(start.restored);
     run(trainer, 2, qrecover::EpisodeMode::evaluate);
     store.save(trainer);
-    return 0;
   });
   CHECK(slurp(file) == before);
 }
