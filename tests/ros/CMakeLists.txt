@@ -73,7 +73,7 @@ target_link_libraries(test_nodes PRIVATE nlohmann_json::nlohmann_json)
 # When the learner writes its table (io::LearnerStore): every episode in train mode, never in
 # evaluate mode.
 qrecover_ros_test(test_table_saves test_table_saves.cpp TIMEOUT 400 CASES
-  "table: train mode saves after every episode, evaluations too; evaluate mode never")
+  "table: train mode saves after every episode (evaluations too) and evaluate mode never")
 add_dependencies(test_table_saves qrecover_fake_magni qrecover_magni_node)
 
 # catkin_make builds the package in a workspace, as on the robot (slow: label `catkin` too).

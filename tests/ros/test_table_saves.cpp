@@ -31,7 +31,9 @@ public:
   RenameCounter(const std::filesystem::path& dir, std::string name)
       : fd_(::inotify_init1(IN_NONBLOCK | IN_CLOEXEC)), name_(std::move(name)) {
     REQUIRE(fd_ >= 0);
-    REQUIRE(::inotify_add_watch(fd_, dir.c_str(), IN_MOVED_TO) >= 0);
+    // IN_MOVED_FROM too: the kernel merges identical unread events, and the temporary's unique
+    // name between two renames onto the table keeps each of them apart.
+    REQUIRE(::inotify_add_watch(fd_, dir.c_str(), IN_MOVED_FROM | IN_MOVED_TO) >= 0);
   }
   RenameCounter(const RenameCounter&) = delete;
   RenameCounter& operator=(const RenameCounter&) = delete;
@@ -49,7 +51,7 @@ public:
       for (ssize_t at = 0; at < n;) {
         const auto* event = reinterpret_cast<const inotify_event*>(buffer + at);
         REQUIRE((event->mask & IN_Q_OVERFLOW) == 0);
-        if (event->len > 0 && name_ == event->name) {
+        if ((event->mask & IN_MOVED_TO) != 0 && event->len > 0 && name_ == event->name) {
           ++count;
         }
         at += static_cast<ssize_t>(sizeof(inotify_event) + event->len);
@@ -77,7 +79,7 @@ std::string bytes_of(const std::filesystem::path& f) {
 
 }  // namespace
 
-TEST_CASE("table: train mode saves after every episode, evaluations too; evaluate mode never",
+TEST_CASE("table: train mode saves after every episode (evaluations too) and evaluate mode never",
           "[ros]") {
   TempDir dir;
   RosMaster master(dir);

@@ -26,7 +26,8 @@ namespace qrecover::io {
 /// What the run does with its table file.
 enum class StoreUse {
   train,     ///< locked for the store's life; saved after every episode
-  evaluate,  ///< only read: no lock, save() writes nothing, the file stays byte for byte
+  evaluate,  ///< no lock, save() writes nothing: the file stays byte for byte (force_new
+             ///< still keeps a backup, then evaluates a fresh table)
 };
 
 struct StoreOptions {
