@@ -88,14 +88,14 @@ TEST_CASE("a store restores an existing file into the trainer, with a note per d
   train_into(file, saved, 3);
   const qrecover::io::LoadedTable on_disk = qrecover::io::load_table(file);
   LearnerConfig tuned = saved;
-  tuned.gamma = 0.9;
+  tuned.visit_rate.alpha_min = 0.1;
   LearnerStore store = LearnerStore::open(file, tuned);
   with_started(store, tuned, [&](auto& trainer, const StoreStart& start) {
     CHECK(!start.backup);
     REQUIRE(start.restored);
     CHECK(start.restored->training_episodes == 3);
     REQUIRE(start.restored->notes.size() == 1);
-    CHECK_THAT(start.restored->notes[0], Contains("gamma was 0.5 in the file, is 0.9 now"));
+    CHECK_THAT(start.restored->notes[0], Contains("alpha_min was 0 in the file, is 0.1 now"));
     CHECK(trainer.training_episodes() == 3);
     CHECK(trainer.table().values() == on_disk.table.values());
     CHECK(trainer.table().visit_counts() == on_disk.table.visit_counts());
