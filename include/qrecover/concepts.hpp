@@ -6,10 +6,10 @@
 // (robot/robot_io.hpp), which names each missing member.
 #pragma once
 
-#include "qrecover/action/action_set.hpp"
+#include "qrecover/action/velocity_command.hpp"
 #include "qrecover/geometry/path.hpp"
 #include "qrecover/geometry/pose.hpp"
-#include "qrecover/learning/reward.hpp"
+#include "qrecover/learning/reward_input.hpp"
 #include "qrecover/random.hpp"
 #include "qrecover/robot/episode_start.hpp"
 #include "qrecover/state/observation.hpp"

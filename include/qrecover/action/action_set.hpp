@@ -1,6 +1,7 @@
 // The discrete velocity commands the learner chooses from. SI units inside: m/s and rad/s.
 #pragma once
 
+#include "qrecover/action/velocity_command.hpp"
 #include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
@@ -13,21 +14,6 @@
 #include <vector>
 
 namespace qrecover {
-
-/// A velocity command: forward speed (m/s) and turn rate (rad/s, > 0 counter-clockwise).
-struct VelocityCommand {
-  double linear = 0.0;
-  double angular = 0.0;
-
-  friend constexpr bool operator==(const VelocityCommand& a, const VelocityCommand& b) noexcept {
-    return a.linear == b.linear && a.angular == b.angular;
-  }
-  friend constexpr bool operator!=(const VelocityCommand& a, const VelocityCommand& b) noexcept {
-    return !(a == b);
-  }
-};
-
-inline constexpr VelocityCommand stop_command{0.0, 0.0};
 
 namespace detail {
 template <int N>

@@ -4,20 +4,12 @@
 
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
-#include "qrecover/state/observation.hpp"
+#include "qrecover/learning/reward_input.hpp"
 
 #include <cmath>
 #include <cstddef>
 
 namespace qrecover {
-
-/// Everything a reward may look at, about the step just taken.
-struct RewardInput {
-  Observation next;         ///< observation after the step
-  EncodedState next_state;  ///< its state and combined-angle bin
-  std::size_t angle_bin_count = 0;
-  std::size_t action = 0;  ///< the action that was taken
-};
 
 /// The seed's reward -|centre - new_bin| with centre (bins - 1) / 2 (4.5 for 10 bins): best
 /// when the combined angle lands in the two middle bins.

@@ -16,6 +16,7 @@
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/enum_names.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/geometry/path.hpp"
@@ -83,9 +84,11 @@ struct TurnInPlaceParams {
 
 enum class TurnStatus { turning, arrived, timed_out };
 
-inline const char* to_string(TurnStatus s) noexcept {
-  return s == TurnStatus::turning ? "turning" : s == TurnStatus::arrived ? "arrived" : "timed out";
-}
+inline constexpr KindName<TurnStatus> turn_status_names[] = {{TurnStatus::turning, "turning"},
+                                                             {TurnStatus::arrived, "arrived"},
+                                                             {TurnStatus::timed_out, "timed out"}};
+inline constexpr const auto& names_of(TurnStatus /*tag*/) noexcept { return turn_status_names; }
+inline const char* to_string(TurnStatus s) noexcept { return kind_name(s); }
 
 /// Capacity: commands remembered; the latency may span at most Capacity - 2 periods.
 template <std::size_t Capacity = 32>

@@ -1,9 +1,11 @@
 // What one episode did: a summary computed on the fly and, optionally, every step.
 #pragma once
 
+#include "qrecover/action/velocity_command.hpp"
+#include "qrecover/enum_names.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/pose.hpp"
-#include "qrecover/robot/robot_io.hpp"
+#include "qrecover/robot/episode_start.hpp"
 #include "qrecover/state/observation.hpp"
 
 #include <cmath>
@@ -20,17 +22,11 @@ enum class EpisodeEnd {
   aborted,     ///< shutdown, the robot refused to start, or its pose stayed stale too long
 };
 
-inline const char* to_string(EpisodeEnd end) noexcept {
-  switch (end) {
-    case EpisodeEnd::terminated:
-      return "terminated";
-    case EpisodeEnd::truncated:
-      return "truncated";
-    case EpisodeEnd::aborted:
-      return "aborted";
-  }
-  return "?";
-}
+inline constexpr KindName<EpisodeEnd> episode_end_names[] = {{EpisodeEnd::terminated, "terminated"},
+                                                             {EpisodeEnd::truncated, "truncated"},
+                                                             {EpisodeEnd::aborted, "aborted"}};
+inline constexpr const auto& names_of(EpisodeEnd /*tag*/) noexcept { return episode_end_names; }
+inline const char* to_string(EpisodeEnd end) noexcept { return kind_name(end); }
 
 /// Why an episode was aborted. Refusal and shutdown mean the robot is gone: a session stops.
 enum class AbortReason {
@@ -40,19 +36,13 @@ enum class AbortReason {
   stale_pose,  ///< no usable pose for more than TrainerParams::max_stale_ticks ticks in a row
 };
 
-inline const char* to_string(AbortReason reason) noexcept {
-  switch (reason) {
-    case AbortReason::none:
-      return "none";
-    case AbortReason::refused:
-      return "refused";
-    case AbortReason::shutdown:
-      return "shutdown";
-    case AbortReason::stale_pose:
-      return "stale_pose";
-  }
-  return "?";
-}
+inline constexpr KindName<AbortReason> abort_reason_names[] = {
+    {AbortReason::none, "none"},
+    {AbortReason::refused, "refused"},
+    {AbortReason::shutdown, "shutdown"},
+    {AbortReason::stale_pose, "stale_pose"}};
+inline constexpr const auto& names_of(AbortReason /*tag*/) noexcept { return abort_reason_names; }
+inline const char* to_string(AbortReason reason) noexcept { return kind_name(reason); }
 
 /// When an evaluation counts as having driven the path: it reached the end, and over the last
 /// `window_m` metres the cross-track error never exceeded `tolerance_m`.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "qrecover/detail/detect.hpp"
+#include "qrecover/enum_names.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/training/adaptation.hpp"
@@ -61,19 +62,13 @@ enum class SessionEnd {
   robot_gone,  ///< refused to start, shut down, or never gave a usable pose
 };
 
-inline const char* to_string(SessionEnd end) noexcept {
-  switch (end) {
-    case SessionEnd::budget:
-      return "budget";
-    case SessionEnd::learned:
-      return "learned";
-    case SessionEnd::stopped:
-      return "stopped";
-    case SessionEnd::robot_gone:
-      return "robot_gone";
-  }
-  return "?";
-}
+inline constexpr KindName<SessionEnd> session_end_names[] = {
+    {SessionEnd::budget, "budget"},
+    {SessionEnd::learned, "learned"},
+    {SessionEnd::stopped, "stopped"},
+    {SessionEnd::robot_gone, "robot_gone"}};
+inline constexpr const auto& names_of(SessionEnd /*tag*/) noexcept { return session_end_names; }
+inline const char* to_string(SessionEnd end) noexcept { return kind_name(end); }
 
 /// The session so far; final once run_session returns. See docs/metrics.md.
 struct SessionResult {
