@@ -27,16 +27,10 @@
 namespace qrecover::sim {
 namespace {
 
-/// What one seed of one configuration did, before it is folded into its ConfigRuns.
+/// What one seed of one configuration did, before it is folded into its ConfigRuns: the
+/// session's metrics, and the steps of all its episodes.
 struct RunOutcome {
-  std::optional<std::size_t> episodes_to_learn;
-  bool forgot = false;       ///< a failed evaluation after the first pass
-  double final_rms_m = 0.0;  ///< greedy RMS cross-track at the end (docs/metrics.md)
-  bool final_passed = false;
-  std::optional<std::size_t> readapt_episodes;
-  std::size_t detections = 0;                ///< damage changes the learner detected
-  std::size_t detections_before_change = 0;  ///< false alarms
-  std::optional<std::size_t> detect_episodes, detect_steps;  ///< delay of the first after it
+  SessionResult session;
   std::uint64_t steps = 0;
 };
 
@@ -54,25 +48,15 @@ void drive_learner(TrainerT& trainer, Robot& robot, const PathT& path, const Exp
   session.reopen_at_change = o.reopen_at_change;
   std::size_t point = 0;
   EpisodeRecord record;
-  const SessionResult r =
-      run_session(trainer, robot, path, session, record, [&](const SessionEvent& event) {
-        const EpisodeSummary& s = event.record.summary;
-        out.steps += s.steps;
-        if (event.role == EpisodeRole::scheduled_evaluation) {
-          passed_row[point] = s.passed ? 1U : 0U;
-          rms_row[point] = evaluation_rms_m(s);
-          ++point;
-        }
-      });
-  out.episodes_to_learn = r.episodes_to_learn;
-  out.forgot = r.forgot();
-  out.readapt_episodes = r.readapt_episodes;
-  out.detections = r.detections;
-  out.detections_before_change = r.detections_before_change;
-  out.detect_episodes = r.detect_episodes;
-  out.detect_steps = r.detect_steps;
-  out.final_rms_m = r.final_rms_m();
-  out.final_passed = r.final_passed();
+  out.session = run_session(trainer, robot, path, session, record, [&](const SessionEvent& event) {
+    const EpisodeSummary& s = event.record.summary;
+    out.steps += s.steps;
+    if (event.role == EpisodeRole::scheduled_evaluation) {
+      passed_row[point] = s.passed ? 1U : 0U;
+      rms_row[point] = evaluation_rms_m(s);
+      ++point;
+    }
+  });
 }
 
 std::uint32_t per_seed_count(const std::optional<std::size_t>& v) {
@@ -81,14 +65,16 @@ std::uint32_t per_seed_count(const std::optional<std::size_t>& v) {
 
 /// Folds one seed's outcome into its configuration's counters (under the caller's lock; the
 /// per-seed slots are the seed's own).
-void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& r, const std::uint8_t* passed_row) {
+void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& outcome,
+          const std::uint8_t* passed_row) {
+  const SessionResult& r = outcome.session;
   runs.episodes_by_seed[seed] = per_seed_count(r.episodes_to_learn);
   if (r.episodes_to_learn) {
     runs.episodes_to_learn.add(*r.episodes_to_learn);
-    runs.forgot += r.forgot ? 1U : 0U;
+    runs.forgot += r.forgot() ? 1U : 0U;
   }
-  runs.final_rms_m[seed] = r.final_rms_m;
-  runs.final_passed += r.final_passed ? 1U : 0U;
+  runs.final_rms_m[seed] = r.final_rms_m();
+  runs.final_passed += r.final_passed() ? 1U : 0U;
   if (!runs.readapt_by_seed.empty()) {
     runs.readapt_by_seed[seed] = per_seed_count(r.readapt_episodes);
     if (r.readapt_episodes) {
@@ -102,7 +88,7 @@ void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& r, const std::ui
     runs.detect_steps_by_seed[seed] = per_seed_count(r.detect_steps);
     runs.false_alarm_runs += r.detections_before_change > 0 ? 1U : 0U;
   }
-  runs.steps += r.steps;
+  runs.steps += outcome.steps;
   for (std::size_t k = 0; k < runs.passed.size(); ++k) {
     runs.passed[k] += passed_row[k];
   }

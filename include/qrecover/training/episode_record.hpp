@@ -44,11 +44,16 @@ inline constexpr KindName<AbortReason> abort_reason_names[] = {
 inline constexpr const auto& names_of(AbortReason /*tag*/) noexcept { return abort_reason_names; }
 inline const char* to_string(AbortReason reason) noexcept { return kind_name(reason); }
 
+struct EpisodeSummary;
+
 /// When an evaluation counts as having driven the path: it reached the end, and over the last
-/// `window_m` metres the cross-track error never exceeded `tolerance_m`.
+/// `window_m` metres the cross-track error stayed below `tolerance_m`.
 struct PassCriterion {
   double window_m = 3.0;
   double tolerance_m = 0.05;
+
+  /// The rule itself, for the trainer and any controller judged alike (CrossTrackStats::write).
+  bool met_by(const EpisodeSummary& s) const noexcept;
 
   void validate() const {
     require_parameter(std::isfinite(window_m) && window_m > 0.0, "PassCriterion.window_m", window_m,
@@ -123,18 +128,26 @@ inline double evaluation_rms_m(const EpisodeSummary& s) noexcept {
   return s.window_steps > 0 ? s.window_rms_cross_track_m : s.rms_cross_track_m;
 }
 
+inline bool PassCriterion::met_by(const EpisodeSummary& s) const noexcept {
+  return s.end == EpisodeEnd::terminated && s.window_steps > 0 &&
+         s.window_max_abs_cross_track_m < tolerance_m;
+}
+
 struct EpisodeRecord {
   EpisodeSummary summary;
   std::vector<StepRecord> steps;  ///< empty unless TrainerParams::record_steps
 };
 
-/// Running cross-track statistics of an episode, without storing its steps (the trainer and
-/// any controller judged by the same PassCriterion, e.g. the simulator's PI baseline).
+/// Running cross-track statistics of an episode, without storing its steps, and its verdict
+/// (the trainer and any controller judged by the same PassCriterion, e.g. the simulator's PI
+/// baseline).
 class CrossTrackStats {
 public:
-  void reset(double window_start_m) noexcept {
+  /// A new episode judged by `pass`, whose goal is `goal_m` along the path.
+  void reset(const PassCriterion& pass, double goal_m) noexcept {
     *this = CrossTrackStats{};
-    window_start_ = window_start_m;
+    pass_ = pass;
+    window_start_ = goal_m - pass.window_m;
   }
   void add(double cross_track, double progress) noexcept {
     const double sq = cross_track * cross_track;
@@ -147,15 +160,18 @@ public:
       window_max_ = a > window_max_ ? a : window_max_;
     }
   }
+  /// Once `s.end` is set: the statistics, and whether the episode passed.
   void write(EpisodeSummary& s) const noexcept {
     s.rms_cross_track_m = count_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0;
     s.window_rms_cross_track_m =
         window_count_ > 0 ? std::sqrt(window_sum_sq_ / static_cast<double>(window_count_)) : 0.0;
     s.window_max_abs_cross_track_m = window_max_;
     s.window_steps = window_count_;
+    s.passed = pass_.met_by(s);
   }
 
 private:
+  PassCriterion pass_;
   double window_start_ = 0.0;
   double sum_sq_ = 0.0;
   double window_sum_sq_ = 0.0;

@@ -29,7 +29,8 @@ struct SessionParams {
   std::size_t eval_every = 2;
   bool evaluate_first = false;  ///< a greedy evaluation before the first training episode
   bool evaluate_last = false;   ///< one after the last training episode when none is due there
-  /// End the session after this many passing evaluations in a row; 0: spend the whole budget.
+  /// End the session after this many passing evaluations in a row (the trainer's count,
+  /// Trainer::passes_in_a_row); 0: spend the whole budget.
   std::size_t stop_after_passes = 0;
   /// begin_episode() refusals (a reset that failed) retried before the session ends.
   std::size_t retries_after_refusal = 0;
@@ -75,7 +76,6 @@ struct SessionResult {
   std::size_t training_episodes = 0;  ///< run in this session
   std::size_t evaluations = 0;
   std::size_t passed_evaluations = 0;
-  std::size_t passes_in_a_row = 0;  ///< ending with the last evaluation
   /// The trainer's training-episode count at the first passing evaluation.
   std::optional<std::size_t> episodes_to_learn;
   /// Evaluations that failed after the first pass and before any damage change (the seed's
@@ -156,18 +156,14 @@ inline void count_evaluation(SessionResult& r, const EpisodeSummary& s,
   const bool after_change = change_after && session_training > *change_after;
   if (s.passed) {
     ++r.passed_evaluations;
-    ++r.passes_in_a_row;
     if (!r.episodes_to_learn) {
       r.episodes_to_learn = trainer_training;
     }
     if (after_change && !r.readapt_episodes) {
       r.readapt_episodes = session_training - *change_after;
     }
-  } else {
-    r.passes_in_a_row = 0;
-    if (r.episodes_to_learn && !after_change) {
-      ++r.failed_after_learning;
-    }
+  } else if (r.episodes_to_learn && !after_change) {
+    ++r.failed_after_learning;
   }
 }
 
@@ -212,10 +208,10 @@ struct IgnoreEpisodes {
   void operator()(const SessionEvent& /*event*/) const noexcept {}
 };
 
-/// Runs the protocol on `trainer` (a Trainer or anything with its run_episode and
-/// training_episodes): `on_episode(const SessionEvent&)` sees every episode, also one that ends
-/// the session, and may return false to stop; `on_step(const StepEvent&)` sees every step.
-/// `record` is the reused buffer: no allocation per episode or step.
+/// Runs the protocol on `trainer` (a Trainer or anything with its run_episode,
+/// training_episodes and passes_in_a_row): `on_episode(const SessionEvent&)` sees every episode,
+/// also one that ends the session, and may return false to stop; `on_step(const StepEvent&)` sees
+/// every step. `record` is the reused buffer: no allocation per episode or step.
 template <class TrainerT, class Robot, class PathT, class OnEpisode = IgnoreEpisodes,
           class OnStep = IgnoreSteps>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
@@ -275,7 +271,7 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
         return false;
       }
       if (mode == EpisodeMode::evaluate && params.stop_after_passes > 0 &&
-          result.passes_in_a_row >= params.stop_after_passes) {
+          trainer.passes_in_a_row() >= params.stop_after_passes) {
         result.end = SessionEnd::learned;
         return false;
       }

@@ -21,6 +21,8 @@
 #include "qrecover/state/state_encoder.hpp"
 #include "qrecover/table/q_table.hpp"
 #include "qrecover/training/adaptation.hpp"
+#include "qrecover/training/components.hpp"
+#include "qrecover/training/convergence.hpp"
 #include "qrecover/training/episode_record.hpp"
 #include "qrecover/training/trainer_params.hpp"
 
@@ -33,36 +35,6 @@
 #include <utility>
 
 namespace qrecover {
-
-/// The trainer's components, each a type with a default (the seed's optimised learner). To swap
-/// one alone, derive and override it:
-///
-///   struct Mine : qrecover::DefaultComponents {
-///     using Explorer = qrecover::EpsilonGreedyExplorer;
-///   };
-///   qrecover::Trainer<Mine> trainer(params, qrecover::seed_actions(), {epsilon_schedule});
-///
-/// The constructor takes the component values in this order, each defaulted.
-struct DefaultComponents {
-  using Actions = SeedActionSet;          ///< the velocity commands (ActionSet<N>)
-  using Explorer = LeastVisitedExplorer;  ///< how training episodes choose
-  using Rate = VisitCountRate;            ///< the learning-rate schedule
-  using Reward = CentredBinReward;        ///< what a transition is worth
-  using Encoder = AngleState<>;           ///< from an observation to a table row
-  using Generator = Rng;                  ///< every random draw, from TrainerParams::seed
-};
-
-/// The same, from positional types, for a one-line alias (the order of DefaultComponents).
-template <class ActionsT, class ExplorerT, class RateT, class RewardT = CentredBinReward,
-          class EncoderT = AngleState<>, class GeneratorT = Rng>
-struct Components {
-  using Actions = ActionsT;
-  using Explorer = ExplorerT;
-  using Rate = RateT;
-  using Reward = RewardT;
-  using Encoder = EncoderT;
-  using Generator = GeneratorT;
-};
 
 template <class C = DefaultComponents>
 QRECOVER_REQUIRES(LearningRate<typename C::Rate>&& Reward<typename C::Reward>&&
@@ -94,6 +66,7 @@ public:
         trim_(params_.trim),
         table_(encoder_.state_count(), actions_.size()),
         rng_(params_.seed),
+        convergence_(params_.convergence),
         adaptation_(params_.adaptation),
         latency_(LatencySplit::of(params_.latency_s, params_.control_period_s)),
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0),
@@ -147,13 +120,11 @@ public:
     }
     const double goal = std::min(params_.episode_length_m, static_cast<double>(path.length()));
     CrossTrackStats stats;
-    stats.reset(goal - params_.pass.window_m);
+    stats.reset(params_.pass, goal);
     summary.end = run_steps(robot, path, goal, out, stats, on_step);
     stats.write(summary);
-    summary.passed = summary.end == EpisodeEnd::terminated && summary.window_steps > 0 &&
-                     summary.window_max_abs_cross_track_m < params_.pass.tolerance_m;
     if (mode == EpisodeMode::evaluate && summary.end != EpisodeEnd::aborted) {
-      follow_evaluation(summary);
+      convergence_.follow(summary, table_);
     }
     return summary;
   }
@@ -165,13 +136,15 @@ public:
     if constexpr (detail::has_reopen_v<Explorer>) {
       explorer_.reopen(adaptation_.params().keep_visits);
     }
-    passes_in_a_row_ = 0;
-    best_table_.reset();
+    convergence_.reset();
   }
   const Adaptation& adaptation() const noexcept { return adaptation_; }
 
   /// True while training episodes explore (see ConvergenceParams::greedy_after_passes).
-  bool exploring() const noexcept { return passes_in_a_row_ < greedy_after_passes(); }
+  bool exploring() const noexcept { return convergence_.exploring(); }
+  /// Passing evaluations in a row (an aborted evaluation neither passes nor ends the run);
+  /// re-opening learning starts it again. run_session's stop rule reads it.
+  std::size_t passes_in_a_row() const noexcept { return convergence_.passes_in_a_row(); }
 
   /// Convenience form that returns a fresh record (allocates; prefer the overload above in loops).
   template <QRECOVER_CONCEPT(RobotIO) Robot, QRECOVER_CONCEPT(Path) PathT>
@@ -417,33 +390,6 @@ private:
     return EpisodeEnd::truncated;
   }
 
-  std::size_t greedy_after_passes() const noexcept {
-    const std::size_t k = params_.convergence.greedy_after_passes;
-    return k == 0 ? static_cast<std::size_t>(-1) : k;
-  }
-
-  /// Convergence bookkeeping after an evaluation (ConvergenceParams).
-  void follow_evaluation(const EpisodeSummary& s) {
-    if (s.passed) {
-      ++passes_in_a_row_;
-      const double rms = evaluation_rms_m(s);
-      if (params_.convergence.restore_best && (!best_table_ || rms < best_rms_m_)) {
-        if (best_table_) {
-          *best_table_ = table_;
-        } else {
-          best_table_.emplace(table_);
-        }
-        best_rms_m_ = rms;
-      }
-      return;
-    }
-    passes_in_a_row_ = 0;
-    if (best_table_) {
-      table_ = *best_table_;
-      best_table_.reset();
-    }
-  }
-
   /// The one place the table learns: the update, and the transition for an explorer that counts.
   double learn_from(const Transition& t, std::size_t schedule_episode) {
     if constexpr (detail::has_observe_v<Explorer>) {
@@ -537,9 +483,7 @@ private:
   std::size_t training_episodes_ = 0;
   std::size_t episodes_started_ = 0;
   std::size_t acting_previous_ = actions_.neutral();
-  std::size_t passes_in_a_row_ = 0;  ///< of this trainer's evaluations
-  std::optional<Table> best_table_;  ///< ConvergenceParams::restore_best
-  double best_rms_m_ = 0.0;
+  Convergence<Table> convergence_;
   Adaptation adaptation_;
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it

@@ -52,9 +52,11 @@ TEST_CASE("after K passing evaluations in a row training is greedy until one fai
   CHECK(trainer.exploring());
   CHECK(train_asks_explorer());
   trainer.run_episode(robot, line, EpisodeMode::evaluate);  // pass 2: converged
+  CHECK(trainer.passes_in_a_row() == 2);
   CHECK_FALSE(trainer.exploring());
   CHECK_FALSE(train_asks_explorer());
   trainer.run_episode(robot, line, EpisodeMode::evaluate);  // fails: explore again
+  CHECK(trainer.passes_in_a_row() == 0);
   CHECK(trainer.exploring());
   CHECK(train_asks_explorer());
   trainer.run_episode(robot, line, EpisodeMode::evaluate);  // one pass is not two
@@ -69,6 +71,19 @@ TEST_CASE("after K passing evaluations in a row training is greedy until one fai
     }
     CHECK(plain.exploring());
   }
+}
+
+TEST_CASE("re-opening learning ends the run of passes: training explores again") {
+  qrecover::TrainerParams p;
+  p.convergence.greedy_after_passes = 1;
+  qrecover::Trainer<> trainer(p);
+  ScriptedRobot robot({true});
+  trainer.run_episode(robot, line, EpisodeMode::evaluate);
+  REQUIRE(trainer.passes_in_a_row() == 1);
+  REQUIRE_FALSE(trainer.exploring());
+  trainer.reopen_learning();
+  CHECK(trainer.passes_in_a_row() == 0);
+  CHECK(trainer.exploring());
 }
 
 TEST_CASE("a failed evaluation goes back to the best evaluated table, once") {

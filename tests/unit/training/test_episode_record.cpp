@@ -50,7 +50,8 @@ TEST_CASE("PassCriterion rejects non-positive or NaN values, naming them") {
 
 TEST_CASE("cross-track statistics over all steps and over the window") {
   qrecover::CrossTrackStats stats;
-  stats.reset(1.0);
+  const PassCriterion window_from_1m{3.0, 0.05};
+  stats.reset(window_from_1m, 4.0);
   EpisodeSummary s;
   stats.write(s);
   CHECK(s.rms_cross_track_m == 0.0);
@@ -66,10 +67,37 @@ TEST_CASE("cross-track statistics over all steps and over the window") {
   CHECK(s.window_max_abs_cross_track_m == Approx(0.04));
   CHECK(s.window_steps == 2);
 
-  stats.reset(0.0);  // forgets everything
+  stats.reset(window_from_1m, 4.0);  // forgets everything
   stats.write(s);
   CHECK(s.rms_cross_track_m == 0.0);
   CHECK(s.window_steps == 0);
+}
+
+TEST_CASE(
+    "an episode passes when it reached the goal and stayed below the tolerance in the window") {
+  qrecover::CrossTrackStats stats;
+  const PassCriterion pass{3.0, 0.05};
+  const auto judged = [&](EpisodeEnd end, double window_cross_track) {
+    stats.reset(pass, 4.0);
+    stats.add(0.3, 0.5);  // before the window: not judged
+    stats.add(window_cross_track, 2.0);
+    EpisodeSummary s;
+    s.end = end;
+    stats.write(s);
+    return s.passed;
+  };
+  CHECK(judged(EpisodeEnd::terminated, 0.049));
+  CHECK(judged(EpisodeEnd::terminated, -0.049));
+  CHECK_FALSE(judged(EpisodeEnd::terminated, 0.05));  // below, not at, the tolerance
+  CHECK_FALSE(judged(EpisodeEnd::truncated, 0.0));
+  CHECK_FALSE(judged(EpisodeEnd::aborted, 0.0));
+
+  stats.reset(pass, 4.0);
+  stats.add(0.0, 0.5);  // never reached the window
+  EpisodeSummary s;
+  s.end = EpisodeEnd::terminated;
+  stats.write(s);
+  CHECK_FALSE(s.passed);
 }
 
 TEST_CASE("a run 10 cm beside the line fails the 5 cm criterion and passes a 20 cm one") {

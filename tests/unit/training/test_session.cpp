@@ -38,6 +38,7 @@ struct Run {
   std::vector<EpisodeMode> seen;
   std::vector<bool> passed;
   std::vector<qrecover::EpisodeRole> roles;
+  std::size_t passes_in_a_row = 0;  ///< the trainer's, at the end
 };
 
 template <class Robot>
@@ -50,6 +51,7 @@ Run run(Robot& robot, const SessionParams& params) {
         r.passed.push_back(e.record.summary.passed);
         r.roles.push_back(e.role);
       });
+  r.passes_in_a_row = trainer.passes_in_a_row();
   return r;
 }
 
@@ -267,7 +269,7 @@ TEST_CASE("stop_after_passes K stops after K passing evaluations in a row") {
   const Run r = run(robot, p);
   CHECK(robot.modes == pattern(4, 1));  // pass, fail, pass, pass: stop
   CHECK(r.result.end == qrecover::SessionEnd::learned);
-  CHECK(r.result.passes_in_a_row == 2);
+  CHECK(r.passes_in_a_row == 2);
   CHECK(r.result.failed_after_learning == 1);
   REQUIRE(r.result.episodes_to_learn.has_value());
   CHECK(*r.result.episodes_to_learn == 1);

@@ -78,7 +78,7 @@ struct PiEpisodeSettings {
 };
 
 /// Drives one episode on `robot` with the PI controller; the summary uses the same
-/// cross-track statistics and pass test as the trainer's evaluations. `on_step(pose,
+/// cross-track statistics and pass rule as the trainer's evaluations. `on_step(pose,
 /// cross_track, turn_rate)` sees every step (no allocation here).
 template <class Robot, class PathT, class OnStep>
 EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
@@ -94,7 +94,7 @@ EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
   }
   const double goal = std::min(s.episode_length_m, static_cast<double>(path.length()));
   CrossTrackStats stats;
-  stats.reset(goal - s.pass.window_m);
+  stats.reset(s.pass, goal);
   summary.end = EpisodeEnd::truncated;
   std::optional<Pose2D> pose = robot.pose();
   if (pose) {
@@ -128,8 +128,6 @@ EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
   }
   robot.command(stop_command);
   stats.write(summary);
-  summary.passed = summary.end == EpisodeEnd::terminated && summary.window_steps > 0 &&
-                   summary.window_max_abs_cross_track_m < s.pass.tolerance_m;
   return summary;
 }
 
