@@ -1,6 +1,6 @@
 # Heap-allocation counting: the counting allocator replaces the global operator new and delete
 # for the whole executable, so these tests are an executable of their own. They train in the
-# simulator and on the experiment path (the CLI's header-only scenario.hpp), so they need the
+# simulator and on the experiment path (the model's scenario.hpp), so they need the
 # simulator model.
 if(TARGET qrecover_sim_model)
   qrecover_add_test(alloc.training_step test_training_step.cpp LABELS alloc)

@@ -3,7 +3,7 @@
 // must count zero, on a toy robot and on the simulator, as must stepping the damaged simulator
 // itself and the experiment path (Scenario, with_trainer). A control section shows that the
 // counter does count.
-#include "scenario.hpp"
+#include "qrecover_sim/scenario.hpp"
 #include "support/qrecover_test/counting_allocator.hpp"
 
 #include <qrecover/qrecover.hpp>

@@ -1,6 +1,6 @@
 // Named learner configurations, the trainer dispatch, the PI baseline, seed derivation and the
 // experiment statistics.
-#include "scenario.hpp"
+#include "qrecover_sim/scenario.hpp"
 
 #include "qrecover_sim/pi_baseline.hpp"
 #include "qrecover_sim/sim_robot.hpp"

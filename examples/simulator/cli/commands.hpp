@@ -2,7 +2,7 @@
 #pragma once
 
 #include "experiment.hpp"
-#include "scenario.hpp"
+#include "qrecover_sim/scenario.hpp"
 
 #include "qrecover/config/learner_config.hpp"
 

@@ -2,7 +2,7 @@
 // on one scenario, spread over threads, summarised with the metrics of docs/metrics.md.
 #pragma once
 
-#include "scenario.hpp"
+#include "qrecover_sim/scenario.hpp"
 
 #include "qrecover_sim/pi_baseline.hpp"
 

@@ -2,7 +2,7 @@
 // learner hyperparameters. Every bad value is reported by CLI11 naming the flag.
 #pragma once
 
-#include "scenario.hpp"
+#include "qrecover_sim/scenario.hpp"
 
 #include "qrecover/config/learner_config.hpp"
 #include "qrecover_sim/pi_baseline.hpp"
