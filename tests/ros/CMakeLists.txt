@@ -104,10 +104,15 @@ if(QRECOVER_ROSLAUNCH)
   add_executable(qrecover_learner_params learner_params.cpp)
   target_link_libraries(qrecover_learner_params PRIVATE qrecover::qrecover)
   qrecover_set_warnings(qrecover_learner_params)
+  # The fake Magni's, read through the table of scenario fields.
+  add_executable(qrecover_scenario_params scenario_params.cpp)
+  target_link_libraries(qrecover_scenario_params PRIVATE qrecover_magni_sim)
+  qrecover_set_warnings(qrecover_scenario_params)
   add_test(NAME ros.launch_arguments
            COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/launch_args_test.py"
                    "${PROJECT_SOURCE_DIR}/examples/magni_ros"
-                   $<TARGET_FILE:qrecover_learner_params>)
+                   $<TARGET_FILE:qrecover_learner_params>
+                   $<TARGET_FILE:qrecover_scenario_params>)
   set_tests_properties(ros.launch_arguments PROPERTIES LABELS "ros" TIMEOUT 120)
   add_test(NAME ros.sim_learn_launch
            COMMAND "${QRECOVER_NETNS}" "${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh"

@@ -14,6 +14,9 @@ import yaml
 pkg = os.path.abspath(sys.argv[1])
 learner_fields = subprocess.run([sys.argv[2]], capture_output=True, text=True, check=True,
                                 timeout=60).stdout.split()
+# The fake Magni's scenario fields (qrecover_sim/scenario.hpp): parameter, flag, JSON key, bounds.
+scenario_fields = [line.split("\t") for line in subprocess.run(
+    [sys.argv[3]], capture_output=True, text=True, check=True, timeout=60).stdout.splitlines()]
 
 
 def node_params(*sources):
@@ -26,10 +29,11 @@ def node_params(*sources):
 
 
 learner = node_params("learner_node.cpp", "magni_robot_io.cpp") | set(learner_fields)
-fake = node_params("fake_magni_node.cpp")
+fake = node_params("fake_magni_node.cpp") | {field[0] for field in scenario_fields}
 probe = node_params("latency_probe_node.cpp")
 assert len(learner_fields) > 30 and len(learner) > 50 and len(fake) > 15 and len(probe) > 8, (
     learner, fake, probe)
+assert len(scenario_fields) > 10 and all(len(field) == 4 for field in scenario_fields), scenario_fields
 launches = {
     "latency_probe.launch": {"qrecover_latency_probe": probe},
     "magni_learn.launch": {"qrecover_magni_node": learner},
@@ -57,6 +61,13 @@ with open(os.path.join(pkg, "..", "..", "docs", "magni.md")) as f:
     docs = f.read()
 failures += [f"docs/magni.md does not list the parameter `{n}`" for n in learner_fields
              if f"`{n}`" not in docs]
+# docs/simulator.md's table of scenario fields has a row for each with all its names and bounds.
+with open(os.path.join(pkg, "..", "..", "docs", "simulator.md")) as f:
+    rows = [line for line in f if line.startswith("|")]
+for param, flag, json_key, bounds in scenario_fields:
+    words = [f"`{param}`", f"`{flag}`", f"`{json_key}`", bounds]
+    if not any(all(w in row for w in words) for row in rows):
+        failures.append(f"docs/simulator.md has no table row with {', '.join(words)}")
 for failure in failures:
     print(failure)
 if failures:

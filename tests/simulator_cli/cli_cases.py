@@ -69,6 +69,9 @@ def case_bad_flags():
         (["train", "--config", "nosuch"], "--config"),
         (["train", "--episodes", "0"], "--episodes"),
         (["train", "--latency-steps", "-1"], "--latency-steps"),
+        # The most latency a learner can be told: in seconds, and as periods of --period.
+        (["train", "--latency-s", "10.5"], "--latency-s"),
+        (["train", "--latency-steps", "51"], "--latency-steps"),
         (["train", "--change-at-episode", "3"], "--change-at-episode"),
         (["train", "--alpha-start", "0.1", "--alpha-end", "0.5"], "--alpha-end"),
         (["train", "--no-such-flag"], "--no-such-flag"),

@@ -14,7 +14,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <set>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -178,4 +180,45 @@ TEST_CASE("the scenario maps flags onto the simulator", "[experiment]") {
   CHECK(s.step_cap() == 300);
   s.period_s = 0.5;
   CHECK(s.step_cap() == 120);
+}
+
+TEST_CASE("the scenario's summary names the bias and every damage that is not healthy",
+          "[experiment]") {
+  Scenario s;
+  CHECK(s.damage_summary() == "bias -10 deg/s");
+  s.latency_s = 0.2;
+  s.motor_ratio = 0.9;
+  s.odom_yaw_drift_deg_per_m = -1.5;
+  s.magni_limits = true;
+  CHECK(s.damage_summary() ==
+        "bias -10 deg/s, latency 0.2 s, motor ratio 0.9, odometry drift -1.5 deg/m, Magni "
+        "acceleration limits");
+}
+
+TEST_CASE("a damage after a change not given is the damage it replaces", "[experiment]") {
+  Scenario s;
+  s.bias_deg_s = 7.0;
+  s.motor_ratio = 0.8;
+  s.bias_after_deg_s = -3.0;
+  complete_change(s,
+                  [](const auto& f) { return std::string_view(f.name.key) == "bias_after_deg_s"; });
+  CHECK(s.bias_after_deg_s == -3.0);
+  CHECK(s.motor_ratio_after == 0.8);
+  CHECK(after_change_names([](const auto& n) { return n.flag; }) ==
+        "--bias-after-deg-s or --motor-ratio-after");
+}
+
+TEST_CASE("the simulated latency is bounded by the most a learner can be told", "[experiment]") {
+  // qrecover-sim tells the learner the simulated latency: a longer one could never run.
+  std::optional<Bounds> told;
+  for_each_learner_field([&](const auto& f) {
+    if (std::string_view(f.name.key) == "latency_s") {
+      told = f.bounds;
+    }
+  });
+  REQUIRE(told.has_value());
+  const Bounds simulated = scenario_field("latency_s").bounds;
+  CHECK(simulated.lo == told->lo);
+  CHECK(simulated.hi == told->hi);
+  CHECK(simulated.hi == DamageParams::max_latency_s);
 }

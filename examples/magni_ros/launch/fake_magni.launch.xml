@@ -1,6 +1,36 @@
-<!-- The fake Magni with every parameter as a launch argument: included by sim_learn.launch with
-     pass_all_args. An empty argument leaves the parameter at config/fake_magni.yaml's value. -->
+<!-- The fake Magni with every parameter as a launch argument (empty: config/fake_magni.yaml's
+     value, or the node's default). sim_learn.launch includes it with pass_all_args, which passes
+     every argument given on the command line, declared there or not: a fake Magni parameter is
+     declared here only (tests/ros/launch_args_test.py checks them against the node). -->
 <launch>
+  <!-- the node -->
+  <arg name="rate_hz" default=""/>
+  <arg name="time_scale" default=""/>
+  <arg name="cmd_timeout_s" default=""/>
+  <arg name="odom_frame" default=""/>
+  <arg name="base_frame" default=""/>
+  <arg name="base_link_frame" default=""/>
+  <arg name="publish_tf" default=""/>
+  <arg name="seed" default=""/>
+  <!-- the scenario fields (qrecover_sim/scenario.hpp; docs/simulator.md) -->
+  <arg name="bias_deg_s" default=""/>
+  <arg name="latency_s" default=""/>
+  <arg name="motor_ratio" default=""/>
+  <arg name="wheel_radius_scale" default=""/>
+  <arg name="odom_yaw_drift_deg_per_m" default=""/>
+  <arg name="turn_noise_deg_s" default=""/>
+  <arg name="pose_noise_m" default=""/>
+  <arg name="acceleration_limits" default=""/>
+  <arg name="bias_after_deg_s" default=""/>
+  <arg name="motor_ratio_after" default=""/>
+  <arg name="random_start" default=""/>
+  <arg name="start_lateral_m" default=""/>
+  <arg name="start_yaw_spread_deg" default=""/>
+  <!-- a damage change after this many metres driven, and the start pose -->
+  <arg name="change_after_m" default=""/>
+  <arg name="start_x" default=""/>
+  <arg name="start_y" default=""/>
+  <arg name="start_yaw_deg" default=""/>
   <node pkg="qrecover_magni" type="qrecover_fake_magni" name="qrecover_fake_magni"
         output="screen" required="true">
     <rosparam command="load" file="$(find qrecover_magni)/config/fake_magni.yaml"/>

@@ -1,7 +1,8 @@
 <!-- The fake Magni and the learner, on a simulated clock.
      roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true
-     Every parameter of both nodes is an argument (seed, odom_frame, base_frame and latency_s go to both);
-     empty means the config file's value. No table is saved unless qtable_path:= is given. -->
+     Every parameter of both nodes is an argument (seed, odom_frame, base_frame and latency_s go to both;
+     the fake Magni's own are declared in fake_magni.launch.xml); empty means the config file's
+     value. No table is saved unless qtable_path:= is given. -->
 <launch>
   <arg name="config" default="best"/>
   <!-- learner (empty: the named config's value) -->
@@ -81,32 +82,10 @@
   <arg name="path_y" default=""/>
   <arg name="path_heading_deg" default=""/>
   <arg name="shuttle_turn_rate_rad_s" default=""/>
-  <!-- the fake Magni (empty: config/fake_magni.yaml's value) -->
-  <arg name="rate_hz" default=""/>
-  <arg name="time_scale" default=""/>
-  <arg name="cmd_timeout_s" default=""/>
-  <arg name="acceleration_limits" default=""/>
-  <!-- its damage -->
+  <!-- the fake Magni: its arguments are declared in fake_magni.launch.xml; here only the default
+       damage and latency_s, which goes to both nodes: the learner is told the fake's -->
   <arg name="bias_deg_s" default="-10.0"/>
-  <arg name="motor_ratio" default=""/>
-  <arg name="wheel_radius_scale" default=""/>
-  <arg name="odom_yaw_drift_deg_per_m" default=""/>
   <arg name="latency_s" default=""/>
-  <arg name="turn_noise_deg_s" default=""/>
-  <arg name="pose_noise_m" default=""/>
-  <!-- a damage change after change_after_m metres driven (docs/magni.md) -->
-  <arg name="change_after_m" default=""/>
-  <arg name="bias_after_deg_s" default=""/>
-  <arg name="motor_ratio_after" default=""/>
-  <!-- its start -->
-  <arg name="start_x" default=""/>
-  <arg name="start_y" default=""/>
-  <arg name="start_yaw_deg" default=""/>
-  <arg name="random_start" default=""/>
-  <arg name="start_lateral_m" default=""/>
-  <arg name="start_yaw_spread_deg" default=""/>
-  <arg name="base_link_frame" default=""/>
-  <arg name="publish_tf" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="qrecover_sim"/>  <!-- relative: under ROS_HOME (~/.ros) -->

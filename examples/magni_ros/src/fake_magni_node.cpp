@@ -5,6 +5,7 @@
 // offers ~reset (std_srvs/Empty). With /use_sim_time it owns the clock: it publishes /clock,
 // ~time_scale times faster than the wall clock. ~change_after_m changes the damage once the robot
 // has driven that far (re-adaptation).
+#include <qrecover_sim/scenario.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
 #include "qrecover_magni/node_main.hpp"
@@ -59,40 +60,46 @@ struct FakeParams {
   bool publish_tf = true;
 };
 
-double bias_param(const ros::NodeHandle& pnh, const std::string& name, double fallback_rad_s) {
-  return deg_to_rad(
-      magni::number_param(pnh, name, qrecover::rad_to_deg(fallback_rad_s), -120.0, 120.0));
+/// The scenario fields the fake Magni has (a ~param in qrecover_sim/scenario.hpp's table), read
+/// with the table's bounds. Unset, a field keeps its value in `s`.
+template <class Skip>
+void read_scenario_fields(const ros::NodeHandle& pnh, qrecover::sim::Scenario& s, Skip&& skip) {
+  qrecover::sim::for_each_scenario_field([&](const auto& f) {
+    if (f.name.param != nullptr && !skip(f)) {
+      f.of(s) = magni::field_param(pnh, f, f.of(s));
+    }
+  });
 }
 
-double motor_ratio_param(const ros::NodeHandle& pnh, const std::string& name, double fallback) {
-  return magni::positive_param(pnh, name, fallback, 10.0);
-}
-
-/// ~change_after_m with ~bias_after_deg_s and/or ~motor_ratio_after (each the damage before when
-/// not given); either without the other is refused, as qrecover-sim refuses its flags.
-std::optional<FakeChange> read_change(const ros::NodeHandle& pnh,
-                                      const qrecover::sim::DamageParams& before) {
+/// ~change_after_m with the damage after it (each the damage before when not given); either
+/// without the other is refused, as qrecover-sim refuses its flags.
+std::optional<FakeChange> read_change(const ros::NodeHandle& pnh, qrecover::sim::Scenario& s) {
+  const auto given = [&pnh](const auto& f) { return pnh.hasParam(f.name.param); };
   const bool trigger = pnh.hasParam("change_after_m");
-  const bool after = pnh.hasParam("bias_after_deg_s") || pnh.hasParam("motor_ratio_after");
-  if (trigger && !after) {
-    magni::throw_bad_param(pnh, "change_after_m", magni::detail::describe(pnh, "change_after_m"),
-                           fmt::format("needs {} or {}", pnh.resolveName("bias_after_deg_s"),
-                                       pnh.resolveName("motor_ratio_after")));
-  }
-  if (!trigger) {
-    for (const char* name : {"bias_after_deg_s", "motor_ratio_after"}) {
-      if (pnh.hasParam(name)) {
-        magni::throw_bad_param(pnh, name, magni::detail::describe(pnh, name),
+  bool after = false;
+  qrecover::sim::for_each_scenario_field([&](const auto& f) {
+    if (f.before != nullptr && given(f)) {
+      after = true;
+      if (!trigger) {
+        magni::throw_bad_param(pnh, f.name.param, magni::detail::describe(pnh, f.name.param),
                                fmt::format("needs {}", pnh.resolveName("change_after_m")));
       }
     }
+  });
+  if (trigger && !after) {
+    magni::throw_bad_param(pnh, "change_after_m", magni::detail::describe(pnh, "change_after_m"),
+                           "needs " + qrecover::sim::after_change_names([&pnh](const auto& n) {
+                             return pnh.resolveName(n.param);
+                           }));
+  }
+  if (!trigger) {
     return std::nullopt;
   }
   FakeChange c;
   c.after_m = magni::positive_param(pnh, "change_after_m", 1.0, 1e6);
-  c.damage = before;
-  c.damage.bias_rad_s = bias_param(pnh, "bias_after_deg_s", before.bias_rad_s);
-  c.damage.motor_ratio = motor_ratio_param(pnh, "motor_ratio_after", before.motor_ratio);
+  qrecover::sim::complete_change(s, given);
+  read_scenario_fields(pnh, s, [](const auto& f) { return f.before == nullptr; });
+  c.damage = s.damage_after();
   return c;
 }
 
@@ -111,30 +118,18 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   f.base_link_frame = magni::param_or<std::string>(pnh, "base_link_frame", f.base_link_frame);
   f.publish_tf = magni::param_or<bool>(pnh, "publish_tf", f.publish_tf);
 
+  qrecover::sim::Scenario scenario;
+  scenario.bias_deg_s = 0.0;  // a healthy robot unless told (sim_learn.launch gives -10)
+  read_scenario_fields(pnh, scenario, [](const auto& f) { return f.before != nullptr; });
   qrecover::sim::SimParams& s = f.sim;
   s.period_s = 1.0 / f.rate_hz;  // one physics step per odometry message
-  auto& d = s.damage;
-  d.bias_rad_s = bias_param(pnh, "bias_deg_s", 0.0);
-  d.motor_ratio = motor_ratio_param(pnh, "motor_ratio", 1.0);
-  d.wheel_radius_scale = magni::positive_param(pnh, "wheel_radius_scale", 1.0, 10.0);
-  d.odom_yaw_drift_rad_per_m =
-      deg_to_rad(magni::number_param(pnh, "odom_yaw_drift_deg_per_m", 0.0, -90.0, 90.0));
-  const double latency_s = magni::number_param(pnh, "latency_s", 0.0, 0.0, 5.0);
-  d.latency_s = latency_s;
-  d.turn_noise_rad_s = deg_to_rad(magni::number_param(pnh, "turn_noise_deg_s", 0.0, 0.0, 180.0));
-  d.pose_noise_m = magni::number_param(pnh, "pose_noise_m", 0.0, 0.0, 1.0);
-  s.robot.acceleration_limits = magni::param_or<bool>(pnh, "acceleration_limits", false);
+  scenario.apply_to(s);
   s.start.x = magni::number_param(pnh, "start_x", 0.0, -1e6, 1e6);
   s.start.y = magni::number_param(pnh, "start_y", 0.0, -1e6, 1e6);
   s.start.yaw = deg_to_rad(magni::number_param(pnh, "start_yaw_deg", 0.0, -360.0, 360.0));
-  s.random_start = magni::param_or<bool>(pnh, "random_start", false);
-  s.start_bounds.lateral_m =
-      magni::number_param(pnh, "start_lateral_m", s.start_bounds.lateral_m, 0.0, 10.0);
-  s.start_bounds.yaw_rad = deg_to_rad(magni::number_param(
-      pnh, "start_yaw_spread_deg", qrecover::rad_to_deg(s.start_bounds.yaw_rad), 0.0, 180.0));
   s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
   s.validate();
-  f.change = read_change(pnh, d);
+  f.change = read_change(pnh, scenario);
   return f;
 }
 

@@ -139,35 +139,21 @@ json curves_json(const ConfigRuns& runs) {
 }  // namespace
 
 nlohmann::json scenario_json(const Scenario& s) {
+  const Scenario defaults;
   json j;
-  j["bias_deg_s"] = s.bias_deg_s;
-  j["motor_ratio"] = s.motor_ratio;
-  j["wheel_radius_scale"] = s.wheel_radius_scale;
-  j["odom_yaw_drift_deg_per_m"] = s.odom_yaw_drift_deg_per_m;
-  j["latency_steps"] = s.latency_steps;
-  j["latency_s"] = s.latency();
-  j["turn_noise_deg_s"] = s.turn_noise_deg_s;
-  j["pose_noise_m"] = s.pose_noise_m;
-  j["magni_limits"] = s.magni_limits;
-  j["speed_m_s"] = s.speed_m_s;
-  j["period_s"] = s.period_s;
-  j["episode_length_m"] = s.episode_length_m;
-  j["random_start"] = s.random_start;
-  if (s.shuttle) {
-    j["shuttle"] = true;  // absent otherwise: the JSON of reset runs is unchanged
-  }
-  if (s.random_start) {
-    j["start_y_max_m"] = s.start_y_max_m;
-    j["start_yaw_max_deg"] = s.start_yaw_max_deg;
-  }
+  for_each_scenario_field([&](const auto& f) {
+    const bool echoed = f.echo == Echo::always ||
+                        (f.echo == Echo::when_set && f.of(s) != f.of(defaults)) ||
+                        (f.echo == Echo::with_random_start && s.random_start) ||
+                        (f.echo == Echo::with_change && s.change_at_episode);
+    if (f.name.json != nullptr && echoed) {
+      j[f.name.json] = f.of(s);
+    }
+  });
   if (s.change_at_episode) {
     j["change_at_episode"] = *s.change_at_episode;
-    j["bias_after_deg_s"] = s.bias_after_deg_s;
-    j["motor_ratio_after"] = s.motor_ratio_after;
   }
-  j["pass_tolerance_m"] = s.pass_tolerance_m;
-  j["pass_window_m"] = s.pass_window_m;
-  j["max_steps"] = s.step_cap();
+  j["max_steps"] = s.step_cap();  // the cap in force, not the flag's 0
   return j;
 }
 
@@ -256,10 +242,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
 void print_table(std::ostream& out, const ExperimentOptions& o, const ExperimentResult& r) {
   const Scenario& sc = o.scenario;
   fmt::print(out,
-             "scenario: bias {} deg/s{}, speed {} m/s, period {} s, {} m {}{}{}; {} seeds, "
+             "scenario: {}, speed {} m/s, period {} s, {} m {}{}{}; {} seeds, "
              "up to {} training {}, greedy evaluation every {}\n",
-             sc.bias_deg_s, sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m,
-             sc.unit(),
+             sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m, sc.unit(),
              sc.shuttle        ? ", shuttle (no reset)"
              : sc.random_start ? ", random start"
                                : ", start on the line",

@@ -162,134 +162,70 @@ CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi) {
 }
 
 void ScenarioFlags::add_to(CLI::App& app) {
-  Scenario& s = scenario_;
-  const char* damage = "Damage";
-  const char* robot = "Robot and episode";
-  app.add_option("--bias-deg-s", s.bias_deg_s,
-                 "Constant turn-rate bias added to every command (deg/s; the seed's handicap)")
-      ->check(number_in(-360, 360))
-      ->capture_default_str()
-      ->group(damage);
-  app.add_option("--motor-ratio", s.motor_ratio,
-                 "Right wheel turns at this ratio of its command (1 = healthy)")
-      ->check(number_in(0, 10, true))
-      ->capture_default_str()
-      ->group(damage);
-  app.add_option("--wheel-radius-scale", s.wheel_radius_scale,
-                 "Right wheel's true radius / nominal (flat tyre; odometry does not see it)")
-      ->check(number_in(0, 10, true))
-      ->capture_default_str()
-      ->group(damage);
-  app.add_option("--odom-yaw-drift-deg-per-m", s.odom_yaw_drift_deg_per_m,
-                 "Reported yaw drifts from the truth by this much per metre driven")
-      ->check(number_in(-360, 360))
-      ->capture_default_str()
-      ->group(damage);
-  auto* latency_steps = app.add_option("--latency-steps", s.latency_steps,
-                                       "Commands act this many control periods late")
-                            ->check(count_in(0, SimParams::max_latency_periods))
-                            ->capture_default_str()
-                            ->group(damage);
-  app.add_option("--latency-s", s.latency_s,
-                 "Commands act this many seconds late (any value: a command can change mid-period)")
-      ->check(number_in(0, DamageParams::max_latency_s))
-      ->capture_default_str()
-      ->excludes(latency_steps)
-      ->group(damage);
-  app.add_option("--turn-noise-deg-s", s.turn_noise_deg_s,
-                 "Standard deviation of Gaussian noise on the executed turn rate (deg/s)")
-      ->check(number_in(0, 360))
-      ->capture_default_str()
-      ->group(damage);
-  app.add_option("--pose-noise-m", s.pose_noise_m,
-                 "Standard deviation of Gaussian noise on the reported x and y (m)")
-      ->check(number_in(0, 10))
-      ->capture_default_str()
-      ->group(damage);
-  change_at_opt_ = app.add_option("--change-at-episode", change_at_,
-                                  "The damage changes after this many training episodes "
-                                  "(re-adaptation; needs --bias-after-deg-s or "
-                                  "--motor-ratio-after)")
-                       ->check(count_in(0, 1000000))
-                       ->group(damage);
-  bias_after_opt_ = app.add_option("--bias-after-deg-s", s.bias_after_deg_s,
-                                   "Turn-rate bias after --change-at-episode (deg/s) "
-                                   "[default: --bias-deg-s]")
-                        ->check(number_in(-360, 360))
-                        ->group(damage);
-  ratio_after_opt_ = app.add_option("--motor-ratio-after", s.motor_ratio_after,
-                                    "Motor ratio after --change-at-episode [default: "
-                                    "--motor-ratio]")
-                         ->check(number_in(0, 10, true))
-                         ->group(damage);
-
-  app.add_flag("--magni-limits", s.magni_limits,
-               "Acceleration limits of the Magni on (1.1 m/s^2, 5 rad/s^2)")
-      ->group(robot);
-  app.add_option("--speed", s.speed_m_s, "Forward speed (m/s)")
-      ->check(number_in(0, 1, true))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--period", s.period_s, "Control period (s)")
-      ->check(number_in(SimParams::min_period_s, 10))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--episode-length", s.episode_length_m, "Path length of an episode (m)")
-      ->check(number_in(0, 1000, true))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--max-steps", s.max_steps,
-                 "Decisions before an episode is cut (0: three times the nominal steps)")
-      ->check(count_in(0, max_steps_per_episode))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_flag("--random-start", s.random_start,
-               "Start each episode at a random offset and heading within the start bounds")
-      ->group(robot);
-  app.add_flag("--shuttle", s.shuttle,
-               "Reset-free: after each leg (evaluations too) turn on the spot with the damage "
-               "acting and drive the same line back; counts legs")
-      ->group(robot);
-  app.add_option("--start-y-max-m", s.start_y_max_m, "Random start: largest |offset| (m)")
-      ->check(number_in(0, 10))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--start-yaw-max-deg", s.start_yaw_max_deg,
-                 "Random start: largest |heading offset| (deg)")
-      ->check(number_in(0, 180))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--pass-tolerance-m", s.pass_tolerance_m,
-                 "An evaluation passes when |cross-track| stays below this over the window (m)")
-      ->check(number_in(0, 10, true))
-      ->capture_default_str()
-      ->group(robot);
-  app.add_option("--pass-window-m", s.pass_window_m,
-                 "The pass window: the last this many metres of the episode")
-      ->check(number_in(0, 1000, true))
-      ->capture_default_str()
-      ->group(robot);
+  for_each_scenario_field([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    std::string help = f.help;
+    if (*f.unit != '\0') {
+      help += fmt::format(" ({})", f.unit);
+    }
+    if (f.before != nullptr) {
+      help += fmt::format(" [default: {}]", scenario_field(f.before).name.flag);
+    }
+    CLI::Option* option = nullptr;
+    if constexpr (std::is_same_v<T, bool>) {
+      option = app.add_flag(f.name.flag, f.of(scenario_), help);
+    } else if constexpr (std::is_same_v<T, std::size_t>) {
+      option = app.add_option(f.name.flag, f.of(scenario_), help)
+                   ->check(count_in(static_cast<std::uint64_t>(f.bounds.lo),
+                                    static_cast<std::uint64_t>(f.bounds.hi)));
+    } else {
+      option = app.add_option(f.name.flag, f.of(scenario_), help)
+                   ->check(number_in(f.bounds.lo, f.bounds.hi, f.bounds.lo_open, f.bounds.hi_open));
+    }
+    if (!std::is_same_v<T, bool> && f.before == nullptr) {
+      option->capture_default_str();  // an after-change default is its before's, set by check()
+    }
+    option->group(f.damage ? "Damage" : "Robot and episode");
+    options_[f.name.flag] = option;
+  });
+  options_.at("--latency-s")->excludes(options_.at("--latency-steps"));
+  change_at_opt_ =
+      app.add_option("--change-at-episode", change_at_,
+                     "The damage changes after this many training episodes "
+                     "(re-adaptation; needs " +
+                         after_change_names([](const auto& n) { return n.flag; }) + ")")
+          ->check(count_in(0, 1000000))
+          ->group("Damage");
 }
 
 void ScenarioFlags::check() {
-  const bool after_given = bias_after_opt_->count() + ratio_after_opt_->count() > 0;
+  const auto given = [this](const auto& f) { return options_.at(f.name.flag)->count() > 0; };
+  bool after_given = false;
+  for_each_scenario_field([&](const auto& f) {
+    if (f.before == nullptr || !given(f)) {
+      return;
+    }
+    after_given = true;
+    if (change_at_opt_->count() == 0) {
+      throw CLI::ValidationError(f.name.flag, "needs --change-at-episode");
+    }
+  });
   if (change_at_opt_->count() > 0 && !after_given) {
     throw CLI::ValidationError("--change-at-episode",
-                               "needs --bias-after-deg-s or --motor-ratio-after");
-  }
-  for (const CLI::Option* after : {bias_after_opt_, ratio_after_opt_}) {
-    if (after->count() > 0 && change_at_opt_->count() == 0) {
-      throw CLI::ValidationError(after->get_name(), "needs --change-at-episode");
-    }
+                               "needs " + after_change_names([](const auto& n) { return n.flag; }));
   }
   if (change_at_opt_->count() > 0) {
     scenario_.change_at_episode = change_at_;
-    if (bias_after_opt_->count() == 0) {
-      scenario_.bias_after_deg_s = scenario_.bias_deg_s;
-    }
-    if (ratio_after_opt_->count() == 0) {
-      scenario_.motor_ratio_after = scenario_.motor_ratio;
-    }
+    complete_change(scenario_, given);
+  }
+  scenario_.latency_s = scenario_.latency();  // the JSON and the summary say the seconds
+  const Bounds latency = scenario_field("latency_s").bounds;
+  if (!latency.contains(scenario_.latency_s)) {
+    throw CLI::ValidationError(
+        "--latency-steps",
+        fmt::format("{} periods of --period {} s are {} s, outside --latency-s's {}",
+                    scenario_.latency_steps, scenario_.period_s, scenario_.latency_s,
+                    latency.text()));
   }
   // An episode of more decisions than --max-steps may allow would run for hours (--period 1e-9).
   const double nominal_steps =

@@ -18,14 +18,11 @@
 
 namespace qrecover::sim::cli {
 
-/// The most control steps an episode may take (--max-steps, and the length / (speed x period)
-/// of an episode).
-inline constexpr std::size_t max_steps_per_episode = 10000000;
-
 /// What a trajectory CSV may grow to in memory before it is written at the end of training.
 inline constexpr std::uint64_t max_trajectory_csv_bytes = std::uint64_t{1} << 30;
 
-/// Damage and robot flags, written straight into a Scenario.
+/// Damage and robot flags, one per field of the table in qrecover_sim/scenario.hpp, written
+/// straight into a Scenario; plus --change-at-episode.
 class ScenarioFlags {
 public:
   void add_to(CLI::App& app);
@@ -36,10 +33,9 @@ public:
 
 private:
   Scenario scenario_;
+  std::map<std::string, CLI::Option*> options_;  ///< by flag
   std::size_t change_at_ = 0;
   CLI::Option* change_at_opt_ = nullptr;
-  CLI::Option* bias_after_opt_ = nullptr;
-  CLI::Option* ratio_after_opt_ = nullptr;
 };
 
 /// Learner hyperparameter overrides, applied on top of each named configuration: one flag per

@@ -28,8 +28,9 @@ namespace qrecover::sim {
 
 /// Composable damage; the defaults are an undamaged robot.
 struct DamageParams {
-  /// Longest actuation latency accepted (s); SimParams also bounds it in control periods.
-  static constexpr double max_latency_s = 60.0;
+  /// Longest actuation latency accepted (s): the most a learner can be told
+  /// (LearnerConfig::latency_s). SimParams also bounds it in control periods.
+  static constexpr double max_latency_s = 10.0;
 
   double bias_rad_s = 0.0;          ///< constant angular-velocity offset (the seed's handicap)
   double motor_ratio = 1.0;         ///< right wheel turns at ratio x commanded
