@@ -76,22 +76,12 @@ void read_scenario_fields(const ros::NodeHandle& pnh, qrecover::sim::Scenario& s
 std::optional<FakeChange> read_change(const ros::NodeHandle& pnh, qrecover::sim::Scenario& s) {
   const auto given = [&pnh](const auto& f) { return pnh.hasParam(f.name.param); };
   const bool trigger = pnh.hasParam("change_after_m");
-  bool after = false;
-  qrecover::sim::for_each_scenario_field([&](const auto& f) {
-    if (f.before != nullptr && given(f)) {
-      after = true;
-      if (!trigger) {
-        magni::throw_bad_param(pnh, f.name.param, magni::detail::describe(pnh, f.name.param),
-                               fmt::format("needs {}", pnh.resolveName("change_after_m")));
-      }
-    }
-  });
-  if (trigger && !after) {
-    magni::throw_bad_param(pnh, "change_after_m", magni::detail::describe(pnh, "change_after_m"),
-                           "needs " + qrecover::sim::after_change_names([&pnh](const auto& n) {
-                             return pnh.resolveName(n.param);
-                           }));
-  }
+  qrecover::sim::check_change(
+      trigger, pnh.resolveName("change_after_m"), given,
+      [&pnh](const auto& n) { return pnh.resolveName(n.param); },
+      [&pnh](const std::string& name, const std::string& rule) {
+        magni::throw_bad_param(pnh, name, magni::detail::describe(pnh, name), rule);
+      });
   if (!trigger) {
     return std::nullopt;
   }

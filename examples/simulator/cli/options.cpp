@@ -200,20 +200,12 @@ void ScenarioFlags::add_to(CLI::App& app) {
 
 void ScenarioFlags::check() {
   const auto given = [this](const auto& f) { return options_.at(f.name.flag)->count() > 0; };
-  bool after_given = false;
-  for_each_scenario_field([&](const auto& f) {
-    if (f.before == nullptr || !given(f)) {
-      return;
-    }
-    after_given = true;
-    if (change_at_opt_->count() == 0) {
-      throw CLI::ValidationError(f.name.flag, "needs --change-at-episode");
-    }
-  });
-  if (change_at_opt_->count() > 0 && !after_given) {
-    throw CLI::ValidationError("--change-at-episode",
-                               "needs " + after_change_names([](const auto& n) { return n.flag; }));
-  }
+  check_change(
+      change_at_opt_->count() > 0, "--change-at-episode", given,
+      [](const auto& n) { return n.flag; },
+      [](const std::string& flag, const std::string& rule) {
+        throw CLI::ValidationError(flag, rule);
+      });
   if (change_at_opt_->count() > 0) {
     scenario_.change_at_episode = change_at_;
     complete_change(scenario_, given);

@@ -317,10 +317,13 @@ TEST_CASE("invalid parameters throw InvalidParameter naming the field and value"
     p.damage.pose_noise_m = 0.0;
     p.damage.latency_s = -0.1;
     CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_s = -0.1"));
-    p.damage.latency_s = 50.0;  // 250 periods of 0.2 s: fits
+    p.damage.latency_s = 10.5;  // more than a learner can be told
+    CHECK_THROWS_WITH(SimRobot(p),
+                      Contains("SimParams.damage.latency_s = 10.5") && Contains("in [0, 10]"));
+    p.damage.latency_s = 8.0;  // 40 periods of 0.2 s: fits
     CHECK_NOTHROW(SimRobot(p));
-    p.period_s = 0.01;  // 5000 periods: more than the ring holds
-    CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_s = 50") &&
+    p.period_s = 0.001;  // 8000 periods: more than the ring holds
+    CHECK_THROWS_WITH(SimRobot(p), Contains("SimParams.damage.latency_s = 8") &&
                                        Contains("at most 1000 control periods"));
     p.period_s = 0.2;
     p.damage.latency_s = 0.0;

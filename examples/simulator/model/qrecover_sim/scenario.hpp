@@ -389,6 +389,26 @@ std::string after_change_names(Pick&& pick) {
   return out;
 }
 
+/// The rule of a damage change: its trigger (`trigger` given, named `trigger_name`) needs a
+/// damage after it, and a damage after it needs the trigger. `given(f)` says whether field f was
+/// given, `pick` names a field, `fail(name, rule)` throws.
+template <class Given, class Pick, class Fail>
+void check_change(bool trigger, const std::string& trigger_name, Given&& given, Pick&& pick,
+                  Fail&& fail) {
+  bool after = false;
+  for_each_scenario_field([&](const auto& f) {
+    if (f.before != nullptr && given(f)) {
+      after = true;
+      if (!trigger) {
+        fail(std::string(pick(f.name)), "needs " + trigger_name);
+      }
+    }
+  });
+  if (trigger && !after) {
+    fail(trigger_name, "needs " + after_change_names(pick));
+  }
+}
+
 inline std::string Scenario::damage_summary() const {
   const Scenario healthy;
   std::string out;
