@@ -6,26 +6,16 @@
 <launch>
   <arg name="config" default="best"/>
   <!-- learner (empty: the named config's value) -->
-  <arg name="gamma" default=""/>
-  <arg name="lookahead_m" default=""/>
+  <!-- learner fields: generated from the table of learner fields (launch_fields.py) -->
   <arg name="bin_edges_deg" default=""/>
   <arg name="actions_deg_s" default=""/>
-  <arg name="recovery_enabled" default=""/>
-  <arg name="recovery_steps" default=""/>
-  <arg name="state" default=""/>
-  <arg name="predict_state" default=""/>
-  <arg name="delay_reward" default=""/>
-  <arg name="linear_accel_m_s2" default=""/>
-  <arg name="angular_accel_deg_s2" default=""/>
+  <arg name="speed" default=""/>
   <arg name="explorer" default=""/>
-  <arg name="count_bonus" default=""/>
   <arg name="epsilon_start" default=""/>
   <arg name="epsilon_decay" default=""/>
   <arg name="epsilon_min" default=""/>
+  <arg name="count_bonus" default=""/>
   <arg name="initial_value" default=""/>
-  <arg name="exploit_tried_only" default=""/>
-  <arg name="greedy_after_passes" default=""/>
-  <arg name="restore_best" default=""/>
   <arg name="rate" default=""/>
   <arg name="alpha" default=""/>
   <arg name="alpha_start" default=""/>
@@ -34,8 +24,21 @@
   <arg name="alpha_every" default=""/>
   <arg name="omega" default=""/>
   <arg name="alpha_min" default=""/>
+  <arg name="gamma" default=""/>
+  <arg name="lookahead_m" default=""/>
   <arg name="reward" default=""/>
   <arg name="reward_scale_deg" default=""/>
+  <arg name="recovery_enabled" default=""/>
+  <arg name="recovery_steps" default=""/>
+  <arg name="state" default=""/>
+  <arg name="latency_s" default=""/>
+  <arg name="predict_state" default=""/>
+  <arg name="delay_reward" default=""/>
+  <arg name="linear_accel_m_s2" default=""/>
+  <arg name="angular_accel_deg_s2" default=""/>
+  <arg name="exploit_tried_only" default=""/>
+  <arg name="greedy_after_passes" default=""/>
+  <arg name="restore_best" default=""/>
   <arg name="trim_gain" default=""/>
   <arg name="trim_window_deg" default=""/>
   <arg name="trim_limit_deg_s" default=""/>
@@ -44,7 +47,8 @@
   <arg name="change_threshold" default=""/>
   <arg name="reopen_keep_visits" default=""/>
   <arg name="reopen_keep_values" default=""/>
-  <!-- latency_s (with the damage, below) goes to both nodes: the learner is told the fake's -->
+  <!-- end of learner fields -->
+  <!-- latency_s (a learner field, above) goes to both nodes: the learner is told the fake's -->
   <!-- session -->
   <arg name="mode" default=""/>
   <arg name="episodes" default=""/>
@@ -55,7 +59,6 @@
   <arg name="pass_window_m" default=""/>
   <arg name="pass_tolerance_m" default=""/>
   <arg name="control_period_s" default=""/>
-  <arg name="speed" default=""/>
   <arg name="seed" default=""/>
   <!-- files -->
   <arg name="qtable_path" default=""/>
@@ -82,10 +85,9 @@
   <arg name="path_y" default=""/>
   <arg name="path_heading_deg" default=""/>
   <arg name="shuttle_turn_rate_rad_s" default=""/>
-  <!-- the fake Magni: its arguments are declared in fake_magni.launch.xml; here only the default
-       damage and latency_s, which goes to both nodes: the learner is told the fake's -->
+  <!-- the fake Magni: its arguments are declared in fake_magni.launch.xml (pass_all_args gives it
+       every argument given); here only its default damage -->
   <arg name="bias_deg_s" default="-10.0"/>
-  <arg name="latency_s" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="qrecover_sim"/>  <!-- relative: under ROS_HOME (~/.ros) -->
