@@ -54,7 +54,8 @@ target_include_directories(qrecover_magni_sim INTERFACE
   "${QRECOVER_MAGNI_ROOT}/examples/simulator/learners")
 target_link_libraries(qrecover_magni_sim INTERFACE qrecover::qrecover)
 
-add_library(qrecover_magni_io STATIC src/magni_robot_io.cpp)
+add_library(qrecover_magni_io STATIC src/magni_robot_io.cpp src/magni_tick.cpp
+                                     src/magni_episode_reset.cpp)
 target_include_directories(qrecover_magni_io PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(qrecover_magni_io PUBLIC qrecover::qrecover qrecover_magni_ros)
 qrecover_magni_target(qrecover_magni_io)

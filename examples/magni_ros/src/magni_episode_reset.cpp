@@ -1,0 +1,170 @@
+// MagniRobotIO between episodes: the resets (shuttle, service, operator), the waits for a fresh
+// pose that hold the robot still, and the final stop.
+#include "qrecover_magni/magni_robot_io.hpp"
+
+#include <std_srvs/Empty.h>
+
+#include <algorithm>
+
+namespace qrecover::magni {
+
+bool MagniRobotIO::idle_wall(double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  ros::WallTime last_zero{};
+  while (ros::WallTime::now() < end) {
+    if (!ok()) {
+      return false;
+    }
+    ros::spinOnce();
+    if (last_zero.isZero() || (ros::WallTime::now() - last_zero).toSec() >= 0.1) {
+      publish(stop_command);
+      last_zero = ros::WallTime::now();
+    }
+    ros::WallDuration(params_.poll_period_s).sleep();
+  }
+  return ok();
+}
+
+bool MagniRobotIO::wait_for_fresh_pose() {
+  ros::WallTime warned = ros::WallTime::now();
+  while (ok()) {
+    if (pose_fresh()) {
+      return true;
+    }
+    if ((ros::WallTime::now() - warned).toSec() > 5.0) {
+      ROS_WARN("qrecover: %s; holding still", why_no_pose().c_str());
+      warned = ros::WallTime::now();
+    }
+    if (!idle_wall(0.02)) {
+      return false;
+    }
+  }
+  return false;
+}
+
+bool MagniRobotIO::reset_by_service() {
+  ros::WallTime warned = ros::WallTime::now();
+  while (ok()) {
+    std_srvs::Empty srv;
+    if (ros::service::exists(params_.reset_service, false) &&
+        ros::service::call(params_.reset_service, srv)) {
+      break;
+    }
+    if ((ros::WallTime::now() - warned).toSec() > 5.0) {
+      ROS_WARN("qrecover: reset service %s not available; holding still",
+               params_.reset_service.c_str());
+      warned = ros::WallTime::now();
+    }
+    if (!idle_wall(0.1)) {
+      return false;
+    }
+  }
+  // Let the reset reach the odometry before the first observation.
+  if (!idle_wall(std::max(0.05, 2.0 * params_.poll_period_s))) {
+    return false;
+  }
+  path_ = StraightLine::from_pose(params_.service_path);
+  return wait_for_fresh_pose();
+}
+
+bool MagniRobotIO::reset_by_operator() {
+  start_requested_ = false;
+  ROS_INFO("qrecover: place the robot and call %s to start episode %zu",
+           start_server_.getService().c_str(), episodes_begun_);
+  while (!start_requested_) {
+    if (!idle_wall(0.05)) {
+      return false;
+    }
+  }
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  path_ = StraightLine::from_pose(*pose());
+  return true;
+}
+
+bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  if (!have_path_) {
+    path_ = StraightLine::from_pose(*pose());
+    return true;
+  }
+  // Turn on the spot to face back along the line (the library's turn: it closes under a bias
+  // and does not overshoot through the latency), then drive it the other way.
+  driving_ = true;
+  shuttle_turn_.begin(heading_back(path_));
+  restart_schedule();
+  const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
+  while (!shuttle_turn_.done()) {
+    const std::optional<Pose2D> p = pose();
+    if (!p) {
+      if (!wait_for_fresh_pose()) {
+        return false;
+      }
+      continue;
+    }
+    if (ros::Time::now() > deadline) {  // the turn's own timeout counts only driven periods
+      break;
+    }
+    command(shuttle_turn_.step(p->yaw));
+    if (!wait_for_tick()) {
+      return false;
+    }
+  }
+  if (shuttle_turn_.status() != TurnStatus::arrived) {
+    ROS_WARN("qrecover: shuttle turn did not finish in %.0f s; starting from here",
+             params_.shuttle_turn_timeout_s);
+  }
+  publish(stop_command);
+  if (!idle_wall(0.3)) {
+    return false;
+  }
+  path_ = line_back(path_, *pose());
+  return true;
+}
+
+bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
+  driving_ = false;    // between episodes anyone may move the robot (an operator's teleop)
+  last_pose_.reset();  // a reset moves the robot
+  publish(stop_command);
+  if (!wait_for_fresh_pose()) {
+    return false;
+  }
+  bool ready = false;
+  switch (params_.reset) {
+    case EpisodeReset::service:
+      ready = reset_by_service();
+      break;
+    case EpisodeReset::operator_:
+      ready = reset_by_operator();
+      break;
+    case EpisodeReset::shuttle:
+      ready = reset_by_shuttle(start);
+      break;
+  }
+  if (!ready) {
+    publish(stop_command);
+    return false;
+  }
+  have_path_ = true;
+  driving_ = true;
+  last_pose_.reset();
+  ++episodes_begun_;
+  restart_schedule();
+  last_tick_wall_ = ros::WallTime::now();
+  return true;
+}
+
+void MagniRobotIO::stop_and_flush() {
+  publish(stop_command);
+  // The transport writes from roscpp's own thread: give it time to send the zero.
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(0.2);
+  while (ros::WallTime::now() < end) {
+    publish(stop_command);
+    ros::WallDuration(0.05).sleep();
+  }
+}
+
+}  // namespace qrecover::magni
