@@ -12,13 +12,13 @@ endif()
 
 set(QRECOVER_NETNS "${CMAKE_CURRENT_SOURCE_DIR}/run_in_netns.sh")
 
-# qrecover_ros_test(<exe> <source> CASES "name"... [TIMEOUT s] [LABELS l...])
-function(qrecover_ros_test exe source)
+# qrecover_ros_test(<exe> <source>... CASES "name"... [TIMEOUT s] [LABELS l...])
+function(qrecover_ros_test exe)
   cmake_parse_arguments(ARG "" "TIMEOUT" "CASES;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 60)
   endif()
-  add_executable(${exe} ${source})
+  add_executable(${exe} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${exe} PRIVATE qrecover_catch_main qrecover_magni_io)
   target_include_directories(${exe} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
   set_target_properties(${exe} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
@@ -45,7 +45,9 @@ qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
   "magni_io: ticks follow sim time and a stopped clock does not freeze the wait"
   "magni_io: a stop request ends the wait and leaves zero velocity")
 
-qrecover_ros_test(test_nodes test_nodes.cpp TIMEOUT 400 CASES
+# One executable, its cases in a file per concern (the names stay ros.nodes.*).
+qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
+  test_nodes_refusals.cpp test_nodes_latency_probe.cpp TIMEOUT 400 CASES
   "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s"
   "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command"

@@ -174,9 +174,11 @@ TEST_CASE("magni_io: a non-finite pose is no pose and gives zero velocity", "[ro
   REQUIRE(wait_until([&] { return !recorder.all().empty(); }, 5.0));
   CHECK(recorder.all().back().linear == Approx(0.2));
 
+  // Waits on what the IO says, not a sleep: a late message cannot pass for the one expected.
   source.set_odom({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
-  REQUIRE(wait_until([&] { return !io.pose(); }, 5.0));
-  CHECK(io.why_no_pose() == "the pose from /odom is not finite (x nan, y 0, yaw 0)");
+  const std::string not_finite = "the pose from /odom is not finite (x nan, y 0, yaw 0)";
+  REQUIRE(wait_until([&] { return io.why_no_pose() == not_finite; }, 5.0));
+  CHECK_FALSE(io.pose());
   const std::size_t before = recorder.all().size();
   io.command({0.2, 0.1});
   REQUIRE(wait_until([&] { return recorder.all().size() > before; }, 5.0));
@@ -184,9 +186,10 @@ TEST_CASE("magni_io: a non-finite pose is no pose and gives zero velocity", "[ro
   CHECK(same(recorder.all().back().angular, 0.0));
 
   source.set_odom({0.0, 0.0, std::numeric_limits<double>::infinity()});
-  ros::WallDuration(0.1).sleep();
+  REQUIRE(wait_until(
+      [&] { return io.why_no_pose() == "the pose from /odom is not finite (x 0, y 0, yaw nan)"; },
+      5.0));
   CHECK_FALSE(io.pose());
-  CHECK(io.why_no_pose().find("is not finite") != std::string::npos);
   source.pause_odom(true);
   REQUIRE(wait_until([&] { return io.why_no_pose().find("no pose newer than") == 0; }, 5.0));
 }

@@ -1,0 +1,246 @@
+// The learner node's driving over a real rosmaster: zero velocity when the fake Magni dies, on
+// SIGINT, without a clock or with a frozen one; one driver per robot; a pose that jumps; the
+// shuttle and operator resets. One test case per process (ctest runs each alone, inside a
+// private network namespace).
+#include "qrecover_ros_test/nodes_world.hpp"
+#include "qrecover_ros_test/pose_source.hpp"
+
+#include <fmt/format.h>
+#include <catch2/catch.hpp>
+
+#include <qrecover/geometry/angles.hpp>
+
+#include <std_srvs/Trigger.h>
+
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace qrecover_ros_test;
+
+TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  REQUIRE(moving_for(*w.probe, 1.0));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  w.fake.signal(SIGKILL);  // odometry, tf and the clock stop at once
+  const Clock::time_point died = Clock::now();
+  REQUIRE(w.fake.wait_exit(5.0));
+  const ZeroAfter z = zero_after_waiting(*w.probe, died, 1.0);
+  REQUIRE(z.first_zero_s);
+  INFO("first zero " << *z.first_zero_s << " s after the fake Magni died");
+  CHECK(*z.first_zero_s < 0.5);
+  CHECK(z.moving_after == 0);
+  CHECK(w.probe->cmds().back().zero());
+  CHECK(w.learner.running());  // it holds still and waits for the odometry to come back
+
+  w.learner.signal(SIGINT);
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+}
+
+TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command", "[ros]") {
+  World w(/*sim_time=*/false);  // the wall clock, as on the robot
+  w.start_fake({"_bias_deg_s:=-10"});
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  REQUIRE(moving_for(*w.probe, 1.5));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  const Clock::time_point interrupted = Clock::now();
+  w.learner.signal(SIGINT);
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  const ZeroAfter z = zero_after_waiting(*w.probe, interrupted, 0.3);
+  REQUIRE(z.first_zero_s);
+  CHECK(z.moving_after == 0);
+  CHECK(w.probe->cmds().back().zero());
+  CHECK(w.probe->markers() > 0);
+  CHECK(w.probe->targets() > 0);
+}
+
+TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[ros]") {
+  World w(/*sim_time=*/true);
+  // A damaged Magni: the turn on the spot must close against the bias (the proportional turn
+  // it replaced stopped 5 degrees short of the line and turned until its timeout).
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=10"});
+
+  // Shuttle: after each run the robot turns on the spot and drives the line back.
+  w.start_learner({"_mode:=train", "_episode_reset:=shuttle", "_episodes:=4", "_eval_every:=0",
+                   "_episode_length_m:=2.0"});
+  const std::optional<int> status = w.learner.wait_exit(120.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  std::vector<Episode> episodes = w.probe->episodes();
+  REQUIRE(episodes.size() == 4);
+  for (const Episode& e : episodes) {
+    CHECK(field(e.json, "end") == "terminated");
+    CHECK(std::stod(field(e.json, "progress_m")) >= 2.0);
+  }
+  CHECK_FALSE(has(w.learner.log_text(), "shuttle turn did not finish"));
+  const std::vector<double> lines = w.probe->target_headings();
+  const std::vector<double> starts = w.probe->start_yaws();
+  REQUIRE(lines.size() == 4);
+  REQUIRE(starts.size() == 4);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    CAPTURE(i, lines[i], starts[i]);
+    CHECK(std::fabs(qrecover::wrap_angle(lines[i] - lines[i - 1] - qrecover::pi)) < 1e-6);
+    // Faces the line back within the turn's tolerance (0.05 rad) when the leg starts.
+    CHECK(std::fabs(qrecover::wrap_angle(starts[i] - lines[i])) < 0.06);
+  }
+
+  // Operator: nothing moves until the start service is called.
+  const std::size_t moved_by_shuttle = moving_count(*w.probe);
+  w.start_learner({"_mode:=train", "_episode_reset:=operator", "_episodes:=1", "_eval_every:=0",
+                   "_episode_length_m:=1.0"},
+                  "learner_operator.log");
+  ros::ServiceClient start =
+      w.nh->serviceClient<std_srvs::Trigger>("/qrecover_magni_node/start_episode");
+  REQUIRE(start.waitForExistence(ros::Duration(20.0)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  CHECK(w.probe->episodes().size() == 4);
+  CHECK(w.learner.running());
+  CHECK(moving_count(*w.probe) == moved_by_shuttle);  // held still while waiting for the operator
+  std_srvs::Trigger trigger;
+  REQUIRE(start.call(trigger));
+  CHECK(trigger.response.success);
+  const std::optional<int> status2 = w.learner.wait_exit(60.0);
+  REQUIRE(status2);
+  CHECK(*status2 == 0);
+  episodes = w.probe->episodes();
+  REQUIRE(episodes.size() == 5);
+  CHECK(field(episodes.back().json, "end") == "terminated");
+  CHECK(moving_count(*w.probe) > moved_by_shuttle);
+}
+
+TEST_CASE("nodes: with /use_sim_time and no /clock a fresh pose still gives zero /cmd_vel",
+          "[ros]") {
+  World w(/*sim_time=*/true);  // and nobody publishes /clock: a roscore left from a sim run
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
+  start_clocked_learner(w);
+  REQUIRE(wait_until([&] { return !w.probe->cmds().empty(); }, 20.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));  // the node sees no clock
+  REQUIRE(last_command_zero(*w.probe));  // so every motion has its zero after it
+  const std::vector<Cmd> cmds = w.probe->cmds();
+  // Whatever moved was followed by a zero within 0.5 s, and nothing moved after it.
+  double longest_s = 0.0;
+  for (const Cmd& c : cmds) {
+    if (!c.zero()) {
+      const ZeroAfter z = zero_after(cmds, c.at);
+      REQUIRE(z.first_zero_s);
+      longest_s = std::max(longest_s, *z.first_zero_s);
+      CHECK(z.moving_after == 0);
+    }
+  }
+  INFO("longest motion before a zero " << longest_s << " s");
+  CHECK(longest_s < 0.5);
+  CHECK(cmds.back().zero());
+  CHECK(has(w.learner.log_text(), "ROS time has not moved"));
+  CHECK(w.learner.running());  // it waits for the clock
+}
+
+TEST_CASE("nodes: a /clock frozen mid-episode with a fresh pose gives zero /cmd_vel within 0.5 s",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false, /*clock=*/true);
+  start_clocked_learner(w);
+  REQUIRE(moving_for(*w.probe, 1.0));
+  REQUIRE(!w.probe->cmds().back().zero());
+
+  source.pause_clock(true);  // /odom stays fresh
+  const Clock::time_point frozen = Clock::now();
+  const ZeroAfter z = zero_after_waiting(*w.probe, frozen, 1.0);
+  REQUIRE(z.first_zero_s);
+  INFO("first zero " << *z.first_zero_s << " s after the clock froze");
+  CHECK(*z.first_zero_s < 0.5);
+  CHECK(z.moving_after == 0);
+  CHECK(w.probe->cmds().back().zero());
+  CHECK(has(w.learner.log_text(), "ROS time has not moved"));
+  REQUIRE(w.learner.running());
+
+  // The clock runs again: so does the learner.
+  const std::size_t before = w.probe->cmds().size();
+  source.pause_clock(false);
+  CHECK(wait_until(
+      [&] {
+        const std::vector<Cmd> cmds = w.probe->cmds();
+        return cmds.size() > before && !cmds.back().zero();
+      },
+      5.0));
+}
+
+TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+
+  // Another node (this test) publishes /cmd_vel while the learner drives.
+  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  REQUIRE(moving_for(*w.probe, 1.0));
+  ros::Publisher other = w.nh->advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  geometry_msgs::Twist twist;
+  twist.linear.x = 0.1;
+  // Until the learner says it saw us (connections take a moment); its zeros come after.
+  CHECK(wait_until(
+      [&] {
+        other.publish(twist);
+        return has(w.learner.log_text(), "another node");
+      },
+      10.0));
+  other.shutdown();
+  const std::optional<int> status = w.learner.wait_exit(10.0);
+  REQUIRE(status);
+  CHECK(*status != 0);
+  CHECK(has(w.learner.log_text(), "another node (/qrecover_nodes_test) publishes /cmd_vel"));
+  CHECK(last_command_zero(*w.probe));
+
+  // A second learner under another name on the same table: refused before it moves, naming the
+  // first one's pid; the first drives on.
+  const std::string table = (w.dir.path() / "magni.qtable").string();
+  w.start_learner({"_episodes:=100", "_eval_every:=0", "_qtable_path:=" + table}, "owner.log");
+  const std::size_t episodes_before = w.probe->episodes().size();
+  REQUIRE(wait_until([&] { return w.probe->episodes().size() > episodes_before; }, 30.0));
+  {
+    Process second(
+        {"qrecover_magni_node", "__name:=second_learner", "_episodes:=1", "_qtable_path:=" + table},
+        w.dir.path() / "second_table.log");
+    const std::optional<int> refused = second.wait_exit(20.0);
+    REQUIRE(refused);
+    CHECK(*refused != 0);
+    CHECK(has(second.log_text(), fmt::format("in use by another process (pid {})",
+                                             static_cast<long>(w.learner.pid()))));
+  }
+  const std::size_t moved_before = moving_count(*w.probe);
+  CHECK(wait_until([&] { return moving_count(*w.probe) > moved_before + 5; }, 10.0));
+  CHECK(w.learner.running());
+
+  // A second learner under the same name: roscpp shuts the first down, which must not pass for
+  // a normal end.
+  const std::size_t moved = moving_count(*w.probe);
+  w.start_learner({"_episodes:=100", "_eval_every:=0"}, "first.log");
+  REQUIRE(wait_until([&] { return moving_count(*w.probe) > moved + 5; }, 30.0));
+  Process second({"qrecover_magni_node", "_episodes:=100", "_eval_every:=0"},
+                 w.dir.path() / "second.log");
+  const std::optional<int> first = w.learner.wait_exit(20.0);
+  REQUIRE(first);
+  CHECK(*first != 0);
+  CHECK(has(w.learner.log_text(), "shut this node down from outside"));
+  second.stop();
+}
+
+TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {
+  World w(/*sim_time=*/false);
+  PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
+  start_clocked_learner(w);  // a shuttle line, /odom only
+  REQUIRE(moving_for(*w.probe, 0.5));
+  source.set_odom({5.0, 2.0, 0.5});  // 4 m away at once: carried back, or the odometry restarted
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "the pose jumped 4.00 m"); }, 5.0));
+}
