@@ -43,12 +43,7 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
 
   const std::vector<Episode> episodes = w.probe->episodes();
   REQUIRE(!episodes.empty());
-  std::optional<std::size_t> learned_at;
-  for (const Episode& e : episodes) {
-    if (e.mode == "evaluate" && e.passed && !learned_at) {
-      learned_at = e.training_episodes;
-    }
-  }
+  const std::optional<std::size_t> learned_at = learned_after(episodes);
   REQUIRE(learned_at);
   std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
   CHECK(*learned_at <= budget);
@@ -162,13 +157,10 @@ TEST_CASE(
   CHECK(*status == 0);
   const std::vector<Episode> episodes = w.probe->episodes();
   REQUIRE(!episodes.empty());
-  std::optional<std::size_t> learned_at;
   for (const Episode& e : episodes) {
     CHECK(field(e.json, "config") == "best");
-    if (e.mode == "evaluate" && e.passed && !learned_at) {
-      learned_at = e.training_episodes;
-    }
   }
+  const std::optional<std::size_t> learned_at = learned_after(episodes);
   REQUIRE(learned_at);
   std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
   CHECK(*learned_at <= budget);

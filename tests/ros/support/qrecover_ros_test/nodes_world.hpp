@@ -197,6 +197,16 @@ struct World {
   Process learner;
 };
 
+/// The training episodes before the first passing evaluation, if one passed.
+inline std::optional<std::size_t> learned_after(const std::vector<Episode>& episodes) {
+  for (const Episode& e : episodes) {
+    if (e.mode == "evaluate" && e.passed) {
+      return e.training_episodes;
+    }
+  }
+  return std::nullopt;
+}
+
 /// Seconds from `t0` to the first zero command after it, and whether anything moved later.
 struct ZeroAfter {
   std::optional<double> first_zero_s;
