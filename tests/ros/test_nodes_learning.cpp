@@ -32,7 +32,7 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   // magni.md, "Tests") every seed passes its first evaluation, also with 0.05 s of latency it is
   // not told (ROS scheduling); with 0.1 s (20 ms of wall time at x5), 98 % the first and all
   // the second. 12 training episodes leave chance no way to fail. (optimized, which this test
-  // used before, needed up to 8 here and forgets in 3-14 % of the seeds.)
+  // used before, needed up to 8 here and forgets in 2-14 % of the seeds.)
   const std::size_t budget = 12;
   w.start_learner({"_config:=best", "_latency_s:=0", "_episodes:=" + std::to_string(budget),
                    "_eval_every:=2", "_stop_when_passed:=true", "_seed:=3",

@@ -122,20 +122,34 @@ private:
     const auto& q = p.pose.orientation;
     return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
   }
+  /// Both path topics are latched: a message published while the connection is being made can
+  /// arrive twice (as the latched one and as itself). Its stamp tells the copy.
+  static bool repeated(const nav_msgs::Path& m, ros::Time& last_stamp) {
+    const bool same = m.header.stamp == last_stamp;
+    last_stamp = m.header.stamp;
+    return same;
+  }
   void on_trajectory(const nav_msgs::Path::ConstPtr& m) {
     if (m->poses.size() == 1) {
       const std::lock_guard<std::mutex> lock(mutex_);
+      if (repeated(*m, last_start_stamp_)) {
+        return;
+      }
       start_yaws_.push_back(yaw_of(m->poses.front()));
     }
     ++trajectories_;
     trajectory_poses_ = std::max<std::size_t>(trajectory_poses_.load(), m->poses.size());
   }
   void on_target(const nav_msgs::Path::ConstPtr& m) {
-    if (!m->poses.empty()) {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      target_headings_.push_back(yaw_of(m->poses.front()));
+    if (m->poses.empty()) {
+      return;
     }
-    targets_ += m->poses.empty() ? 0 : 1;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (repeated(*m, last_target_stamp_)) {
+      return;
+    }
+    target_headings_.push_back(yaw_of(m->poses.front()));
+    ++targets_;
   }
   void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
     markers_seen_ += m->markers.empty() ? 0 : 1;
@@ -149,6 +163,8 @@ private:
   std::vector<Episode> episodes_;
   std::vector<double> target_headings_;
   std::vector<double> start_yaws_;
+  ros::Time last_start_stamp_;
+  ros::Time last_target_stamp_;
   std::atomic<std::size_t> trajectories_{0};
   std::atomic<std::size_t> trajectory_poses_{0};
   std::atomic<std::size_t> targets_{0};
