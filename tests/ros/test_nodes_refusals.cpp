@@ -205,7 +205,7 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
                    "_episode_length_m:=1.0"},
                   "p5.log");
   REQUIRE(w.learner.wait_exit(60.0) == std::optional<int>(0));
-  CHECK(has(w.learner.log_text(), "/qrecover_magni_node/latency_s is not set: assuming 0.2 s"));
+  CHECK(has(w.learner.log_text(), "/qrecover_magni_node/latency_s is not set: assuming 0.2 s,"));
   const auto hyper = [](const std::filesystem::path& file, const std::string& key) {
     for (const auto& [k, v] : qrecover::io::load_table(file.string()).meta.hyperparameters) {
       if (k == key) {
@@ -216,8 +216,7 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
   };
   CHECK(hyper(assumed, "latency_s") == "0.2");
   // ... and the Magni controller's acceleration limits, saying so.
-  CHECK(has(w.learner.log_text(),
-            "angular_accel_deg_s2 is not set: assuming the Magni controller's"));
+  CHECK(has(w.learner.log_text(), "angular_accel_deg_s2 is not set: assuming 286.5 deg/s^2"));
   CHECK(hyper(assumed, "linear_accel_m_s2") == "1.1");
   CHECK(std::stod(hyper(assumed, "angular_accel_deg_s2")) == Approx(286.4789));
 

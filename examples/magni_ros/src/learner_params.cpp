@@ -154,9 +154,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
       magni::positive_param(pnh, "pass_tolerance_m", p.episode.pass.tolerance_m, 10.0);
   p.episode.record_steps = true;  // the trajectory topic and CSV need every step
   p.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
-  p.mode = magni::choice_param(pnh, "mode", "train", {"train", "evaluate"}) == "train"
-               ? EpisodeMode::train
-               : EpisodeMode::evaluate;
+  p.mode = magni::kind_param(pnh, "mode", EpisodeMode::train);
   p.episodes = magni::count_param(pnh, "episodes", 30, 1, 1000000);
   p.eval_every = magni::count_param(pnh, "eval_every", 2, 0, 1000000);
   p.stop_when_passed = magni::param_or<bool>(pnh, "stop_when_passed", false);

@@ -47,32 +47,6 @@ PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& s
 
 }  // namespace
 
-const char* to_string(EpisodeReset reset) noexcept {
-  switch (reset) {
-    case EpisodeReset::shuttle:
-      return "shuttle";
-    case EpisodeReset::service:
-      return "service";
-    case EpisodeReset::operator_:
-      return "operator";
-  }
-  return "?";
-}
-
-EpisodeReset episode_reset_from_string(const std::string& name) {
-  if (name == "shuttle") {
-    return EpisodeReset::shuttle;
-  }
-  if (name == "service") {
-    return EpisodeReset::service;
-  }
-  if (name == "operator") {
-    return EpisodeReset::operator_;
-  }
-  qrecover::throw_invalid_parameter("episode_reset", name,
-                                    "must be one of shuttle | service | operator");
-}
-
 MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
   MagniIOParams p;
   p.odom_frame = param_or<std::string>(pnh, "odom_frame", p.odom_frame);
@@ -93,8 +67,7 @@ MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
   p.handicap.motor_ratio = positive_param(pnh, "handicap_motor_ratio", 1.0, 10.0);
   p.handicap.wheel_separation_m =
       positive_param(pnh, "wheel_separation_m", p.handicap.wheel_separation_m, 2.0);
-  p.reset = episode_reset_from_string(
-      choice_param(pnh, "episode_reset", "service", {"shuttle", "service", "operator"}));
+  p.reset = kind_param(pnh, "episode_reset", EpisodeReset::service);
   p.reset_service = param_or<std::string>(pnh, "reset_service", p.reset_service);
   p.service_path.x = number_param(pnh, "path_x", 0.0, -1e6, 1e6);
   p.service_path.y = number_param(pnh, "path_y", 0.0, -1e6, 1e6);

@@ -18,6 +18,7 @@
 
 #include "qrecover_magni/command_shaping.hpp"
 
+#include <qrecover/enum_names.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
 #include <qrecover/robot/robot_io.hpp>
@@ -49,8 +50,12 @@ enum class EpisodeReset {
   operator_  ///< wait until a person calls the node's std_srvs/Trigger ~start_episode
 };
 
-const char* to_string(EpisodeReset reset) noexcept;
-EpisodeReset episode_reset_from_string(const std::string& name);  // throws InvalidParameter
+inline constexpr KindName<EpisodeReset> episode_reset_names[] = {
+    {EpisodeReset::shuttle, "shuttle"},
+    {EpisodeReset::service, "service"},
+    {EpisodeReset::operator_, "operator"}};
+inline constexpr const auto& names_of(EpisodeReset /*tag*/) noexcept { return episode_reset_names; }
+inline const char* to_string(EpisodeReset reset) noexcept { return kind_name(reset); }
 
 struct MagniIOParams {
   std::string odom_frame = "odom";
