@@ -5,7 +5,9 @@ Each case runs the real binary and checks what a user would rely on. Exit 0 = pa
 """
 import csv
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -307,6 +309,19 @@ def case_plots():
             check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{name} is not a PNG")
     with open(table) as f:
         lines = f.read().splitlines()
+    # The damage it estimates is the turn command that drives this robot straight: for a bias b
+    # and a right motor at ratio r on the simulated Magni (wheels 0.33 m apart), at speed v,
+    # -(b + (r - 1) v / 0.33 rad/s) * 2 / (r + 1): +14.2 deg/s for -10 deg/s, 0.9, 0.2 m/s.
+    table, csv_file = path("weak.qtable"), path("weak.csv")
+    run("train", "--config", "best", "--episodes", "4", "--eval-every", "1", "--seed", "4",
+        "--bias-deg-s", "-10", "--motor-ratio", "0.9", "--qtable", table, "--trajectory-csv",
+        csv_file)
+    p = subprocess.run([python, script, "--trajectory-csv", csv_file, "--qtable", table, "--out",
+                        out], capture_output=True, text=True, timeout=300)
+    m = re.search(r"drives straight with a mean turn command of ([-+0-9.]+) deg/s", p.stdout)
+    truth = math.degrees((math.radians(10) + 0.1 * 0.2 / 0.33) * 2 / 1.9)
+    check(p.returncode == 0 and m is not None and abs(float(m.group(1)) - truth) < 1.5,
+          f"the straight-driving command is not within 1.5 deg/s of {truth:.2f}:\n{p.stdout}")
     bad = path("bad.qtable")
     with open(bad, "w") as f:
         f.write("\n".join(l if not l.startswith("q 3:") else "q 3: 1 x 2" for l in lines) + "\n")

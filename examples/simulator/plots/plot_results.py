@@ -9,7 +9,11 @@ robot's path untrained, during training and trained, against the path (the seed'
 evaluation pass rate and RMS cross-track against training episodes per configuration, with
 95 % bands over seeds (the seed's Figure 7). --qtable (from `qrecover-sim train --qtable`)
 gives table.png: per state, the value of every action, the greedy choice among the tried
-actions (what the robot does) and how often each pair was updated. Any input may be given alone.
+actions, how often each pair was updated and the net turn rate the robot is commanded there (the
+greedy action plus the learned trim: the two share the correction, so neither alone is the
+damage); given the train run's --trajectory-csv too, it also estimates the damage as the turn
+command that drives this robot straight (a number to check on the robot). Any input may be
+given alone.
 """
 import argparse
 import csv
@@ -27,7 +31,7 @@ COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
 
 
 def read_episodes(path):
-    """Episodes in file order: list of dicts with mode, x, y (lists) and the step count."""
+    """Episodes in file order: list of dicts with mode and the x, y and action of every step."""
     episodes = {}
     order = []
     with open(path, newline="") as f:
@@ -41,13 +45,15 @@ def read_episodes(path):
             try:
                 key = int(row["episode"])
                 x, y = float(row["x"]), float(row["y"])
+                action = int(row["action"]) if row.get("action") not in (None, "") else None
             except (TypeError, ValueError):
                 sys.exit(f"{path}:{line}: malformed row")
             if key not in episodes:
-                episodes[key] = {"index": key, "mode": row["mode"], "x": [], "y": []}
+                episodes[key] = {"index": key, "mode": row["mode"], "x": [], "y": [], "action": []}
                 order.append(key)
             episodes[key]["x"].append(x)
             episodes[key]["y"].append(y)
+            episodes[key]["action"].append(action)
     if not order:
         sys.exit(f"{path}: no steps")
     return [episodes[k] for k in order]
@@ -179,9 +185,9 @@ def plot_curves(json_path, out_dir, file_name="learning_curves.png"):
 
 
 def read_qtable(path):
-    """(bin_edges_deg, actions_deg_s, q rows, visit rows, config name, trim deg/s) of a qrecover
-    table file."""
-    edges, actions, q, visits, name, trim = [], {}, {}, {}, "?", 0.0
+    """(bin_edges_deg, actions_deg_s, q rows, visit rows, config name, trim deg/s, speed m/s) of
+    a qrecover table file."""
+    edges, actions, q, visits, name, trim, speed = [], {}, {}, {}, "?", 0.0, 0.0
     with open(path) as f:
         lines = f.read().splitlines()
     if not lines or not lines[0].startswith("qrecover-qtable "):
@@ -197,6 +203,7 @@ def read_qtable(path):
                 edges = [float(v) * 180.0 / 3.141592653589793 for v in rest.split()]
             elif key.startswith("action "):
                 actions[int(key.split()[1])] = float(rest.split()[1]) * 180.0 / 3.141592653589793
+                speed = float(rest.split()[0])
             elif key.startswith("q "):
                 q[int(key.split()[1])] = [float(v) for v in rest.split()]
             elif key.startswith("visits "):
@@ -207,7 +214,7 @@ def read_qtable(path):
         sys.exit(f"{path}: no Q rows or visit rows")
     states = sorted(q)
     return (edges, [actions[a] for a in sorted(actions)], [q[s] for s in states],
-            [visits[s] for s in states], name, trim)
+            [visits[s] for s in states], name, trim, speed)
 
 
 def state_labels(edges, states):
@@ -219,22 +226,46 @@ def state_labels(edges, states):
             for s in range(states)]
 
 
-def plot_table(qtable_path, out_dir):
-    edges, actions, q, visits, name, trim = read_qtable(qtable_path)
+def greedy_actions(q, visits):
+    """Per state, the greedy action among the tried ones (what an evaluation does); None when
+    nothing was tried there."""
+    out = []
+    for qr, nr in zip(q, visits):
+        tried = [a for a in range(len(qr)) if nr[a] > 0]
+        out.append(max(tried, key=lambda a: qr[a]) if tried else None)
+    return out
+
+
+def straight_command(csv_path, actions, trim, window_start_m):
+    """The damage as a number to check on the robot: the mean turn command (deg/s) of the last
+    evaluation's steps past window_start_m along the path (each step's action plus the saved
+    trim), and how many steps it averages; None without an evaluation or its actions."""
+    evaluations = [e for e in read_episodes(csv_path) if e["mode"] == "evaluate"]
+    if not evaluations:
+        return None
+    last = evaluations[-1]
+    turns = [actions[a] + trim for x, a in zip(last["x"], last["action"])
+             if x >= window_start_m and a is not None and 0 <= a < len(actions)]
+    return (sum(turns) / len(turns), len(turns)) if turns else None
+
+
+def plot_table(qtable_path, out_dir, csv_path=None, window_start_m=1.0):
+    edges, actions, q, visits, name, trim, speed = read_qtable(qtable_path)
     states = len(q)
-    fig, (ax_q, ax_n) = plt.subplots(1, 2, figsize=(13, 0.45 * states + 2.5), sharey=True)
+    fig, (ax_q, ax_n, ax_net) = plt.subplots(
+        1, 3, figsize=(16, 0.45 * states + 2.8), sharey=True,
+        gridspec_kw={"width_ratios": [5, 5, 2.2]})
     tried_q = [[v if n > 0 else float("nan") for v, n in zip(qr, nr)] for qr, nr in zip(q, visits)]
     image = ax_q.imshow(tried_q, aspect="auto", cmap="viridis")
     fig.colorbar(image, ax=ax_q, label="Q (tried pairs; blank: never updated)")
     counts = ax_n.imshow([[max(n, 0.5) for n in row] for row in visits], aspect="auto",
                          cmap="magma", norm=matplotlib.colors.LogNorm())
     fig.colorbar(counts, ax=ax_n, label="updates (log)")
+    greedy = greedy_actions(q, visits)
     for s in range(states):
-        tried = [a for a in range(len(actions)) if visits[s][a] > 0]
-        if tried:
-            best = max(tried, key=lambda a: q[s][a])
+        if greedy[s] is not None:
             for ax in (ax_q, ax_n):
-                ax.add_patch(plt.Rectangle((best - 0.5, s - 0.5), 1, 1, fill=False,
+                ax.add_patch(plt.Rectangle((greedy[s] - 0.5, s - 0.5), 1, 1, fill=False,
                                            edgecolor="red", lw=2.2))
         for a in range(len(actions)):
             ax_n.text(a, s, str(visits[s][a]), ha="center", va="center", fontsize=7,
@@ -245,11 +276,29 @@ def plot_table(qtable_path, out_dir):
         ax.set_xticklabels(labels)
         ax.set_xlabel("action: turn rate (deg/s)")
         ax.set_title(title + " (red: the greedy choice)", fontsize=11, loc="left")
+    net = [actions[g] + trim if g is not None else float("nan") for g in greedy]
+    ax_net.barh(range(states), [0.0 if v != v else v for v in net], color="#1f77b4")
+    for s, v in enumerate(net):
+        ax_net.text(0.0, s, "untried" if v != v else f"{v:+.1f}", va="center", fontsize=8,
+                    ha="left" if v != v or v < 0 else "right")
+    ax_net.axvline(0.0, color="black", lw=0.8)
+    ax_net.set_xlabel("deg/s")
+    ax_net.set_title("net turn command", fontsize=11, loc="left")
     ax_q.set_yticks(range(states))
     ax_q.set_yticklabels(state_labels(edges, states), fontsize=8)
     ax_q.set_ylabel("state: combined angle (deg)")
-    trimmed = f"; learned trim {trim:+.2f} deg/s added to every action" if trim else ""
-    fig.suptitle(f"What '{name}' learnt ({os.path.basename(qtable_path)}){trimmed}", fontsize=12)
+    title = (f"What '{name}' learnt ({os.path.basename(qtable_path)}): net turn command = greedy "
+             f"action + learned trim ({trim:+.1f} deg/s); the two share the correction, neither "
+             f"alone is the damage")
+    estimate = straight_command(csv_path, actions, trim, window_start_m) if csv_path else None
+    if estimate:
+        line = (f"drives straight with a mean turn command of {estimate[0]:+.1f} deg/s at "
+                f"{speed:g} m/s (last evaluation, {estimate[1]} steps past {window_start_m:g} m, "
+                f"saved trim): on the robot, ({speed:g} m/s, {estimate[0]:+.1f} deg/s) should "
+                f"drive straight")
+        print(line)
+        title += "\n" + line
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = os.path.join(out_dir, "table.png")
     fig.savefig(path, dpi=120)
@@ -282,7 +331,8 @@ def main():
     if args.experiment_json:
         print("wrote " + plot_curves(args.experiment_json, args.out, args.curves_name))
     if args.qtable:
-        print("wrote " + plot_table(args.qtable, args.out))
+        print("wrote " + plot_table(args.qtable, args.out, args.trajectory_csv,
+                                    args.episode_length_m - args.pass_window_m))
 
 
 if __name__ == "__main__":
