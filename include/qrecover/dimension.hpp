@@ -22,9 +22,11 @@ template <class T, int N>
 using SizedStorage =
     std::conditional_t<N == Dynamic, std::vector<T>, std::array<T, static_cast<std::size_t>(N)>>;
 
-/// Refuses a run-time count that contradicts the compile-time one (`name` names the field).
+/// Refuses a run-time count below 1, or one that contradicts the compile-time one (`name` names
+/// the field).
 template <int N>
-void require_static_count(const char* name, std::size_t count) {
+void require_count(const char* name, std::size_t count) {
+  require_parameter(count >= 1, name, count, "must be >= 1");
   if constexpr (N != Dynamic) {
     require_parameter(count == static_cast<std::size_t>(N), name, count,
                       fmt::format("must equal the compile-time count {}", N));

@@ -129,25 +129,32 @@ struct FieldNames {
   const char* json;    ///< the path in the experiment JSON's "config" block ("epsilon/start")
 };
 
-/// One field of LearnerConfig: T is its type (double, std::size_t, bool, a kind enum or a list
-/// of numbers), `of(c)` its member of c (const or not).
+/// What every described field has, whichever table it is in: its help, unit and bounds, and
+/// where its value lives (`of(owner)`: the member of owner, const or not). T is its type.
 template <class T, class Access>
-struct Field {
+struct FieldDescription {
   using value_type = T;
-  FieldNames name;
   const char* help;  ///< what it does, without unit or range (each consumer adds its own)
   const char* unit;  ///< "deg", "m", ...; "" for none
   Bounds bounds;     ///< numbers and counts; every item of a list
+  Access access;
+
+  template <class Owner>
+  auto& of(Owner& owner) const noexcept {
+    return access(owner);
+  }
+};
+
+/// One field of LearnerConfig: T is its type (double, std::size_t, bool, a kind enum or a list
+/// of numbers).
+template <class T, class Access>
+struct Field : FieldDescription<T, Access> {
+  FieldNames name;
   When when;
   ListOrder order;         ///< lists only
   bool off_when_inactive;  ///< inactive, a record says "off" and the JSON false, not nothing
-  Access access;
   Default default_from = Default::config;
 
-  template <class Config>
-  auto& of(Config& c) const noexcept {
-    return access(c);
-  }
   template <class Config>
   bool active(const Config& c) const noexcept {
     return is_active(when, c);
@@ -158,25 +165,25 @@ namespace fields {
 template <class Access>
 constexpr Field<double, Access> number(FieldNames n, const char* help, const char* unit, Bounds b,
                                        When w, Access a) {
-  return {n, help, unit, b, w, ListOrder::any, false, a};
+  return {{help, unit, b, a}, n, w, ListOrder::any, false};
 }
 template <class Access>
 constexpr Field<std::size_t, Access> count(FieldNames n, const char* help, Bounds b, When w,
                                            Access a, bool off_when_inactive = false) {
-  return {n, help, "", b, w, ListOrder::any, off_when_inactive, a};
+  return {{help, "", b, a}, n, w, ListOrder::any, off_when_inactive};
 }
 template <class Access>
 constexpr Field<bool, Access> boolean(FieldNames n, const char* help, Access a) {
-  return {n, help, "", Bounds{}, When::always, ListOrder::any, false, a};
+  return {{help, "", Bounds{}, a}, n, When::always, ListOrder::any, false};
 }
 template <class Kind, class Access>
 constexpr Field<Kind, Access> kind(FieldNames n, const char* help, Access a) {
-  return {n, help, "", Bounds{}, When::always, ListOrder::any, false, a};
+  return {{help, "", Bounds{}, a}, n, When::always, ListOrder::any, false};
 }
 template <class Access>
 constexpr Field<std::vector<double>, Access> list(FieldNames n, const char* help, const char* unit,
                                                   Bounds item, ListOrder order, Access a) {
-  return {n, help, unit, item, When::always, order, false, a};
+  return {{help, unit, item, a}, n, When::always, order, false};
 }
 /// `f` with its default taken from the robot (Default::robot).
 template <class F>

@@ -16,8 +16,7 @@ public:
   static constexpr int static_bins = Count;
 
   explicit IndexDimension(std::size_t count = Count == Dynamic ? 0 : Count) : count_(count) {
-    require_parameter(count >= 1, "IndexDimension.count", count, "must be >= 1");
-    require_static_count<Count>("IndexDimension.count", count);
+    require_count<Count>("IndexDimension.count", count);
   }
   std::size_t bin_count() const noexcept { return count_; }
   std::size_t bin(std::size_t index) const {

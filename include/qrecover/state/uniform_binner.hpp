@@ -23,8 +23,7 @@ public:
     require_parameter(std::isfinite(lo), "UniformBinner.lo", lo, "must be finite");
     require_parameter(std::isfinite(hi) && hi > lo, "UniformBinner.hi", hi,
                       fmt::format("must be finite and greater than lo = {}", lo));
-    require_parameter(bins >= 1, "UniformBinner.bins", bins, "must be >= 1");
-    require_static_count<Bins>("UniformBinner.bins", bins);
+    require_count<Bins>("UniformBinner.bins", bins);
     width_ = (hi - lo) / static_cast<double>(bins);
     // hi - lo can overflow, and a tiny range over many bins can underflow to zero width.
     require_parameter(

@@ -161,70 +161,57 @@ enum class Echo {
 /// (a healthy robot, but for the bias).
 enum class Summary { none, always, when_set };
 
-/// One field of Scenario: T its type (double, std::size_t or bool), `of(s)` its member of s.
+/// One field of Scenario: T its type (double, std::size_t or bool).
 template <class T, class Access>
-struct ScenarioField {
-  using value_type = T;
+struct ScenarioField : FieldDescription<T, Access> {
   ScenarioFieldNames name;
-  const char* help;  ///< what it does, without unit or range (each consumer adds its own)
-  const char* unit;  ///< "deg/s", "m", ...; "" for none
-  Bounds bounds;     ///< numbers and counts
-  bool damage;       ///< a damage (qrecover-sim's help group), or the robot and episode
+  bool damage;  ///< a damage (qrecover-sim's help group), or the robot and episode
   Echo echo;
   Summary summary;
   const char* summary_text;  ///< the summary's words, "{}" the value
   const char* before;  ///< damage after a change: the key of the field it replaces (its default)
-  Access access;
-
-  template <class S>
-  auto& of(S& s) const noexcept {
-    return access(s);
-  }
 };
 
 namespace scenario_fields {
 template <class Access>
 constexpr ScenarioField<double, Access> number(ScenarioFieldNames n, const char* help,
                                                const char* unit, Bounds b, bool damage, Access a) {
-  return {n, help, unit, b, damage, Echo::always, Summary::none, nullptr, nullptr, a};
+  return {{help, unit, b, a}, n, damage, Echo::always, Summary::none, nullptr, nullptr};
 }
 /// A damage named in the summary line as `text` (when_set: unless it is the healthy value).
 template <class Access>
 constexpr ScenarioField<double, Access> damage(ScenarioFieldNames n, const char* help,
                                                const char* unit, Bounds b, const char* text,
                                                Access a, Summary when = Summary::when_set) {
-  return {n, help, unit, b, true, Echo::always, when, text, nullptr, a};
+  return {{help, unit, b, a}, n, true, Echo::always, when, text, nullptr};
 }
 /// The damage after a change, `before` the key of the field it replaces.
 template <class Access>
 constexpr ScenarioField<double, Access> after_change(ScenarioFieldNames n, const char* help,
                                                      const char* unit, Bounds b, const char* before,
                                                      Access a) {
-  return {n, help, unit, b, true, Echo::with_change, Summary::none, nullptr, before, a};
+  return {{help, unit, b, a}, n, true, Echo::with_change, Summary::none, nullptr, before};
 }
 template <class Access>
 constexpr ScenarioField<std::size_t, Access> count(ScenarioFieldNames n, const char* help, Bounds b,
                                                    bool damage, Access a) {
-  return {n, help, "", b, damage, Echo::always, Summary::none, nullptr, nullptr, a};
+  return {{help, "", b, a}, n, damage, Echo::always, Summary::none, nullptr, nullptr};
 }
 template <class Access>
 constexpr ScenarioField<bool, Access> flag(ScenarioFieldNames n, const char* help, Echo echo,
                                            const char* summary_text, Access a) {
-  return {n,
-          help,
-          "",
-          Bounds{},
+  return {{help, "", Bounds{}, a},
+          n,
           false,
           echo,
           summary_text != nullptr ? Summary::when_set : Summary::none,
           summary_text,
-          nullptr,
-          a};
+          nullptr};
 }
 template <class Access>
 constexpr ScenarioField<double, Access> start_bound(ScenarioFieldNames n, const char* help,
                                                     const char* unit, Bounds b, Access a) {
-  return {n, help, unit, b, false, Echo::with_random_start, Summary::none, nullptr, nullptr, a};
+  return {{help, unit, b, a}, n, false, Echo::with_random_start, Summary::none, nullptr, nullptr};
 }
 }  // namespace scenario_fields
 
