@@ -65,7 +65,7 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
     std::ifstream in(csv);
     std::string header;
     std::getline(in, header);
-    CHECK(header == "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track");
+    CHECK(header == "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track,guarded,shielded");
     std::size_t rows = 0;
     for (std::string line; std::getline(in, line);) {
       ++rows;

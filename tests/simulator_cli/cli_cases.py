@@ -101,7 +101,7 @@ def case_train_csv():
     with open(csv_path, newline="") as f:
         rows = list(csv.reader(f))
     header = ["episode", "mode", "step", "t", "x", "y", "yaw", "state", "action", "reward",
-              "cross_track"]
+              "cross_track", "guarded", "shielded"]
     check(rows[0] == header, f"CSV header is {rows[0]}")
     body = rows[1:]
     check(len(body) > 7 * 90, f"CSV has only {len(body)} rows")

@@ -74,6 +74,9 @@ void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& outcome,
     runs.forgot += r.forgot() ? 1U : 0U;
   }
   runs.final_rms_m[seed] = r.final_rms_m();
+  runs.first_training_max_m[seed] = r.first_training_max_cross_track_m.value_or(0.0);
+  runs.training_max_m[seed] = r.training_max_cross_track_m;
+  runs.max_m[seed] = r.max_cross_track_m;
   runs.final_passed += r.final_passed() ? 1U : 0U;
   if (!runs.readapt_by_seed.empty()) {
     runs.readapt_by_seed[seed] = per_seed_count(r.readapt_episodes);
@@ -118,12 +121,12 @@ ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   const auto add = [](std::uint64_t a, std::uint64_t b) { return b > max - a ? max : a + b; };
   const std::uint64_t points = evaluation_points(o);
   const std::uint64_t configs = o.configs.size();
-  // Per seed and configuration: the final RMS, the episodes to learn (and to re-adapt) and the
-  // RMS at every evaluation; the PI baseline's final RMS; the summaries' sorted copies of one
-  // column of doubles (two at a time).
+  // Per seed and configuration: the final RMS, the three excursions, the episodes to learn (and
+  // to re-adapt) and the RMS at every evaluation; the PI baseline's final RMS and excursion; the
+  // summaries' sorted copies of one column of doubles (two at a time).
   // With change detection, three more counts (detections and their delay).
   const std::uint64_t per_config =
-      add(sizeof(double) + sizeof(std::uint32_t) * (o.scenario.change_at_episode ? 2 : 1),
+      add(4 * sizeof(double) + sizeof(std::uint32_t) * (o.scenario.change_at_episode ? 2 : 1),
           mul(points, sizeof(double)));
   std::uint64_t detecting = 0;
   for (const LearnerConfig& c : o.configs) {
@@ -131,7 +134,7 @@ ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   }
   ExperimentMemory m;
   m.per_seed = add(add(add(mul(configs, per_config), mul(detecting, 3 * sizeof(std::uint32_t))),
-                       o.run_pi ? sizeof(double) : 0),
+                       o.run_pi ? 2 * sizeof(double) : 0),
                    2 * sizeof(double));
   // Per configuration: two histograms of the episodes, the curve's counters and its JSON
   // output (ten numbers a point, about 48 bytes each as a value and as text).
@@ -188,6 +191,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           runs.episodes_to_learn = stats::CountHistogram(o.max_episodes);
           runs.episodes_by_seed.assign(o.seeds, ConfigRuns::not_reached);
           runs.final_rms_m.assign(o.seeds, 0.0);
+          runs.first_training_max_m.assign(o.seeds, 0.0);
+          runs.training_max_m.assign(o.seeds, 0.0);
+          runs.max_m.assign(o.seeds, 0.0);
           if (o.scenario.change_at_episode) {
             runs.readapt_episodes = stats::CountHistogram(o.max_episodes);
             runs.readapt_by_seed.assign(o.seeds, ConfigRuns::not_reached);
@@ -207,6 +213,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
         if (o.run_pi) {
           PiRuns pi;
           pi.final_rms_m.assign(o.seeds, 0.0);
+          pi.max_m.assign(o.seeds, 0.0);
           r.pi = std::move(pi);
         }
         return r;
@@ -238,6 +245,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
       PiController pi(o.pi, o.scenario.period_s);
       const EpisodeSummary s = run_pi_episode(robot, Scenario::path(), pi, pi_settings);
       result.pi->final_rms_m[seed] = evaluation_rms_m(s);
+      result.pi->max_m[seed] = s.max_abs_cross_track_m;
       const std::lock_guard<std::mutex> lock(mutex);
       result.pi->final_passed += s.passed ? 1U : 0U;
       result.pi->steps += s.steps;

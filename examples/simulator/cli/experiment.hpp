@@ -46,6 +46,9 @@ struct ConfigRuns {
   std::vector<std::uint32_t> episodes_by_seed;  ///< per seed, or not_reached
   std::uint64_t forgot = 0;                     ///< seeds that learned and then failed
   std::vector<double> final_rms_m;              ///< per seed (docs/metrics.md)
+  /// Per seed, the largest |cross-track| (m): in the first training episode, in all training
+  /// episodes, and in every episode, evaluations too (docs/metrics.md).
+  std::vector<double> first_training_max_m, training_max_m, max_m;
   std::uint64_t final_passed = 0;
   stats::CountHistogram readapt_episodes;      ///< with a damage change only
   std::vector<std::uint32_t> readapt_by_seed;  ///< with a damage change only
@@ -65,6 +68,7 @@ struct ConfigRuns {
 
 struct PiRuns {
   std::vector<double> final_rms_m;  ///< per seed
+  std::vector<double> max_m;        ///< per seed, the largest |cross-track| of its one run
   std::uint64_t final_passed = 0;
   std::uint64_t steps = 0;
 };

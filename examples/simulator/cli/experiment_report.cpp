@@ -74,6 +74,24 @@ json distribution(const Distribution& d) {
   return j;
 }
 
+/// How far the robot left the path over the seeds (docs/metrics.md), in metres.
+json excursion(const std::vector<double>& per_seed) {
+  json j = distribution(distribution_of(per_seed));
+  j["max"] =
+      per_seed.empty() ? json(nullptr) : json(*std::max_element(per_seed.begin(), per_seed.end()));
+  return j;
+}
+
+/// "205/234/255": median, p90 and max of per-seed metres, in millimetres, for the table.
+std::string excursion_mm(const std::vector<double>& per_seed) {
+  if (per_seed.empty()) {
+    return "-";
+  }
+  return fmt::format("{:.0f}/{:.0f}/{:.0f}", 1000.0 * stats::median(per_seed),
+                     1000.0 * stats::quantile(per_seed, 0.9),
+                     1000.0 * *std::max_element(per_seed.begin(), per_seed.end()));
+}
+
 double fraction(std::uint64_t k, std::uint64_t n) {
   return n > 0 ? static_cast<double>(k) / static_cast<double>(n) : std::nan("");
 }
@@ -205,6 +223,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
     c["forgot_fraction"] = number_or_null(fraction(runs.forgot, episodes.n));
     c["final_rms_cross_track_m"] = distribution(distribution_of(runs.final_rms_m));
     c["final_pass_fraction"] = fraction(runs.final_passed, runs.seeds());
+    c["first_training_max_cross_track_m"] = excursion(runs.first_training_max_m);
+    c["training_max_cross_track_m"] = excursion(runs.training_max_m);
+    c["max_cross_track_m"] = excursion(runs.max_m);
     if (o.scenario.change_at_episode) {
       json readapt = distribution(distribution_of(runs.readapt_episodes, runs.readapt_by_seed));
       readapt["fraction"] = fraction(runs.readapt_episodes.size(), runs.seeds());
@@ -224,6 +245,9 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
         {"seeds", r.pi->final_rms_m.size()},
         {"final_rms_cross_track_m", distribution(distribution_of(r.pi->final_rms_m))},
         {"pass_fraction", fraction(r.pi->final_passed, r.pi->final_rms_m.size())},
+        // A PI does not learn: its one run is its first, and all its training.
+        {"first_training_max_cross_track_m", excursion(r.pi->max_m)},
+        {"training_max_cross_track_m", excursion(r.pi->max_m)},
         {"steps", r.pi->steps}};
   } else {
     j["pi_baseline"] = nullptr;
@@ -253,9 +277,10 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
                                sc.bias_after_deg_s, sc.motor_ratio_after, *sc.change_at_episode)
                  : std::string(),
              o.seeds, o.max_episodes, sc.unit(), o.eval_every);
-  fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}{}\n", "config", "seeds",
-             "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90", "median", "forgot",
-             "RMS mm", sc.change_at_episode ? "  readapt median  detect steps" : "");
+  fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13}{}\n", "config",
+             "seeds", "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90", "median",
+             "forgot", "RMS mm", "1st-run mm", "training mm",
+             sc.change_at_episode ? "  readapt median  detect steps" : "");
   const auto num = [](double v, int digits) {
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
   };
@@ -263,24 +288,28 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
     const Distribution e = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
     const std::string mean_ci =
         fmt::format("{} [{}, {}]", num(e.mean, 2), num(e.ci95.lo, 2), num(e.ci95.hi, 2));
-    fmt::print(out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8}{}\n",
+    fmt::print(out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8} {:>13} {:>13}{}\n",
                runs.config.name, runs.seeds(), 100.0 * fraction(e.n, runs.seeds()), mean_ci,
                num(e.p90, 1), num(e.median, 1), e.n == 0 ? 0.0 : 100.0 * fraction(runs.forgot, e.n),
                num(1000.0 * stats::median(runs.final_rms_m), 2),
+               excursion_mm(runs.first_training_max_m), excursion_mm(runs.training_max_m),
                sc.change_at_episode
                    ? fmt::format("  {:>14} {:>13}", num(runs.readapt_episodes.median(), 1),
                                  num(stats::median(reached(runs.detect_steps_by_seed)), 0))
                    : std::string());
   }
   if (r.pi) {
-    fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8}\n", "PI baseline",
-               r.pi->final_rms_m.size(), "-", "-", "-", "-", "-",
-               num(1000.0 * stats::median(r.pi->final_rms_m), 2));
+    fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13}\n",
+               "PI baseline", r.pi->final_rms_m.size(), "-", "-", "-", "-", "-",
+               num(1000.0 * stats::median(r.pi->final_rms_m), 2), excursion_mm(r.pi->max_m),
+               excursion_mm(r.pi->max_m));
   }
   fmt::print(out,
              "{0}: training {0} to the first passing evaluation, over the seeds that "
-             "learned; RMS: median final greedy RMS cross-track over the last {1} m\n",
-             sc.unit(), sc.pass_window_m);
+             "learned; RMS: median final greedy RMS cross-track over the last {1} m;\n"
+             "1st-run, training: the largest |cross-track| in the first training {2} and in "
+             "all training, median/p90/max over the seeds (the PI: its one run)\n",
+             sc.unit(), sc.pass_window_m, sc.shuttle ? "leg" : "episode");
   fmt::print(out,
              "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s ({:.2f} million per "
              "CPU-second)\n",

@@ -298,6 +298,13 @@ void for_each_learner_field(Visit&& visit) {
       "Recovery guard: steer back after this many consecutive steps in an extreme bin",
       closed(0, 1000000), W::recovery, [](auto& c) -> auto& { return c.guard.max_extreme_steps; },
       /*off_when_inactive=*/true));
+  // The lane (robot/lane_shield.hpp): where the robot may be while the learner drives.
+  visit(number(
+      {"lane.half_width_m", "--lane-half-width-m", "lane_half_width_m", "lane_half_width_m",
+       "lane_half_width_m"},
+      "While the learner drives, |cross-track| stays within this: a command the recovery could "
+      "not bring back inside is replaced (0: no lane)",
+      "m", closed(0, 100), W::always, [](auto& c) -> auto& { return c.lane.half_width_m; }));
   visit(kind<StateKind>(
       {"state", "--state", "state", "state", "state"},
       "angle: the combined-angle bin (the seed's); angle-previous-action: the "

@@ -118,24 +118,37 @@ public:
   /// At rest, as an episode starts.
   void reset() noexcept { velocity_ = stop_command; }
 
+  /// What the commands that acted in a period moved the robot, nominally.
+  struct PeriodMotion {
+    double distance_m = 0.0;
+    double turn_rad = 0.0;
+  };
+
   /// One control period has passed since the last call: the velocity the base reached under the
-  /// commands that acted in it. `sent` must hold at least latency periods + 2 commands.
+  /// commands that acted in it, and how far they moved it. `sent` must hold at least latency
+  /// periods + 2 commands.
   template <std::size_t Capacity>
-  void advance(const CommandHistory<Capacity>& sent) noexcept {
+  PeriodMotion advance(const CommandHistory<Capacity>& sent) noexcept {
     static_assert(Capacity >= 2, "the period just ended needs two commands");
-    if (limits_.none()) {
-      return;
-    }
     // Over the period just ended the command sent k + 1 periods before its start acted for its
     // last f seconds, then the one sent k periods before for the rest.
     const std::size_t k = latency_.periods;
     const double f = latency_.fraction_s;
-    const auto ignore = [](double, double, double) noexcept {};
-    if (f > 0.0) {
-      velocity_ = drive_ramped(velocity_, sent.ago(k + 1), limits_, f, ramp_substep_s, ignore);
+    PeriodMotion motion;
+    const auto add = [&motion](double v, double w, double h) noexcept {
+      motion.distance_m += v * h;
+      motion.turn_rad += w * h;
+    };
+    if (limits_.none()) {
+      add(sent.ago(k + 1).linear, sent.ago(k + 1).angular, f);
+      add(sent.ago(k).linear, sent.ago(k).angular, period_s_ - f);
+      return motion;
     }
-    velocity_ =
-        drive_ramped(velocity_, sent.ago(k), limits_, period_s_ - f, ramp_substep_s, ignore);
+    if (f > 0.0) {
+      velocity_ = drive_ramped(velocity_, sent.ago(k + 1), limits_, f, ramp_substep_s, add);
+    }
+    velocity_ = drive_ramped(velocity_, sent.ago(k), limits_, period_s_ - f, ramp_substep_s, add);
+    return motion;
   }
 
   /// Where the commands in flight take `pose` (the pose at which the next command starts to act).
@@ -160,6 +173,9 @@ public:
 
   /// The velocity the model says the base moves at now.
   const VelocityCommand& velocity() const noexcept { return velocity_; }
+  const LatencySplit& latency() const noexcept { return latency_; }
+  double period_s() const noexcept { return period_s_; }
+  const AccelerationLimits& limits() const noexcept { return limits_; }
 
 private:
   LatencySplit latency_{};

@@ -47,7 +47,8 @@ inline const char* to_string(AbortReason reason) noexcept { return kind_name(rea
 struct EpisodeSummary;
 
 /// When an evaluation counts as having driven the path: it reached the end, and over the last
-/// `window_m` metres the cross-track error stayed below `tolerance_m`.
+/// `window_m` metres the cross-track error stayed below `tolerance_m` with no help from the lane
+/// (the learned policy drove, not the shield).
 struct PassCriterion {
   double window_m = 3.0;
   double tolerance_m = 0.05;
@@ -74,6 +75,7 @@ struct StepRecord {
   double combined_angle = 0.0;  ///< rad, after the step
   double progress = 0.0;        ///< m, after the step
   bool guarded = false;         ///< forced by the recovery guard
+  bool shielded = false;        ///< the lane replaced the chosen action (LaneShield)
   bool learned = false;         ///< the table was updated at this step (see StepEvent::reward)
 };
 
@@ -93,6 +95,7 @@ struct StepEvent {
   double reward = 0.0;
   double td_error = 0.0;  ///< of the update made at this step; 0 when nothing was learnt
   bool guarded = false;   ///< forced by the recovery guard
+  bool shielded = false;  ///< the lane replaced the chosen action (LaneShield)
   bool learned = false;   ///< the table was updated at this step
   bool terminated = false;
 };
@@ -111,15 +114,18 @@ struct EpisodeSummary {
   Pose2D start_pose;
   std::size_t steps = 0;
   std::size_t guarded_steps = 0;
+  std::size_t shielded_steps = 0;  ///< the lane replaced the chosen action
   std::size_t learned_steps = 0;
   std::size_t stale_ticks = 0;  ///< ticks without a usable pose (robot stopped)
   double progress_m = 0.0;
   double total_reward = 0.0;
   double rms_cross_track_m = 0.0;         ///< over all steps
+  double max_abs_cross_track_m = 0.0;     ///< over all steps: how far the robot left the path
   double window_rms_cross_track_m = 0.0;  ///< over the pass window
   double window_max_abs_cross_track_m = 0.0;
   std::size_t window_steps = 0;
-  bool passed = false;  ///< see PassCriterion
+  std::size_t window_shielded_steps = 0;  ///< the lane's replacements in the pass window
+  bool passed = false;                    ///< see PassCriterion
 };
 
 /// The RMS cross-track an evaluation is judged by (docs/metrics.md): over the pass window, or
@@ -130,7 +136,7 @@ inline double evaluation_rms_m(const EpisodeSummary& s) noexcept {
 
 inline bool PassCriterion::met_by(const EpisodeSummary& s) const noexcept {
   return s.end == EpisodeEnd::terminated && s.window_steps > 0 &&
-         s.window_max_abs_cross_track_m < tolerance_m;
+         s.window_max_abs_cross_track_m < tolerance_m && s.window_shielded_steps == 0;
 }
 
 struct EpisodeRecord {
@@ -149,15 +155,18 @@ public:
     pass_ = pass;
     window_start_ = goal_m - pass.window_m;
   }
-  void add(double cross_track, double progress) noexcept {
+  /// A step ended `cross_track` off the path at `progress`; `shielded`: the lane chose its action.
+  void add(double cross_track, double progress, bool shielded = false) noexcept {
     const double sq = cross_track * cross_track;
+    const double a = std::fabs(cross_track);
     sum_sq_ += sq;
     ++count_;
+    max_ = a > max_ ? a : max_;
     if (progress >= window_start_) {
       window_sum_sq_ += sq;
       ++window_count_;
-      const double a = std::fabs(cross_track);
       window_max_ = a > window_max_ ? a : window_max_;
+      window_shielded_ += shielded ? 1U : 0U;
     }
   }
   /// Once `s.end` is set: the statistics, and whether the episode passed.
@@ -165,8 +174,10 @@ public:
     s.rms_cross_track_m = count_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0;
     s.window_rms_cross_track_m =
         window_count_ > 0 ? std::sqrt(window_sum_sq_ / static_cast<double>(window_count_)) : 0.0;
+    s.max_abs_cross_track_m = max_;
     s.window_max_abs_cross_track_m = window_max_;
     s.window_steps = window_count_;
+    s.window_shielded_steps = window_shielded_;
     s.passed = pass_.met_by(s);
   }
 
@@ -175,9 +186,11 @@ private:
   double window_start_ = 0.0;
   double sum_sq_ = 0.0;
   double window_sum_sq_ = 0.0;
+  double max_ = 0.0;
   double window_max_ = 0.0;
   std::size_t count_ = 0;
   std::size_t window_count_ = 0;
+  std::size_t window_shielded_ = 0;
 };
 
 }  // namespace qrecover

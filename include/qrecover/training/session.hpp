@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -96,6 +97,11 @@ struct SessionResult {
   std::size_t episode_detections = 0;
   std::optional<ChangeDetection> episode_detection;
   std::optional<EpisodeSummary> last_evaluation;
+  /// How far the robot left the path (the largest |cross-track|, m): in the session's first
+  /// training episode, in all its training episodes, and in all its episodes, evaluations too.
+  std::optional<double> first_training_max_cross_track_m;
+  double training_max_cross_track_m = 0.0;
+  double max_cross_track_m = 0.0;
   SessionEnd end = SessionEnd::budget;
 
   bool learned() const noexcept { return episodes_to_learn.has_value(); }
@@ -164,6 +170,21 @@ inline void count_evaluation(SessionResult& r, const EpisodeSummary& s,
     }
   } else if (r.episodes_to_learn && !after_change) {
     ++r.failed_after_learning;
+  }
+}
+
+/// How far the episode just run left the path, into the session's excursion metrics.
+inline void count_excursion(SessionResult& r, const EpisodeSummary& s) noexcept {
+  if (s.steps == 0) {
+    return;  // refused, or no pose ever came: the robot did not drive
+  }
+  const double reach = s.max_abs_cross_track_m;
+  r.max_cross_track_m = std::max(r.max_cross_track_m, reach);
+  if (s.mode == EpisodeMode::train) {
+    r.training_max_cross_track_m = std::max(r.training_max_cross_track_m, reach);
+    if (!r.first_training_max_cross_track_m) {
+      r.first_training_max_cross_track_m = reach;
+    }
   }
 }
 
@@ -253,6 +274,7 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
         continue;
       }
       refusals = 0;
+      detail::count_excursion(result, s);
       if (detail::ends_session(s)) {
         result.end = SessionEnd::robot_gone;
         detail::call_on_episode(on_episode, SessionEvent{record, role, result});

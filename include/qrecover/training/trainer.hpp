@@ -16,6 +16,7 @@
 #include "qrecover/learning/reward.hpp"
 #include "qrecover/random.hpp"
 #include "qrecover/robot/command_latency.hpp"
+#include "qrecover/robot/lane_shield.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/state/state_encoder.hpp"
@@ -72,7 +73,8 @@ public:
         reward_delay_(params_.delay_reward ? latency_.periods_to_act() : 0),
         // Only the prediction reads the base's model: without it, nothing to follow.
         base_(latency_, params_.control_period_s,
-              params_.predict_state ? params_.acceleration : AccelerationLimits{}) {
+              params_.predict_state ? params_.acceleration : AccelerationLimits{}),
+        shield_(params_.lane, params_.angle) {
     explorer_.validate();
     if constexpr (detail::has_reserve_v<Explorer>) {
       explorer_.reserve(table_.states(), table_.actions());
@@ -87,7 +89,7 @@ public:
     if constexpr (detail::has_validate_v<Reward>) {
       reward_.validate();
     }
-    require_reachable_goal();
+    require_reachable_goal(params_, actions_);
   }
 
   /// Runs one episode into `out` (its step buffer is reused: no allocation after the first).
@@ -98,7 +100,7 @@ public:
   const EpisodeSummary& run_episode(Robot& robot, const PathT& path, EpisodeMode mode,
                                     EpisodeRecord& out, OnStep&& on_step = {}) {
     static_assert(check_robot_io<Robot>());
-    require_path_fits(path);
+    require_path_fits(params_, static_cast<double>(path.length()));
     out.steps.clear();
     if (params_.record_steps) {
       out.steps.reserve(params_.max_steps);
@@ -155,14 +157,17 @@ public:
   }
 
   /// The learned policy for one's own control loop: the greedy command for `pose` on `path`,
-  /// with the recovery guard as in an evaluation. Call begin_acting() before each run.
+  /// with the recovery guard and the lane as in an evaluation. Call begin_acting() before each run.
   template <class PathT>
   VelocityCommand act(const Pose2D& pose, const PathT& path) {
     if (!is_finite(pose)) {
       throw_invalid_input("Trainer::act pose",
                           fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
-    base_.advance(sent_);  // a control period since the last call
+    motion_ = base_.advance(sent_);  // a control period since the last call
+    if (shield_.enabled()) {
+      shield_.observe(pose, motion_, params_.control_period_s);
+    }
     const Observation observation = observation_of(pose, path, acting_previous_);
     const EncodedState encoded = encoder_.encode(observation);
     const std::optional<std::size_t> forced =
@@ -172,6 +177,7 @@ public:
                   params_.control_period_s);
     }
     acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
+    keep_in_lane(pose, path, acting_previous_);
     const VelocityCommand command = trim_.apply(actions_[acting_previous_]);
     sent_.push(command);
     return command;
@@ -183,6 +189,7 @@ public:
     acting_previous_ = actions_.neutral();
     sent_.clear();
     base_.reset();
+    shield_.break_series();
   }
 
   const Table& table() const noexcept { return table_; }
@@ -239,35 +246,6 @@ private:
     return p;
   }
 
-  /// Refuses a path along which an evaluation could pass without driving the pass window.
-  template <class PathT>
-  void require_path_fits(const PathT& path) const {
-    const double length = static_cast<double>(path.length());
-    if (!(length >= params_.pass.window_m)) {
-      throw_invalid_parameter(
-          "path length", length,
-          fmt::format("must be at least the pass window PassCriterion.window_m = {} m",
-                      params_.pass.window_m));
-    }
-  }
-
-  /// Refuses a step cap that cannot reach the goal even driving straight at full speed.
-  void require_reachable_goal() const {
-    double fastest = 0.0;
-    for (std::size_t a = 0; a < actions_.size(); ++a) {
-      fastest = std::max(fastest, actions_[a].linear);
-    }
-    const double reach =
-        static_cast<double>(params_.max_steps) * params_.control_period_s * fastest;
-    if (!(reach >= params_.episode_length_m)) {
-      throw_invalid_parameter(
-          "TrainerParams.max_steps", params_.max_steps,
-          fmt::format("cannot reach episode_length_m = {} m: {} steps of {} s at {} m/s cover {} m",
-                      params_.episode_length_m, params_.max_steps, params_.control_period_s,
-                      fastest, reach));
-    }
-  }
-
   template <class Robot, class PathT, class OnStep>
   EpisodeEnd run_steps(Robot& robot, const PathT& path, double goal, EpisodeRecord& out,
                        CrossTrackStats& stats, OnStep& on_step) {
@@ -290,6 +268,7 @@ private:
       return EpisodeEnd::aborted;
     }
     summary.start_pose = current->pose;
+    shield_.start(current->pose);
     bool needs_binning = true;
     EncodedState encoded{};
 
@@ -308,6 +287,7 @@ private:
       } else {
         action = greedy_.choose(table_, encoded.state, rng_);
       }
+      const bool shielded = keep_in_lane(current->pose, path, action);
 
       const VelocityCommand command = trim_.apply(actions_[action]);
       send(robot, command);
@@ -316,6 +296,9 @@ private:
         return EpisodeEnd::aborted;
       }
       const std::optional<Observation> next = observe(robot, path, action);
+      if (shield_.enabled() && next) {
+        shield_.observe(next->pose, motion_, params_.control_period_s);
+      }
       if (!next) {
         // No trustworthy pose: stop, learn nothing from this step, resume from the next pose.
         current = wait_for_observation(robot, path, summary);
@@ -370,17 +353,18 @@ private:
       }
       ++summary.steps;
       summary.guarded_steps += forced ? 1U : 0U;
+      summary.shielded_steps += shielded ? 1U : 0U;
       summary.learned_steps += updated ? 1U : 0U;
       summary.total_reward += reward;
       summary.progress_m = next->error.progress;
-      stats.add(next->error.cross_track, next->error.progress);
+      stats.add(next->error.cross_track, next->error.progress, shielded);
       if (params_.record_steps) {
-        out.steps.push_back(StepRecord{step, next->pose, encoded.state, action, reward,
-                                       next->error.cross_track, next->combined_angle,
-                                       next->error.progress, forced.has_value(), updated});
+        out.steps.push_back(StepRecord{
+            step, next->pose, encoded.state, action, reward, next->error.cross_track,
+            next->combined_angle, next->error.progress, forced.has_value(), shielded, updated});
       }
       on_step(StepEvent{step, summary.mode, *current, encoded, action, command, *next, next_encoded,
-                        reward, td_error, forced.has_value(), updated, terminated});
+                        reward, td_error, forced.has_value(), shielded, updated, terminated});
       if (terminated) {
         return EpisodeEnd::terminated;
       }
@@ -388,6 +372,18 @@ private:
       encoded = next_encoded;
     }
     return EpisodeEnd::truncated;
+  }
+
+  /// The lane's say on the action about to be sent from `pose` (LaneShield); true when it
+  /// replaced it.
+  template <class PathT>
+  bool keep_in_lane(const Pose2D& pose, const PathT& path, std::size_t& action) const {
+    if (!shield_.enabled()) {
+      return false;
+    }
+    const ShieldDecision d = shield_.check(pose, path, base_, sent_, actions_, trim_, action);
+    action = d.action;
+    return d.overridden;
   }
 
   /// The one place the table learns: the update, and the transition for an explorer that counts.
@@ -418,7 +414,7 @@ private:
     if (!robot.wait_for_tick()) {
       return false;
     }
-    base_.advance(sent_);
+    motion_ = base_.advance(sent_);
     return true;
   }
 
@@ -457,6 +453,7 @@ private:
         return obs;
       }
       send(robot, stop_command);
+      shield_.break_series();
       ++summary.stale_ticks;
       if (++stale > params_.max_stale_ticks) {
         summary.abort_reason = AbortReason::stale_pose;
@@ -488,6 +485,8 @@ private:
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
   NominalBase base_;              ///< what the prediction knows of the robot
+  NominalBase::PeriodMotion motion_{};  ///< of the period that ended at the last tick
+  LaneShield shield_;
   /// The commands in flight and the one before them (NominalBase::advance).
   CommandHistory<TrainerParams::max_predicted_periods + 2> sent_;
   /// Decisions waiting for their reward (delay_reward), newest first.

@@ -7,6 +7,7 @@
 #include "qrecover/geometry/combined_angle.hpp"
 #include "qrecover/learning/q_learner.hpp"
 #include "qrecover/robot/command_latency.hpp"
+#include "qrecover/robot/lane_shield.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/velocity_ramp.hpp"
 #include "qrecover/training/adaptation.hpp"
@@ -14,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -52,6 +54,8 @@ struct LearnerSettings {
   RecoveryGuardParams guard{};
   ConvergenceParams convergence{};
   AdaptationParams adaptation{};  ///< detect a damage change and re-open learning
+  /// The lane the robot keeps while the trainer drives (LaneShield); default: none.
+  LaneParams lane{};
   /// Greedy choices (evaluation, act(), converged training) pick among the actions already
   /// tried in the state: an initial value is not knowledge (GreedyExplorer::tried_only).
   bool exploit_tried_only = false;
@@ -110,7 +114,35 @@ struct TrainerParams : EpisodeSettings, LearnerSettings {
     guard.validate();
     pass.validate();
     adaptation.validate();
+    lane.validate();
   }
 };
+
+/// Refuses a path along which an evaluation could pass without driving the pass window.
+inline void require_path_fits(const TrainerParams& params, double path_length_m) {
+  if (!(path_length_m >= params.pass.window_m)) {
+    throw_invalid_parameter("path length", path_length_m,
+                            fmt::format("must be at least the pass window PassCriterion.window_m "
+                                        "= {} m",
+                                        params.pass.window_m));
+  }
+}
+
+/// Refuses a step cap that cannot reach the goal even driving straight at full speed.
+template <class Actions>
+void require_reachable_goal(const TrainerParams& params, const Actions& actions) {
+  double fastest = 0.0;
+  for (std::size_t a = 0; a < actions.size(); ++a) {
+    fastest = std::max(fastest, actions[a].linear);
+  }
+  const double reach = static_cast<double>(params.max_steps) * params.control_period_s * fastest;
+  if (!(reach >= params.episode_length_m)) {
+    throw_invalid_parameter(
+        "TrainerParams.max_steps", params.max_steps,
+        fmt::format("cannot reach episode_length_m = {} m: {} steps of {} s at {} m/s cover {} m",
+                    params.episode_length_m, params.max_steps, params.control_period_s, fastest,
+                    reach));
+  }
+}
 
 }  // namespace qrecover

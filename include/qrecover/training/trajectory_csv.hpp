@@ -13,16 +13,16 @@
 namespace qrecover {
 
 inline constexpr std::string_view trajectory_csv_header =
-    "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track\n";
+    "episode,mode,step,t,x,y,yaw,state,action,reward,cross_track,guarded,shielded\n";
 
 /// Appends the rows of `record`'s steps (t: seconds since the episode began, at `period_s`).
 inline void append_trajectory_csv(std::string& csv, const EpisodeRecord& record, double period_s) {
   const EpisodeSummary& s = record.summary;
   for (const StepRecord& r : record.steps) {
-    fmt::format_to(std::back_inserter(csv),
-                   "{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{},{},{},{:.9g}\n", s.index,
-                   to_string(s.mode), r.step, static_cast<double>(r.step + 1) * period_s, r.pose.x,
-                   r.pose.y, r.pose.yaw, r.state, r.action, r.reward, r.cross_track);
+    fmt::format_to(
+        std::back_inserter(csv), "{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{},{},{},{:.9g},{:d},{:d}\n",
+        s.index, to_string(s.mode), r.step, static_cast<double>(r.step + 1) * period_s, r.pose.x,
+        r.pose.y, r.pose.yaw, r.state, r.action, r.reward, r.cross_track, r.guarded, r.shielded);
   }
 }
 

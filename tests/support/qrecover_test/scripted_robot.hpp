@@ -1,6 +1,7 @@
 // ScriptedRobot: a RobotIO double whose motion ignores the commands. It drives along +x at a
 // fixed step per tick; each evaluation episode follows the next entry of a pass/fail script
-// (fail: it runs 10 cm beside the line, so it can never pass a 5 cm criterion).
+// (fail: it runs 10 cm beside the line, so it can never pass a 5 cm criterion); training episodes
+// run on the line, or beside it as `training_offsets_m` says.
 #pragma once
 
 #include <qrecover/action/action_set.hpp>
@@ -38,6 +39,9 @@ public:
       const bool passes = evaluations_ < script_.size() ? script_[evaluations_] : true;
       pose_.y = passes ? 0.0 : 0.10;
       ++evaluations_;
+    } else {
+      pose_.y = trainings_ < training_offsets_m.size() ? training_offsets_m[trainings_] : 0.0;
+      ++trainings_;
     }
     return true;
   }
@@ -48,11 +52,14 @@ public:
   std::optional<std::size_t> shutdown_in_episode;
   std::size_t shutdown_at_tick = 0;
   qrecover::VelocityCommand last_command{};
+  /// How far beside the line (m) each training episode runs, in order; on it past the last.
+  std::vector<double> training_offsets_m;
 
 private:
   std::vector<bool> script_;
   double step_m_;
   std::size_t evaluations_ = 0;
+  std::size_t trainings_ = 0;
   std::size_t ticks_in_episode_ = 0;
   qrecover::Pose2D pose_{};
 };

@@ -65,11 +65,13 @@ TEST_CASE("cross-track statistics over all steps and over the window") {
   CHECK(s.rms_cross_track_m == Approx(std::sqrt((0.09 + 0.0016 + 0.0009) / 3.0)));
   CHECK(s.window_rms_cross_track_m == Approx(std::sqrt((0.0016 + 0.0009) / 2.0)));
   CHECK(s.window_max_abs_cross_track_m == Approx(0.04));
+  CHECK(s.max_abs_cross_track_m == Approx(0.3));  // before the window too
   CHECK(s.window_steps == 2);
 
   stats.reset(window_from_1m, 4.0);  // forgets everything
   stats.write(s);
   CHECK(s.rms_cross_track_m == 0.0);
+  CHECK(s.max_abs_cross_track_m == 0.0);
   CHECK(s.window_steps == 0);
 }
 

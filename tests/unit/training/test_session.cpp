@@ -96,6 +96,22 @@ TEST_CASE("an evaluation every 2 training episodes; first pass and later failure
   CHECK(robot.last_command == qrecover::stop_command);
 }
 
+TEST_CASE("how far the robot left the path: the first training episode, all training, all") {
+  ScriptedRobot robot({false, true});  // the failing evaluation runs 10 cm beside the line
+  robot.training_offsets_m = {0.03, -0.08, 0.02, 0.01};
+  const Run r = run(robot, session(4, 2));
+  REQUIRE(r.result.first_training_max_cross_track_m.has_value());
+  CHECK(*r.result.first_training_max_cross_track_m == Approx(0.03));
+  CHECK(r.result.training_max_cross_track_m == Approx(0.08));
+  CHECK(r.result.max_cross_track_m == Approx(0.10));
+
+  ScriptedRobot never_trained({true});
+  SessionParams evaluate_only = session(1, 1);
+  evaluate_only.evaluate_only = true;
+  const Run only_evaluated = run(never_trained, evaluate_only);
+  CHECK_FALSE(only_evaluated.result.first_training_max_cross_track_m.has_value());
+}
+
 TEST_CASE("an evaluation every 3 training episodes") {
   ScriptedRobot robot({true, false, false});
   const Run r = run(robot, session(10, 3));
@@ -328,7 +344,8 @@ TEST_CASE("the step observer sees every step with what the trainer computed") {
     learned_steps += e.learned ? 1U : 0U;
     seen.push_back(qrecover::StepRecord{e.step, e.next.pose, e.state.state, e.action, e.reward,
                                         e.next.error.cross_track, e.next.combined_angle,
-                                        e.next.error.progress, e.guarded, e.learned});
+                                        e.next.error.progress, e.guarded, e.shielded,
+                                        e.learned});
   };
   qrecover::run_session(trainer, robot, line, session(1, 0), record, qrecover::IgnoreEpisodes{},
                         on_step);
