@@ -24,6 +24,10 @@ function(qrecover_ros_test exe)
   set_target_properties(${exe} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
                                           CXX_EXTENSIONS OFF)
   qrecover_set_warnings(${exe})
+  # For the cases that run a launch file (nodes_world.hpp's roslaunch).
+  target_compile_definitions(${exe} PRIVATE
+    QRECOVER_MAGNI_PACKAGE_DIR="${PROJECT_SOURCE_DIR}/examples/magni_ros"
+    QRECOVER_MAGNI_BIN_DIR="$<TARGET_FILE_DIR:qrecover_magni_node>")
   foreach(case IN LISTS ARG_CASES)
     string(REGEX REPLACE "^[^:]*: " "" short "${case}")
     string(REGEX REPLACE "[^A-Za-z0-9]+" "_" short "${short}")
@@ -60,6 +64,7 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: a trajectory_csv that is a device or a FIFO is refused and stays one"
   "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
   "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
+  "nodes: magni_learn.launch twice leaves the base a zero (the first replaced and the second refused by its table)"
   "nodes: a pose that jumps mid-episode is warned"
   "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms and its angular acceleration within 20 %"
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"

@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <qrecover/geometry/angles.hpp>
+#include <qrecover/io/table_lock.hpp>
 
 #include <std_srvs/Trigger.h>
 
@@ -234,6 +235,38 @@ TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same na
   CHECK(*first != 0);
   CHECK(has(w.learner.log_text(), "shut this node down from outside"));
   second.stop();
+}
+
+TEST_CASE(
+    "nodes: magni_learn.launch twice leaves the base a zero (the first replaced and the "
+    "second refused by its table)",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+  const std::vector<std::string> args = {"episode_reset:=service", "episodes:=100",
+                                         "eval_every:=0"};
+  const auto with_table = [&](const std::string& name) {
+    std::vector<std::string> a = args;
+    a.push_back("qtable_path:=" + (w.dir.path() / name).string());
+    return a;
+  };
+  Process first = roslaunch(w, "magni_learn.launch", with_table("first.qtable"), "launch1.log");
+  REQUIRE(moving_for(*w.probe, 1.0));
+  // The second launch's table is in use (held here, as the first learner's own would be while
+  // it stops): refused, after its start has shut the first one down.
+  const qrecover::io::TableLock held =
+      qrecover::io::TableLock::acquire(w.dir.path() / "second.qtable");
+  Process second = roslaunch(w, "magni_learn.launch", with_table("second.qtable"), "launch2.log");
+  REQUIRE(first.wait_exit(60.0));
+  REQUIRE(second.wait_exit(60.0));
+  CHECK(has(first.log_text(), "the master shut this node down from outside"));
+  CHECK(has(second.log_text(), "in use by another process"));
+
+  // Measured at the base: the last command it received.
+  REQUIRE(w.fake.running());
+  w.fake.signal(SIGINT);
+  REQUIRE(w.fake.wait_exit(10.0));
+  CHECK(has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s"));
 }
 
 TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {

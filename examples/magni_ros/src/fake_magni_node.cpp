@@ -132,8 +132,11 @@ public:
     if (params_.sim_clock) {
       clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 20);
     }
-    cmd_sub_ =
-        nh.subscribe("cmd_vel", 10, &FakeMagni::on_cmd, this, ros::TransportHints().tcpNoDelay());
+    ros::SubscribeOptions cmd;
+    cmd.initByFullCallbackType<const ros::MessageEvent<geometry_msgs::Twist const>&>(
+        "cmd_vel", 10, boost::bind(&FakeMagni::on_cmd, this, boost::placeholders::_1));
+    cmd.transport_hints = ros::TransportHints().tcpNoDelay();
+    cmd_sub_ = nh.subscribe(cmd);
     reset_srv_ = pnh.advertiseService("reset", &FakeMagni::on_reset, this);
     if (params_.publish_tf) {
       tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -184,6 +187,16 @@ public:
       driven_m_ += std::fabs(robot_.true_velocity().linear) * dt;
       change_damage_when_due(sim_time(k + 1));
     }
+    // What the base was last told, as a real base would act on it without the timeout: a test
+    // of the learner's exit paths reads this line.
+    if (last_sender_.empty()) {
+      ROS_INFO("qrecover_fake_magni: no cmd_vel received");
+    } else {
+      ROS_INFO(
+          "qrecover_fake_magni: the last cmd_vel received: linear %g m/s, angular %g rad/s, "
+          "from %s",
+          last_received_.linear, last_received_.angular, last_sender_.c_str());
+    }
     return 0;
   }
 
@@ -207,8 +220,11 @@ private:
     return ros::Time(sim_start_ + static_cast<double>(k) * params_.sim.period_s);
   }
 
-  void on_cmd(const geometry_msgs::Twist::ConstPtr& msg) {
+  void on_cmd(const ros::MessageEvent<geometry_msgs::Twist const>& event) {
+    const geometry_msgs::Twist::ConstPtr msg = event.getMessage();
     const VelocityCommand c{msg->linear.x, msg->angular.z};
+    last_received_ = c;
+    last_sender_ = event.getPublisherName();
     if (!std::isfinite(c.linear) || !std::isfinite(c.angular)) {
       ROS_WARN_THROTTLE(1.0, "qrecover_fake_magni: non-finite cmd_vel ignored (stopping)");
       cmd_ = qrecover::stop_command;
@@ -279,6 +295,8 @@ private:
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   VelocityCommand cmd_ = qrecover::stop_command;
+  VelocityCommand last_received_ = qrecover::stop_command;
+  std::string last_sender_;  ///< of last_received_; empty until a command came
   bool have_cmd_ = false;
   std::uint64_t cmd_step_ = 0;
   std::uint64_t step_ = 0;

@@ -182,14 +182,16 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     ROS_ERROR("qrecover: %s; stopped after %s", fault->c_str(), episodes_run.c_str());
     return 3;
   }
-  if (!MagniRobotIO::stop_requested() && !ros::ok()) {
-    // Not asked by a signal: roscpp was told to shut down, most often by the master because
-    // another node registered under this name (roscpp's "Reason given" line above says).
-    // rosconsole is down with roscpp, hence stderr.
-    std::fprintf(stderr,
-                 "qrecover_magni_node: roscpp shut this node down from outside (another node "
-                 "started as %s?); stopped after %s\n",
-                 ros::this_node::getName().c_str(), episodes_run.c_str());
+  if (const std::optional<std::string> reason = magni::master_shutdown_reason()) {
+    // Most often another node registered under this name: not a normal end.
+    ROS_ERROR(
+        "qrecover: the master shut this node down from outside (%s: another node "
+        "started as %s?); zero velocity sent; stopped after %s",
+        reason->c_str(), ros::this_node::getName().c_str(), episodes_run.c_str());
+    return 4;
+  }
+  if (!ros::ok()) {
+    ROS_ERROR("qrecover: roscpp shut down; stopped after %s", episodes_run.c_str());
     return 4;
   }
   if (MagniRobotIO::stop_requested()) {
@@ -261,6 +263,10 @@ void end_parent_launch() {
 int main(int argc, char** argv) {
   magni::init_node(argc, argv, "qrecover_magni_node", on_signal);
   const int status = magni::run_reporting_errors("qrecover_magni_node", run_node);
+  if (status == 2) {  // refused or failed: whatever drove the base before this node, stop it
+    const ros::NodeHandle pnh("~");
+    magni::send_exit_zero(ros::NodeHandle(), pnh.param<std::string>("cmd_vel_topic", "cmd_vel"));
+  }
   if (status == 0) {
     end_parent_launch();
   }

@@ -1,10 +1,12 @@
 // MagniRobotIO between episodes: the resets (shuttle, service, operator), the waits for a fresh
-// pose that hold the robot still, and the final stop.
+// pose that hold the robot still, and the final stop (also of a node that has no MagniRobotIO).
 #include "qrecover_magni/magni_robot_io.hpp"
 
+#include <ros/master.h>
 #include <std_srvs/Empty.h>
 
 #include <algorithm>
+#include <cstddef>
 
 namespace qrecover::magni {
 
@@ -165,6 +167,57 @@ void MagniRobotIO::stop_and_flush() {
     publish(stop_command);
     ros::WallDuration(0.05).sleep();
   }
+}
+
+namespace {
+
+/// The nodes the master lists as publishers (`side` 0) or subscribers (1) of `topic`.
+std::vector<std::string> nodes_on(const std::string& topic, int side) {
+  XmlRpc::XmlRpcValue args;
+  XmlRpc::XmlRpcValue result;
+  XmlRpc::XmlRpcValue payload;
+  args[0] = ros::this_node::getName();
+  std::vector<std::string> nodes;
+  if (!ros::master::execute("getSystemState", args, result, payload, false) ||
+      payload.getType() != XmlRpc::XmlRpcValue::TypeArray || payload.size() < 2) {
+    return nodes;
+  }
+  XmlRpc::XmlRpcValue& entries = payload[side];
+  for (int i = 0; i < entries.size(); ++i) {
+    if (static_cast<std::string>(entries[i][0]) != topic) {
+      continue;
+    }
+    for (int j = 0; j < entries[i][1].size(); ++j) {
+      nodes.push_back(static_cast<std::string>(entries[i][1][j]));
+    }
+  }
+  return nodes;
+}
+
+}  // namespace
+
+void send_exit_zero(const ros::NodeHandle& nh, const std::string& cmd_vel_topic) {
+  if (!ros::ok()) {
+    return;
+  }
+  const std::string topic = nh.resolveName(cmd_vel_topic);
+  const std::string self = ros::this_node::getName();
+  const std::vector<std::string> publishers = nodes_on(topic, 0);
+  if (std::any_of(publishers.begin(), publishers.end(),
+                  [&](const std::string& node) { return node != self; })) {
+    return;  // another node drives the robot: a zero from here would stop it
+  }
+  const std::size_t subscribers = nodes_on(topic, 1).size();
+  ros::NodeHandle handle(nh);
+  // Latched: a subscriber that connects late still gets the zero.
+  ros::Publisher pub = handle.advertise<geometry_msgs::Twist>(topic, 1, true);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(2.0);
+  while (pub.getNumSubscribers() < subscribers && ros::WallTime::now() < end) {
+    ros::WallDuration(0.01).sleep();
+  }
+  const geometry_msgs::Twist zero;
+  pub.publish(zero);
+  ros::WallDuration(0.3).sleep();  // the transport writes from roscpp's own thread
 }
 
 }  // namespace qrecover::magni

@@ -206,6 +206,12 @@ private:
   std::vector<double> tick_to_command_s_;
 };
 
+/// For a node that stops without a MagniRobotIO (refused before it drove, or failed): publishes
+/// zero velocity on `cmd_vel_topic` and gives every subscriber the master knows (the base) up to
+/// 2 s to receive it, unless another node publishes there (a learner that drives on). A learner
+/// replaced by one that is then refused would otherwise leave the base on its last command.
+void send_exit_zero(const ros::NodeHandle& nh, const std::string& cmd_vel_topic);
+
 static_assert(is_robot_io_v<MagniRobotIO>, "MagniRobotIO must satisfy qrecover's RobotIO");
 
 }  // namespace qrecover::magni

@@ -1,20 +1,65 @@
-// What every node's main() does around its work: roscpp without its SIGINT handler (the node
-// stops the robot itself on a signal), and an exception reported as exit status 2.
+// What every node's main() does around its work: roscpp without its SIGINT handler and without
+// its shutdown on the master's request (the node stops the robot itself, while roscpp can still
+// send the zero), and an exception reported as exit status 2.
 #pragma once
 
 #include <ros/ros.h>
+#include <ros/xmlrpc_manager.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <mutex>
+#include <optional>
+#include <string>
 
 namespace qrecover::magni {
 
-/// ros::init as `name`, with `on_signal` for SIGINT and SIGTERM.
+namespace detail {
+inline void (*g_stop_handler)(int) = nullptr;
+inline std::atomic<bool> g_master_shutdown{false};
+inline std::mutex g_master_reason_mutex;
+inline std::string g_master_reason;
+
+/// The master's "shutdown" call (another node took this name, or `rosnode kill`): a stop
+/// request like SIGTERM. roscpp's own handler would end roscpp at once, and the node's zero
+/// velocity with it: the base kept the last command.
+inline void on_master_shutdown(XmlRpc::XmlRpcValue& params, XmlRpc::XmlRpcValue& result) {
+  {
+    const std::lock_guard<std::mutex> lock(g_master_reason_mutex);
+    if (params.getType() == XmlRpc::XmlRpcValue::TypeArray && params.size() > 1 &&
+        params[1].getType() == XmlRpc::XmlRpcValue::TypeString) {
+      g_master_reason = static_cast<std::string>(params[1]);
+    }
+  }
+  g_master_shutdown = true;
+  if (g_stop_handler != nullptr) {
+    g_stop_handler(SIGTERM);
+  }
+  result = ros::xmlrpc::responseInt(1, "", 0);
+}
+}  // namespace detail
+
+/// ros::init as `name`, with `on_signal` for SIGINT, SIGTERM and the master's shutdown request.
 inline void init_node(int& argc, char** argv, const char* name, void (*on_signal)(int)) {
   ros::init(argc, argv, name, ros::init_options::NoSigintHandler);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  detail::g_stop_handler = on_signal;
+  ros::start();  // binds roscpp's "shutdown", replaced here
+  ros::XMLRPCManager::instance()->unbind("shutdown");
+  ros::XMLRPCManager::instance()->bind("shutdown", detail::on_master_shutdown);
+}
+
+/// Why the master asked this node to shut down, if it did ("new node registered with same
+/// name" when another node started under this name).
+inline std::optional<std::string> master_shutdown_reason() {
+  if (!detail::g_master_shutdown) {
+    return std::nullopt;
+  }
+  const std::lock_guard<std::mutex> lock(detail::g_master_reason_mutex);
+  return detail::g_master_reason;
 }
 
 /// Status of `body()`, or 2 when it throws: the error goes to rosconsole and to stderr (which

@@ -213,6 +213,29 @@ struct World {
   Process learner;
 };
 
+/// roslaunch of one of the package's launch files over the World's master, as an owner runs it:
+/// the package found through a minimal catkin prefix of this build's nodes (as launch_test.sh).
+inline Process roslaunch(World& w, const std::string& file, std::vector<std::string> args,
+                         const std::string& log) {
+  const std::filesystem::path package = QRECOVER_MAGNI_PACKAGE_DIR;
+  const std::filesystem::path prefix = w.dir.path() / "prefix";
+  const std::filesystem::path lib = prefix / "lib" / "qrecover_magni";
+  if (!std::filesystem::exists(lib)) {
+    std::filesystem::create_directories(lib);
+    std::ofstream(prefix / ".catkin").flush();
+    for (const char* node :
+         {"qrecover_magni_node", "qrecover_fake_magni", "qrecover_latency_probe"}) {
+      std::filesystem::create_symlink(std::filesystem::path(QRECOVER_MAGNI_BIN_DIR) / node,
+                                      lib / node);
+    }
+  }
+  ::setenv("ROS_PACKAGE_PATH", package.parent_path().c_str(), 1);
+  ::setenv("CMAKE_PREFIX_PATH", prefix.c_str(), 1);
+  ros::param::del("/qrecover_magni_node");
+  args.insert(args.begin(), {"roslaunch", "qrecover_magni", file});
+  return Process(std::move(args), w.dir.path() / log);
+}
+
 /// The training episodes before the first passing evaluation, if one passed.
 inline std::optional<std::size_t> learned_after(const std::vector<Episode>& episodes) {
   for (const Episode& e : episodes) {
