@@ -269,11 +269,52 @@ TEST_CASE(
   CHECK(has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s"));
 }
 
-TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {
+TEST_CASE("nodes: a pose that jumps mid-episode stops the learner naming the jump", "[ros]") {
   World w(/*sim_time=*/false);
   PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
   start_clocked_learner(w);  // a shuttle line, /odom only
   REQUIRE(moving_for(*w.probe, 0.5));
   source.set_odom({5.0, 2.0, 0.5});  // 4 m away at once: carried back, or the odometry restarted
-  CHECK(wait_until([&] { return has(w.learner.log_text(), "the pose jumped 4.00 m"); }, 5.0));
+  const std::optional<int> status = w.learner.wait_exit(20.0);
+  REQUIRE(status);
+  CHECK(*status == 3);
+  CHECK(has(w.learner.log_text(), "the pose jumped 4.00 m and 0 deg during an episode"));
+  CHECK(has(w.learner.log_text(), "start the node again"));
+  CHECK(last_command_zero(*w.probe));
+}
+
+TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the learner naming it",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  const std::vector<std::string> fake = {"_bias_deg_s:=-10", "_time_scale:=5"};
+  w.start_fake(fake);
+  w.start_learner(
+      {"_episode_reset:=shuttle", "_episodes:=4", "_eval_every:=0", "_episode_length_m:=1.5"});
+  // The turn has begun once a command turns on the spot after the first episode.
+  REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 60.0));
+  const Clock::time_point ended = Clock::now();
+  REQUIRE(wait_until(
+      [&] {
+        for (const Cmd& c : w.probe->cmds()) {
+          if (c.at > ended && c.linear == 0.0 && c.angular != 0.0) {
+            return true;
+          }
+        }
+        return false;
+      },
+      20.0));
+  // The base restarts: its odometry starts again at the origin, 1.5 m back along the line.
+  w.fake.signal(SIGKILL);
+  REQUIRE(w.fake.wait_exit(5.0));
+  w.start_fake(fake, "fake2.log");
+  const std::optional<int> status = w.learner.wait_exit(30.0);
+  REQUIRE(status);
+  CHECK(*status == 3);
+  const std::string log = w.learner.log_text();
+  CHECK(has(log, "during the shuttle's turn between episodes"));
+  CHECK(has(log, "the base restarted its odometry"));
+  CHECK(w.probe->episodes().size() == 1);  // no line driven in the new frame
+  w.fake.signal(SIGINT);
+  REQUIRE(w.fake.wait_exit(10.0));
+  CHECK(has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s"));
 }

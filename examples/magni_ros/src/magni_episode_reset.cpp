@@ -96,6 +96,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
   // Turn on the spot to face back along the line (the library's turn: it closes under a bias
   // and does not overshoot through the latency), then drive it the other way.
   driving_ = true;
+  phase_ = "during the shuttle's turn between episodes";
   shuttle_turn_.begin(heading_back(path_));
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
@@ -128,13 +129,16 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
 }
 
 bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
-  driving_ = false;    // between episodes anyone may move the robot (an operator's teleop)
-  last_pose_.reset();  // a reset moves the robot
+  driving_ = false;  // between episodes anyone may move the robot (an operator's teleop)
+  phase_ = "between episodes";
   publish(stop_command);
   if (!wait_for_fresh_pose()) {
     return false;
   }
   bool ready = false;
+  // A service reset moves the robot, and so may the operator placing it: the watch restarts
+  // from the episode's first pose. The shuttle's robot moves only under this node.
+  jump_watch_on_ = params_.reset == EpisodeReset::shuttle;
   switch (params_.reset) {
     case EpisodeReset::service:
       ready = reset_by_service();
@@ -152,8 +156,13 @@ bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
   }
   have_path_ = true;
   driving_ = true;
-  last_pose_.reset();
+  if (!jump_watch_on_) {
+    jump_watch_on_ = true;
+    watched_[0].reset();
+    watched_[1].reset();
+  }
   ++episodes_begun_;
+  phase_ = "during an episode";
   restart_schedule();
   last_tick_wall_ = ros::WallTime::now();
   return true;

@@ -10,10 +10,12 @@
 #include <geometry_msgs/Twist.h>
 #include <tf2/exceptions.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
 #include <limits>
+#include <utility>
 
 namespace qrecover::magni {
 
@@ -215,6 +217,7 @@ void MagniRobotIO::refresh_tf() {
   // A transform counts as new when its stamp changes; its age runs from when we first saw it.
   if (tf_.seen.isZero() || t.header.stamp != tf_.stamp) {
     tf_ = sample_of(t.transform.translation, t.transform.rotation, t.header.stamp);
+    tf_.from_tf = true;
   }
 }
 
@@ -249,7 +252,41 @@ std::optional<PoseSample> MagniRobotIO::latest(std::string* source) {
 
 std::optional<PoseSample> MagniRobotIO::freshest() {
   const std::optional<PoseSample> s = latest(nullptr);
-  return s && s->valid ? s : std::nullopt;
+  if (!s || !s->valid) {
+    return std::nullopt;
+  }
+  watch_for_jump(*s);
+  return fault_ ? std::nullopt : s;  // after a fault no pose is fit to drive on
+}
+
+void MagniRobotIO::watch_for_jump(const PoseSample& s) {
+  std::optional<PoseSample>& watched = watched_[s.from_tf ? 1 : 0];
+  if (watched && watched->seen == s.seen) {
+    return;  // the same sample
+  }
+  const std::optional<PoseSample> before = std::exchange(watched, s);
+  if (!before || !jump_watch_on_ || fault_) {
+    return;
+  }
+  // Time between the two poses by their stamps (a restarted base's may go back: no time), at
+  // most a stale pose's age: past it the node has already stopped the robot.
+  const double dt_s = std::clamp((s.stamp - before->stamp).toSec(), 0.0, params_.stale_timeout_s);
+  const double moved_m = std::hypot(s.pose.x - before->pose.x, s.pose.y - before->pose.y);
+  const double turned_rad = std::fabs(wrap_angle(s.pose.yaw - before->pose.yaw));
+  // Twice the limits, and a margin for odometry noise and quantisation.
+  if (moved_m <= 0.1 + 2.0 * params_.limits.max_linear_m_s * dt_s &&
+      turned_rad <= 0.25 + 2.0 * params_.limits.max_angular_rad_s * dt_s) {
+    return;
+  }
+  fault_ = fmt::format(
+      "the pose jumped {:.2f} m and {:.0f} deg {} ({:.3f} s apart, faster than the robot "
+      "drives): the base restarted its odometry, or the robot was moved by hand, and this "
+      "node's line is in the old frame. Place the robot where it may drive its line and start "
+      "the node again (the table is kept)",
+      moved_m, rad_to_deg(turned_rad), phase_, (s.stamp - before->stamp).toSec());
+  ROS_ERROR("qrecover: %s; stopping", fault_->c_str());
+  publish(stop_command);
+  request_stop();
 }
 
 std::string MagniRobotIO::why_no_pose() {
@@ -278,17 +315,6 @@ std::optional<Pose2D> MagniRobotIO::pose() {
     return std::nullopt;
   }
   used_pose_seen_ = s->seen;
-  // Faster than the robot can drive: moved by hand, or the odometry (the fake Magni) restarted.
-  const double max_step_m = 2.0 * params_.limits.max_linear_m_s * params_.control_period_s + 0.1;
-  const double step_m =
-      last_pose_ ? std::hypot(s->pose.x - last_pose_->x, s->pose.y - last_pose_->y) : 0.0;
-  if (step_m > max_step_m) {
-    ROS_WARN(
-        "qrecover: the pose jumped %.2f m between two ticks (robot moved or odometry "
-        "restarted): this episode's line no longer matches the robot",
-        step_m);
-  }
-  last_pose_ = s->pose;
   return s->pose;
 }
 

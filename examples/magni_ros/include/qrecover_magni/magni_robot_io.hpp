@@ -11,7 +11,9 @@
 // pose: pose() returns nullopt (the trainer then stops and learns nothing from the step) and
 // the node publishes zero velocity, even in the middle of a wait. A stop request (SIGINT,
 // SIGTERM, ros::shutdown) makes every wait return and publishes zero velocity. Another node
-// publishing on /cmd_vel while this one drives stops the robot and the node (fault()).
+// publishing on /cmd_vel while this one drives stops the robot and the node (fault()), and so
+// does a pose that jumps further than the robot can drive, at any time (a restarted odometry:
+// the line would be followed in a frame that moved), except across a reset that moves it.
 //
 // Include this only from C++17 translation units (Debian's message headers break C++20).
 #pragma once
@@ -94,6 +96,7 @@ struct PoseSample {
   ros::WallTime seen{};
   ros::Time stamp{};
   bool valid = false;  ///< finite and present
+  bool from_tf = false;
 };
 
 class MagniRobotIO {
@@ -145,8 +148,11 @@ private:
   void refresh_tf();
   /// The newest pose within stale_timeout_s (tf first), valid or not, and where it came from.
   std::optional<PoseSample> latest(std::string* source);
-  /// The same, when valid.
+  /// The same, when valid and not a jump (watch_for_jump).
   std::optional<PoseSample> freshest();
+  /// A fault when `s` lies further from the previous pose of its source than the robot can
+  /// drive in the time between them.
+  void watch_for_jump(const PoseSample& s);
 
   void publish(const VelocityCommand& cmd);
   /// Publishes zero while waiting `seconds` of wall time (or until a stop request).
@@ -197,8 +203,12 @@ private:
   ros::WallTime clock_moved_{};  ///< when ROS time last changed
   ros::WallTime clock_stopped_at_{};
   bool clock_stopped_ = false;
-  bool had_pose_ = false;            ///< at the last poll of a wait: warn once per loss
-  std::optional<Pose2D> last_pose_;  ///< the previous pose() of this episode: warn on a jump
+  bool had_pose_ = false;  ///< at the last poll of a wait: warn once per loss
+  /// The previous pose of each source (/odom, tf), for watch_for_jump.
+  std::optional<PoseSample> watched_[2];
+  /// Off while a reset may move the robot (a service reset, an operator placing it).
+  bool jump_watch_on_ = true;
+  const char* phase_ = "before the first episode";  ///< named by a jump's fault
   ros::WallTime used_pose_seen_{};
   bool fresh_pose_used_ = false;
   VelocityCommand last_sent_ = stop_command;
