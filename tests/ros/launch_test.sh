@@ -1,7 +1,9 @@
 #!/bin/sh
 # Runs sim_learn.launch with roslaunch (its own master on a free port) and checks that the
 # learner trains, evaluates and exits, taking the launch down with it. Run it inside
-# run_in_netns.sh. Usage: launch_test.sh <package dir> <dir of the two node executables>
+# run_in_netns.sh. Also: a failing launch shows in the learner's exit_status_file, and
+# latency_probe.launch ends quietly.
+# Usage: launch_test.sh <package dir> <dir of the node executables>
 set -eu
 pkg_dir=$(cd "$1" && pwd)
 bin_dir=$(cd "$2" && pwd)
@@ -11,7 +13,8 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 # A minimal catkin prefix, so that roslaunch finds the nodes of this (non-catkin) build.
 mkdir -p "$tmp/prefix/lib/qrecover_magni"
 touch "$tmp/prefix/.catkin"
-ln -s "$bin_dir/qrecover_magni_node" "$bin_dir/qrecover_fake_magni" "$tmp/prefix/lib/qrecover_magni/"
+ln -s "$bin_dir/qrecover_magni_node" "$bin_dir/qrecover_fake_magni" \
+  "$bin_dir/qrecover_latency_probe" "$tmp/prefix/lib/qrecover_magni/"
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_PACKAGE_PATH="$(dirname "$pkg_dir")" CMAKE_PREFIX_PATH="$tmp/prefix"
 export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1 ROS_HOME="$tmp/home"
@@ -23,15 +26,16 @@ count() { grep -c "$1" "$2" || true; }
 status=0
 timeout -s INT -k 10 180 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
   episodes:=2 eval_every:=2 bias_deg_s:=-10 qtable_path:="$tmp/sim.qtable" \
-  > "$tmp/launch.log" 2>&1 || status=$?
+  exit_status_file:="$tmp/learner.status" > "$tmp/launch.log" 2>&1 || status=$?
 episodes=$(count 'qrecover: training episode ' "$tmp/launch.log")
 evaluations=$(count 'qrecover: evaluation [0-9]* \(passed\|failed\)' "$tmp/launch.log")
 # A normal finish ends the launch quietly: no "REQUIRED process [...] has died!".
 required=$(count 'REQUIRED process' "$tmp/launch.log")
+learner_status=$(cat "$tmp/learner.status" 2>/dev/null || echo none)
 if [ "$status" -ne 0 ] || [ "$episodes" -ne 2 ] || [ "$evaluations" -ne 1 ] ||
-   [ ! -s "$tmp/sim.qtable" ] || [ "$required" -ne 0 ]; then
+   [ ! -s "$tmp/sim.qtable" ] || [ "$required" -ne 0 ] || [ "$learner_status" != 0 ]; then
   echo "roslaunch exit $status, $episodes training episodes, $evaluations evaluations," \
-       "$required REQUIRED lines"
+       "$required REQUIRED lines, learner status $learner_status"
   tail -40 "$tmp/launch.log"
   exit 1
 fi
@@ -51,3 +55,39 @@ if [ "$status" -ne 0 ] || [ "$episodes" -ne 0 ] || [ "$evaluations" -ne 2 ] ||
   exit 1
 fi
 echo "sim_learn.launch mode:=evaluate: 2 evaluations, the table byte for byte as it was"
+
+# A scripted launch that fails: roslaunch itself returns 0, the learner's status file says 2.
+timeout -s INT -k 10 120 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
+  episodes:=2.5 exit_status_file:="$tmp/refused.status" > "$tmp/refused.log" 2>&1 || status=$?
+refused_status=$(cat "$tmp/refused.status" 2>/dev/null || echo none)
+if [ "$status" -ne 0 ] || [ "$refused_status" != 2 ] || ! grep -q 'episodes = 2.5' "$tmp/refused.log"; then
+  echo "episodes:=2.5: roslaunch exit $status, learner status $refused_status"
+  tail -40 "$tmp/refused.log"
+  exit 1
+fi
+echo "sim_learn.launch episodes:=2.5: roslaunch exit 0, the learner's status file 2"
+
+# latency_probe.launch against a fake Magni (its own master: the launch must not start one)
+# ends quietly after its report.
+rosmaster --core -p "$port" > "$tmp/master.log" 2>&1 &
+master=$!
+python3 -c 'import socket, sys, time
+for _ in range(1500):
+    try:
+        socket.create_connection(("127.0.0.1", int(sys.argv[1])), 1).close()
+        sys.exit(0)
+    except OSError:
+        time.sleep(0.01)
+sys.exit("rosmaster did not start")' "$port"
+"$bin_dir/qrecover_fake_magni" > "$tmp/fake.log" 2>&1 &
+fake=$!
+trap 'kill "$fake" "$master" 2>/dev/null; rm -rf "$tmp"' EXIT INT TERM
+timeout -s INT -k 10 120 roslaunch qrecover_magni latency_probe.launch floor_is_clear:=true \
+  steps:=2 settle_s:=0.3 hold_s:=0.5 > "$tmp/probe.log" 2>&1 || status=$?
+required=$(count 'REQUIRED process' "$tmp/probe.log")
+if [ "$status" -ne 0 ] || [ "$required" -ne 0 ] || ! grep -q 'qrecover latency probe:' "$tmp/probe.log"; then
+  echo "latency_probe.launch: roslaunch exit $status, $required REQUIRED lines"
+  tail -40 "$tmp/probe.log"
+  exit 1
+fi
+echo "latency_probe.launch: the report, then the launch ended without a REQUIRED line"

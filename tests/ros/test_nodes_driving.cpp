@@ -293,6 +293,8 @@ TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the lear
   // The turn has begun once a command turns on the spot after the first episode.
   REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 60.0));
   const Clock::time_point ended = Clock::now();
+  // Standard output to a file: the episode's line is there while the node runs.
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "qrecover: training episode "); }, 10.0));
   REQUIRE(wait_until(
       [&] {
         for (const Cmd& c : w.probe->cmds()) {

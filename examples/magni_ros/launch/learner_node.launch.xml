@@ -66,6 +66,7 @@
     <param name="qtable_path" type="str" value="$(arg qtable_path)" unless="$(eval arg('qtable_path') == '')"/>
     <param name="force_new" value="$(arg force_new)" unless="$(eval arg('force_new') == '')"/>
     <param name="trajectory_csv" type="str" value="$(arg trajectory_csv)" unless="$(eval arg('trajectory_csv') == '')"/>
+    <param name="exit_status_file" type="str" value="$(arg exit_status_file)" unless="$(eval arg('exit_status_file') == '')"/>
     <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>
     <param name="max_linear_m_s" value="$(arg max_linear_m_s)" unless="$(eval arg('max_linear_m_s') == '')"/>
     <param name="max_angular_rad_s" value="$(arg max_angular_rad_s)" unless="$(eval arg('max_angular_rad_s') == '')"/>

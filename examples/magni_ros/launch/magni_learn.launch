@@ -63,6 +63,8 @@
   <arg name="qtable_path" default="$(env HOME)/.ros/qrecover_magni.qtable"/>
   <arg name="force_new" default=""/>
   <arg name="trajectory_csv" default=""/>
+  <!-- the learner writes its exit status here (roslaunch returns 0 whatever it returns) -->
+  <arg name="exit_status_file" default=""/>
   <!-- safety and the robot -->
   <arg name="stale_timeout_s" default=""/>
   <arg name="max_linear_m_s" default=""/>

@@ -64,6 +64,8 @@
   <arg name="qtable_path" default=""/>
   <arg name="force_new" default=""/>
   <arg name="trajectory_csv" default=""/>
+  <!-- the learner writes its exit status here (roslaunch returns 0 whatever it returns) -->
+  <arg name="exit_status_file" default=""/>
   <!-- safety and the robot -->
   <arg name="stale_timeout_s" default=""/>
   <arg name="max_linear_m_s" default=""/>

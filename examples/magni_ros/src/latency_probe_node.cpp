@@ -232,6 +232,9 @@ int run_node() {
 int main(int argc, char** argv) {
   magni::init_node(argc, argv, "qrecover_latency_probe", on_signal);
   const int status = magni::run_reporting_errors("qrecover_latency_probe", run_node);
+  if (status == 0) {
+    magni::end_parent_launch([] { return g_stop != 0; });
+  }
   ros::shutdown();
   return status;
 }

@@ -33,14 +33,10 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 namespace {
 
@@ -241,20 +237,25 @@ int run_node() {
                       [&](auto& trainer) { return learn(trainer, p, io, telemetry, store); });
 }
 
-/// Under roslaunch, a finished learner ends the launch as Ctrl-C would: roslaunch then stops every
-/// node in order, instead of announcing a "REQUIRED process has died" when the required
-/// learner exits normally. Returns once roslaunch has asked this node to stop (or after 5 s).
-void end_parent_launch() {
-  const pid_t parent = ::getppid();
-  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline");
-  const std::string text((std::istreambuf_iterator<char>(cmdline)),
-                         std::istreambuf_iterator<char>());
-  if (text.find("roslaunch") == std::string::npos || ::kill(parent, SIGINT) != 0) {
-    return;  // not started by roslaunch (rosrun, a test, a launch-prefix wrapper)
+/// ~exit_status_file: roslaunch returns 0 whatever its nodes return, so a script reads the
+/// learner's status there. "" when unset.
+std::string exit_status_file() {
+  const ros::NodeHandle pnh("~");
+  try {
+    return magni::param_or<std::string>(pnh, "exit_status_file", "");
+  } catch (const std::exception& e) {
+    ROS_ERROR("qrecover: %s", e.what());
+    return {};
   }
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
-  while (!MagniRobotIO::stop_requested() && ros::WallTime::now() < end) {
-    ros::WallDuration(0.02).sleep();
+}
+
+/// The status and a newline, replacing the file whole (a script may read it at any time).
+void write_exit_status(const std::string& file, int status) {
+  try {
+    io::write_output_file(file, fmt::format("{}\n", status));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qrecover_magni_node: could not write the exit status %d to %s: %s\n",
+                 status, file.c_str(), e.what());
   }
 }
 
@@ -262,13 +263,22 @@ void end_parent_launch() {
 
 int main(int argc, char** argv) {
   magni::init_node(argc, argv, "qrecover_magni_node", on_signal);
+  // A status left by an earlier run must not pass for this one's (a killed node writes none).
+  const std::string status_file = exit_status_file();
+  if (!status_file.empty()) {
+    std::error_code ignored;
+    fs::remove(status_file, ignored);
+  }
   const int status = magni::run_reporting_errors("qrecover_magni_node", run_node);
   if (status == 2) {  // refused or failed: whatever drove the base before this node, stop it
     const ros::NodeHandle pnh("~");
     magni::send_exit_zero(ros::NodeHandle(), pnh.param<std::string>("cmd_vel_topic", "cmd_vel"));
   }
+  if (!status_file.empty()) {
+    write_exit_status(status_file, status);
+  }
   if (status == 0) {
-    end_parent_launch();
+    magni::end_parent_launch(&MagniRobotIO::stop_requested);
   }
   ros::shutdown();
   return status;

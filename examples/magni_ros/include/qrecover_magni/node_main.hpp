@@ -6,10 +6,15 @@
 #include <ros/ros.h>
 #include <ros/xmlrpc_manager.h>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -42,7 +47,10 @@ inline void on_master_shutdown(XmlRpc::XmlRpcValue& params, XmlRpc::XmlRpcValue&
 }  // namespace detail
 
 /// ros::init as `name`, with `on_signal` for SIGINT, SIGTERM and the master's shutdown request.
+/// Standard output is line buffered: a log file (a script's redirection) gets each line as it
+/// is written, not at exit.
 inline void init_node(int& argc, char** argv, const char* name, void (*on_signal)(int)) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, name, ros::init_options::NoSigintHandler);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -60,6 +68,24 @@ inline std::optional<std::string> master_shutdown_reason() {
   }
   const std::lock_guard<std::mutex> lock(detail::g_master_reason_mutex);
   return detail::g_master_reason;
+}
+
+/// Under roslaunch, a node that finished its work ends the launch as Ctrl-C would: roslaunch then
+/// stops every node in order, instead of announcing a "REQUIRED process has died" when the
+/// required node exits normally. Returns once roslaunch has asked this node to stop
+/// (`stopped()`) or after 5 s.
+inline void end_parent_launch(bool (*stopped)()) {
+  const pid_t parent = ::getppid();
+  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline");
+  const std::string text((std::istreambuf_iterator<char>(cmdline)),
+                         std::istreambuf_iterator<char>());
+  if (text.find("roslaunch") == std::string::npos || ::kill(parent, SIGINT) != 0) {
+    return;  // not started by roslaunch (rosrun, a test, a launch-prefix wrapper)
+  }
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
+  while (!stopped() && ros::WallTime::now() < end) {
+    ros::WallDuration(0.02).sleep();
+  }
 }
 
 /// Status of `body()`, or 2 when it throws: the error goes to rosconsole and to stderr (which
