@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <qrecover/geometry/angles.hpp>
+#include <qrecover/io/table_file.hpp>
 #include <qrecover/io/table_lock.hpp>
 
 #include <std_srvs/Trigger.h>
@@ -24,10 +25,14 @@
 
 using namespace qrecover_ros_test;
 
-TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[ros]") {
+TEST_CASE(
+    "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s and the aborted episode's "
+    "updates are kept",
+    "[ros]") {
   World w(/*sim_time=*/true);
   w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
-  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  const std::filesystem::path table = w.dir.path() / "magni.qtable";
+  w.start_learner({"_episodes:=100", "_eval_every:=0", "_qtable_path:=" + table.string()});
   REQUIRE(moving_for(*w.probe, 1.0));
   REQUIRE(!w.probe->cmds().back().zero());
 
@@ -41,6 +46,30 @@ TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[
   CHECK(z.moving_after == 0);
   CHECK(w.probe->cmds().back().zero());
   CHECK(w.learner.running());  // it holds still and waits for the odometry to come back
+
+  // The first episode, cut by the lost pose, is a training episode whose updates are kept: the
+  // saved table counts it and has its visits (docs/magni.md, "An aborted episode").
+  REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 30.0));
+  const Episode aborted = w.probe->episodes().front();
+  CHECK(field(aborted.json, "end") == "aborted");
+  CHECK(field(aborted.json, "abort_reason") == "stale_pose");
+  CHECK(aborted.training_episodes == 1);
+  const double learned_steps = number_field(aborted.json, "learned_steps");
+  CHECK(learned_steps > 0);
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "learned steps stay in the table"); },
+                   10.0));
+  // Saved after the episode's message: wait for it.
+  REQUIRE(wait_until([&] { return std::filesystem::exists(table); }, 10.0));
+  const qrecover::io::LoadedTable saved = qrecover::io::load_table(table);
+  CHECK(saved.meta.training_episodes == 1);
+  std::uint64_t visits = 0;
+  for (std::size_t s = 0; s < saved.table.states(); ++s) {
+    for (std::size_t a = 0; a < saved.table.actions(); ++a) {
+      visits += saved.table.visits(s, a);
+    }
+  }
+  CHECK(visits > 0);
+  CHECK(static_cast<double>(visits) <= learned_steps);
 
   w.learner.signal(SIGINT);
   const std::optional<int> status = w.learner.wait_exit(10.0);

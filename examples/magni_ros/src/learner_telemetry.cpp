@@ -130,6 +130,9 @@ std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes,
                       {"total_reward", s.total_reward},
                       {"driven_m", driven_total_m},
                       {"change_detections", detection.count}};
+  if (s.end == EpisodeEnd::aborted) {
+    j["abort_reason"] = to_string(s.abort_reason);
+  }
   if (detection.step) {
     j["change_detected_at_step"] = *detection.step;
     j["change_detected_driven_m"] = detection.driven_m;
@@ -142,9 +145,16 @@ std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
                          const EpisodeDetection& detection) {
   const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
   if (s.mode == EpisodeMode::train) {
+    // An aborted episode's updates are kept (docs/magni.md): each came from a step with a fresh
+    // pose before and after it, as in any other episode.
+    const std::string end =
+        s.end == EpisodeEnd::aborted
+            ? fmt::format("aborted ({}; its {} learned steps stay in the table)",
+                          to_string(s.abort_reason), s.learned_steps)
+            : std::string(to_string(s.end));
     return fmt::format(
         "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm{}", s.index,
-        training_episodes, to_string(s.end), s.steps, s.progress_m, rms_mm,
+        training_episodes, end, s.steps, s.progress_m, rms_mm,
         detection.step ? fmt::format(", damage change detected at step {}", *detection.step)
                        : std::string());
   }
