@@ -291,11 +291,8 @@ TEST_CASE(
   CHECK(has(first.log_text(), "the master shut this node down from outside"));
   CHECK(has(second.log_text(), "in use by another process"));
 
-  // Measured at the base: the last command it received.
   REQUIRE(w.fake.running());
-  w.fake.signal(SIGINT);
-  REQUIRE(w.fake.wait_exit(10.0));
-  CHECK(has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s"));
+  CHECK(base_last_received_zero(w));
 }
 
 TEST_CASE("nodes: a pose that jumps mid-episode stops the learner naming the jump", "[ros]") {
@@ -345,7 +342,5 @@ TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the lear
   CHECK(has(log, "during the shuttle's turn between episodes"));
   CHECK(has(log, "the base restarted its odometry"));
   CHECK(w.probe->episodes().size() == 1);  // no line driven in the new frame
-  w.fake.signal(SIGINT);
-  REQUIRE(w.fake.wait_exit(10.0));
-  CHECK(has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s"));
+  CHECK(base_last_received_zero(w));
 }

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -297,6 +298,14 @@ inline bool last_command_zero(Probe& probe) {
         return !cmds.empty() && cmds.back().zero();
       },
       10.0);
+}
+
+/// Measured at the base: stops the fake Magni (SIGINT) and reads, in its log, whether the last
+/// /cmd_vel it received was zero.
+inline bool base_last_received_zero(World& w) {
+  w.fake.signal(SIGINT);
+  REQUIRE(w.fake.wait_exit(10.0));
+  return has(w.fake.log_text(), "the last cmd_vel received: linear 0 m/s, angular 0 rad/s");
 }
 
 inline std::size_t moving_count(Probe& probe) {
