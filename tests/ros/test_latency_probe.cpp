@@ -121,6 +121,32 @@ TEST_CASE(
   }
 }
 
+TEST_CASE(
+    "latency probe: at 20 Hz odometry a damaged base (bias against the ramp, motor ratio) is found "
+    "to within 2 ms and its acceleration within 3 %") {
+  for (const double step : {0.5, 1.0}) {
+    for (const double latency : {0.06, 0.14}) {
+      Plant plant;
+      plant.latency_s = latency;
+      plant.accel_rad_s2 = 5.0;
+      plant.period_s = 0.05;
+      plant.bias_rad_s = deg_to_rad(-3.0);  // against every other step's ramp
+      plant.gain = 0.9;
+      LatencyProbeParams params;
+      params.turn_rate_rad_s = step;
+      const Run r = run(plant, params);
+      INFO("step " << step << " rad/s, latency " << latency);
+      REQUIRE(r.probe.done());
+      const LatencyReport rep = r.probe.report();
+      CHECK(rep.measured == 10);
+      CHECK(rep.latency_s.min == Approx(latency).margin(0.002));
+      CHECK(rep.latency_s.max == Approx(latency).margin(0.002));
+      REQUIRE(rep.limit_measured());
+      CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(5.0).epsilon(0.03));
+    }
+  }
+}
+
 TEST_CASE("latency probe: two readings stamped 0.1 ms apart change neither estimate") {
   // The fit's grid follows the typical odometry interval, not the shortest: a 0.1 ms pair once
   // made one step's analysis take minutes inside the odometry callback.

@@ -170,9 +170,10 @@ inline RampFit grid_fit(const std::vector<TurnRateSample>& samples, double lo_on
 
 }  // namespace detail
 
-/// The coarse grid's step: a quarter of the median odometry interval, and never below 1 ms, so
-/// one pair of readings stamped close together cannot make the grid (and the time in the
-/// odometry callback) explode.
+/// The coarse grid's step: a quarter of the median odometry interval, at most 5 ms, and never
+/// below 1 ms, so one pair of readings stamped close together cannot make the grid (and the time
+/// in the odometry callback) explode. Coarser, at 20 Hz odometry, the refinement around the
+/// coarse best missed the true onset of a step whose bias jumps against the ramp (+23 ms).
 inline double coarse_grid_step(const std::vector<TurnRateSample>& samples, double span_s) {
   std::vector<double> intervals;
   intervals.reserve(samples.size());
@@ -185,7 +186,7 @@ inline double coarse_grid_step(const std::vector<TurnRateSample>& samples, doubl
     std::nth_element(intervals.begin(), middle, intervals.end());
     typical = std::min(typical, *middle);
   }
-  return std::max(0.25 * typical, 1e-3);
+  return std::max(std::min(0.25 * typical, 0.005), 1e-3);
 }
 
 /// Fits the response model to `samples` (all after the command, before `to_s`), with ramps up to
