@@ -83,7 +83,7 @@ sys.exit("rosmaster did not start")' "$port"
 fake=$!
 trap 'kill "$fake" "$master" 2>/dev/null; rm -rf "$tmp"' EXIT INT TERM
 timeout -s INT -k 10 120 roslaunch qrecover_magni latency_probe.launch floor_is_clear:=true \
-  steps:=2 settle_s:=0.3 hold_s:=0.5 > "$tmp/probe.log" 2>&1 || status=$?
+  steps:=2 max_steps:=2 settle_s:=0.3 hold_s:=0.5 > "$tmp/probe.log" 2>&1 || status=$?
 required=$(count 'REQUIRED process' "$tmp/probe.log")
 if [ "$status" -ne 0 ] || [ "$required" -ne 0 ] || ! grep -q 'qrecover latency probe:' "$tmp/probe.log"; then
   echo "latency_probe.launch: roslaunch exit $status, $required REQUIRED lines"

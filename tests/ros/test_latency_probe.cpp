@@ -168,7 +168,9 @@ TEST_CASE("latency probe: a ramp too fast for the odometry rate is no limit meas
   Plant plant;
   plant.latency_s = 0.2;
   plant.accel_rad_s2 = 50.0;
-  const Run r = run(plant, LatencyProbeParams{});
+  LatencyProbeParams params;
+  params.turn_rate_rad_s = 0.5;
+  const Run r = run(plant, params);
   const LatencyReport rep = r.probe.report();
   CHECK(rep.measured == 10);
   CHECK(rep.limited == 0);
@@ -291,4 +293,56 @@ TEST_CASE("latency probe: its parameters are checked, naming the field") {
   p.hold_s = std::nan("");
   CHECK(message(p).find("LatencyProbeParams.hold_s") != std::string::npos);
   CHECK_THROWS_AS(LatencyProbe(p), qrecover::InvalidParameter);
+  p = {};
+  p.max_steps = p.steps - 1;
+  CHECK(message(p).find("LatencyProbeParams.max_steps") != std::string::npos);
+  p = {};
+  p.target_interval_s = 0.0;
+  CHECK(message(p).find("LatencyProbeParams.target_interval_s") != std::string::npos);
+}
+
+TEST_CASE("latency probe: the median's 95 % interval is the order statistics n/2 -+ 0.98 sqrt(n)") {
+  CHECK(median_interval({}).half_width() == 0.0);
+  const Interval one = median_interval({0.1});
+  CHECK(one.lo == 0.1);
+  CHECK(one.hi == 0.1);
+  // n = 10: ranks floor(5 - 3.10) = 1 and ceil(5 + 3.10) = 9, in any order of the values.
+  const Interval ten = median_interval({10, 3, 1, 9, 2, 8, 4, 7, 5, 6});
+  CHECK(ten.lo == 1.0);
+  CHECK(ten.hi == 9.0);
+  // n = 20: ranks 5 and 15.
+  std::vector<double> twenty;
+  for (int i = 20; i >= 1; --i) {
+    twenty.push_back(i);
+  }
+  const Interval t = median_interval(twenty);
+  CHECK(t.lo == 5.0);
+  CHECK(t.hi == 15.0);
+}
+
+TEST_CASE(
+    "latency probe: a noisy 20 Hz odometry gets more steps, in pairs, until the dead time's "
+    "interval is narrow or max_steps") {
+  Plant plant;
+  plant.latency_s = 0.14;
+  plant.accel_rad_s2 = 5.0;
+  plant.period_s = 0.05;
+  plant.noise_rad_s = deg_to_rad(2.0);
+  LatencyProbeParams params;
+  params.turn_rate_rad_s = 1.0;
+  const Run r = run(plant, params);
+  REQUIRE(r.probe.done());
+  const LatencyReport rep = r.probe.report();
+  INFO("steps " << rep.steps << ", interval " << rep.latency_interval_s.lo << " .. "
+                << rep.latency_interval_s.hi);
+  CHECK(rep.steps > params.steps);  // ten were not enough for +-10 ms with this noise
+  CHECK(rep.steps <= params.max_steps);
+  CHECK((rep.steps == params.max_steps ||
+         (rep.steps % 2 == 0 && rep.latency_interval_s.half_width() <= params.target_interval_s)));
+  CHECK(rep.latency_interval_s.lo <= rep.latency_s.median);
+  CHECK(rep.latency_s.median <= rep.latency_interval_s.hi);
+
+  // Without noise every step agrees: the first ten are enough.
+  plant.noise_rad_s = 0.0;
+  CHECK(run(plant, params).probe.report().steps == params.steps);
 }

@@ -61,7 +61,7 @@ TEST_CASE(
       const std::string log = fmt::format("probe_{}_{}.log", latency, limits);
       // 1 rad/s: 10 readings on each ramp at 5 rad/s^2, so 3 deg/s of noise moves it little.
       Process probe({"qrecover_latency_probe", "_floor_is_clear:=true", "_steps:=6",
-                     "_turn_rate_rad_s:=1.0", "_settle_s:=0.8", "_hold_s:=1.2"},
+                     "_max_steps:=6", "_turn_rate_rad_s:=1.0", "_settle_s:=0.8", "_hold_s:=1.2"},
                     w.dir.path() / log);
       const std::optional<int> status = probe.wait_exit(60.0);
       INFO(probe.log_text());

@@ -5,6 +5,8 @@
 <launch>
   <arg name="floor_is_clear" default="false"/>
   <arg name="steps" default=""/>
+  <arg name="max_steps" default=""/>
+  <arg name="target_interval_s" default=""/>
   <arg name="turn_rate_rad_s" default=""/>
   <arg name="settle_s" default=""/>
   <arg name="hold_s" default=""/>
@@ -17,6 +19,8 @@
         output="screen" required="true">
     <param name="floor_is_clear" value="$(arg floor_is_clear)"/>
     <param name="steps" value="$(arg steps)" unless="$(eval arg('steps') == '')"/>
+    <param name="max_steps" value="$(arg max_steps)" unless="$(eval arg('max_steps') == '')"/>
+    <param name="target_interval_s" value="$(arg target_interval_s)" unless="$(eval arg('target_interval_s') == '')"/>
     <param name="turn_rate_rad_s" value="$(arg turn_rate_rad_s)" unless="$(eval arg('turn_rate_rad_s') == '')"/>
     <param name="settle_s" value="$(arg settle_s)" unless="$(eval arg('settle_s') == '')"/>
     <param name="hold_s" value="$(arg hold_s)" unless="$(eval arg('hold_s') == '')"/>

@@ -45,6 +45,8 @@ ProbeNodeParams read_params(const ros::NodeHandle& pnh) {
   p.floor_is_clear = magni::param_or<bool>(pnh, "floor_is_clear", false);
   magni::LatencyProbeParams& q = p.probe;
   q.steps = magni::count_param(pnh, "steps", q.steps, 1, 1000);
+  q.max_steps = magni::count_param(pnh, "max_steps", std::max(q.max_steps, q.steps), 1, 1000);
+  q.target_interval_s = magni::positive_param(pnh, "target_interval_s", q.target_interval_s, 1.0);
   q.turn_rate_rad_s = magni::positive_param(pnh, "turn_rate_rad_s", q.turn_rate_rad_s, 2.0);
   q.settle_s = magni::positive_param(pnh, "settle_s", q.settle_s, 60.0);
   q.hold_s = magni::positive_param(pnh, "hold_s", q.hold_s, 60.0);
@@ -84,10 +86,11 @@ public:
     }
     started_ = true;
     ROS_INFO(
-        "qrecover_latency_probe: %zu steps of %.2f rad/s on %s, still %.1f s before each, "
-        "%.1f s each",
-        params_.probe.steps, params_.probe.turn_rate_rad_s, cmd_vel_name().c_str(),
-        params_.probe.settle_s, params_.probe.hold_s);
+        "qrecover_latency_probe: %zu to %zu steps (more while the dead time is unsure by more "
+        "than %.3f s) of %.2f rad/s on %s, still %.1f s before each, %.1f s each",
+        params_.probe.steps, params_.probe.max_steps, params_.probe.target_interval_s,
+        params_.probe.turn_rate_rad_s, cmd_vel_name().c_str(), params_.probe.settle_s,
+        params_.probe.hold_s);
     while (!g_stop && ros::ok() && !probe_.done()) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.005));
       if ((ros::WallTime::now() - *last_seen_).toSec() > params_.stale_timeout_s) {
@@ -99,8 +102,7 @@ public:
     }
     stop_and_flush();
     if (!probe_.done()) {
-      ROS_WARN("qrecover_latency_probe: stopped on request after %zu of %zu steps",
-               probe_.steps_done(), params_.probe.steps);
+      ROS_WARN("qrecover_latency_probe: stopped on request after %zu steps", probe_.steps_done());
       return 130;
     }
     return report();
@@ -135,10 +137,10 @@ private:
                             r.ramp_readings)
               : fmt::format("no ramp resolved ({} readings within it)", r.ramp_readings);
       ROS_INFO(
-          "qrecover_latency_probe: step %zu/%zu: dead time %.3f s, %s (turn rate %.3f -> "
-          "%.3f rad/s)",
-          probe_.steps_done(), params_.probe.steps, *r.latency_s, ramp.c_str(), r.baseline_rad_s,
-          r.settled_rad_s);
+          "qrecover_latency_probe: step %zu (%zu to %zu): dead time %.3f s, %s (turn rate %.3f "
+          "-> %.3f rad/s)",
+          probe_.steps_done(), params_.probe.steps, params_.probe.max_steps, *r.latency_s,
+          ramp.c_str(), r.baseline_rad_s, r.settled_rad_s);
     } else {
       ROS_WARN("qrecover_latency_probe: %s", probe_.problems().back().c_str());
     }
@@ -193,9 +195,16 @@ private:
         "qrecover latency probe: {} of {} steps measured: dead time median {:.3f} s, quartiles "
         "{:.3f} .. {:.3f} s, range {:.3f} .. {:.3f} s; {}\n"
         "configure the learner with latency_s:={:.3f} angular_accel_deg_s2:={:.0f} (rosrun: "
-        "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f}){}",
+        "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f}){}\n"
+        "confidence: the median dead time lies in {:.3f} .. {:.3f} s (95 %, over {} steps){}",
         r.measured, r.steps, l.median, l.q25, l.q75, l.min, l.max, accel_line, latency, accel_deg,
-        latency, accel_deg, r.limit_measured() ? "" : "; 0 is the learner's \"no limit known\"");
+        latency, accel_deg, r.limit_measured() ? "" : "; 0 is the learner's \"no limit known\"",
+        r.latency_interval_s.lo, r.latency_interval_s.hi, r.measured,
+        r.latency_interval_s.half_width() <= params_.probe.target_interval_s
+            ? ""
+            : fmt::format(": wider than +-{:.3f} s after max_steps; run it again with more "
+                          "steps (max_steps) or a larger turn_rate_rad_s",
+                          params_.probe.target_interval_s));
     ROS_INFO("%s", text.c_str());
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);

@@ -34,16 +34,24 @@
 namespace qrecover::magni {
 
 struct LatencyProbeParams {
-  std::size_t steps = 10;        ///< turn-rate steps, alternating in sign (the robot turns back)
-  double turn_rate_rad_s = 0.5;  ///< size of each step
+  std::size_t steps = 10;  ///< turn-rate steps at least, alternating in sign (the robot turns back)
+  /// Past `steps`, more steps in pairs while the median dead time's 95 % interval is wider than
+  /// +-target_interval_s, up to max_steps: a noisy or slow odometry gets the steps it needs.
+  std::size_t max_steps = 30;
+  double target_interval_s = 0.01;
+  double turn_rate_rad_s = 1.0;  ///< size of each step
   /// Standing still before each step, and each step's length: a latency plus ramp up to half of
   /// either is measured (the second halves give the baseline and the settled level).
-  double settle_s = 1.0;
-  double hold_s = 1.5;
+  double settle_s = 2.0;
+  double hold_s = 2.0;
 
   /// Throws InvalidParameter naming LatencyProbeParams.<field>.
   void validate() const {
     require_parameter(steps >= 1, "LatencyProbeParams.steps", steps, "must be >= 1");
+    require_parameter(max_steps >= steps, "LatencyProbeParams.max_steps", max_steps,
+                      "must be >= LatencyProbeParams.steps");
+    require_parameter(std::isfinite(target_interval_s) && target_interval_s > 0.0,
+                      "LatencyProbeParams.target_interval_s", target_interval_s, "must be > 0");
     require_parameter(std::isfinite(turn_rate_rad_s) && turn_rate_rad_s > 0.0,
                       "LatencyProbeParams.turn_rate_rad_s", turn_rate_rad_s, "must be > 0");
     require_parameter(std::isfinite(settle_s) && settle_s > 0.0, "LatencyProbeParams.settle_s",
@@ -292,11 +300,33 @@ inline Spread spread_of(const std::vector<double>& values) {
           stats::quantile(values, 0.0), stats::quantile(values, 1.0)};
 }
 
+/// A distribution-free 95 % interval of the median: the order statistics of ranks
+/// n/2 -+ 0.98 sqrt(n) (the binomial's normal approximation), clamped to the sample.
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+  double half_width() const noexcept { return 0.5 * (hi - lo); }
+};
+
+inline Interval median_interval(std::vector<double> values) {
+  if (values.empty()) {
+    return {};
+  }
+  std::sort(values.begin(), values.end());
+  const double n = static_cast<double>(values.size());
+  const double reach = 0.98 * std::sqrt(n);
+  const auto rank = [&](double r) {  // 1-based rank, clamped, to an index
+    return static_cast<std::size_t>(std::clamp(r, 1.0, n)) - 1;
+  };
+  return {values[rank(std::floor(0.5 * n - reach))], values[rank(std::ceil(0.5 * n + reach))]};
+}
+
 /// The steps' dead times and ramps.
 struct LatencyReport {
   std::size_t steps = 0;     ///< steps run
   std::size_t measured = 0;  ///< steps that gave a latency (and a ramp)
   Spread latency_s;
+  Interval latency_interval_s;  ///< of the median dead time (the confidence printed)
   /// Seconds of ramp per rad/s of step (1 / acceleration): 0 for a step too fast to resolve, so
   /// the median says whether most steps measured a limit.
   Spread ramp_s_per_rad_s;
@@ -327,6 +357,7 @@ inline LatencyReport latency_report(const std::vector<StepResponse>& measured, s
     r.limited += m.ramp_s_per_rad_s > 0.0 ? 1 : 0;
   }
   r.latency_s = spread_of(latencies);
+  r.latency_interval_s = median_interval(latencies);
   r.ramp_s_per_rad_s = spread_of(ramps);
   return r;
 }
@@ -366,6 +397,12 @@ public:
         problems_.push_back(fmt::format("step {}: {}", step_ + 1, r.problem));
       }
       ++step_;
+      // Every other step (the robot has turned back where it started): enough once the dead
+      // time's interval is narrow, or when too few steps measured one to repeat them for it
+      // (motors off: the problems say why).
+      enough_ =
+          step_ % 2 == 0 && (measured_.size() < 2 ||
+                             report().latency_interval_s.half_width() <= p_.target_interval_s);
       command_ = 0.0;
       phase_start_s_ = stamp_s;
       samples_.clear();
@@ -373,7 +410,7 @@ public:
     return command_;
   }
 
-  bool done() const noexcept { return step_ >= p_.steps; }
+  bool done() const noexcept { return step_ >= p_.max_steps || (step_ >= p_.steps && enough_); }
   /// Steps finished so far.
   std::size_t steps_done() const noexcept { return step_; }
   /// The response of the step that finished last (nullopt before the first).
@@ -402,6 +439,7 @@ private:
   std::vector<std::string> problems_;
   std::optional<StepResponse> last_response_;
   std::size_t step_ = 0;
+  bool enough_ = false;  ///< no more steps needed past `steps` (after an even step)
   double phase_start_s_ = 0.0;
   double command_ = 0.0;
   double command_s_ = 0.0;
