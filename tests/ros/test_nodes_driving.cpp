@@ -9,6 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include <qrecover/geometry/angles.hpp>
+#include <qrecover/io/table_file.hpp>
+#include <qrecover/io/table_lock.hpp>
 
 #include <std_srvs/Trigger.h>
 
@@ -23,10 +25,14 @@
 
 using namespace qrecover_ros_test;
 
-TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[ros]") {
+TEST_CASE(
+    "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s and the aborted episode's "
+    "updates are kept",
+    "[ros]") {
   World w(/*sim_time=*/true);
   w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
-  w.start_learner({"_episodes:=100", "_eval_every:=0"});
+  const std::filesystem::path table = w.dir.path() / "magni.qtable";
+  w.start_learner({"_episodes:=100", "_eval_every:=0", "_qtable_path:=" + table.string()});
   REQUIRE(moving_for(*w.probe, 1.0));
   REQUIRE(!w.probe->cmds().back().zero());
 
@@ -40,6 +46,30 @@ TEST_CASE("nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s", "[
   CHECK(z.moving_after == 0);
   CHECK(w.probe->cmds().back().zero());
   CHECK(w.learner.running());  // it holds still and waits for the odometry to come back
+
+  // The first episode, cut by the lost pose, is a training episode whose updates are kept: the
+  // saved table counts it and has its visits (docs/magni.md, "An aborted episode").
+  REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 30.0));
+  const Episode aborted = w.probe->episodes().front();
+  CHECK(field(aborted.json, "end") == "aborted");
+  CHECK(field(aborted.json, "abort_reason") == "stale_pose");
+  CHECK(aborted.training_episodes == 1);
+  const double learned_steps = number_field(aborted.json, "learned_steps");
+  CHECK(learned_steps > 0);
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "learned steps stay in the table"); },
+                   10.0));
+  // Saved after the episode's message: wait for it.
+  REQUIRE(wait_until([&] { return std::filesystem::exists(table); }, 10.0));
+  const qrecover::io::LoadedTable saved = qrecover::io::load_table(table);
+  CHECK(saved.meta.training_episodes == 1);
+  std::uint64_t visits = 0;
+  for (std::size_t s = 0; s < saved.table.states(); ++s) {
+    for (std::size_t a = 0; a < saved.table.actions(); ++a) {
+      visits += saved.table.visits(s, a);
+    }
+  }
+  CHECK(visits > 0);
+  CHECK(static_cast<double>(visits) <= learned_steps);
 
   w.learner.signal(SIGINT);
   const std::optional<int> status = w.learner.wait_exit(10.0);
@@ -236,11 +266,81 @@ TEST_CASE("nodes: one driver per robot (another cmd_vel publisher or the same na
   second.stop();
 }
 
-TEST_CASE("nodes: a pose that jumps mid-episode is warned", "[ros]") {
+TEST_CASE(
+    "nodes: magni_learn.launch twice leaves the base a zero (the first replaced and the "
+    "second refused by its table)",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+  const std::vector<std::string> args = {"episode_reset:=service", "episodes:=100",
+                                         "eval_every:=0"};
+  const auto with_table = [&](const std::string& name) {
+    std::vector<std::string> a = args;
+    a.push_back("qtable_path:=" + (w.dir.path() / name).string());
+    return a;
+  };
+  Process first = roslaunch(w, "magni_learn.launch", with_table("first.qtable"), "launch1.log");
+  REQUIRE(moving_for(*w.probe, 1.0));
+  // The second launch's table is in use (held here, as the first learner's own would be while
+  // it stops): refused, after its start has shut the first one down.
+  const qrecover::io::TableLock held =
+      qrecover::io::TableLock::acquire(w.dir.path() / "second.qtable");
+  Process second = roslaunch(w, "magni_learn.launch", with_table("second.qtable"), "launch2.log");
+  REQUIRE(first.wait_exit(60.0));
+  REQUIRE(second.wait_exit(60.0));
+  CHECK(has(first.log_text(), "the master shut this node down from outside"));
+  CHECK(has(second.log_text(), "in use by another process"));
+
+  REQUIRE(w.fake.running());
+  CHECK(base_last_received_zero(w));
+}
+
+TEST_CASE("nodes: a pose that jumps mid-episode stops the learner naming the jump", "[ros]") {
   World w(/*sim_time=*/false);
   PoseSource source(*w.nh, /*odom=*/true, /*tf=*/false);
   start_clocked_learner(w);  // a shuttle line, /odom only
   REQUIRE(moving_for(*w.probe, 0.5));
   source.set_odom({5.0, 2.0, 0.5});  // 4 m away at once: carried back, or the odometry restarted
-  CHECK(wait_until([&] { return has(w.learner.log_text(), "the pose jumped 4.00 m"); }, 5.0));
+  const std::optional<int> status = w.learner.wait_exit(20.0);
+  REQUIRE(status);
+  CHECK(*status == 3);
+  CHECK(has(w.learner.log_text(), "the pose jumped 4.00 m and 0 deg during an episode"));
+  CHECK(has(w.learner.log_text(), "start the node again"));
+  CHECK(last_command_zero(*w.probe));
+}
+
+TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the learner naming it",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  const std::vector<std::string> fake = {"_bias_deg_s:=-10", "_time_scale:=5"};
+  w.start_fake(fake);
+  w.start_learner(
+      {"_episode_reset:=shuttle", "_episodes:=4", "_eval_every:=0", "_episode_length_m:=1.5"});
+  // The turn has begun once a command turns on the spot after the first episode.
+  REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 60.0));
+  const Clock::time_point ended = Clock::now();
+  // Standard output to a file: the episode's line is there while the node runs.
+  CHECK(wait_until([&] { return has(w.learner.log_text(), "qrecover: training episode "); }, 10.0));
+  REQUIRE(wait_until(
+      [&] {
+        for (const Cmd& c : w.probe->cmds()) {
+          if (c.at > ended && c.linear == 0.0 && c.angular != 0.0) {
+            return true;
+          }
+        }
+        return false;
+      },
+      20.0));
+  // The base restarts: its odometry starts again at the origin, 1.5 m back along the line.
+  w.fake.signal(SIGKILL);
+  REQUIRE(w.fake.wait_exit(5.0));
+  w.start_fake(fake, "fake2.log");
+  const std::optional<int> status = w.learner.wait_exit(30.0);
+  REQUIRE(status);
+  CHECK(*status == 3);
+  const std::string log = w.learner.log_text();
+  CHECK(has(log, "during the shuttle's turn between episodes"));
+  CHECK(has(log, "the base restarted its odometry"));
+  CHECK(w.probe->episodes().size() == 1);  // no line driven in the new frame
+  CHECK(base_last_received_zero(w));
 }
