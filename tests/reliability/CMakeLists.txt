@@ -40,6 +40,10 @@ if(TARGET qrecover-sim)
     add_test(NAME reliability.cli_hostile
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh" "$<TARGET_FILE:qrecover-sim>")
     set_tests_properties(reliability.cli_hostile PROPERTIES LABELS "reliability" TIMEOUT 600)
+    # Round 2 (issue 23): the backup, the lock, the cleanup, the streams and the flags.
+    add_test(NAME reliability.cli_hostile2
+             COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile2.sh" "$<TARGET_FILE:qrecover-sim>")
+    set_tests_properties(reliability.cli_hostile2 PROPERTIES LABELS "reliability" TIMEOUT 300)
   else()
     message(STATUS "reliability.cli_table_file needs python3: not added")
   endif()

@@ -4,64 +4,8 @@
 # Usage: cli_hostile.sh QRECOVER_SIM [CASE...]   (no CASE: all of them)
 set -euo pipefail
 
-sim="$1"
-shift
-work="$(mktemp -d "${TMPDIR:-/tmp}/qrecover-hostile-XXXXXX")"
-background=""
-cleanup() {
-  if [[ -n "$background" ]]; then
-    kill -KILL "$background" 2>/dev/null || true
-    wait "$background" 2>/dev/null || true
-  fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-failures=0
-
-fail() {
-  echo "FAIL: $*" >&2
-  failures=$((failures + 1))
-}
-
-sum() { sha256sum <"$1"; }
-
-# run_refused NAME EXPECTED_TEXT ARGS...: the command must exit non-zero and say EXPECTED_TEXT
-# on stderr.
-run_refused() {
-  local name="$1" expected="$2"
-  shift 2
-  local status=0
-  "$sim" "$@" >"$work/out" 2>"$work/err" || status=$?
-  if [[ $status -eq 0 ]]; then
-    fail "$name: exited 0 (expected a refusal naming '$expected'); stdout: $(head -c 300 "$work/out")"
-    return 1
-  fi
-  if ! grep -qF -- "$expected" "$work/err"; then
-    fail "$name: the error does not say '$expected': $(head -c 400 "$work/err")"
-    return 1
-  fi
-  echo "ok   $name: $(head -c 200 "$work/err" | tr '\n' ' ')"
-}
-
-train_quick() {  # train_quick ARGS...: one short training run
-  "$sim" train --config basic --episodes 1 --eval-every 0 --quiet --seed 1 "$@"
-}
-
-# Waits until FILE exists and holds text (a lock file gets its holder's pid).
-wait_for_content() {
-  local file="$1"
-  for _ in $(seq 1 200); do
-    if [[ -s "$file" ]]; then
-      return 0
-    fi
-    sleep 0.05
-  done
-  return 1
-}
-
-# A valid table to attack, made once.
-good="$work/good.qtable"
-train_quick --qtable "$good" >/dev/null
+# shellcheck source=cli_support.sh
+source "$(dirname "$0")/cli_support.sh"
 
 # ---- 1. two outputs, or an input and an output, that are one file ----
 case_1() {
@@ -378,15 +322,7 @@ case_4() {
   echo "ok   4: after the holder's kill the table continues ($before -> $after episodes)"
 }
 
-cases=("$@")
-if [[ ${#cases[@]} -eq 0 ]]; then
-  cases=(1 2 3 4 5 7 8 9 10 12 13 14)
+if (($# == 0)); then
+  set -- 1 2 3 4 5 7 8 9 10 12 13 14
 fi
-for c in "${cases[@]}"; do
-  "case_$c"
-done
-
-if ((failures > 0)); then
-  echo "$failures check(s) failed" >&2
-  exit 1
-fi
+run_cases "$@"

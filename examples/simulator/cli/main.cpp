@@ -6,6 +6,7 @@
 #include "qrecover/config/presets.hpp"
 
 #include "qrecover/error.hpp"
+#include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/learner_file.hpp"
 #include "qrecover/io/table_lock.hpp"
 #include "qrecover/version.hpp"
@@ -157,6 +158,10 @@ int main(int argc, char** argv) {
            {"--qtable's lock file", train.qtable.empty()
                                         ? std::string()
                                         : qrecover::io::lock_file_for(train.qtable).string()},
+           {"--force-new's backup of --qtable",
+            train.qtable.empty() || !train.force_new
+                ? std::string()
+                : qrecover::io::next_backup_name(train.qtable).string()},
            {"--trajectory-csv", train.trajectory_csv}});
       if (qtable_option->count() > 0) {
         // Before training, not after: the table must be one that can be saved and loaded, in a

@@ -70,6 +70,28 @@ inline void write_output_file(const std::filesystem::path& file, std::string_vie
   }
 }
 
+/// The name of backup `n` of `file` (links followed): FILE.bak, then FILE.bak.1, .2, ...
+inline std::filesystem::path backup_name(const std::filesystem::path& file, int n) {
+  const std::string target = detail::resolve_link(file).string();
+  return n == 0 ? std::filesystem::path(target + ".bak")
+                : std::filesystem::path(fmt::format("{}.bak.{}", target, n));
+}
+
+/// How many backups of one file may exist before backup_file gives up.
+inline constexpr int max_backups = 1000;
+
+/// The name backup_file would give a backup of `file` now: the first backup_name not taken.
+/// An output must not be it, however it is spelt (an output would destroy the backup).
+inline std::filesystem::path next_backup_name(const std::filesystem::path& file) {
+  for (int n = 0; n < max_backups; ++n) {
+    struct ::stat existing {};
+    if (::lstat(backup_name(file, n).c_str(), &existing) != 0) {
+      return backup_name(file, n);
+    }
+  }
+  return backup_name(file, max_backups);
+}
+
 /// Keeps a copy of `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when
 /// that exists, so an earlier backup is never overwritten. `file` itself is left in place (it is
 /// replaced only by the next save). The copy is made atomically, like write_file_atomically.
@@ -77,13 +99,10 @@ inline void write_output_file(const std::filesystem::path& file, std::string_vie
 inline std::filesystem::path backup_file(const std::filesystem::path& file) {
   const std::string bytes = read_file(file, std::string::npos / 2);
   const std::filesystem::path target = detail::resolve_link(file);
-  constexpr int max_backups = 1000;
   detail::TempFile temp(target, file, "the file is unchanged");
   detail::fill_temp_file(temp, bytes, target.string(), file, "the file is unchanged");
   for (int n = 0; n < max_backups; ++n) {
-    const std::filesystem::path backup =
-        n == 0 ? std::filesystem::path(target.string() + ".bak")
-               : std::filesystem::path(fmt::format("{}.bak.{}", target.string(), n));
+    const std::filesystem::path backup = backup_name(target, n);
     // link() never replaces an existing name: that makes "first free name" race-free.
     if (::link(temp.path().c_str(), backup.c_str()) == 0) {
       // `temp` is removed by its destructor; the backup keeps the data.
