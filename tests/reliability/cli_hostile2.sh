@@ -34,7 +34,88 @@ case_1() {
   echo "ok   1: every spelling of the backup refused as --trajectory-csv; the backup kept"
 }
 
+# start_trainer DIR: a long training run on DIR/F in the background ($background), once it has
+# saved F and written its pid into F.lock.
+start_trainer() {
+  "$sim" train --config basic --episodes 1000000 --eval-every 0 --quiet --seed 2 \
+    --qtable "$1/F" >"$1/trainer.out" 2>"$1/trainer.err" &
+  background=$!
+  wait_for_content "$1/F" && wait_for_content "$1/F.lock" || fail "the trainer never saved $1/F"
+}
+
+# wait_trainer: sets $status to the background trainer's exit status; killed (137) if it runs
+# on for a minute (on correct code it stops at its next save, after one episode).
+wait_trainer() {
+  status=0
+  for _ in $(seq 1 600); do
+    kill -0 "$background" 2>/dev/null || break
+    sleep 0.1
+  done
+  kill -KILL "$background" 2>/dev/null || true
+  wait "$background" || status=$?
+  background=""
+}
+
+# ---- 2. the table swapped for a symbolic link while train runs ----
+case_2() {
+  local dir="$work/c2"
+  mkdir -p "$dir"
+  printf 'my decoy\n' >"$dir/decoy"
+  local decoy
+  decoy="$(sum "$dir/decoy")"
+  start_trainer "$dir"
+  ln -s decoy "$dir/F.sym"
+  mv -T "$dir/F.sym" "$dir/F"
+  wait_trainer
+  [[ "$decoy" == "$(sum "$dir/decoy")" ]] || fail "2: the save wrote through the link into the decoy"
+  # Only a swap in the instant between a save's last check and its rename is replaced by
+  # the save (the link gone, the decoy untouched): correct too.
+  if [[ -L "$dir/F" ]]; then
+    [[ "$status" == 1 ]] || fail "2: the trainer exited $status after the swap (expected 1)"
+    grep -qE "was replaced by (a symbolic link|another program)" "$dir/trainer.err" ||
+      fail "2: the error does not say the table was replaced: $(cat "$dir/trainer.err")"
+    grep -qF "$dir/F" "$dir/trainer.err" || fail "2: the error does not name F"
+  fi
+  echo "ok   2: the swap refused ($(head -c 160 "$dir/trainer.err")), the decoy untouched"
+}
+
+# ---- 3. F.lock as a hard link to another file, or a file that is not a lock ----
+case_3() {
+  local dir="$work/c3"
+  mkdir -p "$dir"
+  cp "$good" "$dir/F"
+  cp "$good" "$dir/F.bak"
+  ln "$dir/F.bak" "$dir/F.lock"
+  local before
+  before="$(sum "$dir/F.bak")"
+  run_refused "3 F.lock a hard link to F.bak" "has 2 names (hard links)" \
+    train --config basic --episodes 1 --qtable "$dir/F" || true
+  [[ "$before" == "$(sum "$dir/F.bak")" ]] || fail "3: F.bak was truncated through F.lock"
+  rm "$dir/F.lock"
+  printf 'my notes about F\n' >"$dir/F.lock"
+  before="$(sum "$dir/F.lock")"
+  run_refused "3 F.lock holding notes" "holds something other than a pid" \
+    train --config basic --episodes 1 --qtable "$dir/F" || true
+  [[ "$before" == "$(sum "$dir/F.lock")" ]] || fail "3: the notes in F.lock were overwritten"
+}
+
+# ---- 5. F.lock removed while a trainer holds it ----
+case_5() {
+  local dir="$work/c5"
+  mkdir -p "$dir"
+  start_trainer "$dir"
+  rm "$dir/F.lock"
+  train_quick --qtable "$dir/F" >/dev/null 2>"$dir/second.err" ||
+    fail "5: the second trainer failed: $(cat "$dir/second.err")"
+  wait_trainer
+  [[ "$status" == 1 ]] || fail "5: the first trainer exited $status (expected 1: its lock is gone)"
+  grep -qF "was removed or replaced while this program held it" "$dir/trainer.err" ||
+    fail "5: the first trainer does not say its lock is gone: $(cat "$dir/trainer.err")"
+  "$sim" inspect "$dir/F" >/dev/null || fail "5: F does not load"
+  echo "ok   5: the holder of a removed lock stops at its next save: $(head -c 160 "$dir/trainer.err")"
+}
+
 if (($# == 0)); then
-  set -- 1
+  set -- 1 2 3 5
 fi
 run_cases "$@"

@@ -200,3 +200,41 @@ TEST_CASE("taking the lock removes the temporaries of killed saves, and only tho
   CHECK(std::filesystem::exists(not_ours));
   CHECK(qrecover::io::load_table(table).table.states() == 3);
 }
+
+TEST_CASE(
+    "a lock file with a second name, or holding more than a pid, is never written (issue 23)") {
+  ScratchDir dir;
+  const auto table = dir / "robot.qtable";
+  const auto other = dir / "robot.qtable.bak";
+  spit(other, "the old table\n");
+  SECTION("a hard link to another file") {
+    REQUIRE(::link(other.c_str(), (dir / "robot.qtable.lock").c_str()) == 0);
+    CHECK_THROWS_WITH(TableLock::acquire(table), Catch::Contains("has 2 names (hard links)"));
+  }
+  SECTION("a file of notes") {
+    spit(dir / "robot.qtable.lock", "my notes\n");
+    CHECK_THROWS_WITH(TableLock::acquire(table),
+                      Catch::Contains("holds something other than a pid"));
+    CHECK(slurp(dir / "robot.qtable.lock") == "my notes\n");
+  }
+  CHECK(slurp(other) == "the old table\n");
+}
+
+TEST_CASE("a lock whose file was removed or replaced is no longer held (issue 23)") {
+  ScratchDir dir;
+  const auto table = dir / "robot.qtable";
+  const TableLock lock = TableLock::acquire(table);
+  CHECK_NOTHROW(lock.require_held());
+  SECTION("removed") {
+    std::filesystem::remove(lock.lock_file());
+    CHECK_THROWS_WITH(lock.require_held(), Catch::Contains("was removed or replaced"));
+    // The name is free: a second lock is granted, and is held.
+    const TableLock second = TableLock::acquire(table);
+    CHECK_NOTHROW(second.require_held());
+  }
+  SECTION("replaced") {
+    spit(dir / "new.lock", "");
+    std::filesystem::rename(dir / "new.lock", lock.lock_file());
+    CHECK_THROWS_WITH(lock.require_held(), Catch::Contains("was removed or replaced"));
+  }
+}

@@ -25,6 +25,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -37,8 +38,17 @@ inline void write_file_atomically(const std::filesystem::path& file, std::string
   (void)output_target(file, false);
   const std::filesystem::path target = detail::resolve_link(file);
   const std::string_view untouched = detail::untouched_note(target);
+  const std::optional<detail::FileIdentity> before = detail::identity_of(target);
   detail::TempFile temp(target, file, untouched);
   detail::fill_temp_file(temp, bytes, target.string(), file, untouched);
+  // Swapped for a symbolic link (or another file) while it was written: the file resolved
+  // above is no longer the one the name holds; replacing it would hide the swap.
+  if (detail::identity_of(target) != before) {
+    throw FileError(file, 0,
+                    fmt::format("'{}' was replaced by another program while it was being saved; "
+                                "refusing to save over it",
+                                target.string()));
+  }
   if (::rename(temp.path().c_str(), target.c_str()) != 0) {
     const int error = errno;
     throw FileError(file, 0,

@@ -16,8 +16,11 @@
 #include "qrecover/io/learner_file.hpp"
 #include "qrecover/io/table_lock.hpp"
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -92,7 +95,10 @@ public:
                       "with a table that was never loaded");
     }
     if (options_.use == StoreUse::train) {
+      lock_->require_held();
+      require_same_file();
       save_learner(file_, config_, trainer);
+      saved_ = detail::identity_of(target_);
     }
   }
 
@@ -103,14 +109,39 @@ private:
   LearnerStore(std::filesystem::path file, LearnerConfig config, StoreOptions options,
                std::optional<TableLock> lock)
       : file_(std::move(file)),
+        target_(detail::resolve_link(file_)),
         config_(std::move(config)),
         options_(options),
-        lock_(std::move(lock)) {}
+        lock_(std::move(lock)),
+        saved_(detail::identity_of(target_)) {}
+
+  /// The file saved must be the file locked and loaded: a path swapped since for a symbolic
+  /// link (or another file, or none) would make the next save write somewhere else.
+  void require_same_file() const {
+    const std::filesystem::path now = detail::resolve_link(file_);
+    const std::optional<detail::FileIdentity> found = detail::identity_of(target_);
+    if (now == target_ && found == saved_) {
+      return;
+    }
+    const std::string what = !found        ? std::string("was removed")
+                             : found->link ? fmt::format("was replaced by a symbolic link to '{}'",
+                                                         detail::resolve_link(target_).string())
+                             : now != target_ ? fmt::format("now leads to '{}', not '{}'",
+                                                            now.string(), target_.string())
+                             : !saved_        ? std::string("was created by another program")
+                                              : std::string("was replaced by another file");
+    throw FileError(file_, 0,
+                    fmt::format("{} since this program loaded or last saved it: refusing to save "
+                                "over it; the table trained since the last save is not saved",
+                                what));
+  }
 
   std::filesystem::path file_;
+  std::filesystem::path target_;  ///< file_ with its links followed when opened
   LearnerConfig config_;
   StoreOptions options_;
   std::optional<TableLock> lock_;
+  mutable std::optional<detail::FileIdentity> saved_;  ///< target_ as loaded or last saved
   bool started_ = false;
 };
 

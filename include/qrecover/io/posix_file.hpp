@@ -16,6 +16,7 @@
 #include <cerrno>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -85,6 +86,20 @@ private:
   int fd_;
 };
 
+/// Moves a descriptor just opened off 0-2: with a standard stream closed (`>&-`) open() would
+/// give its number, and what the program prints would land in our file. Returns the new
+/// descriptor (or -1 with errno set, the old one closed).
+inline int off_standard_streams(int fd) noexcept {
+  if (fd < 0 || fd > STDERR_FILENO) {
+    return fd;
+  }
+  const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, STDERR_FILENO + 1);
+  const int error = errno;
+  ::close(fd);
+  errno = error;
+  return moved;
+}
+
 inline int write_all(int fd, std::string_view bytes) noexcept {
   while (!bytes.empty()) {
     const ::ssize_t n = ::write(fd, bytes.data(), bytes.size());
@@ -121,6 +136,26 @@ inline const char* kind_of(mode_t mode) noexcept {
 
 inline bool same_inode(const struct ::stat& a, const struct ::stat& b) noexcept {
   return a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+/// Which file a name holds itself (its last link not followed).
+struct FileIdentity {
+  dev_t device = 0;
+  ino_t inode = 0;
+  bool link = false;
+  bool operator==(const FileIdentity& o) const noexcept {
+    return device == o.device && inode == o.inode && link == o.link;
+  }
+  bool operator!=(const FileIdentity& o) const noexcept { return !(*this == o); }
+};
+
+/// The file `path` names now; nullopt when there is none (or it cannot be looked at).
+inline std::optional<FileIdentity> identity_of(const std::filesystem::path& path) noexcept {
+  struct ::stat status {};
+  if (::lstat(path.c_str(), &status) != 0) {
+    return std::nullopt;
+  }
+  return FileIdentity{status.st_dev, status.st_ino, S_ISLNK(status.st_mode)};
 }
 
 }  // namespace qrecover::io::detail

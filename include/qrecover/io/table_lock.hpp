@@ -6,14 +6,17 @@
 //
 // The lock is flock(2) on a side file, TABLE.lock, next to the file the table path names once
 // its symbolic links are followed. Not on the table itself: every save renames a new inode over
-// the table, and a lock held on the old inode would no longer exclude anyone. The side file is
-// never replaced or removed (removing it would let a third process lock a fresh inode while the
-// second still waits on the old one), so it stays beside the table, holding the pid of the last
-// holder. flock is released by the kernel when the holder dies, so a kill never leaves a stale
-// lock. Advisory: it keeps out programs that take it (qrecover-sim train, the ROS learner node),
-// not a program that writes the file without asking. Two hard links to one table are two names
-// with two lock files: name a table by one path (a symbolic link is fine). Under the lock,
-// acquire() removes the temporary files that killed saves of this table left behind.
+// the table, and a lock held on the old inode would no longer exclude anyone. qrecover never
+// replaces or removes the side file (another process could then lock a fresh inode while the
+// holder still holds the old one), so it stays beside the table, holding the pid of the last
+// holder; acquire() locks only a file its name still names, and require_held() (before every
+// save) finds a lock file that someone else removed or replaced. Only a regular file with one
+// name holding a pid is ever opened as a lock file. flock is released by the kernel when the holder
+// dies, so a kill never leaves a stale lock. Advisory: it keeps out programs that take it
+// (qrecover-sim train, the ROS learner node), not a program that writes the file without asking.
+// Two hard links to one table are two names with two lock files: name a table by one path (a
+// symbolic link is fine). Under the lock, acquire() removes the temporary files that killed saves
+// of this table left behind.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
@@ -75,46 +78,51 @@ public:
   /// taken, and FileError when the lock file cannot be created or locked.
   static TableLock acquire(const std::filesystem::path& table) {
     const std::filesystem::path lock_path = lock_file_for(table);
-    // O_NOFOLLOW: a symbolic link planted at the lock's name is refused, not written through.
-    // O_NONBLOCK: a FIFO planted there cannot make open() wait.
-    detail::UniqueFd fd(::open(lock_path.c_str(),
-                               O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NOCTTY | O_NONBLOCK,
-                               0666));
-    if (fd.get() < 0) {
-      const int error = errno;
-      throw FileError(table, 0,
-                      error == ELOOP
-                          ? fmt::format("lock file '{}' is a symbolic link; refusing to follow it",
-                                        lock_path.string())
-                          : fmt::format("cannot create lock file '{}': {}", lock_path.string(),
-                                        detail::errno_text(error)));
-    }
-    struct ::stat status {};
-    if (::fstat(fd.get(), &status) != 0 || !S_ISREG(status.st_mode)) {
-      throw FileError(table, 0,
-                      fmt::format("lock file '{}' is not a regular file", lock_path.string()));
-    }
-    int result = 0;
-    do {
-      result = ::flock(fd.get(), LOCK_EX | LOCK_NB);
-    } while (result != 0 && errno == EINTR);
-    if (result != 0) {
-      const int error = errno;
-      if (error == EWOULDBLOCK) {
-        throw TableLockedError(table, lock_path, read_holder(fd.get()));
+    // A lock file removed or replaced between our open() and flock() would be a lock on a
+    // name nobody else opens: lock again until the name is the file locked.
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      detail::UniqueFd fd = open_lock_file(table, lock_path);
+      int result = 0;
+      do {
+        result = ::flock(fd.get(), LOCK_EX | LOCK_NB);
+      } while (result != 0 && errno == EINTR);
+      if (result != 0) {
+        const int error = errno;
+        if (error == EWOULDBLOCK) {
+          throw TableLockedError(table, lock_path, read_holder(fd.get()));
+        }
+        throw FileError(
+            table, 0,
+            fmt::format("cannot lock '{}': {}", lock_path.string(), detail::errno_text(error)));
       }
+      if (!names_this_file(lock_path, fd.get())) {
+        continue;
+      }
+      // Best effort: the pid only makes a contender's message more useful.
+      const std::string pid = fmt::format("{}\n", static_cast<long>(::getpid()));
+      if (::ftruncate(fd.get(), 0) == 0) {
+        (void)::pwrite(fd.get(), pid.data(), pid.size(), 0);
+      }
+      TableLock lock(table, lock_path, fd.release());
+      lock.removed_ = remove_stale_temporaries(detail::resolve_link(table));
+      return lock;
+    }
+    throw FileError(table, 0,
+                    fmt::format("lock file '{}' keeps being removed or replaced while it is locked",
+                                lock_path.string()));
+  }
+
+  /// Throws FileError unless the lock file's name still names the file this lock holds: once it
+  /// is removed or replaced another trainer can lock the new name, and this lock excludes no
+  /// one. Call before every write of the table.
+  void require_held() const {
+    if (fd_ < 0 || !names_this_file(lock_file_, fd_)) {
       throw FileError(
-          table, 0,
-          fmt::format("cannot lock '{}': {}", lock_path.string(), detail::errno_text(error)));
+          table_, 0,
+          fmt::format("its lock file '{}' was removed or replaced while this program held it: "
+                      "another trainer may hold the table now; refusing to save",
+                      lock_file_.string()));
     }
-    // Best effort: the pid only makes a contender's message more useful.
-    const std::string pid = fmt::format("{}\n", static_cast<long>(::getpid()));
-    if (::ftruncate(fd.get(), 0) == 0) {
-      (void)::pwrite(fd.get(), pid.data(), pid.size(), 0);
-    }
-    TableLock lock(table, lock_path, fd.release());
-    lock.removed_ = remove_stale_temporaries(detail::resolve_link(table));
-    return lock;
   }
 
   /// The temporary files of earlier saves that acquire() removed: left by a save that was killed
@@ -186,6 +194,106 @@ private:
       }
     }
     return removed;
+  }
+
+  /// Opens the lock file, creating it when absent. Nothing but a lock file of ours is ever
+  /// opened for writing: a symbolic link, a device, a FIFO, a file with a second name (a hard
+  /// link: its other name would be truncated) or one holding anything but a pid is refused
+  /// before it is opened, and checked again once open (the same file, still so).
+  static detail::UniqueFd open_lock_file(const std::filesystem::path& table,
+                                         const std::filesystem::path& lock_path) {
+    constexpr int flags = O_RDWR | O_CLOEXEC | O_NOFOLLOW | O_NOCTTY | O_NONBLOCK;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      struct ::stat before {};
+      const bool existed = ::lstat(lock_path.c_str(), &before) == 0;
+      if (!existed && errno != ENOENT) {
+        throw FileError(table, 0,
+                        fmt::format("cannot look at lock file '{}': {}", lock_path.string(),
+                                    detail::errno_text(errno)));
+      }
+      if (existed) {
+        refuse_unless_lock_file(table, lock_path, before);
+      }
+      detail::UniqueFd fd(detail::off_standard_streams(
+          ::open(lock_path.c_str(), existed ? flags : flags | O_CREAT | O_EXCL, 0666)));
+      if (fd.get() < 0) {
+        const int error = errno;
+        if (existed ? error == ENOENT : error == EEXIST) {
+          continue;  // removed or created since lstat: look again
+        }
+        throw FileError(
+            table, 0,
+            error == ELOOP ? fmt::format("lock file '{}' is a symbolic link; refusing to follow it",
+                                         lock_path.string())
+                           : fmt::format("cannot create lock file '{}': {}", lock_path.string(),
+                                         detail::errno_text(error)));
+      }
+      struct ::stat opened {};
+      if (::fstat(fd.get(), &opened) != 0) {
+        throw FileError(table, 0,
+                        fmt::format("cannot stat lock file '{}': {}", lock_path.string(),
+                                    detail::errno_text(errno)));
+      }
+      if (existed && !detail::same_inode(before, opened)) {
+        continue;  // replaced between lstat and open
+      }
+      refuse_unless_lock_file(table, lock_path, opened);
+      if (existed && !holds_only_a_pid(fd.get())) {
+        throw FileError(table, 0,
+                        fmt::format("lock file '{}' holds something other than a pid: it is not a "
+                                    "lock file of qrecover's; refusing to overwrite it (move it "
+                                    "away if it is not needed)",
+                                    lock_path.string()));
+      }
+      return fd;
+    }
+    throw FileError(table, 0,
+                    fmt::format("lock file '{}' keeps being created and removed by another "
+                                "program",
+                                lock_path.string()));
+  }
+
+  static void refuse_unless_lock_file(const std::filesystem::path& table,
+                                      const std::filesystem::path& lock_path,
+                                      const struct ::stat& status) {
+    if (S_ISLNK(status.st_mode)) {
+      throw FileError(table, 0,
+                      fmt::format("lock file '{}' is a symbolic link; refusing to follow it",
+                                  lock_path.string()));
+    }
+    if (!S_ISREG(status.st_mode)) {
+      throw FileError(table, 0,
+                      fmt::format("lock file '{}' is {}, not a regular file; refusing to open it",
+                                  lock_path.string(), detail::kind_of(status.st_mode)));
+    }
+    if (status.st_nlink > 1) {
+      throw FileError(table, 0,
+                      fmt::format("lock file '{}' has {} names (hard links): it is another file "
+                                  "too; refusing to write to it",
+                                  lock_path.string(), static_cast<unsigned long>(status.st_nlink)));
+    }
+  }
+
+  /// Empty, or a pid and a newline: what acquire() writes.
+  static bool holds_only_a_pid(int fd) noexcept {
+    char buffer[34] = {};
+    const ::ssize_t n = ::pread(fd, buffer, sizeof buffer, 0);
+    if (n < 0 || n == static_cast<::ssize_t>(sizeof buffer)) {
+      return false;
+    }
+    ::ssize_t i = 0;
+    while (i < n && buffer[i] >= '0' && buffer[i] <= '9') {
+      ++i;
+    }
+    return i == n || (i > 0 && i + 1 == n && buffer[i] == '\n');
+  }
+
+  /// Whether `path` names the open file `fd` (not removed, not replaced by another).
+  static bool names_this_file(const std::filesystem::path& path, int fd) noexcept {
+    struct ::stat named {};
+    struct ::stat held {};
+    return ::lstat(path.c_str(), &named) == 0 && ::fstat(fd, &held) == 0 &&
+           detail::same_inode(named, held) && held.st_nlink > 0;
   }
 
   static std::optional<long> read_holder(int fd) noexcept {
