@@ -99,6 +99,42 @@ case_3() {
   [[ "$before" == "$(sum "$dir/F.lock")" ]] || fail "3: the notes in F.lock were overwritten"
 }
 
+# ---- 4. the stale-temporary cleanup removing files by name pattern ----
+case_4() {
+  local dir="$work/c4"
+  mkdir -p "$dir"
+  cp "$good" "$dir/F"
+  (exit 0) &
+  local dead=$!
+  wait "$dead" || true
+  printf 'notes\n' >"$dir/.F.tmp.4000000.my-notes"
+  printf 'backup\n' >"$dir/.F.tmp.$dead.backup-of-F"
+  printf 'other\n' >"$dir/other"
+  ln -s other "$dir/.F.tmp.$dead.0"
+  ln "$dir/other" "$dir/.F.tmp.$dead.1"
+  printf 'half a table\n' >"$dir/.F.tmp.$dead.2"  # the one a killed save left
+  train_quick --qtable "$dir/F" >"$dir/out" || fail "4: train failed"
+  local kept
+  for kept in ".F.tmp.4000000.my-notes" ".F.tmp.$dead.backup-of-F" ".F.tmp.$dead.0" \
+    ".F.tmp.$dead.1" other; do
+    [[ -e "$dir/$kept" || -L "$dir/$kept" ]] || fail "4: $kept was removed"
+  done
+  [[ ! -e "$dir/.F.tmp.$dead.2" ]] || fail "4: the stale temporary was not removed"
+  [[ "$(grep -c '^removed ' "$dir/out")" == 1 ]] || fail "4: not one removal reported: $(cat "$dir/out")"
+  # Two tables whose names share their first 200 bytes: the cleanup of one leaves the other's.
+  local base
+  base="$(printf 'a%.0s' $(seq 1 200))"
+  cp "$good" "$dir/${base}1"
+  local other_prefix
+  other_prefix="$(python3 -c 'import sys, zlib; n = sys.argv[1]; print(".%s~%08x.tmp." % (n[:191], zlib.crc32(n.encode())))' "${base}2")"
+  printf 'half\n' >"$dir/${other_prefix}$dead.0"
+  printf 'half\n' >"$dir/.${base}.tmp.$dead.0"  # the old, shared prefix
+  train_quick --qtable "$dir/${base}1" >/dev/null || fail "4: train on a 201-byte name failed"
+  [[ -e "$dir/${other_prefix}$dead.0" ]] || fail "4: the other long name's temporary was removed"
+  [[ -e "$dir/.${base}.tmp.$dead.0" ]] || fail "4: a temporary of the shared 200-byte prefix was removed"
+  echo "ok   4: only the killed save's temporary removed; names, links, hard links, long names kept"
+}
+
 # ---- 5. F.lock removed while a trainer holds it ----
 case_5() {
   local dir="$work/c5"
@@ -116,6 +152,6 @@ case_5() {
 }
 
 if (($# == 0)); then
-  set -- 1 2 3 5
+  set -- 1 2 3 4 5
 fi
 run_cases "$@"

@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -165,8 +166,10 @@ private:
       : table_(std::move(table)), lock_file_(std::move(lock_file)), fd_(fd) {}
 
   /// Under the lock no other trainer saves this table, so a temporary file of it whose saver's
-  /// pid no longer runs is stale. One whose pid runs is left alone (a program saving the table
-  /// without the lock).
+  /// pid no longer runs is stale. Only what a save of this table provably left is removed: a
+  /// name that is exactly the prefix, a pid and a counter (TempFile's), of a regular file (not
+  /// a link) with no other name, owned by this user. One whose pid runs is left alone (a
+  /// program saving the table without the lock).
   static std::vector<std::filesystem::path> remove_stale_temporaries(
       const std::filesystem::path& target) {
     std::vector<std::filesystem::path> removed;
@@ -178,22 +181,40 @@ private:
       if (name.compare(0, prefix.size(), prefix) != 0) {
         continue;
       }
-      long pid = 0;
-      const char* const first = name.data() + prefix.size();
-      const auto [ptr, parse_error] = std::from_chars(first, name.data() + name.size(), pid);
-      if (parse_error != std::errc() || ptr == first || *ptr != '.' || pid <= 0) {
+      const std::optional<long> pid = temp_name_pid(std::string_view(name).substr(prefix.size()));
+      if (!pid || ::kill(static_cast<::pid_t>(*pid), 0) == 0 || errno != ESRCH) {
+        continue;  // not a temporary's name, or the saver runs (or may: EPERM)
+      }
+      struct ::stat status {};
+      if (::lstat(entry.path().c_str(), &status) != 0 || !S_ISREG(status.st_mode) ||
+          status.st_nlink != 1 || status.st_uid != ::geteuid()) {
         continue;
       }
-      if (::kill(static_cast<::pid_t>(pid), 0) == 0 || errno != ESRCH) {
-        continue;  // the saver runs (or may: EPERM)
-      }
       std::error_code remove_error;
-      if (entry.is_regular_file(remove_error) &&
-          std::filesystem::remove(entry.path(), remove_error)) {
+      if (std::filesystem::remove(entry.path(), remove_error)) {
         removed.push_back(entry.path());
       }
     }
     return removed;
+  }
+
+  /// The pid of "PID.COUNTER" (both plain decimal, nothing after), the end of a TempFile name.
+  static std::optional<long> temp_name_pid(std::string_view rest) noexcept {
+    const auto digits = [](std::string_view text) {
+      return !text.empty() && text.size() <= 19 &&
+             text.find_first_not_of("0123456789") == std::string_view::npos;
+    };
+    const std::size_t dot = rest.find('.');
+    if (dot == std::string_view::npos || !digits(rest.substr(0, dot)) ||
+        !digits(rest.substr(dot + 1))) {
+      return std::nullopt;
+    }
+    long pid = 0;
+    const auto [ptr, error] = std::from_chars(rest.data(), rest.data() + dot, pid);
+    if (error != std::errc() || pid <= 0) {
+      return std::nullopt;
+    }
+    return pid;
   }
 
   /// Opens the lock file, creating it when absent. Nothing but a lock file of ours is ever

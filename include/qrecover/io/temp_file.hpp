@@ -2,6 +2,7 @@
 // rename; the steps of a save, with the test seam that stops one at each.
 #pragma once
 
+#include "qrecover/io/crc32.hpp"
 #include "qrecover/io/file_error.hpp"
 #include "qrecover/io/posix_file.hpp"
 
@@ -44,10 +45,16 @@ inline void reached(SaveStep step) {
 }
 
 /// The start of the name of every temporary file for `target`: ".NAME.tmp.", followed by the
-/// saver's pid, '.' and a counter. NAME is cut to 200 bytes so that a target name near the
-/// file system's 255-byte limit still has room for its temporaries.
+/// saver's pid, '.' and a counter. A NAME over 200 bytes is cut to 191 and tagged with the
+/// CRC-32 of the whole name, so that a name near the file system's 255-byte limit still has room
+/// for its temporaries, and two names that share their first 200 bytes never share them.
 inline std::string temp_name_prefix(const std::filesystem::path& target) {
-  return fmt::format(".{}.tmp.", target.filename().string().substr(0, 200));
+  const std::string name = target.filename().string();
+  constexpr std::size_t kept = 200;
+  if (name.size() <= kept) {
+    return fmt::format(".{}.tmp.", name);
+  }
+  return fmt::format(".{}~{:08x}.tmp.", name.substr(0, kept - 9), crc32(name));
 }
 
 /// A temporary file in the same directory as `target` (rename only works within one file
