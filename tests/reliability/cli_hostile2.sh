@@ -151,7 +151,31 @@ case_5() {
   echo "ok   5: the holder of a removed lock stops at its next save: $(head -c 160 "$dir/trainer.err")"
 }
 
+# ---- 6. root trains a table another user owns ----
+case_6() {
+  if [[ "$(id -u)" != 0 ]]; then
+    echo "note: 6 needs root (chown); skipped"
+    return 0
+  fi
+  local dir="$work/c6"
+  mkdir -p "$dir"
+  cp "$good" "$dir/F"
+  chown 65534:65534 "$dir/F"
+  chmod 6640 "$dir/F"
+  train_quick --qtable "$dir/F" >/dev/null || fail "6: train failed"
+  local now
+  now="$(stat -c '%u:%g %a' "$dir/F")"
+  [[ "$now" == "65534:65534 640" ]] ||
+    fail "6: after the save F is $now (expected 65534:65534 640: owner kept, setuid/setgid dropped)"
+  cp "$good" "$dir/G"
+  chown 65534:65534 "$dir/G"
+  train_quick --qtable "$dir/G" --force-new >/dev/null || fail "6: train --force-new failed"
+  now="$(stat -c '%u:%g' "$dir/G.bak")"
+  [[ "$now" == "65534:65534" ]] || fail "6: the backup is $now (expected 65534:65534)"
+  echo "ok   6: another user's table keeps its owner, group and mode (less setuid/setgid): $now"
+}
+
 if (($# == 0)); then
-  set -- 1 2 3 4 5
+  set -- 1 2 3 4 5 6
 fi
 run_cases "$@"

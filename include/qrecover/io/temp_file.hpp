@@ -116,11 +116,22 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
                                 errno_text(error), untouched));
   };
   reached(SaveStep::temp_created);
-  // Keep the permissions of the file being replaced (best effort: a failure only means the
-  // new file gets the default ones).
+  // The file being replaced keeps its owner, group and permission bits (less setuid and
+  // setgid, which a rewritten file must not carry): root saving another user's table must not
+  // take it from its owner. What cannot be kept is refused before the rename.
   struct ::stat old_status {};
-  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0) {
-    (void)::fchmod(temp.fd(), old_status.st_mode & 07777);
+  struct ::stat temp_status {};
+  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0 &&
+      ::fstat(temp.fd(), &temp_status) == 0) {
+    if ((temp_status.st_uid != old_status.st_uid || temp_status.st_gid != old_status.st_gid) &&
+        ::fchown(temp.fd(), old_status.st_uid, old_status.st_gid) != 0) {
+      fail(fmt::format("give the owner (uid {}, gid {}) of the file it replaces to",
+                       static_cast<long>(old_status.st_uid), static_cast<long>(old_status.st_gid)),
+           errno);
+    }
+    if (::fchmod(temp.fd(), old_status.st_mode & 01777) != 0) {
+      fail("give the permissions of the file it replaces to", errno);
+    }
   }
   // Two writes, so that a test can stop a save between them (see SaveStep).
   const std::size_t half = bytes.size() / 2;
