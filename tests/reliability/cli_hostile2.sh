@@ -175,7 +175,32 @@ case_6() {
   echo "ok   6: another user's table keeps its owner, group and mode (less setuid/setgid): $now"
 }
 
+# ---- 7. a file size limit (ulimit -f, SIGXFSZ) ----
+case_7() {
+  local dir="$work/c7"
+  mkdir -p "$dir"
+  # 15 episodes make about 115 KiB of CSV, past a 90 KiB limit; the 64 KiB probe and the table fit.
+  (
+    ulimit -f 90
+    "$sim" train --config basic --episodes 15 --eval-every 0 --quiet --seed 1 --qtable "$dir/F" \
+      --trajectory-csv "$dir/c.csv" >"$work/out" 2>"$work/err"
+  ) && fail "7: a CSV past the file size limit exited 0"
+  grep -qF "$dir/c.csv" "$work/err" && grep -qF "File too large" "$work/err" ||
+    fail "7: the error does not name the CSV and the reason: $(head -c 300 "$work/err")"
+  [[ -z "$(find "$dir" -name '.*.tmp.*')" ]] || fail "7: temporaries left: $(find "$dir" -name '.*.tmp.*')"
+  "$sim" inspect "$dir/F" >/dev/null || fail "7: the table saved before the CSV does not load"
+  # A tiny limit: the probe of the table's folder fails, naming the flag, and leaves nothing.
+  (
+    ulimit -f 1
+    "$sim" train --config basic --episodes 1 --qtable "$dir/G" >"$work/out" 2>"$work/err"
+  ) && fail "7: a 1 KiB file size limit exited 0"
+  grep -qF -- "--qtable" "$work/err" && grep -qF "File too large" "$work/err" ||
+    fail "7: the probe's error does not name --qtable and the reason: $(head -c 300 "$work/err")"
+  [[ -z "$(find "$dir" -name '.G.tmp.*')" ]] || fail "7: the probe left a temporary"
+  echo "ok   7: past the file size limit: $(head -c 200 "$work/err" | tr '\n' ' ')"
+}
+
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6
+  set -- 1 2 3 4 5 6 7
 fi
 run_cases "$@"

@@ -10,7 +10,9 @@
 #endif
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -100,7 +102,37 @@ inline int off_standard_streams(int fd) noexcept {
   return moved;
 }
 
+/// While alive, SIGXFSZ (a write past `ulimit -f`) is held back from this thread: the write
+/// then fails with EFBIG and is reported naming the file, instead of the process being killed
+/// with no message and its temporary file left behind. A signal so raised is taken back.
+class HoldFileSizeSignal {
+public:
+  HoldFileSizeSignal() noexcept {
+    sigemptyset(&file_size_);
+    sigaddset(&file_size_, SIGXFSZ);
+    sigset_t pending;
+    was_pending_ = ::sigpending(&pending) == 0 && sigismember(&pending, SIGXFSZ) == 1;
+    ::pthread_sigmask(SIG_BLOCK, &file_size_, &previous_);
+  }
+  HoldFileSizeSignal(const HoldFileSizeSignal&) = delete;
+  HoldFileSizeSignal& operator=(const HoldFileSizeSignal&) = delete;
+  ~HoldFileSizeSignal() {
+    sigset_t pending;
+    if (!was_pending_ && ::sigpending(&pending) == 0 && sigismember(&pending, SIGXFSZ) == 1) {
+      const struct ::timespec no_wait {};
+      (void)::sigtimedwait(&file_size_, nullptr, &no_wait);
+    }
+    ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
+  }
+
+private:
+  sigset_t file_size_;
+  sigset_t previous_;
+  bool was_pending_ = false;
+};
+
 inline int write_all(int fd, std::string_view bytes) noexcept {
+  const HoldFileSizeSignal hold;
   while (!bytes.empty()) {
     const ::ssize_t n = ::write(fd, bytes.data(), bytes.size());
     if (n < 0) {
