@@ -200,7 +200,41 @@ case_7() {
   echo "ok   7: past the file size limit: $(head -c 200 "$work/err" | tr '\n' ' ')"
 }
 
+# ---- 11. standard output that cannot be written ----
+case_11() {
+  local dir="$work/c11" status
+  mkdir -p "$dir"
+  local what
+  for what in "train --config basic --episodes 1 --eval-every 0 --qtable $dir/F" "inspect $good" \
+    "experiment --seeds 1 --max-episodes 2 --no-pi" "experiment --seeds 1 --max-episodes 2 --no-pi --json"; do
+    status=0
+    # shellcheck disable=SC2086  # the words of $what are the arguments
+    "$sim" $what >/dev/full 2>"$work/err" || status=$?
+    [[ $status != 0 ]] || fail "11: '$what' >/dev/full exited 0"
+    grep -qF "cannot write standard output" "$work/err" ||
+      fail "11: '$what' >/dev/full says nothing: $(head -c 300 "$work/err")"
+  done
+  echo "ok   11: >/dev/full: $(head -c 200 "$work/err")"
+}
+
+# ---- 12. standard output (or input, or error) closed ----
+case_12() {
+  local dir="$work/c12"
+  mkdir -p "$dir"
+  "$sim" train --config basic --episodes 2 --eval-every 1 --seed 1 --qtable "$dir/F" \
+    --trajectory-csv "$dir/c.csv" >&- 2>"$work/err" || true
+  grep -qxE '[0-9]+' "$dir/F.lock" || fail "12: F.lock holds more than a pid: $(head -c 200 "$dir/F.lock")"
+  "$sim" inspect "$dir/F" >/dev/null || fail "12: F does not load"
+  head -1 "$dir/c.csv" | grep -q '^episode,' || fail "12: the CSV does not start with its header"
+  grep -qF "cannot write standard output" "$work/err" || fail "12: the closed stdout not reported"
+  "$sim" train --config basic --episodes 1 --eval-every 0 --seed 1 --qtable "$dir/F" 2>&- >/dev/null ||
+    fail "12: train with stderr closed failed"
+  grep -qxE '[0-9]+' "$dir/F.lock" || fail "12: F.lock holds more than a pid (stderr closed)"
+  "$sim" inspect "$dir/F" >/dev/null || fail "12: F does not load (stderr closed)"
+  echo "ok   12: with stdout or stderr closed the lock holds its pid, the table and CSV are theirs"
+}
+
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7
+  set -- 1 2 3 4 5 6 7 11 12
 fi
 run_cases "$@"

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -36,9 +37,30 @@ std::string config_help() {
          "re-opened when the TD errors reveal a damage change";
 }
 
+/// The main output must reach its reader: a write to standard output that failed (a full disk,
+/// /dev/full, a closed descriptor) is an error with a message, never exit 0.
+int check_standard_output(int status) {
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int error = errno;
+  if (flushed && std::ferror(stdout) == 0) {
+    return status;
+  }
+  fmt::print(stderr, "qrecover-sim: error: cannot write standard output{}\n",
+             flushed || error == 0 ? std::string(": a write to it failed")
+                                   : ": " + qrecover::io::detail::errno_text(error));
+  return status == 0 ? 1 : status;
+}
+
+int run(int argc, char** argv);
+
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) { return check_standard_output(run(argc, argv)); }
+
+namespace {
+
+int run(int argc, char** argv) {
   using namespace qrecover::sim;
   using namespace qrecover::sim::cli;
 
@@ -233,3 +255,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace

@@ -31,7 +31,8 @@ struct OpenedFile {
 
 inline OpenedFile open_regular_file(const std::filesystem::path& file, std::size_t max_bytes) {
   OpenedFile opened;
-  opened.fd.reset(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK));
+  opened.fd.reset(
+      off_standard_streams(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK)));
   if (opened.fd.get() < 0) {
     throw FileError(file, 0, fmt::format("cannot open: {}", errno_text(errno)));
   }

@@ -72,7 +72,8 @@ public:
       path_ = dir / fmt::format("{}{}.{}", temp_name_prefix(target), static_cast<long>(::getpid()),
                                 counter.fetch_add(1));
       // 0666 lets the umask decide, as for any newly created file.
-      const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      const int fd = off_standard_streams(
+          ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666));
       if (fd >= 0) {
         fd_.reset(fd);
         return;
@@ -157,7 +158,7 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
 inline void sync_directory(const std::filesystem::path& dir,
                            const std::filesystem::path& reported_file,
                            std::string_view what_happened) {
-  UniqueFd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  UniqueFd dir_fd(off_standard_streams(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)));
   int error = 0;
   if (dir_fd.get() < 0) {
     error = errno;
