@@ -234,7 +234,37 @@ case_12() {
   echo "ok   12: with stdout or stderr closed the lock holds its pid, the table and CSV are theirs"
 }
 
+# ---- 14. a device node at F.lock or given to inspect; messages that name the file as given ----
+case_14() {
+  local dir="$work/c14"
+  mkdir -p "$dir"
+  mkfifo "$dir/F.lock"
+  run_refused "14 a FIFO at F.lock" "is a FIFO (named pipe), not a regular file; refusing to open it" \
+    train --config basic --episodes 1 --qtable "$dir/F" || true
+  [[ -p "$dir/F.lock" ]] || fail "14: the FIFO at F.lock was replaced"
+  if strace -f -o /dev/null true 2>/dev/null; then
+    # Not even opened: the trace of inspect holds no open of the device.
+    "$sim" inspect /dev/zero >/dev/null 2>&1 && fail "14: inspect /dev/zero exited 0"
+    strace -f -e trace=open,openat -o "$dir/trace" "$sim" inspect /dev/zero >/dev/null 2>&1 || true
+    ! grep -q '"/dev/zero"' "$dir/trace" || fail "14: inspect opened /dev/zero: $(grep /dev/zero "$dir/trace")"
+    rm "$dir/F.lock"
+    mknod "$dir/F.lock" c 1 3 2>/dev/null || mkfifo "$dir/F.lock"
+    strace -f -e trace=open,openat -o "$dir/trace" "$sim" train --config basic --episodes 1 \
+      --qtable "$dir/F" >/dev/null 2>&1 || true
+    ! grep -q "F.lock\"" "$dir/trace" || fail "14: train opened the node at F.lock: $(grep F.lock "$dir/trace")"
+  else
+    echo "note: strace cannot trace here; the never-opened checks of 14 are skipped"
+  fi
+  printf 'x\n' >"$dir/plain"
+  run_refused "14 --trajectory-csv FILE/" "not a folder" train --trajectory-csv "$dir/plain/" || true
+  run_refused "14 inspect /proc/self/status" "not a file on disk" inspect /proc/self/status || true
+  if grep -qF "more than 0 bytes" "$work/err"; then
+    fail "14: /proc/self/status said 'more than 0 bytes'"
+  fi
+  echo "ok   14: nodes refused before they are opened; FILE/ and /proc files named for what they are"
+}
+
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 11 12
+  set -- 1 2 3 4 5 6 7 11 12 14
 fi
 run_cases "$@"

@@ -38,8 +38,13 @@ inline OutputTarget output_target(const std::filesystem::path& file, bool stream
   struct ::stat status {};
   if (::stat(file.c_str(), &status) != 0) {
     const int error = errno;
-    if (error == ENOENT || error == ENOTDIR) {
+    if (error == ENOENT) {
       return OutputTarget::file;  // a new file; a missing folder is reported when creating it
+    }
+    if (error == ENOTDIR) {
+      throw FileError(
+          file, 0,
+          fmt::format("a part of the path is a file, not a folder: {}", detail::errno_text(error)));
     }
     throw FileError(file, 0, fmt::format("cannot look at it: {}", detail::errno_text(error)));
   }

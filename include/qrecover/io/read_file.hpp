@@ -30,6 +30,14 @@ struct OpenedFile {
 };
 
 inline OpenedFile open_regular_file(const std::filesystem::path& file, std::size_t max_bytes) {
+  // Looked at before it is opened: opening a device can act (rewind a tape, hang up a line).
+  struct ::stat named {};
+  if (::stat(file.c_str(), &named) != 0) {
+    throw FileError(file, 0, fmt::format("cannot open: {}", errno_text(errno)));
+  }
+  if (!S_ISREG(named.st_mode)) {
+    throw FileError(file, 0, fmt::format("is {}, not a regular file", kind_of(named.st_mode)));
+  }
   OpenedFile opened;
   opened.fd.reset(
       off_standard_streams(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK)));
@@ -40,8 +48,8 @@ inline OpenedFile open_regular_file(const std::filesystem::path& file, std::size
   if (::fstat(opened.fd.get(), &status) != 0) {
     throw FileError(file, 0, fmt::format("cannot stat: {}", errno_text(errno)));
   }
-  if (!S_ISREG(status.st_mode)) {
-    throw FileError(file, 0, fmt::format("is {}, not a regular file", kind_of(status.st_mode)));
+  if (!same_inode(named, status)) {
+    throw FileError(file, 0, "was replaced while it was being opened");
   }
   const auto size = static_cast<std::uintmax_t>(status.st_size);
   if (size > max_bytes) {
@@ -75,7 +83,10 @@ inline void read_at_most(int fd, const std::filesystem::path& file, std::size_t 
       return;
     }
     if (static_cast<std::size_t>(n) > limit - out.size()) {
-      throw FileError(file, 0, fmt::format("holds more than {} bytes", limit));
+      throw FileError(file, 0,
+                      limit == 0 ? std::string("says it is empty but holds bytes: not a file on "
+                                               "disk (a /proc or /sys file?)")
+                                 : fmt::format("holds more than {} bytes", limit));
     }
     out.append(buffer, static_cast<std::size_t>(n));
   }
