@@ -264,7 +264,36 @@ case_14() {
   echo "ok   14: nodes refused before they are opened; FILE/ and /proc files named for what they are"
 }
 
+# ---- 16. an output that is a table being trained, or any table ----
+case_16() {
+  local dir="$work/c16"
+  mkdir -p "$dir"
+  start_trainer "$dir"
+  run_refused "16 --json-file a table being trained" "is the table file of a trainer that runs" \
+    experiment --seeds 1 --max-episodes 2 --no-pi --json-file "$dir/F" || true
+  grep -qF -- "--json-file" "$work/err" || fail "16: the error does not name --json-file"
+  kill -KILL "$background"
+  wait "$background" 2>/dev/null || true
+  background=""
+  "$sim" inspect "$dir/F" >/dev/null || fail "16: the trained table was replaced"
+  # Locked, not saved yet: still a table that runs.
+  exec 9>"$dir/H.lock"
+  flock -n 9 || fail "16: could not lock H.lock"
+  run_refused "16 --trajectory-csv a locked table not saved yet" "trainer that runs" \
+    train --config basic --episodes 1 --trajectory-csv "$dir/H" || true
+  exec 9>&-
+  [[ ! -e "$dir/H" ]] || fail "16: H was created"
+  cp "$good" "$dir/T"
+  local before
+  before="$(sum "$dir/T")"
+  run_refused "16 --trajectory-csv an existing table" "is a qrecover table file" \
+    train --config basic --episodes 1 --trajectory-csv "$dir/T" || true
+  run_refused "16 --json-file an existing table" "is a qrecover table file" \
+    experiment --seeds 1 --max-episodes 2 --no-pi --json-file "$dir/T" || true
+  [[ "$before" == "$(sum "$dir/T")" ]] || fail "16: the table T was replaced"
+}
+
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 11 12 14
+  set -- 1 2 3 4 5 6 7 11 12 14 16
 fi
 run_cases "$@"

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -29,6 +31,46 @@ enum class OutputTarget {
   null_device,      ///< the null device (/dev/null): nothing to write
 };
 
+/// The first word of every table file (table_writer.hpp); an output must not replace one.
+inline constexpr std::string_view table_file_magic = "qrecover-qtable";
+
+/// The side file that TableLock locks for `table` (table_lock.hpp): its name, links followed,
+/// and ".lock".
+inline std::filesystem::path lock_file_for(const std::filesystem::path& table) {
+  const std::filesystem::path target = detail::resolve_link(table);
+  return std::filesystem::path(target.string() + ".lock");
+}
+
+namespace detail {
+
+/// Whether a regular `file` starts with the table files' first word.
+inline bool is_table_file(const std::filesystem::path& file) {
+  UniqueFd fd(off_standard_streams(
+      ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK | O_NOFOLLOW)));
+  char start[table_file_magic.size()] = {};
+  return fd.get() >= 0 &&
+         ::pread(fd.get(), start, sizeof start, 0) == static_cast<::ssize_t>(sizeof start) &&
+         std::string_view(start, sizeof start) == table_file_magic;
+}
+
+/// Whether a trainer holds the lock of a table at `file` (which need not exist yet: a trainer
+/// saves first after its first episode). Only a regular lock file is opened.
+inline bool is_locked_table(const std::filesystem::path& file) {
+  const std::filesystem::path lock = lock_file_for(file);
+  struct ::stat status {};
+  if (::lstat(lock.c_str(), &status) != 0 || !S_ISREG(status.st_mode)) {
+    return false;
+  }
+  UniqueFd fd(off_standard_streams(
+      ::open(lock.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK | O_NOFOLLOW)));
+  if (fd.get() < 0 || ::flock(fd.get(), LOCK_SH | LOCK_NB) == 0) {
+    return false;  // closing the descriptor releases the shared lock just taken
+  }
+  return errno == EWOULDBLOCK;
+}
+
+}  // namespace detail
+
 /// The one rule for what may be an output: a regular file or a new name; with `streams`, also
 /// this process's standard output or error and the null device (no rename can replace those,
 /// and writing through them is what the user meant). Anything else that exists (a directory, a
@@ -36,6 +78,12 @@ enum class OutputTarget {
 /// save would have replaced a device node with a regular file.
 inline OutputTarget output_target(const std::filesystem::path& file, bool streams) {
   struct ::stat status {};
+  if (streams && detail::is_locked_table(file)) {
+    throw FileError(file, 0,
+                    fmt::format("is the table file of a trainer that runs (its lock file '{}' is "
+                                "locked): refusing to replace it",
+                                lock_file_for(file).string()));
+  }
   if (::stat(file.c_str(), &status) != 0) {
     const int error = errno;
     if (error == ENOENT) {
@@ -63,6 +111,11 @@ inline OutputTarget output_target(const std::filesystem::path& file, bool stream
     }
   }
   if (S_ISREG(status.st_mode)) {
+    if (streams && detail::is_table_file(file)) {
+      throw FileError(file, 0,
+                      "is a qrecover table file: refusing to replace it with another output "
+                      "(move it away first if it is not needed)");
+    }
     return OutputTarget::file;
   }
   throw FileError(

@@ -66,12 +66,6 @@ private:
   std::optional<long> holder_;
 };
 
-/// The side file that TableLock locks for `table`.
-inline std::filesystem::path lock_file_for(const std::filesystem::path& table) {
-  const std::filesystem::path target = detail::resolve_link(table);
-  return std::filesystem::path(target.string() + ".lock");
-}
-
 class TableLock {
 public:
   /// Locks `table` (which need not exist yet) for this object's lifetime. Never waits: throws

@@ -29,7 +29,6 @@ public:
   using FileError::FileError;
 };
 
-inline constexpr std::string_view table_file_magic = "qrecover-qtable";
 inline constexpr int table_file_format_version = 1;
 /// Longer lines are refused before anything is parsed.
 inline constexpr std::size_t table_file_max_line_bytes = std::size_t{1} << 20;
