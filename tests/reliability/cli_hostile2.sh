@@ -200,6 +200,31 @@ case_7() {
   echo "ok   7: past the file size limit: $(head -c 200 "$work/err" | tr '\n' ' ')"
 }
 
+# ---- 10. BOOLEAN flags that took any number ----
+case_10() {
+  local flag value
+  for flag in --predict-state --delay-reward --exploit-tried-only --restore-best; do
+    for value in 0x1 -5 0.0001 "" 2 1.5 1,2 1e0 99999999999999999999; do
+      run_refused "10 $flag '$value'" "is not true or false" \
+        train --config best --episodes 1 "$flag" "$value" >/dev/null || true
+      grep -qF -- "$flag" "$work/err" || fail "10: the error does not name $flag"
+    done
+  done
+  local dir="$work/c10"
+  mkdir -p "$dir"
+  for value in on yes TRUE 1 off No false 0; do
+    rm -f "$dir/P" "$dir/P.lock"
+    "$sim" train --config best --episodes 1 --eval-every 0 --quiet --seed 1 \
+      --predict-state "$value" --qtable "$dir/P" >/dev/null ||
+      fail "10: --predict-state '$value' refused"
+    local want=off
+    [[ "$value" =~ ^(on|yes|TRUE|1)$ ]] && want=on
+    "$sim" inspect "$dir/P" | grep -qE "predict_state = $want\$" ||
+      fail "10: --predict-state '$value' did not mean $want"
+  done
+  echo "ok   10: BOOLEAN flags take true/false, on/off, yes/no, 1/0 only"
+}
+
 # ---- 11. standard output that cannot be written ----
 case_11() {
   local dir="$work/c11" status
@@ -294,6 +319,6 @@ case_16() {
 }
 
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 11 12 14 16
+  set -- 1 2 3 4 5 6 7 10 11 12 14 16
 fi
 run_cases "$@"

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -161,6 +162,22 @@ CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi) {
       fmt::format("INTEGER in [{}, {}]", lo, hi));
 }
 
+CLI::Validator boolean_word() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::string word = text;
+        std::transform(word.begin(), word.end(), word.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        for (const char* known : {"true", "false", "on", "off", "yes", "no", "1", "0"}) {
+          if (word == known) {
+            return std::string();
+          }
+        }
+        return fmt::format("'{}' is not true or false (true/false, on/off, yes/no, 1/0)", text);
+      },
+      "BOOLEAN (true/false, on/off, yes/no, 1/0)");
+}
+
 void ScenarioFlags::add_to(CLI::App& app) {
   for_each_scenario_field([&](const auto& f) {
     using T = typename std::decay_t<decltype(f)>::value_type;
@@ -294,7 +311,7 @@ void LearnerFlags::add_to(CLI::App& app) {
                         ->check(count_in(static_cast<std::uint64_t>(f.bounds.lo),
                                          static_cast<std::uint64_t>(f.bounds.hi)));
     } else if constexpr (std::is_same_v<T, bool>) {
-      slot.option = app.add_option(f.name.flag, f.of(values_), help);
+      slot.option = app.add_option(f.name.flag, f.of(values_), help)->check(boolean_word());
     } else if constexpr (std::is_enum_v<T>) {
       slot.option =
           app.add_option(f.name.flag, slot.text, help)->check(CLI::IsMember(kind_names<T>()));

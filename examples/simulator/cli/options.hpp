@@ -101,6 +101,10 @@ void require_distinct_files(const std::vector<NamedFile>& files);
 /// nan are not); `lo_open`/`hi_open` exclude the bound.
 CLI::Validator number_in(double lo, double hi, bool lo_open = false, bool hi_open = false);
 
+/// true or false, in the words users expect (true/false, on/off, yes/no, 1/0, any case); CLI11
+/// alone would take any number ('2', '0x1', '1e0', '-5') for one or the other.
+CLI::Validator boolean_word();
+
 /// A whole number in [lo, hi] in plain decimal: digits only, no sign, no leading zero, not
 /// empty. CLI11 alone would read '-1' as 2^64 - 1, '0x10' as 16 and '010' as 8.
 CLI::Validator count_in(std::uint64_t lo, std::uint64_t hi);
