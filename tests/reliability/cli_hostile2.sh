@@ -259,6 +259,42 @@ case_12() {
   echo "ok   12: with stdout or stderr closed the lock holds its pid, the table and CSV are theirs"
 }
 
+# ---- 13. a stored value beyond its flag's bounds (resealed) ----
+# edit_and_reseal FILE PYTHON_REGEX REPLACEMENT
+edit_and_reseal() {
+  python3 - "$@" <<'PY'
+import re, sys, zlib
+path, pattern, replacement = sys.argv[1:4]
+text = open(path, "rb").read()
+body = text[: text.rindex(b"crc32: ")]
+body, n = re.subn(pattern.encode(), replacement.encode(), body, flags=re.M)
+assert n == 1, "pattern not found"
+open(path, "wb").write(body + b"crc32: %08x\n" % zlib.crc32(body))
+PY
+}
+
+case_13() {
+  local dir="$work/c13"
+  mkdir -p "$dir"
+  "$sim" train --config best --episodes 3 --eval-every 0 --quiet --seed 1 --trim-gain 5 \
+    --qtable "$dir/F" >/dev/null || fail "13: train failed"
+  "$sim" inspect "$dir/F" | grep -q "^learned trim: " || fail "13: inspect does not show the trim"
+  cp "$dir/F" "$dir/huge"
+  edit_and_reseal "$dir/huge" '^trim_rad_s: .*$' 'trim_rad_s: 1e+308'
+  cp "$dir/F" "$dir/limit"
+  edit_and_reseal "$dir/limit" '^hyperparameter trim_limit_deg_s: .*$' 'hyperparameter trim_limit_deg_s: 5000'
+  local f before
+  for f in huge limit; do
+    before="$(sum "$dir/$f")"
+    run_refused "13 inspect ($f)" "$dir/$f:" inspect "$dir/$f" || true
+    grep -qE "beyond the trim limit|outside \[0, 1000\]" "$work/err" ||
+      fail "13: the error does not say which bound: $(cat "$work/err")"
+    run_refused "13 train --qtable ($f)" "$dir/$f:" train --config best --episodes 1 \
+      --trim-gain 5 --qtable "$dir/$f" || true
+    [[ "$before" == "$(sum "$dir/$f")" ]] || fail "13: the refused file $f was modified"
+  done
+}
+
 # ---- 14. a device node at F.lock or given to inspect; messages that name the file as given ----
 case_14() {
   local dir="$work/c14"
@@ -319,6 +355,6 @@ case_16() {
 }
 
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 10 11 12 14 16
+  set -- 1 2 3 4 5 6 7 10 11 12 13 14 16
 fi
 run_cases "$@"

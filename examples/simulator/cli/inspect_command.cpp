@@ -36,6 +36,7 @@ int run_inspect(const std::string& file) {
   for (const auto& [name, value] : m.hyperparameters) {
     fmt::print("  {} = {}\n", name, value);
   }
+  fmt::print("learned trim: {:g} deg/s (trim_rad_s {})\n", rad_to_deg(m.trim_rad_s), m.trim_rad_s);
   std::string header = fmt::format("{:<20}", "state (deg)");
   for (const VelocityCommand& a : m.actions) {
     header += fmt::format(" {:>9}", fmt::format("{:g}", rad_to_deg(a.angular)));

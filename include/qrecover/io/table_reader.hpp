@@ -5,6 +5,7 @@
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
+#include "qrecover/io/table_bounds.hpp"
 #include "qrecover/io/table_lines.hpp"
 #include "qrecover/io/table_meta.hpp"
 #include "qrecover/io/table_records.hpp"
@@ -116,6 +117,7 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
           find_meta_problem(meta, meta.state_count, meta.action_count)) {
     fail(file, line_of(*problem, records), problem->cause);
   }
+  check_stored_bounds(meta, records, file);
 
   return meta;
 }
