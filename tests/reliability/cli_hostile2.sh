@@ -325,6 +325,26 @@ case_14() {
   echo "ok   14: nodes refused before they are opened; FILE/ and /proc files named for what they are"
 }
 
+# ---- 15. newlines and control bytes in file names ----
+case_15() {
+  local dir="$work/c15"
+  mkdir -p "$dir"
+  local name="$dir/a"$'\n'"saved F"
+  "$sim" train --config basic --episodes 1 --eval-every 0 --seed 1 --qtable "$name" \
+    --trajectory-csv "$dir/c"$'\t'".csv" >"$work/out" 2>"$work/err" || fail "15: train failed"
+  if grep -qx "saved F" "$work/out"; then
+    fail "15: a file name forged a line: $(cat "$work/out")"
+  fi
+  grep -qF "saved \$'$dir/a\\nsaved F'" "$work/out" || fail "15: the name is not quoted: $(tail -2 "$work/out")"
+  grep -qF "wrote \$'$dir/c\\t.csv'" "$work/out" || fail "15: the CSV name is not quoted"
+  "$sim" inspect "$name" >"$work/out" || fail "15: inspect failed"
+  [[ "$(head -c 2 "$work/out")" == "\$'" ]] || fail "15: inspect does not quote the name"
+  printf 'x\n' >"$dir/bad"$'\n'"name"
+  "$sim" inspect "$dir/bad"$'\n'"name" >/dev/null 2>"$work/err" && fail "15: a bad table loaded"
+  [[ "$(wc -l <"$work/err")" == 1 ]] || fail "15: the error spans lines: $(cat "$work/err")"
+  echo "ok   15: names quoted: $(grep -F saved "$work/out" | head -1) $(head -c 120 "$work/err")"
+}
+
 # ---- 16. an output that is a table being trained, or any table ----
 case_16() {
   local dir="$work/c16"
@@ -355,6 +375,6 @@ case_16() {
 }
 
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 10 11 12 13 14 16
+  set -- 1 2 3 4 5 6 7 10 11 12 13 14 15 16
 fi
 run_cases "$@"

@@ -30,7 +30,8 @@ int run_inspect(const std::string& file) {
   const io::LoadedTable loaded = io::load_table(file);
   const io::TableMeta& m = loaded.meta;
   const io::DynamicTable& t = loaded.table;
-  fmt::print("{}: valid qrecover Q table (written by qrecover {})\n", file, m.library_version);
+  fmt::print("{}: valid qrecover Q table (written by qrecover {})\n", io::quoted_name(file),
+             m.library_version);
   fmt::print("config: {}   training episodes: {}   states: {}   actions: {}   updates: {}\n",
              m.config_name, m.training_episodes, m.state_count, m.action_count, t.total_visits());
   for (const auto& [name, value] : m.hyperparameters) {

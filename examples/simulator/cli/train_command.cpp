@@ -43,7 +43,8 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   if (!o.qtable.empty()) {
     store = io::LearnerStore::open(o.qtable, config, {io::StoreUse::train, o.force_new});
     for (const auto& stale : store->removed_temporaries()) {
-      fmt::print("removed {}: a temporary file left by a save that was killed\n", stale.string());
+      fmt::print("removed {}: a temporary file left by a save that was killed\n",
+                 io::quoted_name(stale));
     }
   }
   SimRobot robot(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)));
@@ -54,10 +55,10 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
       const io::StoreStart start = store->start(trainer);
       if (start.backup) {
         fmt::print("--force-new: kept the old table as {}; starting fresh\n",
-                   start.backup->string());
+                   io::quoted_name(*start.backup));
       }
       if (start.restored) {
-        fmt::print("loaded {} ({} training episodes so far)\n", o.qtable,
+        fmt::print("loaded {} ({} training episodes so far)\n", io::quoted_name(o.qtable),
                    start.restored->training_episodes);
         for (const std::string& note : start.restored->notes) {
           fmt::print("note: {}\n", note);
@@ -127,10 +128,10 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                           shuttle->legs() > 0 ? shuttle->legs() - 1 : 0, shuttle->turns_timed_out())
             : std::string());
     if (record) {
-      fmt::print("wrote {}\n", o.trajectory_csv);
+      fmt::print("wrote {}\n", io::quoted_name(o.trajectory_csv));
     }
     if (store) {
-      fmt::print("saved {}\n", o.qtable);
+      fmt::print("saved {}\n", io::quoted_name(o.qtable));
     }
     return 0;
   });
