@@ -141,13 +141,15 @@ case_5() {
   mkdir -p "$dir"
   start_trainer "$dir"
   rm "$dir/F.lock"
-  train_quick --qtable "$dir/F" >/dev/null 2>"$dir/second.err" ||
-    fail "5: the second trainer failed: $(cat "$dir/second.err")"
+  # The holder stops at its next save, whoever takes the new lock (waited for first, so that
+  # the second trainer below never meets one of its saves).
   wait_trainer
   [[ "$status" == 1 ]] || fail "5: the first trainer exited $status (expected 1: its lock is gone)"
   grep -qF "was removed or replaced while this program held it" "$dir/trainer.err" ||
     fail "5: the first trainer does not say its lock is gone: $(cat "$dir/trainer.err")"
   "$sim" inspect "$dir/F" >/dev/null || fail "5: F does not load"
+  train_quick --qtable "$dir/F" >/dev/null 2>"$dir/second.err" ||
+    fail "5: the second trainer failed: $(cat "$dir/second.err")"
   echo "ok   5: the holder of a removed lock stops at its next save: $(head -c 160 "$dir/trainer.err")"
 }
 
