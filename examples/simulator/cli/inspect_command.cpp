@@ -30,12 +30,14 @@ int run_inspect(const std::string& file) {
   const io::LoadedTable loaded = io::load_table(file);
   const io::TableMeta& m = loaded.meta;
   const io::DynamicTable& t = loaded.table;
-  fmt::print("{}: valid qrecover Q table (written by qrecover {})\n", file, m.library_version);
+  fmt::print("{}: valid qrecover Q table (written by qrecover {})\n", io::quoted_name(file),
+             m.library_version);
   fmt::print("config: {}   training episodes: {}   states: {}   actions: {}   updates: {}\n",
              m.config_name, m.training_episodes, m.state_count, m.action_count, t.total_visits());
   for (const auto& [name, value] : m.hyperparameters) {
     fmt::print("  {} = {}\n", name, value);
   }
+  fmt::print("learned trim: {:g} deg/s (trim_rad_s {})\n", rad_to_deg(m.trim_rad_s), m.trim_rad_s);
   std::string header = fmt::format("{:<20}", "state (deg)");
   for (const VelocityCommand& a : m.actions) {
     header += fmt::format(" {:>9}", fmt::format("{:g}", rad_to_deg(a.angular)));

@@ -2,6 +2,7 @@
 // rename; the steps of a save, with the test seam that stops one at each.
 #pragma once
 
+#include "qrecover/io/crc32.hpp"
 #include "qrecover/io/file_error.hpp"
 #include "qrecover/io/posix_file.hpp"
 
@@ -44,10 +45,16 @@ inline void reached(SaveStep step) {
 }
 
 /// The start of the name of every temporary file for `target`: ".NAME.tmp.", followed by the
-/// saver's pid, '.' and a counter. NAME is cut to 200 bytes so that a target name near the
-/// file system's 255-byte limit still has room for its temporaries.
+/// saver's pid, '.' and a counter. A NAME over 200 bytes is cut to 191 and tagged with the
+/// CRC-32 of the whole name, so that a name near the file system's 255-byte limit still has room
+/// for its temporaries, and two names that share their first 200 bytes never share them.
 inline std::string temp_name_prefix(const std::filesystem::path& target) {
-  return fmt::format(".{}.tmp.", target.filename().string().substr(0, 200));
+  const std::string name = target.filename().string();
+  constexpr std::size_t kept = 200;
+  if (name.size() <= kept) {
+    return fmt::format(".{}.tmp.", name);
+  }
+  return fmt::format(".{}~{:08x}.tmp.", name.substr(0, kept - 9), crc32(name));
 }
 
 /// A temporary file in the same directory as `target` (rename only works within one file
@@ -65,7 +72,8 @@ public:
       path_ = dir / fmt::format("{}{}.{}", temp_name_prefix(target), static_cast<long>(::getpid()),
                                 counter.fetch_add(1));
       // 0666 lets the umask decide, as for any newly created file.
-      const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      const int fd = off_standard_streams(
+          ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666));
       if (fd >= 0) {
         fd_.reset(fd);
         return;
@@ -109,11 +117,22 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
                                 errno_text(error), untouched));
   };
   reached(SaveStep::temp_created);
-  // Keep the permissions of the file being replaced (best effort: a failure only means the
-  // new file gets the default ones).
+  // The file being replaced keeps its owner, group and permission bits (less setuid and
+  // setgid, which a rewritten file must not carry): root saving another user's table must not
+  // take it from its owner. What cannot be kept is refused before the rename.
   struct ::stat old_status {};
-  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0) {
-    (void)::fchmod(temp.fd(), old_status.st_mode & 07777);
+  struct ::stat temp_status {};
+  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0 &&
+      ::fstat(temp.fd(), &temp_status) == 0) {
+    if ((temp_status.st_uid != old_status.st_uid || temp_status.st_gid != old_status.st_gid) &&
+        ::fchown(temp.fd(), old_status.st_uid, old_status.st_gid) != 0) {
+      fail(fmt::format("give the owner (uid {}, gid {}) of the file it replaces to",
+                       static_cast<long>(old_status.st_uid), static_cast<long>(old_status.st_gid)),
+           errno);
+    }
+    if (::fchmod(temp.fd(), old_status.st_mode & 01777) != 0) {
+      fail("give the permissions of the file it replaces to", errno);
+    }
   }
   // Two writes, so that a test can stop a save between them (see SaveStep).
   const std::size_t half = bytes.size() / 2;
@@ -139,7 +158,7 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
 inline void sync_directory(const std::filesystem::path& dir,
                            const std::filesystem::path& reported_file,
                            std::string_view what_happened) {
-  UniqueFd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  UniqueFd dir_fd(off_standard_streams(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)));
   int error = 0;
   if (dir_fd.get() < 0) {
     error = errno;
