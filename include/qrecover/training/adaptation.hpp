@@ -76,7 +76,9 @@ public:
     sum_ += x - values_[next_];
     values_[next_] = x;
     next_ = next_ + 1 == values_.size() ? 0 : next_ + 1;
-    count_ += count_ < values_.size() ? 1 : 0;
+    if (count_ < values_.size()) {
+      ++count_;
+    }
     if (count_ < values_.size()) {
       return false;
     }

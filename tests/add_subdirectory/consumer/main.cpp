@@ -1,5 +1,8 @@
 // A project that builds qrecover as a subdirectory: the seed's optimised trainer learns to
-// drive a straight line on a cart whose turn rate is off by a constant +12 deg/s.
+// drive a straight line on a cart whose turn rate is off by a constant +12 deg/s. Every header
+// is included, so the strict warnings of CMakeLists.txt see them all.
+#include "every_header.hpp"
+
 #include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
