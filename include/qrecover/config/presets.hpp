@@ -4,6 +4,7 @@
 //   qrecover::LearnerConfig c = qrecover::presets::by_name("optimized");  // run-time sizes
 //   qrecover::with_trainer(c, params, [](auto& trainer) { ... });          // with_trainer.hpp
 //   auto trainer = qrecover::presets::optimized_trainer(42);  // fixed 10 x 9: seed_trainers.hpp
+//   auto best = qrecover::presets::best_trainer(qrecover::presets::best(/*latency_s=*/0.15), 42);
 #pragma once
 
 #include "qrecover/config/learner_config.hpp"
@@ -71,6 +72,27 @@ inline LearnerConfig best() {
   c.exploit_tried_only = true;
   c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.1, 0.5};
   return c;
+}
+
+/// best() told the robot's latency (s, as a step test measures it: qrecover_latency_probe on a
+/// ROS robot). best() alone is the tools' form: qrecover-sim tells it the simulated robot's, the
+/// ROS node its ~latency_s (or the Magni's).
+inline LearnerConfig best(double latency_s) {
+  LearnerConfig c = best();
+  c.latency_s = latency_s;
+  return c;
+}
+
+/// Refuses a config that handles latency (predict_state, delay_reward) but was told none: it
+/// would learn as if the robot acted at once, silently worse (docs/results.md).
+inline void require_latency_told(const LearnerConfig& c) {
+  require_parameter(
+      c.latency_s > 0.0 || !(c.predict_state || c.delay_reward),
+      fmt::format("LearnerConfig.latency_s of config '{}'", c.name), c.latency_s,
+      "it predicts through the robot's latency (predict_state, delay_reward) and must be told "
+      "it: measure it (qrecover_latency_probe on a ROS robot, a step test otherwise) and set "
+      "latency_s, e.g. presets::best(latency_s); for a robot that acts at once, turn "
+      "predict_state and delay_reward off");
 }
 
 inline std::vector<std::string> names() { return {"basic", "optimized", "best"}; }
