@@ -6,24 +6,36 @@
 //   if (auto restored = qrecover::io::load_learner("magni.qtable", config, trainer)) {
 //     for (const auto& note : restored->notes) { ... }  // e.g. another gamma than the file's
 //   }
+//
+// From the file alone (its config, table, trim and limits), as the trainer type a program names:
+//   auto learner = qrecover::io::load_learner<qrecover::presets::BestTrainer>("magni.qtable");
+//   learner.trainer.begin_acting();  // then learner.trainer.act(pose, path) every period
 #pragma once
 
 #include "qrecover/config/learner_config.hpp"
+#include "qrecover/config/make_trainer.hpp"
+#include "qrecover/enum_names.hpp"
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/table_compat.hpp"
 #include "qrecover/io/table_copy.hpp"
 #include "qrecover/io/table_meta.hpp"
 #include "qrecover/io/table_reader.hpp"
+#include "qrecover/io/table_text.hpp"
 #include "qrecover/io/table_writer.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -190,6 +202,159 @@ std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
   trainer.set_training_episodes(loaded.meta.training_episodes);
   trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
   return RestoredLearner{loaded.meta.training_episodes, compatibility_notes(loaded.meta, running)};
+}
+
+namespace detail {
+/// A record's text as the field's value: the reverse of record_text.
+template <class T>
+T record_value(std::string_view text, const std::filesystem::path& file, std::string_view what) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (text != "on" && text != "off") {
+      fail(file, 0, fmt::format("{}: '{}' is neither on nor off", what, excerpt(text)));
+    }
+    return text == "on";
+  } else if constexpr (std::is_enum_v<T>) {
+    if (const std::optional<T> kind = parse_kind<T>(text)) {
+      return *kind;
+    }
+    fail(file, 0,
+         fmt::format("{}: '{}' is not one of {}", what, excerpt(text),
+                     fmt::join(kind_names<T>(), ", ")));
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return parse_finite(text, file, 0, what);
+  } else {
+    return static_cast<T>(parse_count(text, file, 0, what, std::numeric_limits<T>::max()));
+  }
+}
+
+/// The value in degrees, with the fewest digits, that deg_to_rad turns into exactly `rad` (the
+/// file holds radians, the config degrees: -2.5, not the double an ulp beside it).
+inline double exact_degrees(double rad, const std::filesystem::path& file, std::string_view what) {
+  for (int digits = 1; digits <= 17; ++digits) {
+    const std::string text = fmt::format("{:.{}g}", rad_to_deg(rad), digits);
+    double candidate = 0.0;
+    std::from_chars(text.data(), text.data() + text.size(), candidate);  // not the locale's
+    // One conversion back may be an ulp off: its neighbours too.
+    for (int step = 0; step < 4 && deg_to_rad(candidate) != rad; ++step) {
+      candidate = std::nextafter(candidate, deg_to_rad(candidate) < rad
+                                                ? std::numeric_limits<double>::infinity()
+                                                : -std::numeric_limits<double>::infinity());
+    }
+    if (deg_to_rad(candidate) == rad) {
+      return candidate;
+    }
+  }
+  fail(file, 0, fmt::format("{}: {} rad has no value in degrees that converts back", what, rad));
+}
+}  // namespace detail
+
+/// A config read back from a learner file: what defines the learner as it was saved, and the
+/// fields the file does not hold (an older file), which keep their defaults.
+struct SavedConfig {
+  LearnerConfig config;
+  std::vector<std::string> notes;
+};
+
+/// The LearnerConfig a learner file was saved with (its name, edges, actions and every record).
+/// Throws TableFileError naming the file and the record that cannot be read back.
+inline SavedConfig learner_config_of(const TableMeta& meta, const std::filesystem::path& file) {
+  SavedConfig out;
+  LearnerConfig& c = out.config;
+  c.name = meta.config_name;
+  c.bin_edges_deg.clear();
+  for (std::size_t i = 0; i < meta.bin_edges_rad.size(); ++i) {
+    c.bin_edges_deg.push_back(
+        detail::exact_degrees(meta.bin_edges_rad[i], file, fmt::format("bin edge {}", i)));
+  }
+  c.actions_deg_s.clear();
+  for (std::size_t a = 0; a < meta.actions.size(); ++a) {
+    const VelocityCommand& action = meta.actions[a];
+    if (action.linear != meta.actions.front().linear) {
+      detail::fail(file, 0,
+                   fmt::format("action {} drives at {} m/s, action 0 at {}: a config has one speed",
+                               a, action.linear, meta.actions.front().linear));
+    }
+    c.actions_deg_s.push_back(
+        detail::exact_degrees(action.angular, file, fmt::format("action {}", a)));
+  }
+  c.speed_m_s = meta.actions.empty() ? c.speed_m_s : meta.actions.front().linear;
+  const auto record = [&](const char* name) -> const std::string* {
+    for (const auto& [key, value] : meta.hyperparameters) {
+      if (key == name) {
+        return &value;
+      }
+    }
+    return nullptr;
+  };
+  for_each_learner_field([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    if constexpr (!std::is_same_v<T, std::vector<double>>) {
+      if (f.name.record == nullptr) {
+        return;
+      }
+      const std::string* text = record(f.name.record);
+      if (text == nullptr) {
+        return;  // inactive when saved, or newer than the file: checked below
+      }
+      if (f.off_when_inactive && *text == "off") {
+        c.guard.enabled = false;  // the one such record: recovery_steps off, the guard off
+        return;
+      }
+      f.of(c) = detail::record_value<T>(*text, file, fmt::format("record {}", f.name.record));
+    }
+  });
+  // What the config writes must be what the file holds, record for record.
+  const TableMeta rebuilt = learner_meta(c, meta.training_episodes);
+  for (const auto& [key, value] : meta.hyperparameters) {
+    const auto same = [&](const auto& kv) { return kv.first == key; };
+    const auto it =
+        std::find_if(rebuilt.hyperparameters.begin(), rebuilt.hyperparameters.end(), same);
+    if (it == rebuilt.hyperparameters.end() || it->second != value) {
+      detail::fail(
+          file, 0,
+          fmt::format("record {} = {} does not read back into a config (it gives {})", key,
+                      detail::excerpt(value),
+                      it == rebuilt.hyperparameters.end() ? "no such record" : it->second));
+    }
+  }
+  for (const auto& [key, value] : rebuilt.hyperparameters) {
+    if (record(key.c_str()) == nullptr) {
+      out.notes.push_back(fmt::format("{}: not in the file, the default {}", key, value));
+    }
+  }
+  return out;
+}
+
+/// A learner restored from its file alone: the config it was saved with, and a trainer of the
+/// type the program names holding its table, training-episode count and trim.
+template <class TrainerT>
+struct LoadedLearner {
+  LearnerConfig config;
+  TrainerT trainer;
+  std::vector<std::string> notes;  ///< fields the file does not hold, at their defaults
+};
+
+/// Loads `file` as a TrainerT (random_seed: its greedy tie-breaks). Throws TableFileError naming
+/// the file when it is absent, invalid, or holds a learner TrainerT cannot be (naming the field).
+template <class TrainerT>
+LoadedLearner<TrainerT> load_learner(const std::filesystem::path& file,
+                                     std::uint64_t random_seed = 0,
+                                     const EpisodeSettings& episode = {}) {
+  const LoadedTable loaded = load_table(file);
+  SavedConfig saved = learner_config_of(loaded.meta, file);
+  LoadedLearner<TrainerT> out{saved.config,
+                              [&] {
+                                try {
+                                  return make_trainer<TrainerT>(saved.config, random_seed, episode);
+                                } catch (const InvalidParameter& e) {
+                                  detail::fail(file, 0, e.what());
+                                }
+                              }(),
+                              std::move(saved.notes)};
+  copy_table(loaded.table, out.trainer.table());
+  out.trainer.set_training_episodes(loaded.meta.training_episodes);
+  out.trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
+  return out;
 }
 
 }  // namespace qrecover::io
