@@ -7,4 +7,5 @@ find_package(qrecover 0.1 CONFIG REQUIRED)
 
 add_executable(qrecover_consumer main.cpp)
 target_link_libraries(qrecover_consumer PRIVATE qrecover::qrecover)
-target_compile_options(qrecover_consumer PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_compile_options(qrecover_consumer PRIVATE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Werror)
