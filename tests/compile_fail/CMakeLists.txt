@@ -31,6 +31,10 @@ if(QRECOVER_COMPILE_FAIL_CONCEPTS)
   qrecover_add_compile_fail_test(explorer_without_begin_episode_concept
     explorer_without_begin_episode.cpp
     "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*m\\.begin_episode\\(n\\)[^A-Za-z]* is invalid")
+  # run_session is constrained by RobotIO: the call is refused, naming the missing member.
+  qrecover_add_compile_fail_test(robot_without_begin_episode_concept
+    robot_without_begin_episode.cpp
+    "satisfaction of [^A-Za-z]*RobotIO<.*required expression [^A-Za-z]*robot\\.begin_episode\\(start\\)[^A-Za-z]* is invalid")
 else()
   # C++17: check_robot_io<R>() names the missing member in words.
   qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
@@ -39,4 +43,6 @@ else()
     "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose\\(\\)`")
   qrecover_add_compile_fail_test(explorer_without_begin_episode explorer_without_begin_episode.cpp
     "has no member named [^A-Za-z]*begin_episode[^A-Za-z]")
+  qrecover_add_compile_fail_test(robot_without_begin_episode robot_without_begin_episode.cpp
+    "RobotIO: the robot type needs `bool begin_episode\\(const qrecover::EpisodeStart&\\)`")
 endif()

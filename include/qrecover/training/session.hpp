@@ -212,11 +212,12 @@ struct IgnoreEpisodes {
 /// training_episodes and passes_in_a_row): `on_episode(const SessionEvent&)` sees every episode,
 /// also one that ends the session, and may return false to stop; `on_step(const StepEvent&)` sees
 /// every step. `record` is the reused buffer: no allocation per episode or step.
-template <class TrainerT, class Robot, class PathT, class OnEpisode = IgnoreEpisodes,
-          class OnStep = IgnoreSteps>
+template <class TrainerT, QRECOVER_CONCEPT(RobotIO) Robot, class PathT,
+          class OnEpisode = IgnoreEpisodes, class OnStep = IgnoreSteps>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
                           const SessionParams& params, EpisodeRecord& record,
                           OnEpisode&& on_episode = {}, OnStep&& on_step = {}) {
+  static_assert(check_robot_io<Robot>());  // C++17: one message per missing member
   params.validate();
   SessionResult result;
   std::size_t refusals = 0;
@@ -307,8 +308,8 @@ SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
 }
 
 /// Same, with its own record buffer.
-template <class TrainerT, class Robot, class PathT, class OnEpisode = IgnoreEpisodes,
-          class OnStep = IgnoreSteps>
+template <class TrainerT, QRECOVER_CONCEPT(RobotIO) Robot, class PathT,
+          class OnEpisode = IgnoreEpisodes, class OnStep = IgnoreSteps>
 SessionResult run_session(TrainerT& trainer, Robot& robot, const PathT& path,
                           const SessionParams& params, OnEpisode&& on_episode = {},
                           OnStep&& on_step = {}) {
