@@ -3,10 +3,12 @@
 // Under C++20 these are concepts, and qrecover's templates are constrained by them through
 // QRECOVER_CONCEPT, so a misfit is reported where it is passed, naming the role. Under C++17
 // the same templates take any type; a robot is then checked by check_robot_io<R>()
-// (robot/robot_io.hpp), which names each missing member.
+// (robot/robot_io.hpp) and an explorer by check_explorer<E, Table, G>(), which name each
+// missing member: both standards accept and refuse the same types.
 #pragma once
 
 #include "qrecover/action/velocity_command.hpp"
+#include "qrecover/detail/detect.hpp"
 #include "qrecover/geometry/path.hpp"
 #include "qrecover/geometry/pose.hpp"
 #include "qrecover/learning/reward_input.hpp"
@@ -17,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <utility>
 
 #if __has_include(<version>)
 #include <version>
@@ -40,6 +43,43 @@
 #define QRECOVER_CONCEPT(...) class
 #define QRECOVER_REQUIRES(...)
 #endif
+
+namespace qrecover {
+
+namespace detail {
+template <class E>
+using explorer_validate_t = decltype(std::declval<const E&>().validate());
+template <class E>
+using explorer_begin_episode_t =
+    decltype(std::declval<E&>().begin_episode(std::declval<std::size_t>()));
+template <class E, class Table, class G>
+using explorer_choose_t = decltype(std::declval<const E&>().choose(
+    std::declval<const Table&>(), std::declval<std::size_t>(), std::declval<G&>()));
+template <class E, class Table, class G>
+using explorer_mutable_choose_t = decltype(std::declval<E&>().choose(
+    std::declval<const Table&>(), std::declval<std::size_t>(), std::declval<G&>()));
+}  // namespace detail
+
+/// The Explorer requirements one by one, each with its message: the C++17 check (C++20 refuses
+/// the same types through the concept), called where a trainer is instantiated.
+template <class E, class Table, class G>
+constexpr bool check_explorer() {
+  static_assert(detail::is_detected_v<detail::explorer_validate_t, E>,
+                "Explorer: the explorer type needs `void validate() const`");
+  static_assert(detail::is_detected_v<detail::explorer_begin_episode_t, E>,
+                "Explorer: the explorer type needs `void begin_episode(std::size_t)`");
+  static_assert(detail::is_detected_v<detail::explorer_choose_t, E, Table, G> ||
+                    !detail::is_detected_v<detail::explorer_mutable_choose_t, E, Table, G>,
+                "Explorer: choose(table, state, rng) must be a const member function (keep "
+                "per-episode state in begin_episode)");
+  static_assert(detail::is_detected_convertible_v<std::size_t, detail::explorer_mutable_choose_t, E,
+                                                  Table, G>,
+                "Explorer: the explorer type needs `std::size_t choose(const Table&, std::size_t, "
+                "G&) const`");
+  return true;
+}
+
+}  // namespace qrecover
 
 #if QRECOVER_HAS_CONCEPTS
 namespace qrecover {
@@ -103,12 +143,14 @@ concept ValueTable = requires(const T& t, T& m, std::size_t s, std::size_t a, do
 
 /// Picks actions: begin_episode() once before each episode (schedules such as epsilon are
 /// evaluated there), then choose() on every step, drawing only from the caller's generator.
+/// The parameter names are in the compiler's message: a choose() that is not const is reported
+/// as `const_explorer.choose(t, n, rng)` being invalid.
 template <class E, class Table, class G>
 concept Explorer = ValueTable<Table> && RandomGenerator<G> &&
-    requires(const E& e, E& m, const Table& t, std::size_t n, G& rng) {
-  e.validate();
-  m.begin_episode(n);
-  { e.choose(t, n, rng) } -> std::convertible_to<std::size_t>;
+    requires(const E& const_explorer, E& explorer, const Table& t, std::size_t n, G& rng) {
+  const_explorer.validate();
+  explorer.begin_episode(n);
+  { const_explorer.choose(t, n, rng) } -> std::convertible_to<std::size_t>;
 };
 
 /// What the trainer needs of a robot (documented in robot/robot_io.hpp).

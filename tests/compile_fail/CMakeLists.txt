@@ -30,7 +30,9 @@ if(QRECOVER_COMPILE_FAIL_CONCEPTS)
   # Trainer is constrained by Explorer: the concept is named, not a missing member deep inside.
   qrecover_add_compile_fail_test(explorer_without_begin_episode_concept
     explorer_without_begin_episode.cpp
-    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*m\\.begin_episode\\(n\\)[^A-Za-z]* is invalid")
+    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*explorer\\.begin_episode\\(n\\)[^A-Za-z]* is invalid")
+  qrecover_add_compile_fail_test(explorer_choose_not_const_concept explorer_choose_not_const.cpp
+    "satisfaction of [^A-Za-z]*Explorer<.*required expression [^A-Za-z]*const_explorer\\.choose\\(t, n, rng\\)[^A-Za-z]* is invalid")
   # run_session is constrained by RobotIO: the call is refused, naming the missing member.
   qrecover_add_compile_fail_test(robot_without_begin_episode_concept
     robot_without_begin_episode.cpp
@@ -41,8 +43,11 @@ else()
     "RobotIO: the robot type needs `bool wait_for_tick\\(\\)`")
   qrecover_add_compile_fail_test(robot_wrong_pose_type wrong_pose_type.cpp
     "RobotIO: the robot type needs `std::optional<qrecover::Pose2D> pose\\(\\)`")
+  # C++17: check_explorer<E, Table, G>() likewise.
   qrecover_add_compile_fail_test(explorer_without_begin_episode explorer_without_begin_episode.cpp
-    "has no member named [^A-Za-z]*begin_episode[^A-Za-z]")
+    "Explorer: the explorer type needs `void begin_episode\\(std::size_t\\)`")
+  qrecover_add_compile_fail_test(explorer_choose_not_const explorer_choose_not_const.cpp
+    "Explorer: choose\\(table, state, rng\\) must be a const member function")
   qrecover_add_compile_fail_test(robot_without_begin_episode robot_without_begin_episode.cpp
     "RobotIO: the robot type needs `bool begin_episode\\(const qrecover::EpisodeStart&\\)`")
 endif()

@@ -51,6 +51,7 @@ public:
   using Encoder = typename C::Encoder;
   using Generator = typename C::Generator;
   using Table = QTable<Encoder::static_states, Actions::static_actions>;
+  static_assert(check_explorer<Explorer, Table, Generator>());  // C++17: what is missing
 
   explicit Trainer(TrainerParams params, Actions actions = default_actions(),
                    Explorer explorer = {}, Rate rate = {}, Reward reward = {},
