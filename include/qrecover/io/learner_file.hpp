@@ -26,7 +26,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
@@ -227,6 +226,16 @@ T record_value(std::string_view text, const std::filesystem::path& file, std::st
   }
 }
 
+/// The value of the record `name` in `meta`, or nullptr.
+inline const std::string* find_record(const TableMeta& meta, std::string_view name) {
+  for (const auto& record : meta.hyperparameters) {
+    if (record.first == name) {
+      return &record.second;
+    }
+  }
+  return nullptr;
+}
+
 /// The value in degrees, with the fewest digits, that deg_to_rad turns into exactly `rad` (the
 /// file holds radians, the config degrees: -2.5, not the double an ulp beside it).
 inline double exact_degrees(double rad, const std::filesystem::path& file, std::string_view what) {
@@ -278,21 +287,13 @@ inline SavedConfig learner_config_of(const TableMeta& meta, const std::filesyste
         detail::exact_degrees(action.angular, file, fmt::format("action {}", a)));
   }
   c.speed_m_s = meta.actions.empty() ? c.speed_m_s : meta.actions.front().linear;
-  const auto record = [&](const char* name) -> const std::string* {
-    for (const auto& [key, value] : meta.hyperparameters) {
-      if (key == name) {
-        return &value;
-      }
-    }
-    return nullptr;
-  };
   for_each_learner_field([&](const auto& f) {
     using T = typename std::decay_t<decltype(f)>::value_type;
     if constexpr (!std::is_same_v<T, std::vector<double>>) {
       if (f.name.record == nullptr) {
         return;
       }
-      const std::string* text = record(f.name.record);
+      const std::string* text = detail::find_record(meta, f.name.record);
       if (text == nullptr) {
         return;  // inactive when saved, or newer than the file: checked below
       }
@@ -306,19 +307,15 @@ inline SavedConfig learner_config_of(const TableMeta& meta, const std::filesyste
   // What the config writes must be what the file holds, record for record.
   const TableMeta rebuilt = learner_meta(c, meta.training_episodes);
   for (const auto& [key, value] : meta.hyperparameters) {
-    const auto same = [&](const auto& kv) { return kv.first == key; };
-    const auto it =
-        std::find_if(rebuilt.hyperparameters.begin(), rebuilt.hyperparameters.end(), same);
-    if (it == rebuilt.hyperparameters.end() || it->second != value) {
-      detail::fail(
-          file, 0,
-          fmt::format("record {} = {} does not read back into a config (it gives {})", key,
-                      detail::excerpt(value),
-                      it == rebuilt.hyperparameters.end() ? "no such record" : it->second));
+    const std::string* written = detail::find_record(rebuilt, key);
+    if (written == nullptr || *written != value) {
+      detail::fail(file, 0,
+                   fmt::format("record {} = {} does not read back into a config (it gives {})", key,
+                               detail::excerpt(value), written ? *written : "no such record"));
     }
   }
   for (const auto& [key, value] : rebuilt.hyperparameters) {
-    if (record(key.c_str()) == nullptr) {
+    if (detail::find_record(meta, key) == nullptr) {
       out.notes.push_back(fmt::format("{}: not in the file, the default {}", key, value));
     }
   }
