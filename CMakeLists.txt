@@ -48,7 +48,8 @@ target_link_libraries(qrecover INTERFACE Eigen3::Eigen fmt::fmt)
 
 if(QRECOVER_INSTALL)
   include(CMakePackageConfigHelpers)
-  set(QRECOVER_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/qrecover")
+  # Header-only, so architecture-independent: share/, not lib/.
+  set(QRECOVER_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/cmake/qrecover")
   install(TARGETS qrecover EXPORT qrecoverTargets)
   install(DIRECTORY include/qrecover DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
   install(EXPORT qrecoverTargets NAMESPACE qrecover:: DESTINATION "${QRECOVER_CMAKE_DIR}")

@@ -14,3 +14,8 @@ run("${CMAKE_COMMAND}" -S "${CONSUMER_SOURCE_DIR}" -B "${CONSUMER_BUILD_DIR}"
     "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
 run("${CMAKE_COMMAND}" --build "${CONSUMER_BUILD_DIR}")
 run("${CONSUMER_BUILD_DIR}/qrecover_consumer")
+
+# Header-only, so the package files are architecture-independent: under share/, none under lib/.
+if(NOT EXISTS "${PREFIX}/share/cmake/qrecover/qrecoverConfig.cmake" OR EXISTS "${PREFIX}/lib")
+  message(FATAL_ERROR "the package files are not under ${PREFIX}/share/cmake/qrecover alone")
+endif()

@@ -2,6 +2,7 @@
 // one place that compares counts, bin edges, actions and config names.
 #pragma once
 
+#include "qrecover/geometry/angles.hpp"
 #include "qrecover/io/table_meta.hpp"
 #include "qrecover/version.hpp"
 
@@ -45,8 +46,12 @@ inline std::vector<std::string> incompatibilities(const TableMeta& in_file,
   } else {
     for (std::size_t i = 0; i < in_file.bin_edges_rad.size(); ++i) {
       if (in_file.bin_edges_rad[i] != running.bin_edges_rad[i]) {
-        out.push_back(fmt::format("bin edge {} is {} rad in the file, {} rad in the running config",
-                                  i, in_file.bin_edges_rad[i], running.bin_edges_rad[i]));
+        // In degrees too, the unit configurations are written in.
+        out.push_back(fmt::format(
+            "bin edge {} is {} rad ({:.6g} deg) in the file, {} rad ({:.6g} deg) in the running "
+            "config",
+            i, in_file.bin_edges_rad[i], rad_to_deg(in_file.bin_edges_rad[i]),
+            running.bin_edges_rad[i], rad_to_deg(running.bin_edges_rad[i])));
         break;
       }
     }

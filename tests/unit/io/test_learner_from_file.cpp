@@ -107,3 +107,16 @@ TEST_CASE("a learner file the named type cannot hold is refused naming the file 
                  [&] { qrecover::io::load_learner<BestTrainer>(temp_file("absent.qtable")); }),
              Contains("absent.qtable"));
 }
+
+TEST_CASE("a bin edge that differs is named in degrees too, the unit of the configuration") {
+  const fs::path file = temp_file("edges.qtable");
+  const LearnerConfig config = qrecover::presets::best(0.15);
+  qrecover::io::save_learner(file, config, qrecover::presets::best_trainer(config));
+  LearnerConfig moved = config;
+  moved.bin_edges_deg[4] = -3.0;  // -2.5 in the file
+  auto running = qrecover::presets::best_trainer(moved);
+  CHECK_THAT(qrecover_test::message_of<qrecover::io::TableFileError>(
+                 [&] { qrecover::io::load_learner(file, moved, running); }),
+             Contains("bin edge 4 is") && Contains("(-2.5 deg) in the file") &&
+                 Contains("(-3 deg) in the running config"));
+}
