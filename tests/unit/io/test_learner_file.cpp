@@ -6,9 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/qrecover_test/temp_file.hpp"
 #include "support/qrecover_test/toy_robot.hpp"
 
-#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,14 +24,7 @@ using qrecover::LearnerConfig;
 
 namespace {
 
-fs::path temp_file(const char* name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("qrecover-learner-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / name;
-  fs::remove(file);
-  return file;
-}
+fs::path temp_file(const char* name) { return qrecover_test::temp_file("qrecover-learner", name); }
 
 std::string contents(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);

@@ -10,9 +10,8 @@
 #include <catch2/catch.hpp>
 
 #include "support/qrecover_test/errors.hpp"
+#include "support/qrecover_test/temp_file.hpp"
 #include "support/qrecover_test/toy_robot.hpp"
-
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -25,12 +24,7 @@ using qrecover::presets::BestTrainer;
 namespace {
 
 fs::path temp_file(const char* name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("qrecover-from-file-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / name;
-  fs::remove(file);
-  return file;
+  return qrecover_test::temp_file("qrecover-from-file", name);
 }
 
 /// best with a latency, limits and a few fields off their defaults: each must come back.
