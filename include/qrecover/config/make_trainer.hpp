@@ -9,6 +9,7 @@
 
 #include "qrecover/action/action_set.hpp"
 #include "qrecover/config/learner_config.hpp"
+#include "qrecover/dimension.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/explore/explorers.hpp"
 #include "qrecover/geometry/angles.hpp"
@@ -146,9 +147,7 @@ inline ConfigReward component(Tag<ConfigReward>, const LearnerConfig& c) {
 template <int Bins>
 AngleState<EdgeBinner<Bins>> component(Tag<AngleState<EdgeBinner<Bins>>>, const LearnerConfig& c) {
   require_kind("state", c.state, StateKind::angle);
-  require_parameter(Bins == Dynamic || c.angle_bin_count() == static_cast<std::size_t>(Bins),
-                    "LearnerConfig.bin_edges_deg.size()", c.bin_edges_deg.size(),
-                    fmt::format("the trainer type has {} bins ({} edges)", Bins, Bins - 1));
+  require_count<Bins>("LearnerConfig bins (bin_edges_deg.size() + 1)", c.angle_bin_count());
   return AngleState<EdgeBinner<Bins>>(
       EdgeBinner<Bins>(edge_binner_from_degrees(c.bin_edges_deg).edges()));
 }
@@ -158,9 +157,7 @@ inline ConfigEncoder component(Tag<ConfigEncoder>, const LearnerConfig& c) {
 
 template <int N>
 ActionSet<N> component(Tag<ActionSet<N>>, const LearnerConfig& c) {
-  require_parameter(N == Dynamic || c.action_count() == static_cast<std::size_t>(N),
-                    "LearnerConfig.actions_deg_s.size()", c.action_count(),
-                    fmt::format("the trainer type has {} actions", N));
+  require_count<N>("LearnerConfig.actions_deg_s.size()", c.action_count());
   return ActionSet<N>::from_angular_deg(c.actions_deg_s, c.speed_m_s);
 }
 

@@ -85,11 +85,13 @@ TEST_CASE("a config that does not fit the trainer type is refused naming the fie
   LearnerConfig bins = qrecover::presets::best(0.2);
   bins.bin_edges_deg = {-10, 0, 10};
   CHECK_THAT(message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(bins); }),
-             Contains("LearnerConfig.bin_edges_deg.size() = 3") && Contains("12 bins"));
+             Contains("LearnerConfig bins (bin_edges_deg.size() + 1) = 4") &&
+                 Contains("compile-time count 12"));
   LearnerConfig actions = qrecover::presets::best(0.2);
   actions.actions_deg_s = {-10, 0, 10};
-  CHECK_THAT(message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(actions); }),
-             Contains("LearnerConfig.actions_deg_s.size() = 3") && Contains("9 actions"));
+  CHECK_THAT(
+      message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(actions); }),
+      Contains("LearnerConfig.actions_deg_s.size() = 3") && Contains("compile-time count 9"));
   LearnerConfig reward = qrecover::presets::best(0.2);
   reward.reward = qrecover::RewardKind::centred_bin;
   CHECK_THAT(message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(reward); }),
