@@ -256,6 +256,15 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
     config = qrecover::presets::best();
     config.latency_s = scenario.latency();
   }
+  SECTION("best, realistic Magni, in a 5 cm lane: the shield predicts every command") {
+    scenario.latency_s = 0.2;
+    scenario.magni_limits = true;
+    scenario.turn_noise_deg_s = 3.0;
+    scenario.motor_ratio = 0.9;
+    config = qrecover::presets::best();
+    config.latency_s = scenario.latency();
+    config.lane.half_width_m = 0.05;
+  }
   bool change = false;
   int warm_up = 1;
   SECTION("best, the damage changes: detected, learning re-opened") {

@@ -30,6 +30,7 @@
   <arg name="reward_scale_deg" default=""/>
   <arg name="recovery_enabled" default=""/>
   <arg name="recovery_steps" default=""/>
+  <arg name="lane_half_width_m" default=""/>
   <arg name="state" default=""/>
   <arg name="latency_s" default=""/>
   <arg name="predict_state" default=""/>

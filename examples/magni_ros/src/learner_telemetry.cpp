@@ -127,6 +127,8 @@ std::string episode_json(const EpisodeSummary& s, std::size_t training_episodes,
                       {"progress_m", s.progress_m},
                       {"rms_cross_track_m", s.rms_cross_track_m},
                       {"window_max_abs_cross_track_m", s.window_max_abs_cross_track_m},
+                      {"max_abs_cross_track_m", s.max_abs_cross_track_m},
+                      {"shielded_steps", s.shielded_steps},
                       {"total_reward", s.total_reward},
                       {"driven_m", driven_total_m},
                       {"change_detections", detection.count}};
@@ -144,6 +146,11 @@ std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
                          const std::optional<std::size_t>& learned_after,
                          const EpisodeDetection& detection) {
   const long rms_mm = std::lround(1e3 * evaluation_rms_m(s));
+  // How far the robot left the path, and how often the lane stepped in (docs/metrics.md).
+  const std::string reach = fmt::format(
+      ", max |cross-track| {} mm{}", std::lround(1e3 * s.max_abs_cross_track_m),
+      s.shielded_steps > 0 ? fmt::format(" ({} steps kept in the lane)", s.shielded_steps)
+                           : std::string());
   if (s.mode == EpisodeMode::train) {
     // An aborted episode's updates are kept (docs/magni.md): each came from a step with a fresh
     // pose before and after it, as in any other episode.
@@ -153,16 +160,16 @@ std::string episode_line(const EpisodeSummary& s, std::size_t training_episodes,
                           to_string(s.abort_reason), s.learned_steps)
             : std::string(to_string(s.end));
     return fmt::format(
-        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm{}", s.index,
-        training_episodes, end, s.steps, s.progress_m, rms_mm,
+        "training episode {} ({} in the table): {} after {} steps, {:.2f} m, RMS {} mm{}{}",
+        s.index, training_episodes, end, s.steps, s.progress_m, rms_mm, reach,
         detection.step ? fmt::format(", damage change detected at step {}", *detection.step)
                        : std::string());
   }
   const std::string learned =
       learned_after ? fmt::format("learned after {} training episodes", *learned_after)
                     : std::string("not learned yet");
-  return fmt::format("evaluation {} {}: {}, RMS {} mm{}", s.index, s.passed ? "passed" : "failed",
-                     learned, rms_mm,
+  return fmt::format("evaluation {} {}: {}, RMS {} mm{}{}", s.index, s.passed ? "passed" : "failed",
+                     learned, rms_mm, reach,
                      s.end == EpisodeEnd::terminated ? "" : fmt::format(" ({})", to_string(s.end)));
 }
 

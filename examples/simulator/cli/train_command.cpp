@@ -27,10 +27,12 @@ void print_episode(const EpisodeSummary& s, std::size_t training_episodes,
   const char* verdict = s.mode == EpisodeMode::evaluate ? (s.passed ? "pass" : "FAIL") : "-";
   const std::string learned = learned_at ? fmt::format("yes ({})", *learned_at) : "no";
   fmt::print(
-      "episode {:4} {:<8}  trained {:4}  steps {:4} {:<10}  RMS {:6.1f} mm  "
-      "max|xt| last {} m {}  {:<4}  learned {}\n",
+      "episode {:4} {:<8}  trained {:4}  steps {:4} {:<10}  RMS {:6.1f} mm  max|xt| {:6.1f} mm  "
+      "last {} m {}  {:<4}  learned {}{}\n",
       s.index + 1, to_string(s.mode), training_episodes, s.steps, to_string(s.end),
-      1000.0 * s.rms_cross_track_m, window_m, window, verdict, learned);
+      1000.0 * s.rms_cross_track_m, 1000.0 * s.max_abs_cross_track_m, window_m, window, verdict,
+      learned,
+      s.shielded_steps > 0 ? fmt::format("  lane kept {} steps", s.shielded_steps) : std::string());
   std::fflush(stdout);
 }
 

@@ -60,7 +60,7 @@ def read_episodes(path):
 
 
 def pick_trajectories(episodes):
-    """(label, episode) for untrained, during training and trained."""
+    """(label, episode) for untrained, the first training episode and trained."""
     picks = []
     trained_before = 0
     for e in episodes:
@@ -73,9 +73,11 @@ def pick_trajectories(episodes):
     else:
         picks.append(("untrained: first training episode", first))
     training = [e for e in episodes if e["mode"] == "train"]
-    if training:
-        middle = training[len(training) // 2]
-        picks.append((f"while training: training episode {middle['trained_before'] + 1}", middle))
+    if training and training[0] is not first:
+        # The first training episode is the wildest: how far learning takes the robot off the path.
+        reach = max(abs(v) for v in training[0]["y"]) if training[0]["y"] else 0.0
+        picks.append((f"while learning: the first training episode (max |y| {100.0 * reach:.1f} cm)",
+                      training[0]))
     evaluations = [e for e in episodes if e["mode"] == "evaluate" and e is not first]
     if evaluations:
         last = evaluations[-1]

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# How far best takes the robot off the line while it learns, with and without a lane (issue 20):
+# biases -20..20 deg/s on the ideal robot and the realistic Magni (latency 0.2 s, limits, noise,
+# right motor 0.9); 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
+# One Markdown row per cell, distances in mm (median/p90/max over the seeds):
+#   robot | lane | bias | learned | mean episodes | forgot | first training episode | every episode | PI's run
+#
+#   benchmarks/lane.sh BUILD_DIR [SEEDS] [-- extra qrecover-sim experiment flags]
+set -euo pipefail
+
+[ $# -ge 1 ] || { echo "usage: $0 BUILD_DIR [SEEDS] [-- FLAGS...]" >&2; exit 2; }
+sim="$1/examples/simulator/cli/qrecover-sim"
+shift
+seeds=1000
+if [ $# -gt 0 ] && [ "$1" != "--" ]; then
+  seeds="$1"
+  shift
+fi
+[ $# -gt 0 ] && [ "$1" = "--" ] && shift
+[ -x "$sim" ] || { echo "error: $sim not found (cmake --build BUILD_DIR --target qrecover-sim)" >&2; exit 1; }
+
+realistic=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
+echo "| robot | lane (m) | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+for robot in ideal realistic; do
+  extra=()
+  [ "$robot" = realistic ] && extra=("${realistic[@]}")
+  for lane in 0 0.05 0.1; do
+    for bias in -20 -13 -5 8 17 20; do
+      "$sim" experiment --config best --seeds "$seeds" --max-episodes 10 --eval-every 1 --seed 1 \
+        --bias-deg-s "$bias" --lane-half-width-m "$lane" "${extra[@]}" "$@" --json |
+        /usr/bin/python3 -c "
+import json, sys
+j = json.load(sys.stdin)
+c, pi = j['configs'][0], j['pi_baseline']
+mm = lambda d: '/'.join(f'{1000 * d[k]:.0f}' for k in ('median', 'p90', 'max'))
+print(f\"| $robot | $lane | $bias | {100 * c['learned_fraction']:.1f} % | {c['episodes_to_learn']['mean']:.2f} \"
+      f\"| {100 * (c['forgot_fraction'] or 0):.1f} % | {mm(c['first_training_max_cross_track_m'])} \"
+      f\"| {mm(c['max_cross_track_m'])} | {mm(pi['first_training_max_cross_track_m'])} |\")"
+    done
+  done
+done
