@@ -5,19 +5,10 @@
 # One Markdown row per cell, distances in mm (median/p90/max over the seeds):
 #   robot | lane | bias | learned | mean episodes | forgot | first training episode | every episode | PI's run
 #
-#   benchmarks/lane.sh BUILD_DIR [SEEDS] [-- extra qrecover-sim experiment flags]
+#   benchmarks/lane.sh BUILD_DIR [SEEDS]
 set -euo pipefail
 
-[ $# -ge 1 ] || { echo "usage: $0 BUILD_DIR [SEEDS] [-- FLAGS...]" >&2; exit 2; }
-sim="$1/examples/simulator/cli/qrecover-sim"
-shift
-seeds=1000
-if [ $# -gt 0 ] && [ "$1" != "--" ]; then
-  seeds="$1"
-  shift
-fi
-[ $# -gt 0 ] && [ "$1" = "--" ] && shift
-[ -x "$sim" ] || { echo "error: $sim not found (cmake --build BUILD_DIR --target qrecover-sim)" >&2; exit 1; }
+source "$(dirname "$0")/sim_env.sh" "$@"
 
 realistic=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
 echo "| robot | lane (m) | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
@@ -28,8 +19,8 @@ for robot in ideal realistic; do
   for lane in 0 0.05 0.1; do
     for bias in -20 -13 -5 8 17 20; do
       "$sim" experiment --config best --seeds "$seeds" --max-episodes 10 --eval-every 1 --seed 1 \
-        --bias-deg-s "$bias" --lane-half-width-m "$lane" "${extra[@]}" "$@" --json |
-        /usr/bin/python3 -c "
+        --bias-deg-s "$bias" --lane-half-width-m "$lane" "${extra[@]}" --json |
+        "$python" -c "
 import json, sys
 j = json.load(sys.stdin)
 c, pi = j['configs'][0], j['pi_baseline']
