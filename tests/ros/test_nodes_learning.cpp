@@ -49,6 +49,8 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   CHECK(*learned_at <= budget);
   CHECK(episodes.back().mode == "evaluate");  // stop_when_passed: the passing one is the last
   CHECK(episodes.back().passed);
+  // Each episode line says how far the robot left the path (docs/metrics.md).
+  CHECK(has(w.learner.log_text(), " mm, max |cross-track| "));
 
   // The topics that show the run carried messages while it ran.
   CHECK(w.probe->targets() > 0);
