@@ -344,8 +344,7 @@ TEST_CASE("the step observer sees every step with what the trainer computed") {
     learned_steps += e.learned ? 1U : 0U;
     seen.push_back(qrecover::StepRecord{e.step, e.next.pose, e.state.state, e.action, e.reward,
                                         e.next.error.cross_track, e.next.combined_angle,
-                                        e.next.error.progress, e.guarded, e.shielded,
-                                        e.learned});
+                                        e.next.error.progress, e.guarded, e.shielded, e.learned});
   };
   qrecover::run_session(trainer, robot, line, session(1, 0), record, qrecover::IgnoreEpisodes{},
                         on_step);
