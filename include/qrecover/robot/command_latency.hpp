@@ -125,30 +125,33 @@ public:
   };
 
   /// One control period has passed since the last call: the velocity the base reached under the
-  /// commands that acted in it, and how far they moved it. `sent` must hold at least latency
-  /// periods + 2 commands.
+  /// commands that acted in it, and, given `motion`, how far they moved it. `sent` must hold at
+  /// least latency periods + 2 commands.
   template <std::size_t Capacity>
-  PeriodMotion advance(const CommandHistory<Capacity>& sent) noexcept {
+  void advance(const CommandHistory<Capacity>& sent, PeriodMotion* motion = nullptr) noexcept {
     static_assert(Capacity >= 2, "the period just ended needs two commands");
     // Over the period just ended the command sent k + 1 periods before its start acted for its
     // last f seconds, then the one sent k periods before for the rest.
     const std::size_t k = latency_.periods;
     const double f = latency_.fraction_s;
-    PeriodMotion motion;
-    const auto add = [&motion](double v, double w, double h) noexcept {
-      motion.distance_m += v * h;
-      motion.turn_rad += w * h;
+    if (motion != nullptr) {
+      *motion = PeriodMotion{};
+    }
+    const auto add = [motion](double v, double w, double h) noexcept {
+      if (motion != nullptr) {
+        motion->distance_m += v * h;
+        motion->turn_rad += w * h;
+      }
     };
     if (limits_.none()) {
       add(sent.ago(k + 1).linear, sent.ago(k + 1).angular, f);
       add(sent.ago(k).linear, sent.ago(k).angular, period_s_ - f);
-      return motion;
+      return;
     }
     if (f > 0.0) {
       velocity_ = drive_ramped(velocity_, sent.ago(k + 1), limits_, f, ramp_substep_s, add);
     }
     velocity_ = drive_ramped(velocity_, sent.ago(k), limits_, period_s_ - f, ramp_substep_s, add);
-    return motion;
   }
 
   /// Where the commands in flight take `pose` (the pose at which the next command starts to act).

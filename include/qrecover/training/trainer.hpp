@@ -165,7 +165,7 @@ public:
       throw_invalid_input("Trainer::act pose",
                           fmt::format("({}, {}, {})", pose.x, pose.y, pose.yaw), "must be finite");
     }
-    motion_ = base_.advance(sent_);  // a control period since the last call
+    advance_base();  // a control period since the last call
     if (shield_.enabled()) {
       shield_.observe(pose, motion_, params_.control_period_s);
     }
@@ -375,6 +375,9 @@ private:
     return EpisodeEnd::truncated;
   }
 
+  /// The model of the base moves on by a period; the lane's damage estimate needs its motion.
+  void advance_base() noexcept { base_.advance(sent_, shield_.enabled() ? &motion_ : nullptr); }
+
   /// The lane's say on the action about to be sent from `pose` (LaneShield); true when it
   /// replaced it.
   template <class PathT>
@@ -415,7 +418,7 @@ private:
     if (!robot.wait_for_tick()) {
       return false;
     }
-    motion_ = base_.advance(sent_);
+    advance_base();
     return true;
   }
 
