@@ -2,6 +2,8 @@
 # How far best takes the robot off the line while it learns, with and without a lane (issue 20):
 # biases -20..20 deg/s on the ideal robot and the realistic Magni (latency 0.2 s, limits, noise,
 # right motor 0.9); 1000 seeds each, up to 10 training episodes, a greedy evaluation after each.
+# The lanes: none (best before issue 20), best's default (5 cm, refusals learnt), the same with
+# refusals not learnt (the ablation), and 10 cm (refusals learnt).
 # One Markdown row per cell, distances in mm (median/p90/max over the seeds):
 #   robot | lane | bias | learned | mean episodes | forgot | first training episode | every episode | PI's run
 #
@@ -11,15 +13,21 @@ set -euo pipefail
 source "$(dirname "$0")/sim_env.sh" "$@"
 
 realistic=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
-echo "| robot | lane (m) | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
+echo "| robot | lane | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
   extra=()
   [ "$robot" = realistic ] && extra=("${realistic[@]}")
-  for lane in 0 0.05 0.1; do
+  for lane in none default no-refusals 10cm; do
+    case "$lane" in
+      none) flags=(--lane-half-width-m 0) ;;
+      default) flags=() ;;
+      no-refusals) flags=(--lane-learn-refusals false) ;;
+      10cm) flags=(--lane-half-width-m 0.1) ;;
+    esac
     for bias in -20 -13 -5 8 17 20; do
       "$sim" experiment --config best --seeds "$seeds" --max-episodes 10 --eval-every 1 --seed 1 \
-        --bias-deg-s "$bias" --lane-half-width-m "$lane" "${extra[@]}" --json |
+        --bias-deg-s "$bias" "${flags[@]}" "${extra[@]}" --json |
         "$python" -c "
 import json, sys
 j = json.load(sys.stdin)

@@ -91,7 +91,7 @@ TEST_CASE("every learner field with a flag is set by its flag and nothing else")
       }
     });
   });
-  CHECK(flags == 39);
+  CHECK(flags == 40);
 }
 
 TEST_CASE("--no-recovery is the special case; speed and latency are the scenario's") {

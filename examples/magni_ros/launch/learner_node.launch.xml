@@ -45,6 +45,7 @@
     <param name="recovery_enabled" value="$(arg recovery_enabled)" unless="$(eval arg('recovery_enabled') == '')"/>
     <param name="recovery_steps" value="$(arg recovery_steps)" unless="$(eval arg('recovery_steps') == '')"/>
     <param name="lane_half_width_m" value="$(arg lane_half_width_m)" unless="$(eval arg('lane_half_width_m') == '')"/>
+    <param name="lane_learn_refusals" value="$(arg lane_learn_refusals)" unless="$(eval arg('lane_learn_refusals') == '')"/>
     <param name="state" type="str" value="$(arg state)" unless="$(eval arg('state') == '')"/>
     <param name="latency_s" value="$(arg latency_s)" unless="$(eval arg('latency_s') == '')"/>
     <param name="predict_state" value="$(arg predict_state)" unless="$(eval arg('predict_state') == '')"/>

@@ -31,6 +31,7 @@
   <arg name="recovery_enabled" default=""/>
   <arg name="recovery_steps" default=""/>
   <arg name="lane_half_width_m" default=""/>
+  <arg name="lane_learn_refusals" default=""/>
   <arg name="state" default=""/>
   <arg name="latency_s" default=""/>
   <arg name="predict_state" default=""/>

@@ -63,6 +63,7 @@ enum class When {
   trim,              ///< trim_gain > 0
   acceleration,      ///< a limit known (either > 0) and used: the state predicted under latency
   change_detection,  ///< a change signal other than off
+  lane,              ///< a lane (half_width_m > 0)
 };
 
 /// The rate schedule whose fields are active under `w`, if `w` is one: qrecover-sim's flags of
@@ -104,6 +105,8 @@ bool is_active(When w, const Config& c) noexcept {
              (c.linear_accel_m_s2 > 0.0 || c.angular_accel_deg_s2 > 0.0);
     case When::change_detection:
       return c.adaptation.enabled();
+    case When::lane:
+      return c.lane.enabled();
   }
   return true;
 }
@@ -173,8 +176,12 @@ constexpr Field<std::size_t, Access> count(FieldNames n, const char* help, Bound
   return {{help, "", b, a}, n, w, ListOrder::any, off_when_inactive};
 }
 template <class Access>
+constexpr Field<bool, Access> boolean(FieldNames n, const char* help, When w, Access a) {
+  return {{help, "", Bounds{}, a}, n, w, ListOrder::any, false};
+}
+template <class Access>
 constexpr Field<bool, Access> boolean(FieldNames n, const char* help, Access a) {
-  return {{help, "", Bounds{}, a}, n, When::always, ListOrder::any, false};
+  return boolean(n, help, When::always, a);
 }
 template <class Kind, class Access>
 constexpr Field<Kind, Access> kind(FieldNames n, const char* help, Access a) {
@@ -305,6 +312,11 @@ void for_each_learner_field(Visit&& visit) {
       "While the learner drives, |cross-track| stays within this: a command the recovery could "
       "not bring back inside is replaced (0: no lane)",
       "m", closed(0, 100), W::always, [](auto& c) -> auto& { return c.lane.half_width_m; }));
+  visit(boolean(
+      {"lane.learn_refusals", "--lane-learn-refusals", "lane_learn_refusals", "lane_learn_refusals",
+       "lane_learn_refusals"},
+      "true: while training, an action the lane refused is learnt as one that leaves the lane",
+      W::lane, [](auto& c) -> auto& { return c.lane.learn_refusals; }));
   visit(kind<StateKind>(
       {"state", "--state", "state", "state", "state"},
       "angle: the combined-angle bin (the seed's); angle-previous-action: the "

@@ -55,7 +55,9 @@ inline LearnerConfig optimized() {
 ///   degrees of the line) that moves the nine coarse turn rates until the switching between two
 ///   of them settles on the line;
 /// - re-adaptation: a jump of the mean |TD error| over 100 learnt steps to 3 times its learnt
-///   level re-opens learning (visit counts cut to a tenth, values halved toward the initial 0).
+///   level re-opens learning (visit counts cut to a tenth, values halved toward the initial 0);
+/// - a 5 cm lane (the pass band): the shield keeps the robot within it while it learns, and the
+///   learner is told each action it refused as one that leaves the lane.
 inline LearnerConfig best() {
   LearnerConfig c;
   c.name = "best";
@@ -71,6 +73,7 @@ inline LearnerConfig best() {
   c.delay_reward = true;
   c.exploit_tried_only = true;
   c.adaptation = AdaptationParams{ChangeSignal::td_error, 100, 3.0, 0.1, 0.5};
+  c.lane.half_width_m = 0.05;
   return c;
 }
 

@@ -3,7 +3,8 @@
 // it takes the robot: through the commands still in flight, then the command for one period,
 // then a recovery back toward the path, with the trainer's nominal model of the base plus the
 // turn-rate damage measured so far. A command after which even that recovery would leave the
-// lane is replaced by the allowed action closest to it; the learner learns from what was sent.
+// lane is replaced by the allowed action closest to it; the learner learns from what was sent,
+// and is told the refused action as one that leaves the lane (the paper's punishment).
 #pragma once
 
 #include "qrecover/action/command_trim.hpp"
@@ -13,6 +14,7 @@
 #include "qrecover/geometry/combined_angle.hpp"
 #include "qrecover/geometry/pose.hpp"
 #include "qrecover/robot/command_latency.hpp"
+#include "qrecover/state/observation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,6 +38,10 @@ struct LaneParams {
   /// that depends on the command) leave.
   double damage_uncertainty_rad_s = deg_to_rad(2.0);
   double unknown_damage_rad_s = deg_to_rad(30.0);
+  /// While training, a refused action is learnt as a step that leaves the lane (ending the
+  /// episode there): its value falls and its count rises, so an explorer that tries every action
+  /// moves on instead of asking for it again, and the greedy policy does not pick it.
+  bool learn_refusals = true;
 
   bool enabled() const noexcept { return half_width_m > 0.0; }
 
@@ -165,6 +171,20 @@ public:
       }
     }
     return {nearest, nearest != chosen};
+  }
+
+  /// What leaving the lane looks like from `at`: on the lane's edge on the robot's side of the
+  /// path, heading square out of it, `refused` just commanded. A real observation, so that any
+  /// reward and any state encoder judge it as they judge the robot.
+  Observation leaving(const Observation& at, std::size_t refused) const noexcept {
+    Observation out = at;
+    const double side = at.error.cross_track >= 0.0 ? 1.0 : -1.0;
+    out.error.cross_track = side * params_.half_width_m;
+    out.error.heading_error = side * 0.5 * pi;
+    out.pose.yaw = wrap_angle(at.error.path_heading + out.error.heading_error);
+    out.combined_angle = angle_(out.error);
+    out.previous_action = refused;
+    return out;
   }
 
 private:

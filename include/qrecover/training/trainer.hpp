@@ -288,7 +288,11 @@ private:
       } else {
         action = greedy_.choose(table_, encoded.state, rng_);
       }
+      const std::size_t wanted = action;
       const bool shielded = keep_in_lane(current->pose, path, action);
+      if (shielded && train && !forced && shield_.params().learn_refusals) {
+        learn_refusal(*current, encoded.state, wanted, schedule_episode);
+      }
 
       const VelocityCommand command = trim_.apply(actions_[action]);
       send(robot, command);
@@ -388,6 +392,17 @@ private:
     const ShieldDecision d = shield_.check(pose, path, base_, sent_, actions_, trim_, action);
     action = d.action;
     return d.overridden;
+  }
+
+  /// The lane refused `refused` in `state`: learnt as a step that leaves the lane and ends there
+  /// (LaneParams::learn_refusals).
+  void learn_refusal(const Observation& at, std::size_t state, std::size_t refused,
+                     std::size_t schedule_episode) {
+    const Observation out = shield_.leaving(at, refused);
+    const EncodedState out_encoded = encoder_.encode(out);
+    const double reward =
+        checked_reward(RewardInput{out, out_encoded, encoder_.angle_bin_count(), refused});
+    learn_from(Transition{state, refused, reward, out_encoded.state, true}, schedule_episode);
   }
 
   /// The one place the table learns: the update, and the transition for an explorer that counts.

@@ -76,7 +76,7 @@ TEST_CASE("every learner field has a key, help and a ROS parameter, each name us
       CHECK(f.bounds.lo < f.bounds.hi);
     }
   });
-  CHECK(fields == 41);  // a new field: count it here and give it to every consumer
+  CHECK(fields == 42);  // a new field: count it here and give it to every consumer
   // Not set flag by flag: the robot's speed (--speed) and --no-recovery.
   CHECK(flags.size() == fields - 2);
 }

@@ -46,6 +46,24 @@ double training_reach(double half_width_m, std::uint64_t seed, std::size_t episo
   return reach;
 }
 
+/// best (told no latency: the toy robot acts at once) in a 5 cm lane on a robot with a
+/// `bias_deg_s` turn bias: the steps the lane replaced over `episodes` training episodes.
+std::size_t steps_replaced(bool learn_refusals, double bias_deg_s, std::uint64_t seed,
+                           std::size_t episodes) {
+  qrecover::LearnerConfig c = qrecover::presets::best();
+  c.predict_state = false;
+  c.delay_reward = false;
+  c.lane.learn_refusals = learn_refusals;
+  qrecover::presets::BestTrainer trainer = qrecover::presets::best_trainer(c, seed);
+  qrecover_test::ToyRobot robot(qrecover_test::ToyRobotParams{period, deg_to_rad(bias_deg_s), {}});
+  std::size_t replaced = 0;
+  for (std::size_t e = 0; e < episodes; ++e) {
+    replaced +=
+        trainer.run_episode(robot, line, qrecover::EpisodeMode::train).summary.shielded_steps;
+  }
+  return replaced;
+}
+
 }  // namespace
 
 TEST_CASE("the damage estimate measures a constant turn-rate damage from the first period") {
@@ -112,6 +130,39 @@ TEST_CASE("with a lane the learner explores without leaving it; without one it l
   }
   CHECK(with_lane <= 0.05);
   CHECK(without > 0.10);
+}
+
+TEST_CASE("leaving the lane looks like the robot on its edge, heading square out of it") {
+  LaneParams lane;
+  lane.half_width_m = 0.05;
+  const qrecover::CombinedAngle angle{};
+  const LaneShield shield(lane, angle);
+  qrecover::Observation at;
+  at.error.cross_track = -0.02;  // right of the line: it would leave on the right
+  at.error.heading_error = deg_to_rad(3.0);
+  at.error.path_heading = deg_to_rad(10.0);
+  const qrecover::Observation out = shield.leaving(at, 7);
+  CHECK(out.error.cross_track == -0.05);
+  CHECK(out.error.heading_error == Approx(-0.5 * qrecover::pi));
+  CHECK(out.pose.yaw == Approx(deg_to_rad(10.0 - 90.0)));
+  CHECK(out.combined_angle == Approx(angle(out.error)));
+  CHECK(out.combined_angle > deg_to_rad(20.0));  // past every bin edge of the seed's
+  CHECK(out.previous_action == 7);
+}
+
+TEST_CASE("learning the refused actions stops the explorer asking for them again") {
+  // best tries every action once in every state (the count bonus); a refused action is
+  // not sent, so unless it is learnt as refused it stays untried and is asked for again.
+  for (const double bias : {-20.0, 13.0}) {
+    std::size_t learnt = 0;
+    std::size_t not_learnt = 0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      learnt += steps_replaced(true, bias, seed, 3);
+      not_learnt += steps_replaced(false, bias, seed, 3);
+    }
+    INFO("bias " << bias << ": replaced " << learnt << " steps learnt, " << not_learnt << " not");
+    CHECK(2 * learnt < not_learnt);
+  }
 }
 
 TEST_CASE("an evaluation the lane helped in its pass window does not pass") {
