@@ -166,6 +166,14 @@ TEST_CASE(
   REQUIRE(learned_at);
   std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
   CHECK(*learned_at <= budget);
+  // best's default lane (5 cm) in its first run. Simulated (1000 seeds, docs/results.md) the
+  // largest is 64 mm with the latency told, 80 mm with 0.05 s more, 117 mm with 0.1 s more (ROS
+  // scheduling at x5); without the lane the first run's median is over 200 mm.
+  const double first_max_m = number_field(episodes.front().json, "max_abs_cross_track_m");
+  std::fprintf(stderr, "first episode (%s): max |cross-track| %.1f mm\n",
+               episodes.front().mode.c_str(), 1000.0 * first_max_m);
+  CHECK(episodes.front().mode == "train");
+  CHECK(first_max_m < 0.12);
   const qrecover::io::LoadedTable loaded = qrecover::io::load_table(table);
   CHECK(loaded.meta.config_name == "best");
   const auto& h = loaded.meta.hyperparameters;

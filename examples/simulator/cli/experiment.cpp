@@ -32,6 +32,8 @@ namespace {
 struct RunOutcome {
   SessionResult session;
   std::uint64_t steps = 0;
+  double turn_max_m = 0.0;  ///< the shuttle's turns between legs (0 without --shuttle)
+  double true_max_m = 0.0;  ///< of the true pose, the whole run
 };
 
 /// The protocol of one seed: max_episodes training episodes, a greedy evaluation after every
@@ -76,7 +78,8 @@ void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& outcome,
   runs.final_rms_m[seed] = r.final_rms_m();
   runs.first_training_max_m[seed] = r.first_training_max_cross_track_m.value_or(0.0);
   runs.training_max_m[seed] = r.training_max_cross_track_m;
-  runs.max_m[seed] = r.max_cross_track_m;
+  runs.max_m[seed] = std::max(r.max_cross_track_m, outcome.turn_max_m);
+  runs.true_max_m[seed] = outcome.true_max_m;
   runs.final_passed += r.final_passed() ? 1U : 0U;
   if (!runs.readapt_by_seed.empty()) {
     runs.readapt_by_seed[seed] = per_seed_count(r.readapt_episodes);
@@ -194,6 +197,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           runs.first_training_max_m.assign(o.seeds, 0.0);
           runs.training_max_m.assign(o.seeds, 0.0);
           runs.max_m.assign(o.seeds, 0.0);
+          runs.true_max_m.assign(o.seeds, 0.0);
           if (o.scenario.change_at_episode) {
             runs.readapt_episodes = stats::CountHistogram(o.max_episodes);
             runs.readapt_by_seed.assign(o.seeds, ConfigRuns::not_reached);
@@ -214,6 +218,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           PiRuns pi;
           pi.final_rms_m.assign(o.seeds, 0.0);
           pi.max_m.assign(o.seeds, 0.0);
+          pi.true_max_m.assign(o.seeds, 0.0);
           r.pi = std::move(pi);
         }
         return r;
@@ -246,6 +251,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
       const EpisodeSummary s = run_pi_episode(robot, Scenario::path(), pi, pi_settings);
       result.pi->final_rms_m[seed] = evaluation_rms_m(s);
       result.pi->max_m[seed] = s.max_abs_cross_track_m;
+      result.pi->true_max_m[seed] = robot.true_max_abs_cross_track_m();
       const std::lock_guard<std::mutex> lock(mutex);
       result.pi->final_passed += s.passed ? 1U : 0U;
       result.pi->steps += s.steps;
@@ -261,10 +267,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
       if (o.scenario.shuttle) {
         ShuttleRobot shuttle(robot, TurnInPlaceParams{});
         drive_learner(trainer, shuttle, shuttle.path(), o, outcome, passed_row.data(), rms_row);
+        outcome.turn_max_m = shuttle.turn_max_abs_cross_track_m();
       } else {
         drive_learner(trainer, robot, Scenario::path(), o, outcome, passed_row.data(), rms_row);
       }
     });
+    outcome.true_max_m = robot.true_max_abs_cross_track_m();
     const std::lock_guard<std::mutex> lock(mutex);
     fold(runs, seed, outcome, passed_row.data());
   };

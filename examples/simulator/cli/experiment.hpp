@@ -49,6 +49,8 @@ struct ConfigRuns {
   /// Per seed, the largest |cross-track| (m): in the first training episode, in all training
   /// episodes, and in every episode, evaluations too (docs/metrics.md).
   std::vector<double> first_training_max_m, training_max_m, max_m;
+  /// Per seed, the largest |cross-track| of the true pose over the whole run (SimRobot).
+  std::vector<double> true_max_m;
   std::uint64_t final_passed = 0;
   stats::CountHistogram readapt_episodes;      ///< with a damage change only
   std::vector<std::uint32_t> readapt_by_seed;  ///< with a damage change only
@@ -69,6 +71,7 @@ struct ConfigRuns {
 struct PiRuns {
   std::vector<double> final_rms_m;  ///< per seed
   std::vector<double> max_m;        ///< per seed, the largest |cross-track| of its one run
+  std::vector<double> true_max_m;   ///< the same, of the true pose
   std::uint64_t final_passed = 0;
   std::uint64_t steps = 0;
 };

@@ -226,6 +226,7 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
     c["first_training_max_cross_track_m"] = excursion(runs.first_training_max_m);
     c["training_max_cross_track_m"] = excursion(runs.training_max_m);
     c["max_cross_track_m"] = excursion(runs.max_m);
+    c["true_max_cross_track_m"] = excursion(runs.true_max_m);
     if (o.scenario.change_at_episode) {
       json readapt = distribution(distribution_of(runs.readapt_episodes, runs.readapt_by_seed));
       readapt["fraction"] = fraction(runs.readapt_episodes.size(), runs.seeds());
@@ -248,6 +249,7 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
         // A PI does not learn: its one run is its first, and all its training.
         {"first_training_max_cross_track_m", excursion(r.pi->max_m)},
         {"training_max_cross_track_m", excursion(r.pi->max_m)},
+        {"true_max_cross_track_m", excursion(r.pi->true_max_m)},
         {"steps", r.pi->steps}};
   } else {
     j["pi_baseline"] = nullptr;

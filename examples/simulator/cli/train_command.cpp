@@ -126,8 +126,9 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                            scenario.pass_window_m)
              : std::string(),
         shuttle
-            ? fmt::format("; {} turns on the spot, {} timed out",
-                          shuttle->legs() > 0 ? shuttle->legs() - 1 : 0, shuttle->turns_timed_out())
+            ? fmt::format("; {} turns on the spot, {} timed out, max |cross-track| {:.1f} mm",
+                          shuttle->legs() > 0 ? shuttle->legs() - 1 : 0, shuttle->turns_timed_out(),
+                          1000.0 * shuttle->turn_max_abs_cross_track_m())
             : std::string());
     if (record) {
       fmt::print("wrote {}\n", io::quoted_name(o.trajectory_csv));

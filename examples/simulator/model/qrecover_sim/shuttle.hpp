@@ -9,6 +9,8 @@
 #include <qrecover/robot/robot_io.hpp>
 #include <qrecover/robot/turn_in_place.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 
@@ -54,6 +56,9 @@ public:
   std::size_t turns_timed_out() const noexcept { return timed_out_; }
   /// Control periods spent turning, over all turns.
   std::size_t turn_ticks() const noexcept { return turn_ticks_; }
+  /// The largest |cross-track| (m, of the reported pose, from the leg's line) over all turns:
+  /// a lane bounds the turns too.
+  double turn_max_abs_cross_track_m() const noexcept { return turn_reach_m_; }
   const TurnInPlace<>& turn() const noexcept { return turn_; }
   SimRobot& robot() noexcept { return robot_; }
 
@@ -68,19 +73,25 @@ private:
     turn_.begin(heading_back(line_));
     while (!turn_.done()) {
       robot_.command(turn_.step(robot_.pose()->yaw));
-      robot_.wait_for_tick();
-      ++turn_ticks_;
+      tick_turning();
     }
     // Until the commands in flight have acted: the trainer starts from a robot at rest.
     const std::size_t settle =
         LatencySplit::of(robot_.active_damage().latency_s, robot_.params().period_s)
             .periods_to_act();
     for (std::size_t i = 0; i < settle; ++i) {
-      robot_.wait_for_tick();
-      ++turn_ticks_;
+      tick_turning();
     }
     timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;
     line_ = line_back(line_, *robot_.pose());
+  }
+
+  void tick_turning() {
+    robot_.wait_for_tick();
+    ++turn_ticks_;
+    if (const std::optional<Pose2D> pose = robot_.pose()) {
+      turn_reach_m_ = std::max(turn_reach_m_, std::fabs(line_.project(*pose).cross_track));
+    }
   }
 
   SimRobot& robot_;
@@ -89,6 +100,7 @@ private:
   std::size_t legs_ = 0;
   std::size_t timed_out_ = 0;
   std::size_t turn_ticks_ = 0;
+  double turn_reach_m_ = 0.0;
 };
 
 static_assert(check_robot_io<ShuttleRobot>());

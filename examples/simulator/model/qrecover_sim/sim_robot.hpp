@@ -117,8 +117,13 @@ public:
     drive_for(sent_.ago(latency_.periods), turn_noise, params_.period_s - latency_.fraction_s);
     ++ticks_;
     draw_pose_noise();
+    true_reach_m_ = std::max(true_reach_m_, std::fabs(path_.project(true_pose_).cross_track));
     return true;
   }
+  /// The largest |cross-track| of the TRUE pose from the episode's line, sampled after every
+  /// tick since construction (a shuttle's turns too: its reversed line is the same line): what
+  /// a lane bounds on the floor, whatever the odometry reports.
+  double true_max_abs_cross_track_m() const noexcept { return true_reach_m_; }
 
   /// Resets to the start (randomised within bounds when enabled) and applies a scheduled
   /// damage change. Only training episodes are counted. Always true.
@@ -285,6 +290,7 @@ private:
   double noise_x_ = 0.0;
   double noise_y_ = 0.0;
   std::size_t ticks_ = 0;  ///< control periods since the episode began
+  double true_reach_m_ = 0.0;
   std::size_t training_episodes_begun_ = 0;
   bool change_applied_ = false;
 };
