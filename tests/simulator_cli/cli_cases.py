@@ -358,6 +358,34 @@ def case_shuttle():
           f"train --shuttle summary:\n{out}")
 
 
+def case_lane():
+    """The excursion keys, reported and true, per config and for the PI; on the ideal robot with
+    0.2 s latency best's 10 cm lane bounds every step, the shuttle's turns too, and without a
+    lane the same seeds leave it."""
+    common = ("experiment", "--config", "best", "--seeds", "20", "--max-episodes", "3",
+              "--eval-every", "1", "--seed", "1", "--latency-s", "0.2", "--bias-deg-s", "17",
+              "--shuttle", "--json")
+    j = json.loads(run(*common, "--lane-half-width-m", "0.1").stdout)
+    keys = ("first_training_max_cross_track_m", "training_max_cross_track_m",
+            "true_max_cross_track_m")
+    for block, name in ((j["configs"][0], "best"), (j["pi_baseline"], "pi_baseline")):
+        for key in keys:
+            for stat in ("median", "p90", "max"):
+                check(stat in block[key], f"{name}.{key} lacks {stat}")
+    best = j["configs"][0]
+    check(best["config"]["lane_half_width_m"] == 0.1, "the lane does not reach the learner")
+    for key in ("max_cross_track_m", "true_max_cross_track_m"):
+        check(best[key]["max"] <= 0.0905, f"best left its 10 cm lane: {key} {best[key]}")
+    check(best["max_cross_track_m"]["max"] >= best["training_max_cross_track_m"]["max"],
+          "the excursion over every episode is below the training one")
+    free = json.loads(run(*common, "--lane-half-width-m", "0").stdout)["configs"][0]
+    check(free["true_max_cross_track_m"]["max"] > 0.1,
+          f"without a lane best stays within 10 cm: {free['true_max_cross_track_m']}")
+    check(json.loads(run("experiment", "--config", "best", "--seeds", "1", "--max-episodes", "1",
+                         "--json").stdout)["configs"][0]["config"]["lane_half_width_m"] == 0.05,
+          "best's default lane is not 5 cm")
+
+
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
 if CASE not in CASES:
     sys.exit(f"unknown case {CASE}; known: {', '.join(CASES)}")
