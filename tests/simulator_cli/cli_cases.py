@@ -265,8 +265,11 @@ def case_readapt():
     off = best(*change, "--detect-change", "off")
     check(changed["config"]["change_signal"] == "td-error", f"best does not detect: {changed}")
     d = changed["change_detection"]
-    check(d["delay_episodes"]["fraction"] == 1.0 and d["delay_episodes"]["median"] == 1,
+    # In its 5 cm lane a seed may absorb the change without a detection (2 of 1000 at this
+    # change; docs/results.md): it re-adapts all the same (readapt_episodes below).
+    check(d["delay_episodes"]["fraction"] >= 0.98 and d["delay_episodes"]["median"] == 1,
           f"the change is not detected in its first episode: {d}")
+    check(changed["readapt_episodes"]["fraction"] == 1.0, f"readapt: {changed['readapt_episodes']}")
     check(0 < d["delay_steps"]["median"] < 100, f"detection delay in steps: {d['delay_steps']}")
     check(changed["readapt_episodes"]["median"] <= 3, f"readapt: {changed['readapt_episodes']}")
     rms = lambda c: c["final_rms_cross_track_m"]["median"]
@@ -278,7 +281,8 @@ def case_readapt():
     check(ratio["scenario"]["motor_ratio_after"] == 0.5
           and ratio["scenario"]["bias_after_deg_s"] == -10,
           f"--motor-ratio-after alone keeps the bias: {ratio['scenario']}")
-    check(ratio["configs"][0]["change_detection"]["delay_episodes"]["fraction"] == 1.0,
+    check(ratio["configs"][0]["change_detection"]["delay_episodes"]["fraction"] >= 0.98
+          and ratio["configs"][0]["readapt_episodes"]["fraction"] == 1.0,
           f"a motor-ratio change is not detected: {ratio['configs'][0]['change_detection']}")
     for args, flag in ((("--motor-ratio-after", "0.8"), "--motor-ratio-after"),
                        (("--reopen-at-change",), "--reopen-at-change"),
