@@ -10,8 +10,11 @@
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/geometry/arc.hpp"
 #include "qrecover/geometry/combined_angle.hpp"
+#include "qrecover/geometry/named_routes.hpp"
 #include "qrecover/geometry/path.hpp"
+#include "qrecover/geometry/path_piece.hpp"
 #include "qrecover/geometry/pose.hpp"
+#include "qrecover/geometry/route.hpp"
 
 #include "qrecover/state/edge_binner.hpp"
 #include "qrecover/state/observation.hpp"

@@ -4,8 +4,11 @@
 //   cross_track   > 0  the robot is to the LEFT of the path (the path lies to its right);
 //   heading_error > 0  the robot points counter-clockwise from the path direction;
 //   progress           arc length along the path of the closest point (m), < 0 before the start.
+//   curvature     > 0  the path turns left (counter-clockwise) at the closest point, 1/m; 0 on a
+//                      straight part.
 //
-// Any type with these project() and length() is a path (the concept qrecover::Path).
+// Any type with these project() and length() is a path (the concept qrecover::Path). Arcs and
+// routes of segments and arcs: path_piece.hpp, route.hpp.
 #pragma once
 
 #include "qrecover/error.hpp"
@@ -26,6 +29,7 @@ struct PathError {
   double heading_error = 0.0;  ///< rad in [-pi, pi), > 0: robot turned counter-clockwise
   double path_heading = 0.0;   ///< rad in [-pi, pi), direction of the path at the closest point
   double progress = 0.0;       ///< m along the path
+  double curvature = 0.0;      ///< 1/m at the closest point, > 0: the path turns left
 };
 
 /// An infinite straight line through `origin` pointing along `heading` (the seed's path).
@@ -50,6 +54,7 @@ public:
     e.cross_track = dy * dir_x_ - dx * dir_y_;
     e.path_heading = heading_;
     e.heading_error = wrap_angle(pose.yaw - heading_);
+    e.curvature = 0.0;
     return e;
   }
   static constexpr double length() noexcept { return std::numeric_limits<double>::infinity(); }
@@ -116,6 +121,7 @@ public:
         best.path_heading = s.heading;
         best.heading_error = wrap_angle(pose.yaw - s.heading);
         best.progress = s.start_arc + along;
+        best.curvature = 0.0;  // a polyline is straight between its corners
       }
     }
     return best;

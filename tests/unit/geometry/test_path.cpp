@@ -193,3 +193,11 @@ TEST_CASE("Polyline rejects bad waypoints, naming the index") {
                     Catch::Contains("Polyline.waypoints[2]") && Catch::Contains("repeats"));
   CHECK_THROWS_WITH(Polyline({{kNan, 0.0}, {1.0, 0.0}}), Catch::Contains("Polyline.waypoints[0]"));
 }
+
+TEST_CASE("Straight paths report curvature 0") {
+  CHECK(StraightLine({1.0, 2.0}, 0.3).project({4.0, -1.0, 2.0}).curvature == 0.0);
+  const Polyline path({{0.0, 0.0}, {2.0, 0.0}, {2.0, 2.0}});
+  for (const Pose2D pose : {Pose2D{1.0, 0.3, 0.0}, Pose2D{2.5, 1.0, 1.0}, Pose2D{3.0, -1.0, 0.0}}) {
+    CHECK(path.project(pose).curvature == 0.0);
+  }
+}
