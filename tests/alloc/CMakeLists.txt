@@ -10,3 +10,7 @@ if(TARGET qrecover_sim_model)
 else()
   message(STATUS "qrecover: alloc.training_step needs the simulator model (QRECOVER_BUILD_EXAMPLES)")
 endif()
+
+# Projecting onto a route (geometry/route.hpp), the per-step path of a robot driving one.
+qrecover_add_test(alloc.route_project test_route_project.cpp LABELS alloc)
+target_link_libraries(alloc.route_project PRIVATE qrecover_counting_allocator)

@@ -317,6 +317,9 @@ public:
 
   PathError project(const Pose2D& pose) const noexcept {
     const PathError e = route_->project_near(pose, progress_, window_m_);
+    if (!is_finite(pose)) {
+      return e;  // not a pose: the memory stays as it was
+    }
     if (route_->closed()) {
       const double half = 0.5 * route_->length();
       if (e.progress < progress_ - half) {

@@ -9,6 +9,7 @@
 #include "qrecover/io/file_error.hpp"
 #include "qrecover/io/read_file.hpp"
 #include "qrecover/io/table_meta.hpp"
+#include "qrecover/io/table_text.hpp"
 
 #include <fmt/format.h>
 
@@ -33,16 +34,6 @@ public:
 inline constexpr std::size_t route_file_max_bytes = std::size_t{1} << 20;
 
 namespace detail {
-
-inline std::string_view trim_route_field(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) {
-    text.remove_prefix(1);
-  }
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 /// A finite decimal number, the whole field; `what` names the column in the error.
 inline double parse_route_number(std::string_view field, const std::filesystem::path& file,
@@ -82,7 +73,10 @@ inline RouteFileWaypoints parse_route_waypoints(std::string_view text,
     const std::size_t newline = text.find('\n');
     std::string_view content = text.substr(0, newline);
     text.remove_prefix(newline == std::string_view::npos ? text.size() : newline + 1);
-    content = detail::trim_route_field(content.substr(0, content.find('#')));
+    if (!content.empty() && content.back() == '\r') {
+      content.remove_suffix(1);  // CR LF line ends
+    }
+    content = detail::trim_blanks(content.substr(0, content.find('#')));
     if (content.empty()) {
       continue;
     }
@@ -96,7 +90,7 @@ inline RouteFileWaypoints parse_route_waypoints(std::string_view text,
     for (std::string_view rest = content;; ++count) {
       const std::size_t comma = rest.find(',');
       if (count < 3) {
-        fields[count] = detail::trim_route_field(rest.substr(0, comma));
+        fields[count] = detail::trim_blanks(rest.substr(0, comma));
       }
       if (comma == std::string_view::npos) {
         ++count;

@@ -127,6 +127,9 @@ TEST_CASE("A tracker follows a closed route across its seam and counts the lap")
   CHECK(tracker.total_progress() == Approx(16.05));
   CHECK(tracker.project({0.01, 0.05, -pi / 2.0}).progress == Approx(15.95));  // backwards
   CHECK(tracker.laps() == 0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(std::isnan(tracker.project({nan, 0.0, 0.0}).cross_track));
+  CHECK(tracker.progress() == Approx(15.95));  // kept
   tracker.relocate({2.0, 4.1, pi});
   CHECK(tracker.progress() == Approx(10.0));
 }
