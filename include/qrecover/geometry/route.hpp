@@ -303,7 +303,9 @@ private:
 
 /// A robot's way along a route (the Path concept): each project() searches within window_m of
 /// the progress it returned last and remembers the answer, so the projection follows the robot
-/// through a crossing instead of jumping to the other branch. project() is const for the Path
+/// through a crossing instead of jumping to the other branch. The window must exceed what the
+/// robot drives between two projections and stay below the progress between two passes of one
+/// place (figure-eight: 2 pi m); 1 m fits both at 0.1-0.4 m/s. project() is const for the Path
 /// concept but updates that memory: one tracker per robot, not shared between threads. The
 /// route must outlive the tracker.
 class RouteTracker {
