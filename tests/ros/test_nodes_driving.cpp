@@ -69,7 +69,10 @@ TEST_CASE(
     }
   }
   CHECK(visits > 0);
-  CHECK(static_cast<double>(visits) <= learned_steps);
+  // A step learns once, and once more when the lane refused its action (best's lane learns the
+  // refusal, LaneParams::learn_refusals; like every update, only at a step that got its pose).
+  CHECK(static_cast<double>(visits) <=
+        learned_steps + number_field(aborted.json, "shielded_steps"));
 
   w.learner.signal(SIGINT);
   const std::optional<int> status = w.learner.wait_exit(10.0);

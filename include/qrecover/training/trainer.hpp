@@ -290,9 +290,6 @@ private:
       }
       const std::size_t wanted = action;
       const bool shielded = keep_in_lane(current->pose, path, action);
-      if (shielded && train && !forced && shield_.params().learn_refusals) {
-        learn_refusal(*current, encoded.state, wanted, schedule_episode);
-      }
 
       const VelocityCommand command = trim_.apply(actions_[action]);
       send(robot, command);
@@ -322,6 +319,9 @@ private:
       const EncodedState next_encoded = encoder_.encode(*next);
       const bool terminated = next->error.progress >= goal;
       const bool learn = train && !forced;
+      if (shielded && learn && shield_.params().learn_refusals) {
+        learn_refusal(*current, encoded.state, wanted, schedule_episode);
+      }
       double reward = 0.0;
       double td_error = 0.0;
       bool updated =
