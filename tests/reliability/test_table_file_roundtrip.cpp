@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <vector>
 
 using qrecover::io::TableFileError;
@@ -264,9 +265,37 @@ TEST_CASE("require_compatible names every difference with the running configurat
   meta = running;
   meta.actions[2].linear = 0.3;
   refused(meta, "action 2 is (0.3 m/s,");
+  // Every action at another speed: one difference, the speed, with what to do about it.
+  meta = running;
+  for (auto& action : meta.actions) {
+    action.linear = 0.1;
+  }
+  refused(meta,
+          "the table was learnt at 0.1 m/s, the running config drives at 0.2 m/s (a table holds "
+          "one speed: run at the table's speed to go on with it, or learn a new table for the new "
+          "one)");
+  // The speeds as data, for a program to name its own setting (the ROS node's ~speed).
+  const auto speed_of = [&](const qrecover::io::TableMeta& in_file) {
+    try {
+      qrecover::io::require_compatible(in_file, running, file);
+    } catch (const qrecover::io::TableMismatchError& e) {
+      return e.speed_change();
+    }
+    FAIL("accepted");
+    return std::optional<qrecover::io::SpeedChange>();
+  };
+  const auto speed = speed_of(meta);
+  REQUIRE(speed);
+  CHECK(speed->in_file_m_s == 0.1);
+  CHECK(speed->running_m_s == 0.2);
+  meta.actions[1].angular = 0.5;  // and a turn rate too: named as well
+  refused(meta,
+          "drives at 0.2 m/s (a table holds one speed: run at the table's speed to go on "
+          "with it, or learn a new table for the new one); action 1 is (0.1 m/s, 0.5 rad/s)");
   meta = running;
   meta.config_name = "seed";
   refused(meta, "the file was trained with config 'seed', the running config is 'optimized'");
+  CHECK(!speed_of(meta));
   // All differences at once, in one message.
   meta.state_count = 8;
   refused(meta, "'optimized'; the file has 8 states");

@@ -62,7 +62,7 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: unwritable outputs stop the learner before the robot moves"
   "nodes: a trajectory_csv that is the table's file is refused naming both parameters"
   "nodes: a trajectory_csv that is a device or a FIFO is refused and stays one"
-  "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs"
+  "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs or refuses another speed naming what to set"
   "nodes: one driver per robot (another cmd_vel publisher or the same name ends the run)"
   "nodes: magni_learn.launch twice leaves the base a zero (the first replaced and the second refused by its table)"
   "nodes: a pose that jumps mid-episode stops the learner naming the jump"

@@ -139,7 +139,8 @@ TEST_CASE("nodes: a trajectory_csv that is a device or a FIFO is refused and sta
 }
 
 TEST_CASE(
-    "nodes: parameters are read as given (whole numbers and lists) and resuming notes what differs",
+    "nodes: parameters are read as given (whole numbers and lists) and resuming notes what "
+    "differs or refuses another speed naming what to set",
     "[ros]") {
   World w(/*sim_time=*/true);
   w.start_fake({"_time_scale:=10"});
@@ -177,6 +178,20 @@ TEST_CASE(
   CHECK(has(notes, "gamma was"));
   CHECK(has(notes, "lookahead_m was"));
   CHECK(has(notes, "recovery_steps was"));
+
+  // Another speed is another table: refused untouched, saying which parameter settles it.
+  const std::string saved = bytes_of(table);
+  const std::string other_speed = refused_before_moving(
+      w, {"_bin_edges_deg:=[-5, 5]", "_qtable_path:=" + table.string(), "_speed:=0.1"}, "l5.log");
+  CHECK(has(other_speed, "the table was learnt at 0.2 m/s, the running config drives at 0.1 m/s"));
+  CHECK(has(other_speed,
+            "To go on with this table set /qrecover_magni_node/speed to 0.2 "
+            "(speed:=0.2); to learn at 0.1 m/s give that speed its own table "
+            "(another /qrecover_magni_node/qtable_path) or set "
+            "/qrecover_magni_node/force_new to true to start this file afresh (the "
+            "old table kept as " +
+                table.string() + ".bak)"));
+  CHECK(bytes_of(table) == saved);
 }
 
 TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are checked naming them",

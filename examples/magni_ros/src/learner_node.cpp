@@ -81,11 +81,35 @@ bool began(const EpisodeSummary& s) {
   return !(s.end == EpisodeEnd::aborted && s.steps == 0 && s.stale_ticks == 0);
 }
 
+/// The library's refusal of a table learnt at another speed, with the parameters that settle it.
+[[noreturn]] void refuse_other_speed(const io::TableMismatchError& e, const io::SpeedChange& speed,
+                                     EpisodeMode mode) {
+  const ros::NodeHandle pnh("~");
+  std::string advice = fmt::format("To go on with this table set {} to {} (speed:={})",
+                                   pnh.resolveName("speed"), speed.in_file_m_s, speed.in_file_m_s);
+  if (mode == EpisodeMode::train) {
+    advice += fmt::format(
+        "; to learn at {} m/s give that speed its own table (another {}) or set {} to true to "
+        "start this file afresh (the old table kept as {}.bak)",
+        speed.running_m_s, pnh.resolveName("qtable_path"), pnh.resolveName("force_new"),
+        io::quoted_name(e.file()));
+  }
+  throw io::TableFileError(e.file(), 0, fmt::format("{}. {}", e.cause(), advice));
+}
+
 template <class TrainerT>
 int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry,
           std::optional<io::LearnerStore>& store) {
   if (store) {
-    const io::StoreStart start = store->start(trainer);
+    io::StoreStart start;
+    try {
+      start = store->start(trainer);
+    } catch (const io::TableMismatchError& e) {
+      if (e.speed_change()) {
+        refuse_other_speed(e, *e.speed_change(), p.mode);
+      }
+      throw;
+    }
     if (start.backup) {
       ROS_WARN("qrecover: ~force_new: kept the old table as %s; starting empty",
                start.backup->string().c_str());

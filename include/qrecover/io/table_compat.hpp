@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +22,46 @@ inline std::string show_action(const VelocityCommand& c) {
   return fmt::format("({} m/s, {} rad/s)", c.linear, c.angular);
 }
 }  // namespace detail
+
+/// The one linear speed every action of `meta` drives at; nullopt with no actions or several.
+inline std::optional<double> table_speed(const TableMeta& meta) {
+  for (const VelocityCommand& a : meta.actions) {
+    if (a.linear != meta.actions.front().linear) {
+      return std::nullopt;
+    }
+  }
+  return meta.actions.empty() ? std::nullopt : std::optional<double>(meta.actions.front().linear);
+}
+
+/// A table learnt at one speed, run at another (both from table_speed).
+struct SpeedChange {
+  double in_file_m_s = 0.0;
+  double running_m_s = 0.0;
+};
+
+/// The speeds when the file's table and the running configuration each drive at one speed and
+/// these differ: a whole-table difference, told apart so that a program can say which of its
+/// settings to change.
+inline std::optional<SpeedChange> speed_change(const TableMeta& in_file, const TableMeta& running) {
+  const std::optional<double> from = table_speed(in_file);
+  const std::optional<double> to = table_speed(running);
+  if (!from || !to || *from == *to) {
+    return std::nullopt;
+  }
+  return SpeedChange{*from, *to};
+}
+
+/// require_compatible's refusal; speed_change() is set when the speed is one of the differences.
+class TableMismatchError : public TableFileError {
+public:
+  TableMismatchError(std::filesystem::path file, std::string cause,
+                     std::optional<SpeedChange> speed)
+      : TableFileError(std::move(file), 0, std::move(cause)), speed_(speed) {}
+  const std::optional<SpeedChange>& speed_change() const noexcept { return speed_; }
+
+private:
+  std::optional<SpeedChange> speed_;
+};
 
 /// Every difference between a file's meta and the running configuration that makes the
 /// table mean something else: state and action counts, bin edges, actions, config name.
@@ -56,9 +97,18 @@ inline std::vector<std::string> incompatibilities(const TableMeta& in_file,
       }
     }
   }
+  const std::optional<SpeedChange> speed = speed_change(in_file, running);
+  if (speed) {
+    out.push_back(fmt::format(
+        "the table was learnt at {} m/s, the running config drives at {} m/s (a table holds one "
+        "speed: run at the table's speed to go on with it, or learn a new table for the new one)",
+        speed->in_file_m_s, speed->running_m_s));
+  }
   if (in_file.actions.size() == running.actions.size()) {
     for (std::size_t i = 0; i < in_file.actions.size(); ++i) {
-      if (in_file.actions[i] != running.actions[i]) {
+      // With the speed named above, only the turn rates are left to compare.
+      if (speed ? in_file.actions[i].angular != running.actions[i].angular
+                : in_file.actions[i] != running.actions[i]) {
         out.push_back(fmt::format("action {} is {} in the file, {} in the running config", i,
                                   detail::show_action(in_file.actions[i]),
                                   detail::show_action(running.actions[i])));
@@ -108,7 +158,7 @@ inline std::vector<std::string> compatibility_notes(const TableMeta& in_file,
   return out;
 }
 
-/// Throws TableFileError naming `file` and every difference unless the table in the file
+/// Throws TableMismatchError naming `file` and every difference unless the table in the file
 /// means the same as the running configuration's (see incompatibilities()).
 inline void require_compatible(const TableMeta& in_file, const TableMeta& running,
                                const std::filesystem::path& file) {
@@ -118,7 +168,7 @@ inline void require_compatible(const TableMeta& in_file, const TableMeta& runnin
     for (std::size_t i = 0; i < problems.size(); ++i) {
       cause += (i == 0 ? "" : "; ") + problems[i];
     }
-    detail::fail(file, 0, std::move(cause));
+    throw TableMismatchError(file, std::move(cause), speed_change(in_file, running));
   }
 }
 
