@@ -68,6 +68,7 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: a pose that jumps mid-episode stops the learner naming the jump"
   "nodes: an odometry restarted during the shuttle's turn stops the learner naming it"
   "nodes: the latency probe reports the fake Magni's latency_s 0.1 and 0.2 within 25 ms and its angular acceleration within 20 %"
+  "nodes: at 20 Hz odometry with turn and pose noise the latency probe's defaults find 0.06 and 0.14 s within 15 ms and the angular limit within 15 % in 5 of 5 runs"
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
   "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
   "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them"

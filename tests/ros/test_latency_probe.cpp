@@ -147,6 +147,38 @@ TEST_CASE(
   }
 }
 
+TEST_CASE(
+    "latency probe: under turn noise at 20 Hz the dead time is not late, and 10 of 10 seeds are "
+    "within 15 ms and 15 %") {
+  // Fitted per step with its own jump, the onset came out 9-10 ms late on average here (a later
+  // onset with a jump up to the ramp fits the noisy readings almost as well).
+  for (const double latency : {0.06, 0.14}) {
+    for (const double bias_deg_s : {0.0, -3.0}) {
+      double sum = 0.0;
+      constexpr unsigned seeds = 10;
+      for (unsigned seed = 1; seed <= seeds; ++seed) {
+        Plant plant;
+        plant.latency_s = latency;
+        plant.accel_rad_s2 = 5.0;
+        plant.period_s = 0.05;
+        plant.noise_rad_s = deg_to_rad(2.0);
+        plant.bias_rad_s = deg_to_rad(bias_deg_s);
+        plant.gain = bias_deg_s == 0.0 ? 1.0 : 0.9;
+        plant.seed = seed;
+        const Run r = run(plant, LatencyProbeParams{});
+        const LatencyReport rep = r.probe.report();
+        INFO("latency " << latency << ", bias " << bias_deg_s << ", seed " << seed);
+        CHECK(rep.latency_s.median == Approx(latency).margin(0.015));
+        REQUIRE(rep.limit_measured());
+        CHECK(1.0 / rep.ramp_s_per_rad_s.median == Approx(5.0).epsilon(0.15));
+        sum += rep.latency_s.median - latency;
+      }
+      INFO("latency " << latency << ", bias " << bias_deg_s);
+      CHECK(std::fabs(sum / seeds) < 0.003);
+    }
+  }
+}
+
 TEST_CASE("latency probe: two readings stamped 0.1 ms apart change neither estimate") {
   // The fit's grid follows the typical odometry interval, not the shortest: a 0.1 ms pair once
   // made one step's analysis take minutes inside the odometry callback.

@@ -93,6 +93,53 @@ TEST_CASE(
   }
 }
 
+TEST_CASE(
+    "nodes: at 20 Hz odometry with turn and pose noise the latency probe's defaults find 0.06 and "
+    "0.14 s within 15 ms and the angular limit within 15 % in 5 of 5 runs",
+    "[ros]") {
+  World w(/*sim_time=*/false);
+  const double magni_accel_deg_s2 = qrecover::rad_to_deg(5.0);
+  // The ten runs at once, each fake Magni and its probe in a namespace of their own: one after
+  // the other they would take 10 to 15 minutes.
+  struct ProbeRun {
+    double latency_s;
+    int seed;
+    Process fake;
+    Process probe;
+  };
+  std::vector<ProbeRun> runs;
+  for (const double latency : {0.06, 0.14}) {
+    for (int seed = 1; seed <= 5; ++seed) {
+      const std::string ns = fmt::format("__ns:=/probe_{:.0f}ms_{}", 1e3 * latency, seed);
+      const std::string name = fmt::format("{:.0f}ms_{}", 1e3 * latency, seed);
+      Process fake(
+          {"qrecover_fake_magni", ns, "_rate_hz:=20", fmt::format("_latency_s:={}", latency),
+           "_acceleration_limits:=true", "_turn_noise_deg_s:=2", "_pose_noise_m:=0.002",
+           fmt::format("_seed:={}", seed), "_publish_tf:=false"},
+          w.dir.path() / ("fake_" + name + ".log"));
+      Process probe({"qrecover_latency_probe", ns, "_floor_is_clear:=true"},
+                    w.dir.path() / ("probe_" + name + ".log"));
+      runs.push_back({latency, seed, std::move(fake), std::move(probe)});
+    }
+  }
+  for (ProbeRun& run : runs) {
+    const std::optional<int> status = run.probe.wait_exit(300.0);
+    const std::string text = run.probe.log_text();
+    INFO("latency " << run.latency_s << ", seed " << run.seed << ":\n" << text);
+    REQUIRE(status);
+    CHECK(*status == 0);
+    const std::optional<ProbedBase> measured = probed_base(text);
+    REQUIRE(measured);
+    const std::size_t line = text.find("qrecover latency probe:");
+    std::fprintf(stderr, "20 Hz, latency_s %.2f, seed %d: %s\n", run.latency_s, run.seed,
+                 text.substr(line, text.find('\n', line + 1) - line).c_str());
+    std::fprintf(stderr, "  %s\n", text.substr(text.find("confidence:", line)).c_str());
+    CHECK(std::fabs(measured->latency_s - run.latency_s) <= 0.015);
+    CHECK(std::fabs(measured->angular_accel_deg_s2 - magni_accel_deg_s2) <=
+          0.15 * magni_accel_deg_s2);
+  }
+}
+
 TEST_CASE("nodes: the latency probe moves only with floor_is_clear and stops on SIGINT", "[ros]") {
   World w(/*sim_time=*/false);
   w.start_fake({});

@@ -125,11 +125,14 @@ private:
     publish(probe_.on_odometry(m->header.stamp.toSec(), yaw));
     if (probe_.steps_done() != before) {
       log_step();
+      // The step's analysis is not silence of /odom: its readings wait in the queue meanwhile.
+      last_seen_ = ros::WallTime::now();
     }
   }
 
+  /// The step's own fit; the report's are fitted again with the run's jump.
   void log_step() const {
-    const magni::StepResponse& r = *probe_.last_response();
+    const magni::StepResponse& r = probe_.steps().back().free_fit;
     if (r.latency_s) {
       const std::string ramp =
           r.ramp_s_per_rad_s > 0.0
@@ -137,12 +140,12 @@ private:
                             r.ramp_readings)
               : fmt::format("no ramp resolved ({} readings within it)", r.ramp_readings);
       ROS_INFO(
-          "qrecover_latency_probe: step %zu (%zu to %zu): dead time %.3f s, %s (turn rate %.3f "
-          "-> %.3f rad/s)",
+          "qrecover_latency_probe: step %zu (%zu to %zu): dead time %.3f s, %s, jump %.3f "
+          "rad/s (turn rate %.3f -> %.3f rad/s)",
           probe_.steps_done(), params_.probe.steps, params_.probe.max_steps, *r.latency_s,
-          ramp.c_str(), r.baseline_rad_s, r.settled_rad_s);
+          ramp.c_str(), r.jump_rad_s, r.baseline_rad_s, r.settled_rad_s);
     } else {
-      ROS_WARN("qrecover_latency_probe: %s", probe_.problems().back().c_str());
+      ROS_WARN("qrecover_latency_probe: step %zu: %s", probe_.steps_done(), r.problem.c_str());
     }
   }
 
@@ -196,7 +199,7 @@ private:
         "{:.3f} .. {:.3f} s, range {:.3f} .. {:.3f} s; {}\n"
         "configure the learner with latency_s:={:.3f} angular_accel_deg_s2:={:.0f} (rosrun: "
         "_latency_s:={:.3f} _angular_accel_deg_s2:={:.0f}){}\n"
-        "confidence: the median dead time lies in {:.3f} .. {:.3f} s (95 %, over {} steps){}",
+        "confidence: the median dead time lies in {:.3f} .. {:.3f} s (95 %, over {} steps){}{}",
         r.measured, r.steps, l.median, l.q25, l.q75, l.min, l.max, accel_line, latency, accel_deg,
         latency, accel_deg, r.limit_measured() ? "" : "; 0 is the learner's \"no limit known\"",
         r.latency_interval_s.lo, r.latency_interval_s.hi, r.measured,
@@ -204,7 +207,12 @@ private:
             ? ""
             : fmt::format(": wider than +-{:.3f} s after max_steps; run it again with more "
                           "steps (max_steps) or a larger turn_rate_rad_s",
-                          params_.probe.target_interval_s));
+                          params_.probe.target_interval_s),
+        probe_.jump_rad_s()
+            ? fmt::format("; every step fitted with the steps' mean jump at the onset, {:.3f} "
+                          "rad/s",
+                          *probe_.jump_rad_s())
+            : std::string());
     ROS_INFO("%s", text.c_str());
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);

@@ -13,6 +13,14 @@
 // scales the ramp's height, not its duration). A ramp holding fewer than 2 readings is too fast
 // to resolve at this odometry rate: no limit measured.
 //
+// The jump and the onset nearly trade for each other at 10-50 Hz: a later onset with a jump up to
+// where the ramp has got fits almost as well, and more so under turn noise, which acts only
+// while the motors drive (the readings before the onset are exact, those after are not). Fitted
+// per step, the onset came out late (+10 ms at 20 Hz and 2 deg/s). A bias jumps the same way in
+// every step while the traded jumps go with each ramp, up in one step and down in the next: the
+// mean jump over whole pairs of steps keeps the bias and cancels the trade, and every step is
+// fitted again with that jump fixed (LatencyProbe, after each pair).
+//
 // The step's command time is the stamp of the reading on which it was decided: the node sends
 // the command as soon as that reading arrives (qrecover_latency_probe).
 #pragma once
@@ -78,6 +86,8 @@ struct StepResponse {
   std::string problem;            ///< empty when latency_s is set
   double baseline_rad_s = 0.0;
   double settled_rad_s = 0.0;
+  double jump_rad_s = 0.0;  ///< the fit's jump at the onset, above the baseline
+  double end_s = 0.0;       ///< when the fitted ramp ends (stamp)
 
   /// The angular acceleration (rad/s^2); infinite when no limit was measured.
   double accel_rad_s2() const noexcept {
@@ -136,10 +146,11 @@ inline ModelMean model_mean(const TurnRateSample& s, double onset, double end, d
 }
 
 /// The best jump for one (onset, end) and its residual, in closed form (the model is linear in
-/// it). The ramp must rise at least `min_rise` toward the settled level: a jump all the way would
-/// make any ramp flat, and every end fit a pure step.
+/// it), or `jump` when given. The ramp must rise at least `min_rise` toward the settled level: a
+/// jump all the way would make any ramp flat, and every end fit a pure step.
 inline RampFit fit_at(const std::vector<TurnRateSample>& samples, double onset, double end,
-                      double base, double settled, double min_rise) noexcept {
+                      double base, double settled, double min_rise,
+                      const std::optional<double>& jump) noexcept {
   double sqq = 0.0;
   double sqr = 0.0;
   for (const TurnRateSample& s : samples) {
@@ -147,7 +158,7 @@ inline RampFit fit_at(const std::vector<TurnRateSample>& samples, double onset, 
     sqq += m.q * m.q;
     sqr += m.q * (s.rate_rad_s - m.p);
   }
-  RampFit f{onset, end, sqq > 1e-12 ? sqr / sqq : 0.0, 0.0};
+  RampFit f{onset, end, jump ? *jump : (sqq > 1e-12 ? sqr / sqq : 0.0), 0.0};
   const double up = settled >= base ? 1.0 : -1.0;
   f.jump = up * std::min(up * f.jump, std::fabs(settled - base) - min_rise);
   for (const TurnRateSample& s : samples) {
@@ -162,12 +173,13 @@ inline RampFit fit_at(const std::vector<TurnRateSample>& samples, double onset, 
 /// and onset <= end <= onset + max_ramp.
 inline RampFit grid_fit(const std::vector<TurnRateSample>& samples, double lo_onset,
                         double hi_onset, double lo_end, double hi_end, double max_ramp, double step,
-                        double base, double settled, double min_rise) noexcept {
+                        double base, double settled, double min_rise,
+                        const std::optional<double>& jump) noexcept {
   RampFit best;
   for (double onset = lo_onset; onset <= hi_onset + 1e-12; onset += step) {
     const double last_end = std::min(hi_end, onset + max_ramp);
     for (double end = std::max(onset, lo_end); end <= last_end + 1e-12; end += step) {
-      const RampFit f = fit_at(samples, onset, end, base, settled, min_rise);
+      const RampFit f = fit_at(samples, onset, end, base, settled, min_rise, jump);
       if (f.sse < best.sse) {
         best = f;
       }
@@ -197,25 +209,48 @@ inline double coarse_grid_step(const std::vector<TurnRateSample>& samples, doubl
   return std::max(std::min(0.25 * typical, 0.005), 1e-3);
 }
 
+/// Where fit_ramp looks for the onset and the end, within [from_s, to_s].
+struct FitWindow {
+  double from_s;
+  double to_s;
+  double lo_onset_s;
+  double hi_onset_s;
+  double lo_end_s;
+  double hi_end_s;
+};
+
 /// Fits the response model to `samples` (all after the command, before `to_s`), with ramps up to
-/// `max_ramp` s (0: a pure step): a coarse grid (coarse_grid_step) over [from_s, to_s], refined
-/// around its best.
-inline RampFit fit_ramp(const std::vector<TurnRateSample>& samples, double from_s, double to_s,
-                        double max_ramp, double base, double settled, double min_rise) {
-  const double coarse = coarse_grid_step(samples, to_s - from_s);
-  const RampFit c = detail::grid_fit(samples, from_s, to_s, from_s, to_s, max_ramp, coarse, base,
-                                     settled, min_rise);
+/// `max_ramp` s (0: a pure step) and the jump fitted, or `jump`: a coarse grid
+/// (coarse_grid_step) over the window, refined around its best.
+inline RampFit fit_ramp(const std::vector<TurnRateSample>& samples, const FitWindow& w,
+                        double max_ramp, double base, double settled, double min_rise,
+                        const std::optional<double>& jump = std::nullopt) {
+  const double coarse = coarse_grid_step(samples, w.to_s - w.from_s);
+  const RampFit c = detail::grid_fit(samples, w.lo_onset_s, w.hi_onset_s, w.lo_end_s, w.hi_end_s,
+                                     max_ramp, coarse, base, settled, min_rise, jump);
   const double fine = coarse / 20.0;
-  return detail::grid_fit(samples, std::max(from_s, c.onset_s - coarse),
-                          std::min(to_s, c.onset_s + coarse), std::max(from_s, c.end_s - coarse),
-                          std::min(to_s, c.end_s + coarse), max_ramp, fine, base, settled,
-                          min_rise);
+  return detail::grid_fit(samples, std::max(w.from_s, c.onset_s - coarse),
+                          std::min(w.to_s, c.onset_s + coarse),
+                          std::max(w.from_s, c.end_s - coarse), std::min(w.to_s, c.end_s + coarse),
+                          max_ramp, fine, base, settled, min_rise, jump);
 }
 
-/// The dead time and ramp of a step of `commanded_rad_s` sent at `command_s`; `samples` cover
-/// the settle window before it and the hold window after it, in time order.
+/// A step fitted again with a given jump: the onset and end are sought within reach_s of the
+/// step's own fit (the trade moves them by less), not over the whole step, since every step is
+/// fitted again after every pair.
+struct JumpRefit {
+  double jump_rad_s;
+  double onset_s;
+  double end_s;
+  static constexpr double reach_s = 0.05;
+};
+
+/// The dead time and ramp of a step of `commanded_rad_s` sent at `command_s`, with the jump
+/// fitted, or as `refit` gives it; `samples` cover the settle window before it and the hold
+/// window after it, in time order.
 inline StepResponse analyse_step(const std::vector<TurnRateSample>& samples, double command_s,
-                                 double commanded_rad_s, const LatencyProbeParams& p) {
+                                 double commanded_rad_s, const LatencyProbeParams& p,
+                                 const std::optional<JumpRefit>& refit = std::nullopt) {
   StepResponse r;
   std::vector<double> before;
   std::vector<double> late;
@@ -258,8 +293,17 @@ inline StepResponse analyse_step(const std::vector<TurnRateSample>& samples, dou
   }
   const double fit_to = response.empty() ? late_from : response.back().to_s;
   const auto fit = [&](double max_ramp) {
-    return fit_ramp(response, command_s, fit_to, max_ramp, r.baseline_rad_s, r.settled_rad_s,
-                    min_response_ratio * step);
+    FitWindow w{command_s, fit_to, command_s, fit_to, command_s, fit_to};
+    std::optional<double> jump;
+    if (refit) {
+      jump = refit->jump_rad_s;
+      w.lo_onset_s = std::max(command_s, refit->onset_s - JumpRefit::reach_s);
+      w.hi_onset_s = std::min(fit_to, refit->onset_s + JumpRefit::reach_s);
+      w.lo_end_s = std::max(command_s, refit->end_s - JumpRefit::reach_s);
+      w.hi_end_s = std::min(fit_to, refit->end_s + JumpRefit::reach_s);
+    }
+    return fit_ramp(response, w, max_ramp, r.baseline_rad_s, r.settled_rad_s,
+                    min_response_ratio * step, jump);
   };
   RampFit f = fit(fit_to - command_s);
   // A response still ramping at the end of the fitted window is not measured.
@@ -280,6 +324,8 @@ inline StepResponse analyse_step(const std::vector<TurnRateSample>& samples, dou
     f = fit(0.0);  // within one reading the ramp is not resolved: its onset would not be either
   }
   r.latency_s = f.onset_s - command_s;
+  r.jump_rad_s = f.jump;
+  r.end_s = f.end_s;
   return r;
 }
 
@@ -362,8 +408,35 @@ inline LatencyReport latency_report(const std::vector<StepResponse>& measured, s
   return r;
 }
 
+/// A step as it was run and its analysis.
+struct ProbeStep {
+  std::vector<TurnRateSample> samples;
+  double command_s = 0.0;
+  double command_rad_s = 0.0;
+  StepResponse free_fit;  ///< with the jump fitted
+  StepResponse response;  ///< the final one: with the run's jump when there is one
+};
+
+/// The run's jump: the mean fitted jump over the complete pairs whose steps both resolved a ramp
+/// (see the top of this file); nullopt without one.
+inline std::optional<double> run_jump(const std::vector<ProbeStep>& steps) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < steps.size(); i += 2) {
+    const StepResponse& a = steps[i - 1].free_fit;
+    const StepResponse& b = steps[i].free_fit;
+    if (a.latency_s && b.latency_s && a.ramp_s_per_rad_s > 0.0 && b.ramp_s_per_rad_s > 0.0) {
+      sum += a.jump_rad_s + b.jump_rad_s;
+      n += 2;
+    }
+  }
+  return n == 0 ? std::nullopt : std::optional<double>(sum / static_cast<double>(n));
+}
+
 /// The step schedule, fed one odometry reading at a time: still for settle_s, a turn-rate step
-/// for hold_s (alternating sign), analysed once it ends; then the next step.
+/// for hold_s (alternating sign), then the next step. After each pair every step is fitted again
+/// with the run's jump fixed (run_jump); a step whose ramp that fit does not resolve, or that
+/// gives no latency with it, keeps its own fit.
 class LatencyProbe {
 public:
   explicit LatencyProbe(const LatencyProbeParams& params) : p_(validated(params)) {}
@@ -386,45 +459,83 @@ public:
                         wrap_angle(yaw_rad - last_->yaw_rad) / (stamp_s - last_->stamp_s)});
     last_ = Reading{stamp_s, yaw_rad};
     if (command_ == 0.0 && stamp_s >= phase_start_s_ + p_.settle_s) {
-      command_ = (step_ % 2 == 0 ? 1.0 : -1.0) * p_.turn_rate_rad_s;
+      command_ = (steps_.size() % 2 == 0 ? 1.0 : -1.0) * p_.turn_rate_rad_s;
       command_s_ = stamp_s;
     } else if (command_ != 0.0 && stamp_s >= command_s_ + p_.hold_s) {
-      StepResponse r = analyse_step(samples_, command_s_, command_, p_);
-      last_response_ = r;
-      if (r.latency_s) {
-        measured_.push_back(r);
-      } else {
-        problems_.push_back(fmt::format("step {}: {}", step_ + 1, r.problem));
+      ProbeStep step;
+      step.free_fit = analyse_step(samples_, command_s_, command_, p_);
+      step.response = step.free_fit;
+      step.samples = std::move(samples_);
+      step.command_s = command_s_;
+      step.command_rad_s = command_;
+      steps_.push_back(std::move(step));
+      samples_.clear();
+      if (steps_.size() % 2 == 0) {
+        refit();
       }
-      ++step_;
       // Every other step (the robot has turned back where it started): enough once the dead
       // time's interval is narrow, or when too few steps measured one to repeat them for it
       // (motors off: the problems say why).
-      enough_ =
-          step_ % 2 == 0 && (measured_.size() < 2 ||
-                             report().latency_interval_s.half_width() <= p_.target_interval_s);
+      enough_ = steps_.size() % 2 == 0 &&
+                (measured().size() < 2 ||
+                 report().latency_interval_s.half_width() <= p_.target_interval_s);
       command_ = 0.0;
       phase_start_s_ = stamp_s;
-      samples_.clear();
     }
     return command_;
   }
 
-  bool done() const noexcept { return step_ >= p_.max_steps || (step_ >= p_.steps && enough_); }
+  bool done() const noexcept {
+    return steps_.size() >= p_.max_steps || (steps_.size() >= p_.steps && enough_);
+  }
   /// Steps finished so far.
-  std::size_t steps_done() const noexcept { return step_; }
-  /// The response of the step that finished last (nullopt before the first).
-  const std::optional<StepResponse>& last_response() const noexcept { return last_response_; }
+  std::size_t steps_done() const noexcept { return steps_.size(); }
+  /// Every step so far, in order; the last one's response is its own fit until its pair is done.
+  const std::vector<ProbeStep>& steps() const noexcept { return steps_; }
+  /// The jump every step was fitted with last (nullopt: none yet, each step its own).
+  const std::optional<double>& jump_rad_s() const noexcept { return jump_; }
   /// The steps that gave a latency.
-  const std::vector<StepResponse>& measured() const noexcept { return measured_; }
-  const std::vector<std::string>& problems() const noexcept { return problems_; }
-  LatencyReport report() const { return latency_report(measured_, step_); }
+  std::vector<StepResponse> measured() const {
+    std::vector<StepResponse> out;
+    for (const ProbeStep& s : steps_) {
+      if (s.response.latency_s) {
+        out.push_back(s.response);
+      }
+    }
+    return out;
+  }
+  /// "step N: why" for each step that gave no latency.
+  std::vector<std::string> problems() const {
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < steps_.size(); ++i) {
+      if (!steps_[i].response.latency_s) {
+        out.push_back(fmt::format("step {}: {}", i + 1, steps_[i].response.problem));
+      }
+    }
+    return out;
+  }
+  LatencyReport report() const { return latency_report(measured(), steps_.size()); }
   const LatencyProbeParams& params() const noexcept { return p_; }
 
 private:
   static const LatencyProbeParams& validated(const LatencyProbeParams& p) {
     p.validate();
     return p;
+  }
+
+  void refit() {
+    jump_ = run_jump(steps_);
+    if (!jump_) {
+      return;
+    }
+    for (ProbeStep& s : steps_) {
+      if (!s.free_fit.latency_s || s.free_fit.ramp_s_per_rad_s <= 0.0) {
+        continue;  // without a resolved ramp the jump does not enter the fit
+      }
+      const JumpRefit near{*jump_, s.command_s + *s.free_fit.latency_s, s.free_fit.end_s};
+      StepResponse fixed = analyse_step(s.samples, s.command_s, s.command_rad_s, p_, near);
+      s.response = fixed.latency_s && fixed.ramp_s_per_rad_s > 0.0 ? fixed : s.free_fit;
+    }
   }
 
   struct Reading {
@@ -435,10 +546,8 @@ private:
   LatencyProbeParams p_;
   std::optional<Reading> last_;
   std::vector<TurnRateSample> samples_;
-  std::vector<StepResponse> measured_;
-  std::vector<std::string> problems_;
-  std::optional<StepResponse> last_response_;
-  std::size_t step_ = 0;
+  std::vector<ProbeStep> steps_;
+  std::optional<double> jump_;
   bool enough_ = false;  ///< no more steps needed past `steps` (after an even step)
   double phase_start_s_ = 0.0;
   double command_ = 0.0;
