@@ -272,7 +272,7 @@ TEST_CASE("training and evaluating on the experiment path allocate nothing after
     scenario.bias_deg_s = -10.0;
     scenario.change_at_episode = 4;
     scenario.bias_after_deg_s = 12.0;
-    config = qrecover::presets::best();
+    config = qrecover::presets::best(scenario.latency());
     change = true;
   }
   qrecover::sim::SimRobot robot(scenario.sim_params(3));

@@ -113,6 +113,11 @@ TEST_CASE("a field whose default is the robot's is told the simulated robot's un
   const LearnerConfig base = qrecover::presets::best();  // told nothing: 0 latency, no limits
   const LearnerConfig told = applied({}, base, scenario);
   CHECK(told.latency_s == 0.15);
+  // A robot that acts at once is told so too: the tools build best's trainer from it.
+  const LearnerConfig at_once = applied({}, base, qrecover::sim::Scenario{});
+  CHECK(at_once.latency_s == 0.0);
+  CHECK(at_once.latency_told);
+  CHECK_NOTHROW(qrecover::require_latency_told(at_once));
   CHECK(told.acceleration().linear_m_s2 == scenario.acceleration().linear_m_s2);
   CHECK(told.acceleration().angular_rad_s2 == Approx(scenario.acceleration().angular_rad_s2));
   std::size_t robot_fields = 0;

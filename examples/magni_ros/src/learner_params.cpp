@@ -135,6 +135,7 @@ LearnerConfig read_learner_config(const ros::NodeHandle& pnh) {
       }
     });
   }
+  c.latency_told = true;  // ~latency_s, or the Magni's above
   c.validate();
   return c;
 }

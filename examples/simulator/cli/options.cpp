@@ -390,6 +390,7 @@ LearnerConfig LearnerFlags::apply(LearnerConfig c, const Scenario& scenario) con
       f.of(c) = f.of(simulated);
     }
   });
+  c.latency_told = true;  // --known-latency-s, or the simulated robot's
   if (no_recovery_opt_->count() > 0) {
     c.guard.enabled = false;
   }

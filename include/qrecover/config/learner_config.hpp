@@ -13,6 +13,8 @@
 #include "qrecover/robot/velocity_ramp.hpp"
 #include "qrecover/training/trainer_params.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -35,6 +37,10 @@ struct LearnerConfig : LearnerSettings {
 
   /// Written into table files and refused on resume when it differs.
   std::string name = "custom";
+  /// latency_s is the robot's (measured, or 0 for one that acts at once), not a default left
+  /// alone: presets::best(latency_s), the tools and a learner file set it. Not a record of the
+  /// file: it gates building a trainer (require_latency_told), not what is learnt.
+  bool latency_told = false;
   /// Combined-angle bin edges (deg, strictly increasing): n edges give n + 1 states. The seed's
   /// ten bins: below -20, 5-degree bins from -20 to 20, above 20.
   std::vector<double> bin_edges_deg{-20, -15, -10, -5, 0, 5, 10, 15, 20};
@@ -117,5 +123,18 @@ struct LearnerConfig : LearnerSettings {
   }
   std::size_t action_count() const noexcept { return actions_deg_s.size(); }
 };
+
+/// Refuses a config that handles latency (predict_state, delay_reward) but was told none: it
+/// would learn as if the robot acted at once, silently worse (docs/results.md). make_trainer
+/// checks it, so every way of building a trainer from a config does.
+inline void require_latency_told(const LearnerConfig& c) {
+  require_parameter(
+      c.latency_told || c.latency_s > 0.0 || !(c.predict_state || c.delay_reward),
+      fmt::format("LearnerConfig.latency_s of config '{}'", c.name), c.latency_s,
+      "it predicts through the robot's latency (predict_state, delay_reward) and must be told "
+      "it: measure it (qrecover_latency_probe on a ROS robot, a step test otherwise) and set "
+      "latency_s, e.g. presets::best(latency_s); for a robot that acts at once, turn "
+      "predict_state and delay_reward off, or set latency_told");
+}
 
 }  // namespace qrecover

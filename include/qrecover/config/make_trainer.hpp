@@ -169,11 +169,13 @@ T make(const LearnerConfig& c) {
 }  // namespace from_config
 
 /// A trainer of type TrainerT learning as `config` says, with `params` (trainer_params(config,
-/// ...)); throws InvalidParameter naming the field when the config is invalid or asks for
-/// another kind or size than TrainerT is made of.
+/// ...)); throws InvalidParameter naming the field when the config is invalid, handles latency
+/// without being told it (require_latency_told), or asks for another kind or size than TrainerT
+/// is made of.
 template <class TrainerT>
 TrainerT make_trainer(const LearnerConfig& config, const TrainerParams& params) {
   config.validate();
+  require_latency_told(config);
   using T = TrainerT;
   // Named first, so the refusals come in the order of the arguments.
   auto actions = from_config::make<typename T::Actions>(config);

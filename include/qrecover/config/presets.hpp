@@ -80,19 +80,8 @@ inline LearnerConfig best() {
 inline LearnerConfig best(double latency_s) {
   LearnerConfig c = best();
   c.latency_s = latency_s;
+  c.latency_told = true;
   return c;
-}
-
-/// Refuses a config that handles latency (predict_state, delay_reward) but was told none: it
-/// would learn as if the robot acted at once, silently worse (docs/results.md).
-inline void require_latency_told(const LearnerConfig& c) {
-  require_parameter(
-      c.latency_s > 0.0 || !(c.predict_state || c.delay_reward),
-      fmt::format("LearnerConfig.latency_s of config '{}'", c.name), c.latency_s,
-      "it predicts through the robot's latency (predict_state, delay_reward) and must be told "
-      "it: measure it (qrecover_latency_probe on a ROS robot, a step test otherwise) and set "
-      "latency_s, e.g. presets::best(latency_s); for a robot that acts at once, turn "
-      "predict_state and delay_reward off");
 }
 
 inline std::vector<std::string> names() { return {"basic", "optimized", "best"}; }

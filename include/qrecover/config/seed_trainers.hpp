@@ -56,7 +56,6 @@ inline OptimizedTrainer optimized_trainer(std::uint64_t random_seed = 0, double 
 /// BestTrainer's.
 inline BestTrainer best_trainer(const LearnerConfig& config, std::uint64_t random_seed = 0,
                                 const EpisodeSettings& episode = {}) {
-  require_latency_told(config);
   return make_trainer<BestTrainer>(config, random_seed, episode);
 }
 

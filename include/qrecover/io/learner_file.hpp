@@ -304,6 +304,8 @@ inline SavedConfig learner_config_of(const TableMeta& meta, const std::filesyste
       f.of(c) = detail::record_value<T>(*text, file, fmt::format("record {}", f.name.record));
     }
   });
+  // The latency it was trained with is the robot's (an older file without it: not told).
+  c.latency_told = detail::find_record(meta, learner_field_names("latency_s").record) != nullptr;
   // What the config writes must be what the file holds, record for record.
   const TableMeta rebuilt = learner_meta(c, meta.training_episodes);
   for (const auto& [key, value] : meta.hyperparameters) {

@@ -103,13 +103,32 @@ TEST_CASE("a config that does not fit the trainer type is refused naming the fie
              Contains("LearnerConfig.explorer = random"));
 }
 
-TEST_CASE("a config that handles latency must be told it") {
-  const std::string refusal = message_of<InvalidParameter>(
-      [] { qrecover::presets::best_trainer(qrecover::presets::best()); });
-  CHECK_THAT(refusal, Contains("LearnerConfig.latency_s of config 'best' = 0") &&
-                          Contains("qrecover_latency_probe"));
+TEST_CASE("a config that handles latency must be told it, however its trainer is built") {
+  const LearnerConfig untold = qrecover::presets::best();
+  const auto refused = [](const std::string& message) {
+    CHECK_THAT(message, Contains("LearnerConfig.latency_s of config 'best' = 0") &&
+                            Contains("qrecover_latency_probe"));
+  };
+  refused(message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(untold); }));
+  refused(message_of<InvalidParameter>(
+      [&] { qrecover::make_trainer<qrecover::presets::BestTrainer>(untold, 0); }));
+  bool called = false;
+  refused(message_of<InvalidParameter>([&] {
+    qrecover::with_trainer(untold, qrecover::trainer_params(untold, {}, 0),
+                           [&](auto&) { called = true; });
+  }));
+  CHECK_FALSE(called);
+  LearnerConfig delayed_only = untold;  // either half of the latency handling needs it
+  delayed_only.predict_state = false;
+  refused(message_of<InvalidParameter>([&] { qrecover::presets::best_trainer(delayed_only); }));
+
   LearnerConfig at_once = qrecover::presets::best();  // a robot that acts at once
   at_once.predict_state = false;
   at_once.delay_reward = false;
   CHECK(qrecover::presets::best_trainer(at_once).params().latency_s == 0.0);
+  // Told 0 (the tools, measuring a robot that acts at once): built as told.
+  CHECK(qrecover::presets::best_trainer(qrecover::presets::best(0.0)).params().predict_state);
+  LearnerConfig set_by_hand = qrecover::presets::best();
+  set_by_hand.latency_s = 0.15;
+  CHECK(qrecover::presets::best_trainer(set_by_hand).params().latency_s == 0.15);
 }

@@ -156,7 +156,7 @@ TEST_CASE("a second training store on one file is refused while the first lives"
 TEST_CASE("save round-trips table, visits, training episodes and the learned trim") {
   ScratchDir dir;
   const fs::path file = dir / "roundtrip.qtable";
-  const LearnerConfig c = qrecover::presets::best();
+  const LearnerConfig c = qrecover::presets::best(0.2);
   qrecover::with_trainer(c, params_of(c), [&](auto& trained) {
     {
       LearnerStore store = LearnerStore::open(file, c);
@@ -182,7 +182,7 @@ TEST_CASE("an evaluation changes what the file holds, so a save after it writes 
   // the learned trim adapts during evaluations too.
   ScratchDir dir;
   const fs::path file = dir / "evaluated.qtable";
-  const LearnerConfig c = qrecover::presets::best();
+  const LearnerConfig c = qrecover::presets::best(0.2);
   LearnerStore store = LearnerStore::open(file, c);
   with_started(store, c, [&](auto& trainer, const StoreStart&) {
     run(trainer, 2);
@@ -201,7 +201,7 @@ TEST_CASE("an evaluation changes what the file holds, so a save after it writes 
 TEST_CASE("an evaluating store loads the file and never writes it") {
   ScratchDir dir;
   const fs::path file = dir / "deployed.qtable";
-  const LearnerConfig c = qrecover::presets::best();
+  const LearnerConfig c = qrecover::presets::best(0.2);
   train_into(file, c, 2);
   const std::string before = slurp(file);
   LearnerStore store = LearnerStore::open(file, c, {StoreUse::evaluate, false});

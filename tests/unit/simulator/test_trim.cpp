@@ -53,14 +53,14 @@ Outcome train(const LearnerConfig& config, double bias_deg_s, std::uint64_t seed
 }  // namespace
 
 TEST_CASE("at a -13 deg/s bias the trim takes best's tracking from millimetres to below one") {
-  LearnerConfig untrimmed = qrecover::presets::best();
+  LearnerConfig untrimmed = qrecover::presets::best(0.0);  // the simulated robot acts at once
   untrimmed.trim_gain = 0.0;
   double trimmed_sum = 0.0;
   double plain_sum = 0.0;
   constexpr int seeds = 8;
   for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
     CAPTURE(seed);
-    const Outcome trimmed = train(qrecover::presets::best(), -13.0, seed);
+    const Outcome trimmed = train(qrecover::presets::best(0.0), -13.0, seed);
     const Outcome plain = train(untrimmed, -13.0, seed);
     CHECK(plain.trim_rad_s == 0.0);
     trimmed_sum += trimmed.last_eval_rms_m;
@@ -75,7 +75,7 @@ TEST_CASE("at a -13 deg/s bias the trim takes best's tracking from millimetres t
 }
 
 TEST_CASE("the learned trim is saved with the table and restored on resume") {
-  const LearnerConfig config = qrecover::presets::best();
+  const LearnerConfig config = qrecover::presets::best(0.0);
   const std::filesystem::path file =
       std::filesystem::temp_directory_path() / "qrecover_test_trim.qtable";
   std::filesystem::remove(file);
