@@ -67,7 +67,12 @@ qrecover_magni_target(qrecover_fake_magni)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(qrecover_magni_node src/learner_node.cpp src/learner_params.cpp
                                    src/learner_telemetry.cpp)
+# The trajectory CSV, shared with qrecover-sim (examples/support; under catkin, added here).
+if(NOT TARGET qrecover::example_support)
+  add_subdirectory("${QRECOVER_MAGNI_ROOT}/examples/support" qrecover_example_support)
+endif()
 target_link_libraries(qrecover_magni_node PRIVATE qrecover_magni_io qrecover_magni_sim
+                                                  qrecover::example_support
                                                   nlohmann_json::nlohmann_json)
 qrecover_magni_target(qrecover_magni_node)
 

@@ -39,7 +39,6 @@
 #include "qrecover/training/trainer.hpp"
 
 #include "qrecover/training/statistics.hpp"
-#include "qrecover/training/trajectory_csv.hpp"
 
 #include "qrecover/config/learner_config.hpp"
 #include "qrecover/config/presets.hpp"

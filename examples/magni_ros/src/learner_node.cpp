@@ -12,6 +12,8 @@
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
+#include "qrecover_examples/trajectory_csv.hpp"
+
 #include <qrecover/config/with_trainer.hpp>
 
 #include <qrecover/geometry/angles.hpp>
@@ -21,7 +23,6 @@
 #include <qrecover/io/table_lock.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
-#include <qrecover/training/trajectory_csv.hpp>
 
 #include <fmt/format.h>
 #include <ros/ros.h>

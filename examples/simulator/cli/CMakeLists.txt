@@ -12,7 +12,7 @@ add_executable(qrecover-sim
   experiment_command.cpp
   inspect_command.cpp)
 target_link_libraries(qrecover-sim PRIVATE
-  qrecover_sim_model qrecover_sim_learners CLI11::CLI11 nlohmann_json::nlohmann_json
+  qrecover_sim_model qrecover_sim_learners qrecover::example_support CLI11::CLI11 nlohmann_json::nlohmann_json
   fmt::fmt Threads::Threads)
 target_compile_features(qrecover-sim PRIVATE cxx_std_17)
 qrecover_set_warnings(qrecover-sim)

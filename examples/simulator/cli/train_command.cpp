@@ -3,11 +3,12 @@
 #include "qrecover_sim/shuttle.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
+#include "qrecover_examples/trajectory_csv.hpp"
+
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/learner_store.hpp"
 #include "qrecover/training/session.hpp"
-#include "qrecover/training/trajectory_csv.hpp"
 
 #include <fmt/format.h>
 

@@ -1,8 +1,9 @@
 // The trajectory CSV that `qrecover-sim train --trajectory-csv` and the ROS node's
-// ~trajectory_csv write and the plot script reads: one row per step of every episode.
+// ~trajectory_csv write and the plot script reads: one row per step of every episode. The
+// examples' own format, so not part of the installed library (qrecover::example_support).
 #pragma once
 
-#include "qrecover/training/episode_record.hpp"
+#include <qrecover/training/episode_record.hpp>
 
 #include <fmt/format.h>
 
