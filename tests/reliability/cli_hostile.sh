@@ -224,9 +224,6 @@ case_14() {
 }
 
 # ---- 8. settings that would exhaust memory or time: refused up front, naming the flag ----
-# Whether $sim was built with a sanitizer: its shadow memory defeats ulimit -v and peak-memory
-# measurements, so those checks are skipped there.
-sanitized() { grep -qa -e __asan_init -e __tsan_init -e __msan_init "$sim"; }
 
 # peak_kib ARGS...: runs $sim ARGS (stdout discarded) and prints its peak resident memory in KiB.
 peak_kib() {

@@ -202,6 +202,73 @@ case_7() {
   echo "ok   7: past the file size limit: $(head -c 200 "$work/err" | tr '\n' ' ')"
 }
 
+# padded_table FILE STATES: a valid table of STATES x 1 action, padded with blank lines up to
+# the size its header allows (the largest file of that header).
+padded_table() {
+  python3 - "$1" "$2" <<'PY'
+import sys, zlib
+path, states = sys.argv[1], int(sys.argv[2])
+head = ["qrecover-qtable 1", "library_version: 0.1.0", "config: custom", "training_episodes: 0",
+        "states: %d" % states, "actions: 1", "bin_edges_rad: ", "action 0: 0.2 0"]
+rows = ["q %d: 0" % s for s in range(states)] + ["visits %d: 0" % s for s in range(states)]
+body = "\n".join(head + rows) + "\n"
+limit = (2 << 20) + 80 + 60 * states + 46 * states  # io::table_file_size_limit(states, 1)
+body += "\n" * (limit - len(body) - len("crc32: 00000000\n"))
+open(path, "w").write(body + "crc32: %08x\n" % zlib.crc32(body.encode()))
+PY
+}
+
+# ---- 8. a valid table with a huge header: memory a small multiple of the file's size ----
+case_8() {
+  if sanitized; then
+    echo "skip 8: a sanitizer build (its shadow memory defeats ulimit -v)"
+    return
+  fi
+  local dir="$work/c8" limit
+  mkdir -p "$dir"
+  padded_table "$dir/big" 200000
+  # Ten times the file (23 MB) as address space: the reader that kept a pointer a line needed
+  # more than 550 MB; an allocation past the limit fails at once, whatever the machine's load.
+  limit=$(($(stat -c %s "$dir/big") * 10 / 1024))
+  (
+    ulimit -v "$limit"
+    "$sim" inspect "$dir/big" >"$work/out" 2>"$work/err"
+  ) || fail "8: inspect of a padded 200000-state table failed under ulimit -v $limit: $(head -c 300 "$work/err")"
+  grep -qF "states: 200000" "$work/out" || fail "8: inspect did not show the table"
+  echo "ok   8: a padded 200000 x 1 table inspected within ulimit -v $limit KiB"
+}
+
+# ---- 9. --force-new on a large file: kept without reading it; out of memory names the file ----
+case_9() {
+  if sanitized; then
+    echo "skip 9: a sanitizer build (its shadow memory defeats ulimit -v)"
+    return
+  fi
+  local dir="$work/c9" blocks
+  mkdir -p "$dir"
+  truncate -s 2G "$dir/F"  # sparse: takes no disk, 2 GiB to read
+  (
+    ulimit -v 400000  # far less than the file: reading it would fail
+    train_quick --qtable "$dir/F" --force-new >"$work/out" 2>"$work/err"
+  ) || fail "9: --force-new on a 2 GiB file failed under ulimit -v 400000: $(head -c 300 "$work/err")"
+  [[ "$(stat -c %s "$dir/F.bak")" == 2147483648 ]] || fail "9: F.bak is not the old 2 GiB file"
+  blocks="$(stat -c %b "$dir/F.bak" 2>/dev/null || echo none)"
+  [[ "$blocks" =~ ^[0-9]+$ ]] && ((blocks < 1024)) || fail "9: F.bak was copied ($blocks blocks), not kept"
+  "$sim" inspect "$dir/F" >/dev/null || fail "9: F is not the new table"
+  # A table too big for the memory left: the error says which file, and the file stays.
+  padded_table "$dir/G" 200000
+  local before
+  before="$(sum "$dir/G")"
+  (
+    ulimit -v 60000
+    "$sim" train --config basic --episodes 1 --qtable "$dir/G" >"$work/out" 2>"$work/err"
+  ) && fail "9: loading a 23 MB table under ulimit -v 60000 exited 0"
+  grep -qF "$dir/G" "$work/err" && grep -qF "out of memory" "$work/err" ||
+    fail "9: the out-of-memory error does not name the file: $(head -c 300 "$work/err")"
+  [[ "$before" == "$(sum "$dir/G")" ]] || fail "9: G was modified"
+  echo "ok   9: a 2 GiB table kept as F.bak without reading it; $(head -c 200 "$work/err")"
+}
+
 # ---- 10. BOOLEAN flags that took any number ----
 case_10() {
   local flag value
@@ -308,12 +375,14 @@ case_14() {
   if strace -f -o /dev/null true 2>/dev/null; then
     # Not even opened: the trace of inspect holds no open of the device.
     "$sim" inspect /dev/zero >/dev/null 2>&1 && fail "14: inspect /dev/zero exited 0"
-    strace -f -e trace=open,openat -o "$dir/trace" "$sim" inspect /dev/zero >/dev/null 2>&1 || true
+    strace -f -e trace=open,openat,openat2,creat -o "$dir/trace" "$sim" inspect /dev/zero >/dev/null 2>&1 || true
+    grep -q 'open' "$dir/trace" || fail "14: the trace holds no open at all: it shows nothing"
     ! grep -q '"/dev/zero"' "$dir/trace" || fail "14: inspect opened /dev/zero: $(grep /dev/zero "$dir/trace")"
     rm "$dir/F.lock"
     mknod "$dir/F.lock" c 1 3 2>/dev/null || mkfifo "$dir/F.lock"
-    strace -f -e trace=open,openat -o "$dir/trace" "$sim" train --config basic --episodes 1 \
+    strace -f -e trace=open,openat,openat2,creat -o "$dir/trace" "$sim" train --config basic --episodes 1 \
       --qtable "$dir/F" >/dev/null 2>&1 || true
+    grep -q '"/' "$dir/trace" || fail "14: the trace of train holds no path: it shows nothing"
     ! grep -q "F.lock\"" "$dir/trace" || fail "14: train opened the node at F.lock: $(grep F.lock "$dir/trace")"
   else
     echo "note: strace cannot trace here; the never-opened checks of 14 are skipped"
@@ -377,6 +446,6 @@ case_16() {
 }
 
 if (($# == 0)); then
-  set -- 1 2 3 4 5 6 7 10 11 12 13 14 15 16
+  set -- 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16
 fi
 run_cases "$@"

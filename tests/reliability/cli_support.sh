@@ -55,6 +55,10 @@ wait_for_content() {
   return 1
 }
 
+# Whether $sim was built with a sanitizer: its shadow memory defeats ulimit -v and peak-memory
+# measurements, so those checks are skipped there.
+sanitized() { grep -qa -e __asan_init -e __tsan_init -e __msan_init "$sim"; }
+
 # A valid table to attack, made once.
 good="$work/good.qtable"
 train_quick --qtable "$good" >/dev/null

@@ -179,27 +179,28 @@ TEST_CASE("a save that fails at any step removes its temporary and leaves a load
   }
 }
 
-TEST_CASE("a crash at any step of a backup leaves the file as it was and no partial backup") {
-  for (const SaveStep step :
-       {SaveStep::temp_created, SaveStep::partly_written, SaveStep::written, SaveStep::synced}) {
-    INFO("crash (_exit) at step " << name_of(step));
-    ScratchDir dir;
-    const auto file = dir / "table.qtable";
-    save_version(file, 1);
-    const std::string old_bytes = slurp(file);
-
-    const auto child = run_in_child([&](std::string&) {
-      stop_at = step;
-      qrecover::io::save_step_hook = exit_at_stop;
-      (void)qrecover::io::backup_file(file);
-      return 1;  // the backup finished without reaching `step`
-    });
-    INFO(child.message);
-    REQUIRE(child.exited_with(stopped_exit_code));
-    CHECK(slurp(file) == old_bytes);
-    CHECK_FALSE(std::filesystem::exists(dir / "table.qtable.bak"));
-    // The next backup still gets the first name and the whole file.
-    CHECK(qrecover::io::backup_file(file) == dir / "table.qtable.bak");
-    CHECK(slurp(dir / "table.qtable.bak") == old_bytes);
-  }
+TEST_CASE("a backup is a hard link made in one step: nothing copied, nothing partial") {
+  ScratchDir dir;
+  const auto file = dir / "table.qtable";
+  save_version(file, 1);
+  const std::string old_bytes = slurp(file);
+  // No save step is reached (no temporary copy to crash in) ...
+  const auto child = run_in_child([&](std::string&) {
+    qrecover::io::save_step_hook = [](SaveStep) { ::_exit(stopped_exit_code); };
+    (void)qrecover::io::backup_file(file);
+    return 0;
+  });
+  INFO(child.message);
+  REQUIRE(child.exited_with(0));
+  // ... and the backup is the file itself under a second name: link() makes it whole or not.
+  const auto backup = dir / "table.qtable.bak";
+  CHECK(std::filesystem::equivalent(file, backup));
+  CHECK(slurp(backup) == old_bytes);
+  CHECK(others_in(dir.path(), backup).size() == 1);  // the file; no temporary left
+  // The next save replaces the name, not the file: the backup keeps the old table.
+  save_version(file, 2);
+  CHECK_FALSE(std::filesystem::equivalent(file, backup));
+  CHECK(slurp(backup) == old_bytes);
+  CHECK(qrecover::io::backup_file(file) == dir / "table.qtable.bak.1");
+  CHECK(slurp(dir / "table.qtable.bak.1") == slurp(file));
 }

@@ -105,6 +105,21 @@ TEST_CASE("nodes: a trajectory_csv that is the table's file is refused naming bo
   CHECK(has(linked, table_param));
   CHECK(bytes_of(table) == bytes);
   CHECK(std::filesystem::is_symlink(link));
+
+  // The backup ~force_new would keep: the CSV would be written over the old table.
+  const std::filesystem::path backup = table.string() + ".bak";
+  const std::string over_backup =
+      refused_before_moving(w,
+                            {"_qtable_path:=" + table.string(), "_force_new:=true",
+                             "_trajectory_csv:=" + backup.string(), "_episodes:=1"},
+                            "l3.log");
+  CHECK(has(over_backup, csv_param + backup.string()));
+  CHECK(has(over_backup,
+            "same file as ~force_new's backup of parameter "
+            "/qrecover_magni_node/qtable_path = " +
+                backup.string()));
+  CHECK(bytes_of(table) == bytes);
+  CHECK(!std::filesystem::exists(backup));
 }
 
 TEST_CASE("nodes: a trajectory_csv that is a device or a FIFO is refused and stays one", "[ros]") {

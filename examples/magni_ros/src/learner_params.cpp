@@ -173,6 +173,11 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   }
   const std::string table_param = "parameter " + pnh.resolveName("qtable_path");
   require_distinct(pnh, "trajectory_csv", p.trajectory_csv, table_param, p.qtable_path);
+  if (p.force_new && !p.qtable_path.empty()) {  // the backup is kept in either mode
+    require_distinct(pnh, "trajectory_csv", p.trajectory_csv,
+                     "~force_new's backup of " + table_param,
+                     io::next_backup_name(p.qtable_path).string());
+  }
   if (p.mode == EpisodeMode::train && !p.qtable_path.empty()) {  // evaluate only reads the table
     require_distinct(pnh, "trajectory_csv", p.trajectory_csv, "the lock file of " + table_param,
                      io::lock_file_for(p.qtable_path).string());

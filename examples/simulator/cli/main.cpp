@@ -240,11 +240,15 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::bad_alloc&) {
-    // Not a bare std::bad_alloc: say what was being done.
-    fmt::print(stderr, "qrecover-sim: error: out of memory while running '{}'\n",
+    // Not a bare std::bad_alloc: say what was being done, and on which file.
+    const std::string& file = train_cmd->parsed() ? train.qtable : inspect_file;
+    fmt::print(stderr, "qrecover-sim: error: out of memory while running '{}'{}\n",
                train_cmd->parsed()        ? "train"
                : experiment_cmd->parsed() ? "experiment"
-                                          : "inspect");
+                                          : "inspect",
+               experiment_cmd->parsed() || file.empty()
+                   ? std::string()
+                   : fmt::format(" on {}", qrecover::io::quoted_name(file)));
     return 1;
   } catch (const qrecover::Error& e) {
     fmt::print(stderr, "qrecover-sim: error: {}\n", e.what());

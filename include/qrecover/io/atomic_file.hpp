@@ -102,20 +102,46 @@ inline std::filesystem::path next_backup_name(const std::filesystem::path& file)
   return backup_name(file, max_backups);
 }
 
-/// Keeps a copy of `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when
-/// that exists, so an earlier backup is never overwritten. `file` itself is left in place (it is
-/// replaced only by the next save). The copy is made atomically, like write_file_atomically.
-/// Returns the backup's path.
+namespace detail {
+
+/// Copies what `from` holds into `to` through a fixed buffer (never the whole file in memory);
+/// 0 or the errno value of the read or write that failed.
+inline int copy_fd(int from, int to) noexcept {
+  char buffer[65536];
+  for (;;) {
+    const ::ssize_t n = ::read(from, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
+    if (n <= 0) {
+      return n < 0 ? errno : 0;
+    }
+    if (const int error = write_all(to, std::string_view(buffer, static_cast<std::size_t>(n)));
+        error != 0) {
+      return error;
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Keeps `file` under a name no other file has: FILE.bak, or FILE.bak.1, .2, ... when that
+/// exists, so an earlier backup is never overwritten. `file` itself is left in place (it is
+/// replaced only by the next save, atomically: a new file renamed over the name, so the backup
+/// keeps the old one). The backup is a hard link to the file, so a table of any size is kept
+/// without reading it; where there are no hard links, a copy made like write_file_atomically
+/// (streamed, never held in memory). Returns the backup's path.
 inline std::filesystem::path backup_file(const std::filesystem::path& file) {
-  const std::string bytes = read_file(file, std::string::npos / 2);
+  // Regular, and of a size that may be a table: a device or a FIFO is refused unopened.
+  const detail::OpenedFile opened = detail::open_regular_file(file, std::string::npos / 2);
   const std::filesystem::path target = detail::resolve_link(file);
-  detail::TempFile temp(target, file, "the file is unchanged");
-  detail::fill_temp_file(temp, bytes, target.string(), file, "the file is unchanged");
+  std::optional<detail::TempFile> copy;  // made only where the file itself cannot be linked
   for (int n = 0; n < max_backups; ++n) {
     const std::filesystem::path backup = backup_name(target, n);
+    const std::filesystem::path& from = copy ? copy->path() : target;
     // link() never replaces an existing name: that makes "first free name" race-free.
-    if (::link(temp.path().c_str(), backup.c_str()) == 0) {
-      // `temp` is removed by its destructor; the backup keeps the data.
+    if (::link(from.c_str(), backup.c_str()) == 0) {
+      // A copy is removed by its destructor; the backup keeps the data.
       detail::sync_directory(detail::directory_of(target), file,
                              fmt::format("backed up to '{}'", backup.string()));
       return backup;
@@ -124,13 +150,23 @@ inline std::filesystem::path backup_file(const std::filesystem::path& file) {
     if (error == EEXIST) {
       continue;
     }
-    if (error == EPERM || error == EOPNOTSUPP) {  // no hard links here: fall back to rename
+    // No hard links here (or none to a file of another owner, fs.protected_hardlinks).
+    const bool no_link = error == EPERM || error == EOPNOTSUPP;
+    if (no_link && !copy) {
+      copy.emplace(target, file, "the file is unchanged");
+      detail::fill_temp_file_with(
+          *copy, [&](int fd) { return detail::copy_fd(opened.fd.get(), fd); }, target.string(),
+          file, "the file is unchanged");
+      --n;  // the same name again, now linking the copy
+      continue;
+    }
+    if (no_link) {  // the copy cannot be linked either: renamed, if the name is still free
       struct ::stat existing {};
       if (::lstat(backup.c_str(), &existing) == 0) {
         continue;
       }
-      if (::rename(temp.path().c_str(), backup.c_str()) == 0) {
-        temp.release();
+      if (::rename(copy->path().c_str(), backup.c_str()) == 0) {
+        copy->release();
         detail::sync_directory(detail::directory_of(target), file,
                                fmt::format("backed up to '{}'", backup.string()));
         return backup;

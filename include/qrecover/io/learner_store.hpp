@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string>
 #include <utility>
@@ -74,10 +75,16 @@ public:
       throw FileError(file_, 0, "LearnerStore::start called twice: the table is already started");
     }
     StoreStart result;
-    if (options_.force_new) {
-      result.backup = backup_existing_table(file_);
-    } else {
-      result.restored = load_learner(file_, config_, trainer);
+    try {
+      if (options_.force_new) {
+        result.backup = backup_existing_table(file_);
+      } else {
+        result.restored = load_learner(file_, config_, trainer);
+      }
+    } catch (const std::bad_alloc&) {  // not a bare bad_alloc: the file it was about
+      throw FileError(file_, 0,
+                      options_.force_new ? "out of memory while keeping it as a backup"
+                                         : "out of memory while loading it");
     }
     started_ = true;
     return result;

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
@@ -16,7 +17,6 @@
 #include <string>
 #include <string_view>
 #include <system_error>
-#include <vector>
 
 namespace qrecover::io::detail {
 
@@ -54,24 +54,50 @@ inline void check_first_line(std::string_view text, const std::filesystem::path&
   }
 }
 
+/// The lines of a text one at a time, numbered from 1, without holding them: a file of blank
+/// lines must not cost a pointer a line. As split at '\n'; a last line without one counts.
+class LineCursor {
+public:
+  explicit LineCursor(std::string_view text) noexcept : text_(text) {}
+
+  /// The next line into `line`; false after the last.
+  bool next(std::string_view& line) noexcept {
+    if (pos_ >= text_.size()) {
+      return false;
+    }
+    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    line = text_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    ++number_;
+    return true;
+  }
+  /// The number of the line next() gave last (1-based).
+  std::size_t number() const noexcept { return number_; }
+
+private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t number_ = 0;
+};
+
+/// What checking the lines found: how many there are, and whether the last one ends.
 struct Lines {
-  std::vector<std::string_view> lines;
+  std::size_t count = 0;
   bool ends_with_newline = false;
 };
 
 /// 2. The lines; only printable ASCII and tabs belong in a table file.
-inline Lines split_lines(std::string_view text, const std::filesystem::path& file) {
+inline Lines check_lines(std::string_view text, const std::filesystem::path& file) {
   Lines out;
-  std::vector<std::string_view>& lines = out.lines;
   std::size_t line_start = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (c == '\n') {
-      lines.push_back(text.substr(line_start, i - line_start));
+      ++out.count;
       line_start = i + 1;
       continue;
     }
-    const std::size_t line = lines.size() + 1;
+    const std::size_t line = out.count + 1;
     if (i - line_start >= table_file_max_line_bytes) {
       fail(file, line, fmt::format("line is longer than {} bytes", table_file_max_line_bytes));
     }
@@ -86,39 +112,35 @@ inline Lines split_lines(std::string_view text, const std::filesystem::path& fil
   }
   out.ends_with_newline = line_start == text.size();
   if (!out.ends_with_newline) {
-    lines.push_back(text.substr(line_start));
+    ++out.count;
   }
-
   return out;
 }
 
-/// 3. The checksum line comes last and covers every byte before it; returns its index.
+/// 3. The checksum line comes last and covers every byte before it; returns its number.
 inline std::size_t check_checksum(std::string_view text, const Lines& split,
                                   const std::filesystem::path& file) {
-  const std::vector<std::string_view>& lines = split.lines;
-  const bool ends_with_newline = split.ends_with_newline;
-  std::size_t crc_index = lines.size();
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    if (lines[i].substr(0, 6) == "crc32:") {
-      crc_index = i;
+  std::string_view crc_text;
+  std::size_t crc_line = 0;
+  for (LineCursor cursor(text); cursor.next(crc_text);) {
+    if (crc_text.substr(0, 6) == "crc32:") {
+      crc_line = cursor.number();
       break;
     }
   }
-  if (crc_index == lines.size()) {
-    fail(file, lines.size(),
-         ends_with_newline
+  if (crc_line == 0) {
+    fail(file, split.count,
+         split.ends_with_newline
              ? "truncated: the file ends without its checksum line 'crc32: ...'"
              : "truncated: the file ends in the middle of a line, without its checksum line");
   }
-  if (crc_index + 1 != lines.size()) {
-    fail(file, crc_index + 2,
-         fmt::format(
-             "trailing data after the checksum line (line {}): {} more bytes", crc_index + 1,
-             text.size() - static_cast<std::size_t>(lines[crc_index + 1].data() - text.data())));
+  const auto crc_end = static_cast<std::size_t>(crc_text.data() - text.data()) + crc_text.size();
+  if (crc_line != split.count) {
+    fail(file, crc_line + 1,
+         fmt::format("trailing data after the checksum line (line {}): {} more bytes", crc_line,
+                     text.size() - (crc_end + 1)));
   }
-  const std::size_t crc_line = crc_index + 1;
-  const std::string_view crc_text = lines[crc_index];
-  if (!ends_with_newline) {
+  if (!split.ends_with_newline) {
     fail(file, crc_line, "truncated: the checksum line has no line end");
   }
   std::uint32_t stored_crc = 0;
@@ -147,7 +169,7 @@ inline std::size_t check_checksum(std::string_view text, const Lines& split,
                      stored_crc, actual_crc));
   }
 
-  return crc_index;
+  return crc_line;
 }
 
 }  // namespace qrecover::io::detail

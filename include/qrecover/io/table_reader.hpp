@@ -76,17 +76,10 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
   if (const auto trim = records.scalars.find("trim_rad_s"); trim != records.scalars.end()) {
     meta.trim_rad_s = parse_finite(trim->second.value, file, trim->second.line, "trim_rad_s");
   }
-  const auto& states_record = require_scalar(records, "states", file);
-  const std::uint64_t states = parse_count(states_record.value, file, states_record.line, "states");
-  const auto& actions_record = require_scalar(records, "actions", file);
-  const std::uint64_t actions =
-      parse_count(actions_record.value, file, actions_record.line, "actions");
-  if (states == 0) {
-    fail(file, states_record.line, "states must be >= 1");
-  }
-  if (actions == 0) {
-    fail(file, actions_record.line, "actions must be >= 1");
-  }
+  (void)require_scalar(records, "states", file);  // read, at least 1, with the records
+  (void)require_scalar(records, "actions", file);
+  const std::uint64_t states = records.state_count;
+  const std::uint64_t actions = records.action_count;
   // Every row must be present before anything is sized from these counts.
   require_rows(records.actions, actions, "action", "actions", file);
   require_rows(records.q_rows, states, "q", "states", file);
@@ -177,20 +170,22 @@ inline std::optional<HeaderSizes> header_sizes(std::string_view prefix,
   if (last_newline == std::string_view::npos) {
     return std::nullopt;
   }
-  const Lines split = split_lines(prefix.substr(0, last_newline + 1), file);
+  const std::string_view lines = prefix.substr(0, last_newline + 1);
+  check_lines(lines, file);
   HeaderSizes sizes;
   std::size_t n = 0;
-  for (std::size_t i = 1; i < split.lines.size(); ++i) {
-    const std::string_view line = split.lines[i];
-    if (is_comment_or_blank(line) || line.substr(0, 6) == "crc32:") {
+  std::string_view line;
+  for (LineCursor cursor(lines); cursor.next(line);) {
+    const std::size_t number = cursor.number();
+    if (number == 1 || is_comment_or_blank(line) || line.substr(0, 6) == "crc32:") {
       continue;  // a short file's checksum line: the whole-file check reports it
     }
-    const RecordText r = split_record(line, i + 1, file);
-    check_header_record(n, r, i + 1, file);
+    const RecordText r = split_record(line, number, file);
+    check_header_record(n, r, number, file);
     if (n == 3) {
-      sizes.states = parse_count(r.value, file, i + 1, "states");
+      sizes.states = parse_count(r.value, file, number, "states");
     } else if (n == 4) {
-      sizes.actions = parse_count(r.value, file, i + 1, "actions");
+      sizes.actions = parse_count(r.value, file, number, "actions");
       return sizes;
     }
     ++n;
@@ -203,9 +198,8 @@ inline std::optional<HeaderSizes> header_sizes(std::string_view prefix,
 /// Parses and validates a whole table file held in memory; `file` only names it in errors.
 inline LoadedTable parse_table(std::string_view text, const std::filesystem::path& file) {
   detail::check_first_line(text, file);
-  const detail::Lines lines = detail::split_lines(text, file);
-  const std::size_t crc_index = detail::check_checksum(text, lines, file);
-  const detail::Records records = detail::read_records(lines.lines, crc_index, file);
+  const std::size_t crc_line = detail::check_checksum(text, detail::check_lines(text, file), file);
+  const detail::Records records = detail::read_records(text, crc_line, file);
   TableMeta meta = detail::read_meta(records, file);
   detail::check_file_size(text.size(), meta.state_count, meta.action_count, file);
   DynamicTable table = detail::read_rows(records, meta, file);

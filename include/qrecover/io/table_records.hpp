@@ -3,6 +3,7 @@
 // parse_table (table_reader.hpp).
 #pragma once
 
+#include "qrecover/io/table_lines.hpp"
 #include "qrecover/io/table_meta.hpp"
 #include "qrecover/io/table_text.hpp"
 
@@ -33,6 +34,10 @@ struct Records {
   std::map<std::uint64_t, LineRecord> actions;
   std::map<std::uint64_t, LineRecord> q_rows;
   std::map<std::uint64_t, LineRecord> visit_rows;
+  /// The header's sizes (each at least 1), read as they are met: a row beyond them is refused
+  /// on its own line, so that the rows kept never outnumber the table's.
+  std::uint64_t state_count = 0;
+  std::uint64_t action_count = 0;
 };
 
 inline constexpr std::string_view scalar_keys[] = {
@@ -100,6 +105,28 @@ inline void check_header_record(std::size_t n, const RecordText& r, std::size_t 
   }
 }
 
+/// Refuses row `index` of an indexed group that must hold the indices 0 .. count-1.
+inline void require_row_index(std::uint64_t index, std::uint64_t count, std::string_view key,
+                              std::string_view count_key, std::size_t line,
+                              const std::filesystem::path& file) {
+  if (index >= count) {
+    fail(file, line,
+         fmt::format("'{} {}' is out of range: the file declares {}: {}", key, index, count_key,
+                     count));
+  }
+}
+
+/// A size of the header (states, actions): a count of at least 1.
+inline std::uint64_t parse_size(const RecordText& r, std::size_t line,
+                                const std::filesystem::path& file) {
+  const std::uint64_t n = parse_count(r.value, file, line, r.word);
+  if (n == 0) {
+    fail(file, line, fmt::format("{} must be >= 1", r.word));
+  }
+  return n;
+}
+
+/// One record into `records`; the header's records (check_header_record) come before any row.
 inline void read_record(const RecordText& r, std::size_t line, const std::filesystem::path& file,
                         Records& records) {
   const std::string_view word = r.word;
@@ -125,15 +152,20 @@ inline void read_record(const RecordText& r, std::size_t line, const std::filesy
       fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
     }
     insert_unique(records.scalars, word, r.key);
+    if (word == "states" || word == "actions") {
+      (word == "states" ? records.state_count : records.action_count) = parse_size(r, line, file);
+    }
   } else if (word == "hyperparameter") {  // the name is checked with the meta
     insert_unique(records.hyperparameters, argument, r.key);
     records.hyperparameter_order.emplace_back(argument, LineRecord{line, value});
   } else if (word == "action") {
-    insert_unique(records.actions, index_of("action"), r.key);
-  } else if (word == "q") {
-    insert_unique(records.q_rows, index_of("state"), r.key);
-  } else if (word == "visits") {
-    insert_unique(records.visit_rows, index_of("state"), r.key);
+    const std::uint64_t index = index_of("action");
+    require_row_index(index, records.action_count, word, "actions", line, file);
+    insert_unique(records.actions, index, r.key);
+  } else if (word == "q" || word == "visits") {
+    const std::uint64_t index = index_of("state");
+    require_row_index(index, records.state_count, word, "states", line, file);
+    insert_unique(word == "q" ? records.q_rows : records.visit_rows, index, r.key);
   } else {
     fail(file, line, fmt::format("unknown key '{}'", excerpt(r.key)));
   }
@@ -153,11 +185,7 @@ inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::u
                          std::string_view key, std::string_view count_key,
                          const std::filesystem::path& file) {
   for (const auto& [index, record] : rows) {
-    if (index >= count) {
-      fail(file, record.line,
-           fmt::format("'{} {}' is out of range: the file declares {}: {}", key, index, count_key,
-                       count));
-    }
+    require_row_index(index, count, key, count_key, record.line, file);
   }
   if (rows.size() != count) {  // indices are unique and < count, so some are missing
     std::uint64_t expected = 0;
@@ -173,18 +201,20 @@ inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::u
   }
 }
 
-/// 4. The records between the first line and the checksum, each known key exactly once.
-inline Records read_records(const std::vector<std::string_view>& lines, std::size_t crc_index,
+/// 4. The records between the first line and the checksum (line `crc_line`), each known key
+/// exactly once.
+inline Records read_records(std::string_view text, std::size_t crc_line,
                             const std::filesystem::path& file) {
   Records records;
   std::size_t n = 0;
-  for (std::size_t i = 1; i < crc_index; ++i) {
-    if (is_comment_or_blank(lines[i])) {
+  std::string_view line;
+  for (LineCursor cursor(text); cursor.next(line) && cursor.number() < crc_line;) {
+    if (cursor.number() == 1 || is_comment_or_blank(line)) {
       continue;
     }
-    const RecordText r = split_record(lines[i], i + 1, file);
-    check_header_record(n++, r, i + 1, file);
-    read_record(r, i + 1, file, records);
+    const RecordText r = split_record(line, cursor.number(), file);
+    check_header_record(n++, r, cursor.number(), file);
+    read_record(r, cursor.number(), file, records);
   }
 
   return records;

@@ -107,10 +107,11 @@ private:
   UniqueFd fd_;
 };
 
-/// Writes, flushes to the device and closes; on failure names the step and the reason.
-inline void fill_temp_file(TempFile& temp, std::string_view bytes,
-                           const std::string& permissions_from,
-                           const std::filesystem::path& reported_file, std::string_view untouched) {
+/// Fills `temp` by `write(fd)` (which returns 0 or an errno value), then flushes it to the
+/// device and closes it; on failure names the step and the reason.
+template <class Write>
+void fill_temp_file_with(TempFile& temp, Write&& write, const std::string& permissions_from,
+                         const std::filesystem::path& reported_file, std::string_view untouched) {
   auto fail = [&](std::string_view step, int error) {
     throw FileError(reported_file, 0,
                     fmt::format("cannot {} temporary file '{}': {}; {}", step, temp.path().string(),
@@ -134,13 +135,7 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
       fail("give the permissions of the file it replaces to", errno);
     }
   }
-  // Two writes, so that a test can stop a save between them (see SaveStep).
-  const std::size_t half = bytes.size() / 2;
-  if (const int error = write_all(temp.fd(), bytes.substr(0, half)); error != 0) {
-    fail("write", error);
-  }
-  reached(SaveStep::partly_written);
-  if (const int error = write_all(temp.fd(), bytes.substr(half)); error != 0) {
+  if (const int error = write(temp.fd()); error != 0) {
     fail("write", error);
   }
   reached(SaveStep::written);
@@ -151,6 +146,21 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
     fail("close", errno);
   }
   reached(SaveStep::synced);
+}
+
+/// The same with `bytes`, in two writes so that a test can stop a save between them (SaveStep).
+inline void fill_temp_file(TempFile& temp, std::string_view bytes,
+                           const std::string& permissions_from,
+                           const std::filesystem::path& reported_file, std::string_view untouched) {
+  const auto write = [&](int fd) {
+    const std::size_t half = bytes.size() / 2;
+    if (const int error = write_all(fd, bytes.substr(0, half)); error != 0) {
+      return error;
+    }
+    reached(SaveStep::partly_written);
+    return write_all(fd, bytes.substr(half));
+  };
+  fill_temp_file_with(temp, write, permissions_from, reported_file, untouched);
 }
 
 /// Makes a rename or link in `dir` durable. File systems that cannot sync a directory
