@@ -9,7 +9,6 @@ set -euo pipefail
 
 # shellcheck source=sim_env.sh
 source "$(dirname "$0")/sim_env.sh" "$@"
-magni=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
 
 # One experiment's first configuration and PI baseline as "learned mean p90 forgot rms pi
 # readapt detect_steps false_alarms" (mm, %; "-" where the run has none).
@@ -41,7 +40,7 @@ for pair in "-10 8" "-10 12" "-10 15" "-10 18" "-20 12" "-5 20" "10 -8" "10 -12"
   set -- $pair
   extra=()
   label="ideal"
-  [ "${3:-}" = realistic ] && extra=("${magni[@]}") && label="realistic Magni"
+  [ "${3:-}" = realistic ] && extra=("${realistic_magni[@]}") && label="realistic Magni"
   [ "${3:-}" = latency ] && extra=(--latency-s 0.2) && label="latency 0.2 s"
   IFS='|' read -r -a a <<<"$(row --max-episodes 30 --bias-deg-s "$1" --change-at-episode 12 --bias-after-deg-s "$2" "${extra[@]}")"
   IFS='|' read -r -a b <<<"$(row --max-episodes 30 --bias-deg-s "$2" "${extra[@]}")"
@@ -56,7 +55,7 @@ echo "| robot | mechanism | re-learnt RMS (mm) | passes again after (median) | d
 echo "| --- | --- | --- | --- | --- | --- |"
 for robot in ideal latency realistic; do
   extra=()
-  [ "$robot" = realistic ] && extra=("${magni[@]}")
+  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
   [ "$robot" = latency ] && extra=(--latency-s 0.2)
   for mech in "none|--detect-change off" "detector alone (table kept)|--reopen-keep-visits 1 --reopen-keep-values 1" \
     "re-opening alone (told of the change)|--detect-change off --reopen-at-change" "both (best)|"; do
@@ -75,7 +74,7 @@ echo "| --- | --- | --- | --- | --- | --- |"
 for bias in -20 -10 -5 5 10 20; do
   for env in ideal realistic; do
     extra=(--motor-ratio 0.8)
-    [ "$env" = realistic ] && extra=("${magni[@]}")
+    [ "$env" = realistic ] && extra=("${realistic_magni[@]}")
     IFS='|' read -r -a a <<<"$(row --max-episodes 10 --shuttle --bias-deg-s "$bias" "${extra[@]}")"
     echo "| $env, bias $bias, ratio $([ "$env" = realistic ] && echo 0.9 || echo 0.8) | ${a[0]} | ${a[1]} | ${a[2]} | ${a[3]} | ${a[4]} |"
   done

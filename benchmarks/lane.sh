@@ -12,12 +12,11 @@ set -euo pipefail
 
 source "$(dirname "$0")/sim_env.sh" "$@"
 
-realistic=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
 echo "| robot | lane | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
   extra=()
-  [ "$robot" = realistic ] && extra=("${realistic[@]}")
+  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
   for lane in none default no-refusals 10cm; do
     case "$lane" in
       none) flags=(--lane-half-width-m 0) ;;

@@ -10,12 +10,11 @@ set -euo pipefail
 
 source "$(dirname "$0")/sim_env.sh" "$@"
 
-realistic=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
 echo "| robot | shuttle | bias (deg/s) | mean episodes | forgot | reported (mm) | true (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
   extra=(--latency-s 0.2)
-  [ "$robot" = realistic ] && extra=("${realistic[@]}")
+  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
   for shuttle in no yes; do
     legs=()
     [ "$shuttle" = yes ] && legs=(--shuttle)
