@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measurements of docs/results.md's "Acceleration limits" section: best told the base's
+# The measurements of docs/acceleration.md: best told the base's
 # acceleration limits (the prediction follows the ramp) against best not told them, on robots
 # with the Magni's limits (1.1 m/s^2, 5 rad/s^2 = 286.5 deg/s^2), and what a wrong value costs.
 # 1000 seeds per row, --seed 1, a greedy evaluation after every training episode. Prints Markdown.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measurements of docs/results.md's issue-11 section ("Keep learning on the robot"): best
+# The measurements of docs/readaptation.md (issue 11, "Keep learning on the robot"): best
 # after a damage change against best learnt from scratch, shuttle training without resets, and
 # best's tracking against the PI baseline over the bias range. 1000 seeds per row, --seed 1.
 # Prints Markdown tables.

@@ -14,6 +14,7 @@
 #include "qrecover/learning/reward_input.hpp"
 #include "qrecover/random.hpp"
 #include "qrecover/robot/episode_start.hpp"
+#include "qrecover/robot/pose_fix.hpp"
 #include "qrecover/state/observation.hpp"
 
 #include <cstddef>
@@ -160,6 +161,15 @@ concept RobotIO = requires(R& robot, const VelocityCommand& cmd, const EpisodeSt
   robot.command(cmd);
   { robot.wait_for_tick() } -> std::convertible_to<bool>;
   { robot.begin_episode(start) } -> std::convertible_to<bool>;
+};
+
+/// Late absolute fixes (robot/pose_fusion.hpp): poll(now) hands out, one per call, each fix that
+/// has arrived by `now` (seconds on the robot's clock since the episode began), oldest first;
+/// restart() drops what is pending when that clock starts again.
+template <class S>
+concept PoseFixSource = requires(S& source, double now_s) {
+  { source.poll(now_s) } -> std::convertible_to<std::optional<PoseFix>>;
+  source.restart();
 };
 
 }  // namespace qrecover

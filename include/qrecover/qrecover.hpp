@@ -33,6 +33,8 @@
 #include "qrecover/explore/explorers.hpp"
 
 #include "qrecover/robot/command_latency.hpp"
+#include "qrecover/robot/pose_fix.hpp"
+#include "qrecover/robot/pose_fusion.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
 #include "qrecover/robot/turn_in_place.hpp"

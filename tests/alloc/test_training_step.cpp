@@ -7,6 +7,7 @@
 #include "support/qrecover_test/counting_allocator.hpp"
 
 #include <qrecover/qrecover.hpp>
+#include <qrecover_sim/localization.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
 #include <catch2/catch.hpp>
@@ -211,6 +212,18 @@ TEST_CASE("10,000 training steps in the damaged simulator allocate nothing after
   const qrecover::StraightLine path = robot.path();
   auto trainer = qrecover::presets::optimized_trainer(11);
   check_no_allocation(count_training(trainer, robot, path, kSteps), kSteps);
+}
+
+TEST_CASE(
+    "10,000 training steps on a localized simulator (late, noisy fixes fused) allocate nothing") {
+  qrecover::sim::SimParams p = damaged_sim(13);
+  p.damage.wheel_radius_scale = 0.97;
+  qrecover::sim::SimRobot robot(p);
+  qrecover::sim::LocalizationParams fixes;  // 5 Hz, 2 cm, 1 deg, 0.2 s late
+  qrecover::sim::LocalizedSimRobot localized(robot, fixes, qrecover::FusionParams{}, 13);
+  auto trainer = qrecover::presets::optimized_trainer(13);
+  check_no_allocation(count_training(trainer, localized, robot.path(), kSteps), kSteps);
+  CHECK(localized.fusion().counts().applied > kSteps / 2);  // the fixes were fused
 }
 
 TEST_CASE("stepping a fully damaged, noisy, delayed, ramping simulator allocates nothing") {

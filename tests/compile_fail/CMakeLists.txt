@@ -37,6 +37,9 @@ if(QRECOVER_COMPILE_FAIL_CONCEPTS)
   qrecover_add_compile_fail_test(robot_without_begin_episode_concept
     robot_without_begin_episode.cpp
     "satisfaction of [^A-Za-z]*RobotIO<.*required expression [^A-Za-z]*robot\\.begin_episode\\(start\\)[^A-Za-z]* is invalid")
+  # FusedRobot is constrained by PoseFixSource.
+  qrecover_add_compile_fail_test(fix_source_without_restart_concept fix_source_without_restart.cpp
+    "satisfaction of [^A-Za-z]*PoseFixSource<.*required expression [^A-Za-z]*source\\.restart\\(\\)[^A-Za-z]* is invalid")
 else()
   # C++17: check_robot_io<R>() names the missing member in words.
   qrecover_add_compile_fail_test(robot_missing_wait_for_tick missing_wait_for_tick.cpp
@@ -50,4 +53,6 @@ else()
     "Explorer: choose\\(table, state, rng\\) must be a const member function")
   qrecover_add_compile_fail_test(robot_without_begin_episode robot_without_begin_episode.cpp
     "RobotIO: the robot type needs `bool begin_episode\\(const qrecover::EpisodeStart&\\)`")
+  qrecover_add_compile_fail_test(fix_source_without_restart fix_source_without_restart.cpp
+    "PoseFixSource: the source type needs `void restart\\(\\)`")
 endif()

@@ -18,6 +18,7 @@ qrecover_add_reliability_test(no_silent_nan)
 qrecover_add_reliability_test(table_lock)
 qrecover_add_reliability_test(hostile_files)
 qrecover_add_reliability_test(table_limits)
+qrecover_add_reliability_test(swap_during_save)
 
 # The fuzz target replayed over its seed corpus with the ordinary compiler (the libFuzzer
 # build itself is tests/fuzz/run.sh, which needs clang).
@@ -40,10 +41,20 @@ if(TARGET qrecover-sim)
     add_test(NAME reliability.cli_hostile
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh" "$<TARGET_FILE:qrecover-sim>")
     set_tests_properties(reliability.cli_hostile PROPERTIES LABELS "reliability" TIMEOUT 600)
-    # Round 2 (issue 23): the backup, the lock, the cleanup, the streams and the flags.
+    # Round 2 (issue 23): the backup, the lock, the cleanup, the streams and the flags. Case 2
+    # preloads a library that swaps the table for a link right before a save's rename; it is
+    # built without sanitizers (it is loaded before their runtime).
+    add_library(reliability_swap_preload MODULE swap_preload.cpp)
+    target_link_libraries(reliability_swap_preload PRIVATE ${CMAKE_DL_LIBS})
+    target_compile_options(reliability_swap_preload PRIVATE -fno-sanitize=all)
+    target_link_options(reliability_swap_preload PRIVATE -fno-sanitize=all)
+    qrecover_set_warnings(reliability_swap_preload)
     add_test(NAME reliability.cli_hostile2
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile2.sh" "$<TARGET_FILE:qrecover-sim>")
-    set_tests_properties(reliability.cli_hostile2 PROPERTIES LABELS "reliability" TIMEOUT 300)
+    set_tests_properties(
+      reliability.cli_hostile2
+      PROPERTIES LABELS "reliability" TIMEOUT 300
+                 ENVIRONMENT "QRECOVER_SWAP_PRELOAD=$<TARGET_FILE:reliability_swap_preload>")
   else()
     message(STATUS "reliability.cli_table_file needs python3: not added")
   endif()

@@ -68,15 +68,43 @@ case_2() {
   mv -T "$dir/F.sym" "$dir/F"
   wait_trainer
   [[ "$decoy" == "$(sum "$dir/decoy")" ]] || fail "2: the save wrote through the link into the decoy"
-  # Only a swap in the instant between a save's last check and its rename is replaced by
-  # the save (the link gone, the decoy untouched): correct too.
-  if [[ -L "$dir/F" ]]; then
-    [[ "$status" == 1 ]] || fail "2: the trainer exited $status after the swap (expected 1)"
-    grep -qE "was replaced by (a symbolic link|another program)" "$dir/trainer.err" ||
-      fail "2: the error does not say the table was replaced: $(cat "$dir/trainer.err")"
-    grep -qF "$dir/F" "$dir/trainer.err" || fail "2: the error does not name F"
-  fi
+  [[ -L "$dir/F" ]] || fail "2: the link swapped in was replaced by the save"
+  [[ "$status" == 1 ]] || fail "2: the trainer exited $status after the swap (expected 1)"
+  grep -qF "$dir/F: was replaced by a symbolic link to 'decoy'" "$dir/trainer.err" ||
+    fail "2: the error does not name F and the link: $(cat "$dir/trainer.err")"
   echo "ok   2: the swap refused ($(head -c 160 "$dir/trainer.err")), the decoy untouched"
+  case_2_last_instant
+}
+
+# The same swap at the last instant of a save, right before its rename: made there by the
+# LD_PRELOAD seam swap_preload.cpp (QRECOVER_SWAP_PRELOAD, set by ctest), so no timing decides.
+case_2_last_instant() {
+  if [[ -z "${QRECOVER_SWAP_PRELOAD:-}" ]]; then
+    echo "SKIP 2 (last instant): QRECOVER_SWAP_PRELOAD is not set (ctest sets it)"
+    return 0
+  fi
+  local dir="$work/c2b"
+  mkdir -p "$dir"
+  cp "$good" "$dir/F"
+  printf 'my decoy\n' >"$dir/decoy"
+  local decoy status=0 failed_before=$failures
+  decoy="$(sum "$dir/decoy")"
+  # An ASan build must be told that a preloaded library comes before its runtime.
+  LD_PRELOAD="$QRECOVER_SWAP_PRELOAD" QRECOVER_SWAP_NAME=F QRECOVER_SWAP_TO=decoy \
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0" \
+    "$sim" train --config basic --episodes 3 --eval-every 0 --quiet --seed 1 --qtable "$dir/F" \
+    >"$dir/out" 2>"$dir/err" || status=$?
+  [[ "$status" == 1 ]] || fail "2 (last instant): train exited $status (expected 1)"
+  grep -qF "$dir/F: was replaced by a symbolic link to 'decoy'" "$dir/err" ||
+    fail "2 (last instant): the error does not name F and the link: $(head -c 400 "$dir/err")"
+  [[ -L "$dir/F" && "$(readlink "$dir/F")" == decoy ]] ||
+    fail "2 (last instant): the link swapped in was replaced"
+  [[ "$decoy" == "$(sum "$dir/decoy")" ]] || fail "2 (last instant): the decoy was written"
+  local left
+  left="$(cd "$dir" && find . -mindepth 1 -name '.F.tmp.*' | wc -l)"
+  [[ "$left" == 0 ]] || fail "2 (last instant): $left temporary file(s) left"
+  ((failures == failed_before)) || return 0
+  echo "ok   2 (last instant): refused ($(head -c 160 "$dir/err")), the link and the decoy kept"
 }
 
 # ---- 3. F.lock as a hard link to another file, or a file that is not a lock ----

@@ -18,9 +18,9 @@ using qrecover::testing::slurp;
 
 namespace {
 
-constexpr SaveStep all_steps[] = {SaveStep::temp_created, SaveStep::partly_written,
-                                  SaveStep::written,      SaveStep::synced,
-                                  SaveStep::renamed,      SaveStep::directory_synced};
+constexpr SaveStep all_steps[] = {
+    SaveStep::temp_created, SaveStep::partly_written, SaveStep::written,         SaveStep::synced,
+    SaveStep::replacing,    SaveStep::renamed,        SaveStep::directory_synced};
 constexpr int stopped_exit_code = 42;
 
 const char* name_of(SaveStep step) {
@@ -33,6 +33,8 @@ const char* name_of(SaveStep step) {
       return "written";
     case SaveStep::synced:
       return "synced";
+    case SaveStep::replacing:
+      return "replacing";
     case SaveStep::renamed:
       return "renamed";
     case SaveStep::directory_synced:
@@ -138,7 +140,7 @@ TEST_CASE("a crash at any step of a save leaves the old file or the complete new
     CHECK(left.size() == (renamed_by(step) ? 0U : 1U));
     for (const auto& temporary : left) {
       const std::string held = slurp(temporary);
-      if (step == SaveStep::written || step == SaveStep::synced) {
+      if (step == SaveStep::written || step == SaveStep::synced || step == SaveStep::replacing) {
         CHECK(held == new_bytes);
         CHECK_NOTHROW(qrecover::io::load_table(temporary));
       } else {

@@ -76,6 +76,12 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
+# The latency probe's measurements against fake Magnis: timing, which a sanitizer build (several
+# times slower) would measure instead; .ci/run leaves the label `timing` out of that build.
+set_property(TEST
+  "ros.nodes.the_latency_probe_reports_the_fake_Magni_s_latency_s_0_1_and_0_2_within_25_ms_and_its_angular_acceleration_within_20"
+  "ros.nodes.at_20_Hz_odometry_with_turn_and_pose_noise_the_latency_probe_s_defaults_find_0_06_and_0_14_s_within_15_ms_and_the_angular_limit_within_15_in_5_of_5_runs"
+  APPEND PROPERTY LABELS timing)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(test_nodes PRIVATE nlohmann_json::nlohmann_json)
 

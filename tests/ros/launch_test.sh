@@ -79,7 +79,8 @@ for _ in range(1500):
     except OSError:
         time.sleep(0.01)
 sys.exit("rosmaster did not start")' "$port"
-"$bin_dir/qrecover_fake_magni" > "$tmp/fake.log" 2>&1 &
+# No latency and no ramp (the fake's defaults are the Magni's): the short steps below settle.
+"$bin_dir/qrecover_fake_magni" _latency_s:=0 _acceleration_limits:=false > "$tmp/fake.log" 2>&1 &
 fake=$!
 trap 'kill "$fake" "$master" 2>/dev/null; rm -rf "$tmp"' EXIT INT TERM
 timeout -s INT -k 10 120 roslaunch qrecover_magni latency_probe.launch floor_is_clear:=true \

@@ -103,7 +103,8 @@ TEST_CASE("nodes: SIGINT to the learner leaves a zero /cmd_vel as the last comma
 TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[ros]") {
   World w(/*sim_time=*/true);
   // A damaged Magni: the turn on the spot must close against the bias (the proportional turn
-  // it replaced stopped 5 degrees short of the line and turned until its timeout).
+  // it replaced stopped 5 degrees short of the line and turned until its timeout). Its latency
+  // is the one the learner assumes (magni_defaults.hpp).
   w.start_fake({"_bias_deg_s:=-10", "_time_scale:=10"});
 
   // Shuttle: after each run the robot turns on the spot and drives the line back.
@@ -114,9 +115,16 @@ TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[r
   CHECK(*status == 0);
   std::vector<Episode> episodes = w.probe->episodes();
   REQUIRE(episodes.size() == 4);
-  for (const Episode& e : episodes) {
+  const auto check_leg = [](const Episode& e, double length_m) {
+    CAPTURE(e.json);
     CHECK(field(e.json, "end") == "terminated");
-    CHECK(std::stod(field(e.json, "progress_m")) >= 2.0);
+    CHECK(number_field(e.json, "progress_m") >= length_m);
+    // In best's 5 cm lane, with the prediction's slack (the simulator: 40 mm). Told a latency
+    // the fake did not have, legs went 0.9-1.5 m off and some never reached their end.
+    CHECK(number_field(e.json, "max_abs_cross_track_m") < 0.08);
+  };
+  for (const Episode& e : episodes) {
+    check_leg(e, 2.0);
   }
   CHECK_FALSE(has(w.learner.log_text(), "shuttle turn did not finish"));
   const std::vector<double> lines = w.probe->target_headings();
@@ -150,7 +158,7 @@ TEST_CASE("nodes: shuttle and operator resets start each episode on a line", "[r
   CHECK(*status2 == 0);
   episodes = w.probe->episodes();
   REQUIRE(episodes.size() == 5);
-  CHECK(field(episodes.back().json, "end") == "terminated");
+  check_leg(episodes.back(), 1.0);
   CHECK(moving_count(*w.probe) > moved_by_shuttle);
 }
 

@@ -171,7 +171,8 @@ TEST_CASE("nodes: the latency probe moves only with floor_is_clear and stops on 
   REQUIRE(z.first_zero_s);
   std::fprintf(stderr, "first zero %.4f s after SIGINT\n", *z.first_zero_s);
   // The learner's deadline for a stale pose (its 0.25 s timeout, doubled): the probe stops at
-  // once (docs/magni.md, "Measured on this machine"), so only a stalled machine comes near it.
+  // once (docs/magni_tests.md, "Measured on this machine"), so only a stalled machine comes near
+  // it.
   CHECK(*z.first_zero_s < 0.5);
   CHECK(z.moving_after == 0);
   CHECK(w.probe->cmds().back().zero());

@@ -27,12 +27,14 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   const std::string table = (w.dir.path() / "magni.qtable").string();
   const std::string csv = (w.dir.path() / "run.csv").string();
   // x5: fast, yet leaves the learner slack on a loaded CI machine.
-  w.start_fake({"_bias_deg_s:=-10", "_time_scale:=5"});
+  // No latency and no acceleration limits (the fake's defaults are the Magni's).
+  w.start_fake(
+      {"_bias_deg_s:=-10", "_time_scale:=5", "_latency_s:=0", "_acceleration_limits:=false"});
   // best, told the fake has no latency. Simulated (10000 seeds, an evaluation every 2; docs/
-  // magni.md, "Tests") every seed passes its first evaluation, also with 0.05 s of latency it is
-  // not told (ROS scheduling); with 0.1 s (20 ms of wall time at x5), 98 % the first and all
-  // the second. 12 training episodes leave chance no way to fail. (optimized, which this test
-  // used before, needed up to 8 here and forgets in 2-14 % of the seeds.)
+  // magni_tests.md, "Tests") every seed passes its first evaluation, also with 0.05 s of latency it
+  // is not told (ROS scheduling); with 0.1 s (20 ms of wall time at x5), 98 % the first and all the
+  // second. 12 training episodes leave chance no way to fail. (optimized, which this test used
+  // before, needed up to 8 here and forgets in 2-14 % of the seeds.)
   const std::size_t budget = 12;
   w.start_learner({"_config:=best", "_latency_s:=0", "_episodes:=" + std::to_string(budget),
                    "_eval_every:=2", "_stop_when_passed:=true", "_seed:=3",
@@ -148,9 +150,9 @@ TEST_CASE(
   // The simulator's realistic Magni (docs/magni.md, "Then: learn with best"), x5 as above.
   w.start_fake({"_latency_s:=0.2", "_turn_noise_deg_s:=3", "_motor_ratio:=0.9", "_bias_deg_s:=-10",
                 "_acceleration_limits:=true", "_pose_noise_m:=0.005", "_time_scale:=5"});
-  // Simulated with these settings (10000 seeds, an evaluation every 2; docs/magni.md, "Tests")
-  // every seed learns within 6 training episodes, and within 10 with 0.1 s more latency than the
-  // learner is told (ROS scheduling).
+  // Simulated with these settings (10000 seeds, an evaluation every 2; docs/magni_tests.md,
+  // "Tests") every seed learns within 6 training episodes, and within 10 with 0.1 s more latency
+  // than the learner is told (ROS scheduling).
   const std::size_t budget = 10;
   w.start_learner({"_latency_s:=0.2", "_episodes:=" + std::to_string(budget),
                    "_stop_when_passed:=true", "_qtable_path:=" + table});
@@ -252,8 +254,8 @@ TEST_CASE(
       false_alarms,
       r.passed_after ? fmt::format("after {} training episodes", *r.passed_after).c_str()
                      : "never");
-  // Simulated with these settings (10000 seeds, docs/magni.md "Tests"), best passes again within
-  // 6 training episodes after the change in every seed.
+  // Simulated with these settings (10000 seeds, docs/magni_tests.md "Tests"), best passes again
+  // within 6 training episodes after the change in every seed.
   REQUIRE(r.passed_after);
   CHECK(*r.passed_after <= 6);
   // A detection re-opens learning and restarts the detector, which needs a full window (100

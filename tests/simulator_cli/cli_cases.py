@@ -365,7 +365,7 @@ def case_shuttle():
 def case_lane():
     """The excursion keys, reported and true, per config and for the PI; on the ideal robot with
     0.2 s latency best's 10 cm lane bounds every step, the shuttle's turns too, and without a
-    lane the same seeds leave it."""
+    lane the same seeds leave it; on the realistic Magni it bounds the true pose."""
     common = ("experiment", "--config", "best", "--seeds", "20", "--max-episodes", "3",
               "--eval-every", "1", "--seed", "1", "--latency-s", "0.2", "--bias-deg-s", "17",
               "--shuttle", "--json")
@@ -388,6 +388,136 @@ def case_lane():
     check(json.loads(run("experiment", "--config", "best", "--seeds", "1", "--max-episodes", "1",
                          "--json").stdout)["configs"][0]["config"]["lane_half_width_m"] == 0.05,
           "best's default lane is not 5 cm")
+    # The realistic Magni (noisy pose and turn, limits, a weak motor): the true pose stays in the
+    # lane, turns included (the reported one carries its 5 mm noise on top).
+    for bias in ("17", "-20"):
+        magni = json.loads(run(
+            "experiment", "--config", "best", "--seeds", "200", "--max-episodes", "10",
+            "--eval-every", "1", "--seed", "1", "--bias-deg-s", bias, "--shuttle", "--no-pi",
+            "--lane-half-width-m", "0.1", "--latency-s", "0.2", "--magni-limits",
+            "--turn-noise-deg-s", "3", "--pose-noise-m", "0.005", "--motor-ratio", "0.9",
+            "--json").stdout)["configs"][0]
+        check(magni["true_max_cross_track_m"]["max"] <= 0.1,
+              f"the realistic Magni left its 10 cm lane at bias {bias}: "
+              f"{magni['true_max_cross_track_m']}")
+
+
+def case_lane_latency():
+    """A latency told wrong by half a period or a period: best's 5 cm lane keeps the robot far
+    nearer the line than no lane (0.38 m told 0.2 s on a robot with none), and best still learns.
+    At 2321684, before the lane fitted the latency, these seeds went 5.4-38 m off the line and
+    learned in 0-6 % of them where the told latency was a period off."""
+    for actual, told in (("0", "0.2"), ("0.2", "0.1"), ("0.2", "0")):
+        c = json.loads(run(
+            "experiment", "--config", "best", "--seeds", "200", "--max-episodes", "4",
+            "--eval-every", "1", "--seed", "1", "--bias-deg-s", "-10", "--shuttle",
+            "--episode-length", "2", "--pass-window-m", "1", "--no-pi", "--latency-s", actual,
+            "--known-latency-s", told, "--json").stdout)["configs"][0]
+        # Measured 0.061-0.123 m.
+        check(c["max_cross_track_m"]["max"] <= 0.25,
+              f"latency {actual} s told {told} s: best left its lane: {c['max_cross_track_m']}")
+        # Measured 0.885-1.
+        check(c["learned_fraction"] >= 0.75,
+              f"latency {actual} s told {told} s: learned {c['learned_fraction']}")
+
+
+def case_localization():
+    """--localization-*: refused naming the flag and value; echoed in the JSON only when on; on
+    a flat tyre the true excursion of best and of the PI falls from ~0.7 m to a few cm; the true
+    figures (true_learned_fraction, final_true_rms_cross_track_m) say so, and equal the
+    reported ones where the odometry is exact."""
+    bad = [
+        (["train", "--localization-hz", "-1"], "--localization-hz", "-1"),
+        (["experiment", "--localization-noise-m", "0.01"], "--localization-noise-m",
+         "--localization-hz"),
+        (["train", "--localization-blend-s", "0"], "--localization-blend-s", "--localization-hz"),
+        (["train", "--localization-hz", "5", "--shuttle"], "--localization-hz", "--shuttle"),
+        (["experiment", "--localization-hz", "5", "--period", "0.01", "--localization-latency-s",
+          "1"], "--localization-latency-s", "0.63 s"),
+        (["train", "--localization-hz", "5", "--localization-yaw-noise-deg", "nan"],
+         "--localization-yaw-noise-deg", "nan"),
+    ]
+    for args, *words in bad:
+        p = run(*args, expect=1)
+        for word in words:
+            check(word in p.stderr, f"{' '.join(args)}: the error lacks {word}:\n{p.stderr}")
+    common = ("experiment", "--config", "best", "--seeds", "50", "--max-episodes", "6",
+              "--eval-every", "2", "--seed", "1", "--wheel-radius-scale", "0.97", "--json")
+    plain = json.loads(run(*common).stdout)
+    check(not any(k.startswith("localization") for k in plain["scenario"]),
+          "the JSON without localization changed")
+    fused = json.loads(run(*common, "--localization-hz", "5").stdout)
+    echoed = {k: v for k, v in fused["scenario"].items() if k.startswith("localization")}
+    check(echoed == {"localization_hz": 5, "localization_noise_m": 0.02,
+                     "localization_yaw_noise_deg": 1, "localization_latency_s": 0.2,
+                     "localization_blend_s": 1}, f"localization JSON: {echoed}")
+    for block in ("configs", "pi_baseline"):
+        before = plain[block][0] if block == "configs" else plain[block]
+        after = fused[block][0] if block == "configs" else fused[block]
+        was = before["true_max_cross_track_m"]["median"]
+        now = after["true_max_cross_track_m"]["median"]
+        check(was > 0.5 and now < 0.1, f"{block}: true max {was} m without, {now} m with")
+    # The true figures: on the flat tyre best never passes on the floor without localization,
+    # and does with it; where the odometry is exact they are the reported ones.
+    check(plain["configs"][0]["true_learned_fraction"] == 0.0
+          and plain["configs"][0]["learned_fraction"] == 1.0,
+          f"without localization: true learned {plain['configs'][0]['true_learned_fraction']}")
+    check(fused["configs"][0]["true_learned_fraction"] >= 0.9,
+          f"with localization: true learned {fused['configs'][0]['true_learned_fraction']}")
+    exact = json.loads(run(*common[:-2], "1", "--turn-noise-deg-s", "3", "--json").stdout)
+    for block in (exact["configs"][0], exact["pi_baseline"]):
+        check(block["final_true_rms_cross_track_m"] == block["final_rms_cross_track_m"],
+              f"exact odometry, yet the true RMS differs: {block}")
+    check(exact["configs"][0]["true_learned_fraction"] == exact["configs"][0]["learned_fraction"]
+          and exact["configs"][0]["true_episodes_to_learn"] == exact["configs"][0]
+          ["episodes_to_learn"], "exact odometry, yet the true episodes to learn differ")
+    check(exact["pi_baseline"]["true_pass_fraction"] == exact["pi_baseline"]["pass_fraction"],
+          "exact odometry, yet the PI's true pass fraction differs")
+    out = run("train", "--config", "best", "--episodes", "2", "--wheel-radius-scale", "0.97",
+              "--localization-hz", "5").stdout
+    check("summary: 2 training episodes" in out, f"train with localization:\n{out}")
+    table = run(*common[:-1], "--localization-hz", "5").stdout
+    check("localization 5 Hz" in table, f"the summary line does not name it:\n{table}")
+
+
+def case_routes():
+    """--route: laps counted, the route metrics in the JSON, today's keys kept; best learns the
+    rounded square and the figure-eight in one lap on the realistic Magni; bad routes refused
+    naming the names, or the file and line."""
+    magni = ["--latency-s", "0.2", "--magni-limits", "--turn-noise-deg-s", "3",
+             "--pose-noise-m", "0.005", "--motor-ratio", "0.9"]
+    for route in ("rounded-square", "figure-eight"):
+        j = json.loads(run("experiment", "--config", "best", "--seeds", "40", "--max-episodes",
+                           "3", "--eval-every", "1", "--seed", "1", "--route", route, "--json",
+                           *magni).stdout)
+        check(j["unit"] == "laps" and j["scenario"]["route"] == route, "JSON does not count laps")
+        best = j["configs"][0]
+        for key in ("learned_fraction", "episodes_to_learn", "final_rms_cross_track_m"):
+            check(key in best, f"{route}: best lacks {key}")
+        check("final_rms_cross_track_m" in j["pi_baseline"], f"{route}: the PI lacks its RMS")
+        for block in (best, j["pi_baseline"]):
+            for key in ("away_from_corners_max_cross_track_m", "corner_position_error_m",
+                        "corner_heading_error_deg"):
+                check("max" in block["route"][key], f"{route}: route.{key} lacks max")
+        check(best["learned_fraction"] >= 0.95, f"{route}: learned {best['learned_fraction']}")
+        check(best["episodes_to_learn"]["mean"] <= 1.5,
+              f"{route}: best needs {best['episodes_to_learn']['mean']} laps")
+        check(best["route"]["away_from_corners_max_cross_track_m"]["median"] < 0.05,
+              f"{route}: {best['route']['away_from_corners_max_cross_track_m']}")
+    plain = json.loads(run("experiment", "--seeds", "4", "--max-episodes", "2", "--json").stdout)
+    check("unit" not in plain and "route" not in plain["scenario"] and
+          "route" not in plain["configs"][0], "the line's JSON changed")
+    out = run("train", "--config", "best", "--episodes", "2", "--route", "rounded-square").stdout
+    check("2 training laps" in out, f"train --route summary:\n{out}")
+    bad = run("train", "--route", "nowhere", expect=1).stderr
+    check("--route" in bad and "line, square, rounded-square, figure-eight" in bad,
+          f"a bad --route does not list the names:\n{bad}")
+    with open(path("route.csv"), "w") as f:
+        f.write("x,y\n0,0\n4,zero\n")
+    bad = run("train", "--route", path("route.csv"), expect=1).stderr
+    check("route.csv:3" in bad, f"a bad route file does not name its line:\n{bad}")
+    bad = run("train", "--route", "rounded-square", "--shuttle", expect=1).stderr
+    check("--shuttle" in bad, f"--shuttle with --route:\n{bad}")
 
 
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}

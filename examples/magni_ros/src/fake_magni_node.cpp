@@ -8,6 +8,7 @@
 #include <qrecover_sim/scenario.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
+#include "qrecover_magni/magni_defaults.hpp"
 #include "qrecover_magni/node_main.hpp"
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
@@ -109,7 +110,11 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   f.publish_tf = magni::param_or<bool>(pnh, "publish_tf", f.publish_tf);
 
   qrecover::sim::Scenario scenario;
-  scenario.bias_deg_s = 0.0;  // a healthy robot unless told (sim_learn.launch gives -10)
+  // A healthy Magni unless told (sim_learn.launch gives a bias of -10 deg/s): the latency and
+  // the acceleration limits a learner not told them assumes.
+  scenario.bias_deg_s = 0.0;
+  scenario.latency_s = magni::default_latency_s;
+  scenario.magni_limits = true;
   read_scenario_fields(pnh, scenario, [](const auto& f) { return f.before != nullptr; });
   qrecover::sim::SimParams& s = f.sim;
   s.period_s = 1.0 / f.rate_hz;  // one physics step per odometry message
@@ -157,10 +162,12 @@ public:
     const ros::WallTime wall_start = ros::WallTime::now();
     // Simulated time starts at the wall clock, so stamps are never 0 (tf's "latest").
     sim_start_ = wall_epoch();
-    ROS_INFO("qrecover_fake_magni: %.0f Hz, %s clock x%.1f, bias %.2f deg/s, motor ratio %.3f",
-             params_.rate_hz, params_.sim_clock ? "simulated" : "wall", params_.time_scale,
-             qrecover::rad_to_deg(robot_.active_damage().bias_rad_s),
-             robot_.active_damage().motor_ratio);
+    ROS_INFO(
+        "qrecover_fake_magni: %.0f Hz, %s clock x%.1f, bias %.2f deg/s, motor ratio %.3f, "
+        "latency %.3f s, acceleration limits %s",
+        params_.rate_hz, params_.sim_clock ? "simulated" : "wall", params_.time_scale,
+        qrecover::rad_to_deg(robot_.active_damage().bias_rad_s), robot_.active_damage().motor_ratio,
+        robot_.active_damage().latency_s, params_.sim.robot.acceleration_limits ? "on" : "off");
     if (params_.change) {
       ROS_INFO(
           "qrecover_fake_magni: after %.2f m driven the damage becomes bias %.2f deg/s, "

@@ -1,5 +1,6 @@
 #include "learner_params.hpp"
 
+#include "qrecover_magni/magni_defaults.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <qrecover/config/presets.hpp>
@@ -88,14 +89,11 @@ void require_at_most(const ros::NodeHandle& pnh, const std::string& name, double
 }
 
 /// What a configuration that handles latency assumes of the robot, for each field whose default
-/// is the robot's (Default::robot) and that is not set: the Magni's. The latency is the
-/// simulator's realistic Magni's (too long a guess costs little there, too short a lot:
-/// docs/magni.md, "Then: learn with best"); the acceleration limits are the Magni controller's
-/// (magni_bringup's default_robot.yaml: 1.1 m/s^2, 5 rad/s^2). Told limits the base lacks cost
-/// little in the simulator, not told limits it has a lot.
+/// is the robot's (Default::robot) and that is not set: the Magni's (magni_defaults.hpp). Told
+/// limits the base lacks cost little in the simulator, not told limits it has a lot.
 LearnerConfig assumed_magni(LearnerConfig c) {
-  c.latency_s = 0.2;
-  c.set_acceleration(AccelerationLimits{1.1, 5.0});
+  c.latency_s = magni::default_latency_s;
+  c.set_acceleration(magni::default_acceleration());
   return c;
 }
 

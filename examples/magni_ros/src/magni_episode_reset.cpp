@@ -93,11 +93,12 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     path_ = StraightLine::from_pose(*pose());
     return true;
   }
-  // Turn on the spot to face back along the line (the library's turn: it closes under a bias
-  // and does not overshoot through the latency), then drive it the other way.
+  // Come to rest, then turn on the spot to face back along the line (the library's turn: it
+  // closes under a bias, does not overshoot through the latency, and holds the robot where it
+  // rested), then drive it the other way.
   driving_ = true;
   phase_ = "during the shuttle's turn between episodes";
-  shuttle_turn_.begin(heading_back(path_));
+  shuttle_turn_.begin_held(heading_back(path_));
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
   while (!shuttle_turn_.done()) {
@@ -111,7 +112,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     if (ros::Time::now() > deadline) {  // the turn's own timeout counts only driven periods
       break;
     }
-    command(shuttle_turn_.step(p->yaw));
+    command(shuttle_turn_.step(*p));
     if (!wait_for_tick()) {
       return false;
     }

@@ -1,9 +1,11 @@
 // The experiment runner: every configuration on every seed, in parallel, into ConfigRuns (the
 // JSON and the table are experiment_report.cpp's).
 #include "experiment.hpp"
+#include "qrecover_sim/route_drive.hpp"
 #include "qrecover_sim/shuttle.hpp"
 
 #include "qrecover_sim/sim_robot.hpp"
+#include "qrecover_sim/truth.hpp"
 
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/training/session.hpp"
@@ -34,14 +36,38 @@ struct RunOutcome {
   std::uint64_t steps = 0;
   double turn_max_m = 0.0;  ///< the shuttle's turns between legs (0 without --shuttle)
   double true_max_m = 0.0;  ///< of the true pose, the whole run
+  /// The evaluations judged on the true pose: the training episodes before the first that
+  /// passed, and the last one's RMS.
+  std::optional<std::size_t> true_episodes_to_learn;
+  double true_final_rms_m = 0.0;
+  RouteEpisodeMetrics route;  ///< the last evaluation's, on a route
 };
+
+/// One seed's route metrics into its slots (nothing off a route).
+void keep_route_metrics(RouteRuns& runs, std::size_t seed, const RouteEpisodeMetrics& m) {
+  if (runs.empty()) {
+    return;
+  }
+  runs.away_from_corners_max_m[seed] = m.away_from_corners_max_m;
+  runs.corner_position_m[seed] = m.corner.position_m;
+  runs.corner_heading_rad[seed] = m.corner.heading_rad;
+}
+
+/// What a run's robot says of the route it drove (nothing but on a route).
+template <class Io>
+void read_route_metrics(const Io& io, RouteEpisodeMetrics& out) {
+  if constexpr (std::is_same_v<Io, RouteRobot>) {
+    out = io.evaluation();
+  }
+}
 
 /// The protocol of one seed: max_episodes training episodes, a greedy evaluation after every
 /// eval_every-th and after the last; the metrics come from the session. No allocation per step
 /// or per episode.
 template <class TrainerT, class Robot, class PathT>
-void drive_learner(TrainerT& trainer, Robot& robot, const PathT& path, const ExperimentOptions& o,
-                   RunOutcome& out, std::uint8_t* passed_row, double* rms_row) {
+void drive_learner(TrainerT& trainer, Robot& robot, const SimRobot& sim, const PathT& path,
+                   const ExperimentOptions& o, RunOutcome& out, std::uint8_t* passed_row,
+                   double* rms_row) {
   SessionParams session;
   session.episodes = o.max_episodes;
   session.eval_every = o.eval_every;
@@ -50,7 +76,9 @@ void drive_learner(TrainerT& trainer, Robot& robot, const PathT& path, const Exp
   session.reopen_at_change = o.reopen_at_change;
   std::size_t point = 0;
   EpisodeRecord record;
-  out.session = run_session(trainer, robot, path, session, record, [&](const SessionEvent& event) {
+  TrueTrack<PathT> truth(sim, path, o.scenario.episode_settings(false).pass,
+                         o.scenario.episode_length_m);
+  const auto on_episode = [&](const SessionEvent& event) {
     const EpisodeSummary& s = event.record.summary;
     out.steps += s.steps;
     if (event.role == EpisodeRole::scheduled_evaluation) {
@@ -58,7 +86,16 @@ void drive_learner(TrainerT& trainer, Robot& robot, const PathT& path, const Exp
       rms_row[point] = evaluation_rms_m(s);
       ++point;
     }
-  });
+    const EpisodeSummary true_s = truth.finish(s);
+    if (event.role != EpisodeRole::training) {  // an evaluation, as the session counts them
+      out.true_final_rms_m = evaluation_rms_m(true_s);
+      if (true_s.passed && !out.true_episodes_to_learn) {
+        out.true_episodes_to_learn = trainer.training_episodes();
+      }
+    }
+  };
+  out.session = run_session(trainer, robot, path, session, record, on_episode,
+                            [&](const StepEvent& step) { truth.step(step.shielded); });
 }
 
 std::uint32_t per_seed_count(const std::optional<std::size_t>& v) {
@@ -80,6 +117,12 @@ void fold(ConfigRuns& runs, std::size_t seed, const RunOutcome& outcome,
   runs.training_max_m[seed] = r.training_max_cross_track_m;
   runs.max_m[seed] = std::max(r.max_cross_track_m, outcome.turn_max_m);
   runs.true_max_m[seed] = outcome.true_max_m;
+  runs.true_episodes_by_seed[seed] = per_seed_count(outcome.true_episodes_to_learn);
+  if (outcome.true_episodes_to_learn) {
+    runs.true_episodes_to_learn.add(*outcome.true_episodes_to_learn);
+  }
+  runs.true_final_rms_m[seed] = outcome.true_final_rms_m;
+  keep_route_metrics(runs.route, seed, outcome.route);
   runs.final_passed += r.final_passed() ? 1U : 0U;
   if (!runs.readapt_by_seed.empty()) {
     runs.readapt_by_seed[seed] = per_seed_count(r.readapt_episodes);
@@ -124,12 +167,13 @@ ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   const auto add = [](std::uint64_t a, std::uint64_t b) { return b > max - a ? max : a + b; };
   const std::uint64_t points = evaluation_points(o);
   const std::uint64_t configs = o.configs.size();
-  // Per seed and configuration: the final RMS, the three excursions, the episodes to learn (and
-  // to re-adapt) and the RMS at every evaluation; the PI baseline's final RMS and excursion; the
-  // summaries' sorted copies of one column of doubles (two at a time).
+  // Per seed and configuration: the final RMS, reported and true, the four excursions, the
+  // episodes to learn, reported and true (and to re-adapt) and the RMS at every evaluation; the
+  // PI baseline's final RMS, reported and true, and excursions; the summaries' sorted copies of
+  // one column of doubles (two at a time).
   // With change detection, three more counts (detections and their delay).
   const std::uint64_t per_config =
-      add(4 * sizeof(double) + sizeof(std::uint32_t) * (o.scenario.change_at_episode ? 2 : 1),
+      add(6 * sizeof(double) + sizeof(std::uint32_t) * (o.scenario.change_at_episode ? 3 : 2),
           mul(points, sizeof(double)));
   std::uint64_t detecting = 0;
   for (const LearnerConfig& c : o.configs) {
@@ -137,11 +181,11 @@ ExperimentMemory experiment_memory(const ExperimentOptions& o) noexcept {
   }
   ExperimentMemory m;
   m.per_seed = add(add(add(mul(configs, per_config), mul(detecting, 3 * sizeof(std::uint32_t))),
-                       o.run_pi ? 2 * sizeof(double) : 0),
+                       o.run_pi ? 4 * sizeof(double) : 0),
                    2 * sizeof(double));
-  // Per configuration: two histograms of the episodes, the curve's counters and its JSON
+  // Per configuration: three histograms of the episodes, the curve's counters and its JSON
   // output (ten numbers a point, about 48 bytes each as a value and as text).
-  m.fixed = mul(configs, add(mul(add(o.max_episodes, 1), 2 * sizeof(std::uint64_t)),
+  m.fixed = mul(configs, add(mul(add(o.max_episodes, 1), 3 * sizeof(std::uint64_t)),
                              mul(points, 2 * sizeof(std::uint64_t) + 10 * 48)));
   m.total = add(mul(m.per_seed, o.seeds), m.fixed);
   return m;
@@ -177,8 +221,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
   for (const LearnerConfig& c : o.configs) {
     c.validate();
   }
-  // Fail before starting threads if the scenario is unusable.
+  // Fail before starting threads if the scenario is unusable; the route is read once.
   (void)o.scenario.sim_params(0);
+  const std::optional<Route> route = scenario_route(o.scenario);
 
   // Every per-seed slot is taken now: an out-of-memory comes before any run, and says so.
   ExperimentResult result = naming_out_of_memory(
@@ -198,6 +243,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           runs.training_max_m.assign(o.seeds, 0.0);
           runs.max_m.assign(o.seeds, 0.0);
           runs.true_max_m.assign(o.seeds, 0.0);
+          runs.true_episodes_to_learn = stats::CountHistogram(o.max_episodes);
+          runs.true_episodes_by_seed.assign(o.seeds, ConfigRuns::not_reached);
+          runs.true_final_rms_m.assign(o.seeds, 0.0);
+          if (o.scenario.drives_route()) {
+            runs.route.assign(o.seeds);
+          }
           if (o.scenario.change_at_episode) {
             runs.readapt_episodes = stats::CountHistogram(o.max_episodes);
             runs.readapt_by_seed.assign(o.seeds, ConfigRuns::not_reached);
@@ -219,6 +270,10 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           pi.final_rms_m.assign(o.seeds, 0.0);
           pi.max_m.assign(o.seeds, 0.0);
           pi.true_max_m.assign(o.seeds, 0.0);
+          pi.true_final_rms_m.assign(o.seeds, 0.0);
+          if (o.scenario.drives_route()) {
+            pi.route.assign(o.seeds);
+          }
           r.pi = std::move(pi);
         }
         return r;
@@ -244,33 +299,51 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
     const std::size_t seed = job / jobs_per_seed;
     const std::size_t config = job % jobs_per_seed;
     const std::uint64_t robot_seed = derive_seed(o.base_seed, seed, robot_stream);
+    const std::uint64_t localization_seed = derive_seed(o.base_seed, seed, localization_stream);
     if (config == o.configs.size()) {
       // The PI baseline does not learn: one episode with the damage the learners end with.
-      SimRobot robot(o.scenario.sim_params(robot_seed, /*final_damage=*/true));
+      SimRobot robot(
+          placed_at_start(o.scenario.sim_params(robot_seed, /*final_damage=*/true), route));
       PiController pi(o.pi, o.scenario.period_s);
-      const EpisodeSummary s = run_pi_episode(robot, Scenario::path(), pi, pi_settings);
+      EpisodeSummary true_s;  // the PI's run judged on the true pose
+      const EpisodeSummary s = drive_scenario(
+          robot, o.scenario, route, localization_seed,
+          [&](auto& io, const auto& path) {
+            TrueTrack<std::decay_t<decltype(path)>> truth(robot, path, pi_settings.pass,
+                                                          pi_settings.episode_length_m);
+            const EpisodeSummary summary = run_pi_episode(
+                io, path, pi, pi_settings, 0, [&](const Pose2D&, double, double) { truth.step(); });
+            true_s = truth.finish(summary);
+            RouteEpisodeMetrics m;
+            read_route_metrics(io, m);
+            keep_route_metrics(result.pi->route, seed, m);
+            return summary;
+          },
+          /*gap_after_turn=*/false);
       result.pi->final_rms_m[seed] = evaluation_rms_m(s);
+      result.pi->true_final_rms_m[seed] = evaluation_rms_m(true_s);
       result.pi->max_m[seed] = s.max_abs_cross_track_m;
       result.pi->true_max_m[seed] = robot.true_max_abs_cross_track_m();
       const std::lock_guard<std::mutex> lock(mutex);
       result.pi->final_passed += s.passed ? 1U : 0U;
+      result.pi->true_final_passed += true_s.passed ? 1U : 0U;
       result.pi->steps += s.steps;
       return;
     }
     ConfigRuns& runs = result.configs[config];
-    SimRobot robot(o.scenario.sim_params(robot_seed));
+    SimRobot robot(placed_at_start(o.scenario.sim_params(robot_seed), route));
     const TrainerParams params =
         trainer_params(runs.config, episode, derive_seed(o.base_seed, seed, learner_stream));
     RunOutcome outcome;
     with_trainer(runs.config, params, [&](auto& trainer) {
       double* rms_row = runs.rms_m.data() + seed * points;
-      if (o.scenario.shuttle) {
-        ShuttleRobot shuttle(robot, TurnInPlaceParams{});
-        drive_learner(trainer, shuttle, shuttle.path(), o, outcome, passed_row.data(), rms_row);
-        outcome.turn_max_m = shuttle.turn_max_abs_cross_track_m();
-      } else {
-        drive_learner(trainer, robot, Scenario::path(), o, outcome, passed_row.data(), rms_row);
-      }
+      drive_scenario(robot, o.scenario, route, localization_seed, [&](auto& io, const auto& path) {
+        drive_learner(trainer, io, robot, path, o, outcome, passed_row.data(), rms_row);
+        read_route_metrics(io, outcome.route);
+        if constexpr (std::is_same_v<std::decay_t<decltype(io)>, ShuttleRobot>) {
+          outcome.turn_max_m = io.turn_max_abs_cross_track_m();
+        }
+      });
     });
     outcome.true_max_m = robot.true_max_abs_cross_track_m();
     const std::lock_guard<std::mutex> lock(mutex);

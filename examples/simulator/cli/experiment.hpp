@@ -34,6 +34,20 @@ struct ExperimentOptions {
   PiGains pi{};
 };
 
+/// A route's metrics per seed, of the last evaluation (empty unless --route).
+struct RouteRuns {
+  std::vector<double> away_from_corners_max_m;
+  std::vector<double> corner_position_m;  ///< the worst corner of the evaluation (0: none)
+  std::vector<double> corner_heading_rad;
+
+  void assign(std::size_t seeds) {
+    away_from_corners_max_m.assign(seeds, 0.0);
+    corner_position_m.assign(seeds, 0.0);
+    corner_heading_rad.assign(seeds, 0.0);
+  }
+  bool empty() const noexcept { return away_from_corners_max_m.empty(); }
+};
+
 /// What is kept of one configuration's runs. Whole numbers (episodes, passes, steps) are
 /// counters and exact histograms, whatever the number of seeds; per seed only what exact
 /// medians and quartiles of real numbers, and the mean's interval in seed order, need.
@@ -51,6 +65,11 @@ struct ConfigRuns {
   std::vector<double> first_training_max_m, training_max_m, max_m;
   /// Per seed, the largest |cross-track| of the true pose over the whole run (SimRobot).
   std::vector<double> true_max_m;
+  /// The evaluations judged on the true pose (docs/metrics.md): the training episodes to the
+  /// first that passed, and per seed the last one's RMS.
+  stats::CountHistogram true_episodes_to_learn;
+  std::vector<std::uint32_t> true_episodes_by_seed;  ///< per seed, or not_reached
+  std::vector<double> true_final_rms_m;
   std::uint64_t final_passed = 0;
   stats::CountHistogram readapt_episodes;      ///< with a damage change only
   std::vector<std::uint32_t> readapt_by_seed;  ///< with a damage change only
@@ -65,14 +84,20 @@ struct ConfigRuns {
   std::vector<std::uint64_t> passed;
   std::vector<double> rms_m;
 
+  /// On a route only (--route), per seed, of the last evaluation (docs/metrics.md).
+  RouteRuns route;
+
   std::size_t seeds() const noexcept { return final_rms_m.size(); }
 };
 
 struct PiRuns {
-  std::vector<double> final_rms_m;  ///< per seed
-  std::vector<double> max_m;        ///< per seed, the largest |cross-track| of its one run
-  std::vector<double> true_max_m;   ///< the same, of the true pose
+  std::vector<double> final_rms_m;       ///< per seed
+  std::vector<double> max_m;             ///< per seed, the largest |cross-track| of its one run
+  std::vector<double> true_max_m;        ///< the same, of the true pose
+  std::vector<double> true_final_rms_m;  ///< per seed, its run judged on the true pose
+  RouteRuns route;                       ///< on a route only
   std::uint64_t final_passed = 0;
+  std::uint64_t true_final_passed = 0;
   std::uint64_t steps = 0;
 };
 

@@ -83,13 +83,28 @@ json excursion(const std::vector<double>& per_seed) {
 }
 
 /// "205/234/255": median, p90 and max of per-seed metres, in millimetres, for the table.
-std::string excursion_mm(const std::vector<double>& per_seed) {
+/// median/p90/max over the seeds, times `scale`, with `digits` decimals.
+std::string spread_text(const std::vector<double>& per_seed, double scale, int digits) {
   if (per_seed.empty()) {
     return "-";
   }
-  return fmt::format("{:.0f}/{:.0f}/{:.0f}", 1000.0 * stats::median(per_seed),
-                     1000.0 * stats::quantile(per_seed, 0.9),
-                     1000.0 * *std::max_element(per_seed.begin(), per_seed.end()));
+  return fmt::format("{:.{}f}/{:.{}f}/{:.{}f}", scale * stats::median(per_seed), digits,
+                     scale * stats::quantile(per_seed, 0.9), digits,
+                     scale * *std::max_element(per_seed.begin(), per_seed.end()), digits);
+}
+
+std::string excursion_mm(const std::vector<double>& per_seed) {
+  return spread_text(per_seed, 1000.0, 0);
+}
+
+/// The corners' heading errors in degrees.
+std::vector<double> heading_deg(const RouteRuns& r) {
+  std::vector<double> deg;
+  deg.reserve(r.corner_heading_rad.size());
+  for (const double h : r.corner_heading_rad) {
+    deg.push_back(rad_to_deg(h));
+  }
+  return deg;
 }
 
 double fraction(std::uint64_t k, std::uint64_t n) {
@@ -163,13 +178,18 @@ nlohmann::json scenario_json(const Scenario& s) {
     const bool echoed = f.echo == Echo::always ||
                         (f.echo == Echo::when_set && f.of(s) != f.of(defaults)) ||
                         (f.echo == Echo::with_random_start && s.random_start) ||
-                        (f.echo == Echo::with_change && s.change_at_episode);
+                        (f.echo == Echo::with_change && s.change_at_episode) ||
+                        (f.echo == Echo::with_localization && s.localized());
     if (f.name.json != nullptr && echoed) {
       j[f.name.json] = f.of(s);
     }
   });
   if (s.change_at_episode) {
     j["change_at_episode"] = *s.change_at_episode;
+  }
+  if (s.drives_route()) {  // the line's JSON stays as it was
+    j["route"] = s.route;
+    j["laps"] = s.laps;
   }
   j["max_steps"] = s.step_cap();  // the cap in force, not the flag's 0
   return j;
@@ -199,6 +219,15 @@ nlohmann::json config_json(const LearnerConfig& c) {
   return j;
 }
 
+namespace {
+/// A route's metrics (docs/metrics.md).
+json route_json(const RouteRuns& r) {
+  return {{"away_from_corners_max_cross_track_m", excursion(r.away_from_corners_max_m)},
+          {"corner_position_error_m", excursion(r.corner_position_m)},
+          {"corner_heading_error_deg", excursion(heading_deg(r))}};
+}
+}  // namespace
+
 nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
   json j;
   j["scenario"] = scenario_json(o.scenario);
@@ -209,6 +238,10 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
   if (o.scenario.shuttle) {
     j["unit"] = "legs";  // every count of episodes below counts shuttle legs
     j["protocol"]["unit"] = "legs";
+  }
+  if (o.scenario.drives_route()) {
+    j["unit"] = "laps";  // an episode is a lap of a closed route (the route, open)
+    j["protocol"]["unit"] = "laps";
   }
   json configs = json::array();
   for (const ConfigRuns& runs : r.configs) {
@@ -227,6 +260,15 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
     c["training_max_cross_track_m"] = excursion(runs.training_max_m);
     c["max_cross_track_m"] = excursion(runs.max_m);
     c["true_max_cross_track_m"] = excursion(runs.true_max_m);
+    const Distribution true_episodes =
+        distribution_of(runs.true_episodes_to_learn, runs.true_episodes_by_seed);
+    c["true_learned_seeds"] = true_episodes.n;
+    c["true_learned_fraction"] = fraction(true_episodes.n, runs.seeds());
+    c["true_episodes_to_learn"] = distribution(true_episodes);
+    c["final_true_rms_cross_track_m"] = distribution(distribution_of(runs.true_final_rms_m));
+    if (!runs.route.empty()) {
+      c["route"] = route_json(runs.route);
+    }
     if (o.scenario.change_at_episode) {
       json readapt = distribution(distribution_of(runs.readapt_episodes, runs.readapt_by_seed));
       readapt["fraction"] = fraction(runs.readapt_episodes.size(), runs.seeds());
@@ -250,7 +292,12 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
         {"first_training_max_cross_track_m", excursion(r.pi->max_m)},
         {"training_max_cross_track_m", excursion(r.pi->max_m)},
         {"true_max_cross_track_m", excursion(r.pi->true_max_m)},
+        {"final_true_rms_cross_track_m", distribution(distribution_of(r.pi->true_final_rms_m))},
+        {"true_pass_fraction", fraction(r.pi->true_final_passed, r.pi->final_rms_m.size())},
         {"steps", r.pi->steps}};
+    if (!r.pi->route.empty()) {
+      j["pi_baseline"]["route"] = route_json(r.pi->route);
+    }
   } else {
     j["pi_baseline"] = nullptr;
   }
@@ -265,10 +312,35 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
   return j;
 }
 
+namespace {
+/// On a route: each learner's and the PI's route metrics of the last evaluation.
+void print_route_table(std::ostream& out, const ExperimentResult& r) {
+  const auto row = [&out](const std::string& name, const RouteRuns& m) {
+    if (m.empty()) {
+      return;
+    }
+    fmt::print(out, "{:<14} {:>30} {:>22} {:>22}\n", name,
+               spread_text(m.away_from_corners_max_m, 1000.0, 1),
+               spread_text(m.corner_position_m, 1000.0, 1), spread_text(heading_deg(m), 1.0, 2));
+  };
+  if (r.configs.empty() || r.configs.front().route.empty()) {
+    return;
+  }
+  fmt::print(out, "{:<14} {:>30} {:>22} {:>22}\n", "route", "away from corners max mm",
+             "corner position mm", "corner heading deg");
+  for (const ConfigRuns& runs : r.configs) {
+    row(runs.config.name, runs.route);
+  }
+  if (r.pi) {
+    row("PI baseline", r.pi->route);
+  }
+}
+}  // namespace
+
 void print_table(std::ostream& out, const ExperimentOptions& o, const ExperimentResult& r) {
   const Scenario& sc = o.scenario;
   fmt::print(out,
-             "scenario: {}, speed {} m/s, period {} s, {} m {}{}{}; {} seeds, "
+             "scenario: {}, speed {} m/s, period {} s, {:g} m {}{}{}; {} seeds, "
              "up to {} training {}, greedy evaluation every {}\n",
              sc.damage_summary(), sc.speed_m_s, sc.period_s, sc.episode_length_m, sc.unit(),
              sc.shuttle        ? ", shuttle (no reset)"
@@ -279,9 +351,10 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
                                sc.bias_after_deg_s, sc.motor_ratio_after, *sc.change_at_episode)
                  : std::string(),
              o.seeds, o.max_episodes, sc.unit(), o.eval_every);
-  fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13}{}\n", "config",
-             "seeds", "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90", "median",
-             "forgot", "RMS mm", "1st-run mm", "training mm",
+  fmt::print(out,
+             "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13} {:>9} {:>9}{}\n",
+             "config", "seeds", "learned", fmt::format("{}: mean [95% CI]", sc.unit()), "p90",
+             "median", "forgot", "RMS mm", "1st-run mm", "training mm", "true lrn", "true RMS",
              sc.change_at_episode ? "  readapt median  detect steps" : "");
   const auto num = [](double v, int digits) {
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("-");
@@ -290,27 +363,36 @@ void print_table(std::ostream& out, const ExperimentOptions& o, const Experiment
     const Distribution e = distribution_of(runs.episodes_to_learn, runs.episodes_by_seed);
     const std::string mean_ci =
         fmt::format("{} [{}, {}]", num(e.mean, 2), num(e.ci95.lo, 2), num(e.ci95.hi, 2));
-    fmt::print(out, "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8} {:>13} {:>13}{}\n",
+    const Distribution t = distribution_of(runs.true_episodes_to_learn, runs.true_episodes_by_seed);
+    fmt::print(out,
+               "{:<14} {:>6} {:>7.1f}%  {:>22} {:>5} {:>7} {:>8.1f}% {:>8} {:>13} {:>13} {:>8.1f}% "
+               "{:>9}{}\n",
                runs.config.name, runs.seeds(), 100.0 * fraction(e.n, runs.seeds()), mean_ci,
                num(e.p90, 1), num(e.median, 1), e.n == 0 ? 0.0 : 100.0 * fraction(runs.forgot, e.n),
                num(1000.0 * stats::median(runs.final_rms_m), 2),
                excursion_mm(runs.first_training_max_m), excursion_mm(runs.training_max_m),
+               100.0 * fraction(t.n, runs.seeds()),
+               num(1000.0 * stats::median(runs.true_final_rms_m), 2),
                sc.change_at_episode
                    ? fmt::format("  {:>14} {:>13}", num(runs.readapt_episodes.median(), 1),
                                  num(stats::median(reached(runs.detect_steps_by_seed)), 0))
                    : std::string());
   }
   if (r.pi) {
-    fmt::print(out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13}\n",
-               "PI baseline", r.pi->final_rms_m.size(), "-", "-", "-", "-", "-",
-               num(1000.0 * stats::median(r.pi->final_rms_m), 2), excursion_mm(r.pi->max_m),
-               excursion_mm(r.pi->max_m));
+    fmt::print(
+        out, "{:<14} {:>6} {:>8}  {:>22} {:>5} {:>7} {:>9} {:>8} {:>13} {:>13} {:>9} {:>9}\n",
+        "PI baseline", r.pi->final_rms_m.size(), "-", "-", "-", "-", "-",
+        num(1000.0 * stats::median(r.pi->final_rms_m), 2), excursion_mm(r.pi->max_m),
+        excursion_mm(r.pi->max_m), "-", num(1000.0 * stats::median(r.pi->true_final_rms_m), 2));
   }
+  print_route_table(out, r);
   fmt::print(out,
              "{0}: training {0} to the first passing evaluation, over the seeds that "
-             "learned; RMS: median final greedy RMS cross-track over the last {1} m;\n"
+             "learned; RMS: median final greedy RMS cross-track over the last {1:g} m;\n"
              "1st-run, training: the largest |cross-track| in the first training {2} and in "
-             "all training, median/p90/max over the seeds (the PI: its one run)\n",
+             "all training, median/p90/max over the seeds (the PI: its one run);\n"
+             "true lrn, true RMS (mm): the same evaluations judged on the true pose (what the "
+             "robot did on the floor)\n",
              sc.unit(), sc.pass_window_m, sc.shuttle ? "leg" : "episode");
   fmt::print(out,
              "{} steps in {:.2f} s on {} threads: {:.2f} million steps/s ({:.2f} million per "

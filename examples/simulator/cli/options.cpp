@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "qrecover_sim/route_drive.hpp"
+
 #include "qrecover/config/presets.hpp"
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/robot/turn_in_place.hpp"
@@ -213,9 +215,58 @@ void ScenarioFlags::add_to(CLI::App& app) {
                          after_change_names([](const auto& n) { return n.flag; }) + ")")
           ->check(count_in(0, 1000000))
           ->group("Damage");
+  add_route_flags(app);
+}
+
+void ScenarioFlags::add_route_flags(CLI::App& app) {
+  route_opt_ =
+      app.add_option("--route", scenario_.route,
+                     fmt::format("The route driven: a name ({}) or a route file (docs/routes.md); "
+                                 "a closed route is driven reset-free, an episode a lap",
+                                 fmt::join(route_names, ", ")))
+          ->capture_default_str()
+          ->group("Robot and episode");
+  laps_opt_ =
+      app.add_option("--laps", scenario_.laps,
+                     "Laps of a closed --route an evaluation drives (a training episode: one)")
+          ->check(count_in(1, 1000))
+          ->capture_default_str()
+          ->group("Robot and episode");
+}
+
+void ScenarioFlags::check_route() {
+  if (!scenario_.drives_route()) {
+    if (laps_opt_->count() > 0 && scenario_.laps != 1) {
+      throw CLI::ValidationError("--laps", "needs a closed --route (the line has no laps)");
+    }
+    return;
+  }
+  if (scenario_.shuttle) {
+    throw CLI::ValidationError("--shuttle", "drives the line: not with --route " + scenario_.route);
+  }
+  std::optional<Route> route;
+  try {
+    route = sim::route_named(scenario_.route);
+  } catch (const Error& e) {
+    throw CLI::ValidationError("--route", e.what());
+  }
+  if (!route->closed() && scenario_.laps != 1) {
+    throw CLI::ValidationError("--laps",
+                               fmt::format("needs a closed route; '{}' is open", scenario_.route));
+  }
+  // An episode is the route (a closed one's evaluation: its laps), judged over the last lap,
+  // unless told otherwise.
+  const double laps = route->closed() ? static_cast<double>(scenario_.laps) : 1.0;
+  if (options_.at("--episode-length")->count() == 0) {
+    scenario_.episode_length_m = laps * route->length();
+  }
+  if (options_.at("--pass-window-m")->count() == 0) {
+    scenario_.pass_window_m = route->length();
+  }
 }
 
 void ScenarioFlags::check() {
+  check_route();
   const auto given = [this](const auto& f) { return options_.at(f.name.flag)->count() > 0; };
   check_change(
       change_at_opt_->count() > 0, "--change-at-episode", given,
@@ -227,6 +278,9 @@ void ScenarioFlags::check() {
     scenario_.change_at_episode = change_at_;
     complete_change(scenario_, given);
   }
+  check_localization(scenario_, given, [](const std::string& flag, const std::string& rule) {
+    throw CLI::ValidationError(flag, rule);
+  });
   scenario_.latency_s = scenario_.latency();  // the JSON and the summary say the seconds
   const Bounds latency = scenario_field("latency_s").bounds;
   if (!latency.contains(scenario_.latency_s)) {

@@ -36,6 +36,13 @@ private:
   std::map<std::string, CLI::Option*> options_;  ///< by flag
   std::size_t change_at_ = 0;
   CLI::Option* change_at_opt_ = nullptr;
+
+  /// --route and --laps; check_route loads the route (refusing it naming the flag) and makes
+  /// an episode its length, judged over a lap.
+  void add_route_flags(CLI::App& app);
+  void check_route();
+  CLI::Option* route_opt_ = nullptr;
+  CLI::Option* laps_opt_ = nullptr;
 };
 
 /// Learner hyperparameter overrides, applied on top of each named configuration: one flag per

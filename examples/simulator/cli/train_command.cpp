@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include "qrecover_sim/route_drive.hpp"
 #include "qrecover_sim/shuttle.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
@@ -16,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace qrecover::sim::cli {
 namespace {
@@ -29,7 +31,7 @@ void print_episode(const EpisodeSummary& s, std::size_t training_episodes,
   const std::string learned = learned_at ? fmt::format("yes ({})", *learned_at) : "no";
   fmt::print(
       "episode {:4} {:<8}  trained {:4}  steps {:4} {:<10}  RMS {:6.1f} mm  max|xt| {:6.1f} mm  "
-      "last {} m {}  {:<4}  learned {}{}\n",
+      "last {:g} m {}  {:<4}  learned {}{}\n",
       s.index + 1, to_string(s.mode), training_episodes, s.steps, to_string(s.end),
       1000.0 * s.rms_cross_track_m, 1000.0 * s.max_abs_cross_track_m, window_m, window, verdict,
       learned,
@@ -50,7 +52,8 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                  io::quoted_name(stale));
     }
   }
-  SimRobot robot(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)));
+  const std::optional<Route> route = scenario_route(scenario);
+  SimRobot robot(placed_at_start(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)), route));
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
                                               derive_seed(o.seed, 0, learner_stream));
   return with_trainer(config, params, [&](auto& trainer) {
@@ -106,31 +109,36 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     const auto run = [&](auto& io, const auto& path) {
       return run_session(trainer, io, path, session, episode, after);
     };
-    std::optional<ShuttleRobot> shuttle;
-    if (scenario.shuttle) {
-      shuttle.emplace(robot, TurnInPlaceParams{});
-    }
+    std::string summary_turns;  // the shuttle's turns, for the summary
     const SessionResult result =
-        shuttle ? run(*shuttle, shuttle->path()) : run(robot, Scenario::path());
+        drive_scenario(robot, scenario, route, derive_seed(o.seed, 0, localization_stream),
+                       [&](auto& io, const auto& path) {
+                         if constexpr (std::is_same_v<std::decay_t<decltype(io)>, ShuttleRobot>) {
+                           const SessionResult r = run(io, path);
+                           summary_turns = fmt::format(
+                               "; {} turns on the spot, {} timed out, max |cross-track| {:.1f} mm",
+                               io.legs() > 0 ? io.legs() - 1 : 0, io.turns_timed_out(),
+                               1000.0 * io.turn_max_abs_cross_track_m());
+                           return r;
+                         } else {
+                           return run(io, path);
+                         }
+                       });
     if (record) {
       io::write_output_file(o.trajectory_csv, csv);
     }
     const std::optional<EpisodeSummary>& last = result.last_evaluation;
-    fmt::print(
-        "summary: {} training {}, {} of {} evaluations passed; {}{}{}\n",
-        trainer.training_episodes(), scenario.unit(), result.passed_evaluations, result.evaluations,
-        result.episodes_to_learn ? fmt::format("learned after {} training {}",
-                                               *result.episodes_to_learn, scenario.unit())
-                                 : std::string("not learned"),
-        last ? fmt::format("; last evaluation {} with RMS {:.1f} mm over the last {} m",
-                           last->passed ? "passed" : "failed", 1000.0 * result.final_rms_m(),
-                           scenario.pass_window_m)
-             : std::string(),
-        shuttle
-            ? fmt::format("; {} turns on the spot, {} timed out, max |cross-track| {:.1f} mm",
-                          shuttle->legs() > 0 ? shuttle->legs() - 1 : 0, shuttle->turns_timed_out(),
-                          1000.0 * shuttle->turn_max_abs_cross_track_m())
-            : std::string());
+    fmt::print("summary: {} training {}, {} of {} evaluations passed; {}{}{}\n",
+               trainer.training_episodes(), scenario.unit(), result.passed_evaluations,
+               result.evaluations,
+               result.episodes_to_learn ? fmt::format("learned after {} training {}",
+                                                      *result.episodes_to_learn, scenario.unit())
+                                        : std::string("not learned"),
+               last ? fmt::format("; last evaluation {} with RMS {:.1f} mm over the last {:g} m",
+                                  last->passed ? "passed" : "failed", 1000.0 * result.final_rms_m(),
+                                  scenario.pass_window_m)
+                    : std::string(),
+               summary_turns);
     if (record) {
       fmt::print("wrote {}\n", io::quoted_name(o.trajectory_csv));
     }

@@ -341,8 +341,19 @@ public:
     progress_ = route_->closed() ? route_->wrap_progress(progress) : progress;
     laps_ = 0;
   }
-  /// Starts again at the closest point of the whole route to `pose`.
-  void relocate(const Pose2D& pose) { reset(route_->project(pose).progress); }
+  /// Starts again at the closest point of the whole route to `pose`; where another point within
+  /// the window of `progress_hint` is as close (within tie_m: a figure-eight's crossing, where
+  /// both loops pass with one heading), at that one. The default hint is the route's start,
+  /// where an episode places the robot.
+  void relocate(const Pose2D& pose, double progress_hint = 0.0) {
+    const PathError anywhere = route_->project(pose);
+    const PathError near = route_->project_near(pose, progress_hint, window_m_);
+    reset(std::fabs(near.cross_track) <= std::fabs(anywhere.cross_track) + tie_m
+              ? near.progress
+              : anywhere.progress);
+  }
+  /// Two points this close in distance to a pose are a tie (m).
+  static constexpr double tie_m = 0.01;
 
   /// The progress of the last projection.
   double progress() const noexcept { return progress_; }

@@ -6,6 +6,10 @@
 // its old bytes or the new ones. On any error the target is untouched, the temporary file
 // is removed and a FileError names the file and the system's reason. POSIX only.
 //
+// SaveTarget is the file a save replaces, fixed once: its directory held open and the file its
+// name held. A save through it replaces that very file or is refused; a name swapped for a link
+// or another file in the meantime is never followed nor replaced (see SaveTarget::replace).
+//
 // The pieces it is made of, each in its own header (all included here): FileError
 // (file_error.hpp), the POSIX helpers (posix_file.hpp), the temporary file and the save steps
 // (temp_file.hpp), what may be an output (output_target.hpp), reading a whole file (read_file.hpp).
@@ -19,6 +23,7 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -28,37 +33,208 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace qrecover::io {
+
+namespace detail {
+
+#if defined(__linux__) && defined(RENAME_EXCHANGE)
+inline constexpr unsigned rename_exchange = static_cast<unsigned>(RENAME_EXCHANGE);
+inline constexpr unsigned rename_noreplace = static_cast<unsigned>(RENAME_NOREPLACE);
+#else
+inline constexpr unsigned rename_exchange = 2;  // never reaches the system: see rename_with
+inline constexpr unsigned rename_noreplace = 1;
+#endif
+
+/// renameat2(2) (or the test seam renameat2_hook); -1 with EINVAL where there is none.
+inline int rename_with(int dir_fd, const char* from, const char* to, unsigned flags) noexcept {
+  if (renameat2_hook != nullptr) {
+    return renameat2_hook(dir_fd, from, dir_fd, to, flags);
+  }
+#if defined(__linux__) && defined(RENAME_EXCHANGE)
+  return ::renameat2(dir_fd, from, dir_fd, to, flags);
+#else
+  (void)dir_fd, (void)from, (void)to, (void)flags;
+  errno = EINVAL;
+  return -1;
+#endif
+}
+
+/// The file system (or kernel) has no such rename: the check-then-rename fallback is used.
+inline bool no_rename_flags(int error) noexcept { return error == EINVAL || error == ENOSYS; }
+
+}  // namespace detail
+
+/// The file a program saves into, fixed when this is made: the folder of `file` (its symbolic
+/// links followed once, now) held open, the file's name in it, and which file (device and
+/// inode) that name holds, or none yet. Every replace() writes into that folder, even if a
+/// component of its path is later replaced by a symbolic link, and replaces that very file: a
+/// name swapped meanwhile for a link, another file or none is refused, never followed.
+class SaveTarget {
+public:
+  /// `file` must be a regular file or a new name (output_target). `lost` ends a refusal's
+  /// message: what the caller loses by it.
+  explicit SaveTarget(std::filesystem::path file, std::string lost = "nothing was written")
+      : file_(std::move(file)), target_(detail::resolve_link(file_)), lost_(std::move(lost)) {
+    (void)output_target(file_, false);
+    hold(detail::open_directory(detail::directory_of(target_)));
+  }
+  /// The same in a folder already open as `dir_fd` (duplicated; TableLock's), where `target`
+  /// is `file` with its links followed.
+  SaveTarget(std::filesystem::path file, std::filesystem::path target, int dir_fd, std::string lost)
+      : file_(std::move(file)), target_(std::move(target)), lost_(std::move(lost)) {
+    (void)output_target(file_, false);
+    hold(::fcntl(dir_fd, F_DUPFD_CLOEXEC, STDERR_FILENO + 1));
+  }
+
+  /// Throws FileError naming the file unless its name still holds the file this target holds
+  /// (what replace() checks first): for a caller that checks before it works.
+  void require_unchanged() const {
+    const std::optional<detail::FileIdentity> found =
+        detail::identity_at(dir_.get(), name_.c_str());
+    if (found != expected_) {
+      refuse(describe(found, name_.c_str()));
+    }
+  }
+
+  /// Replaces the file with `bytes`, atomically and durably (write_file_atomically). Where the
+  /// file system has renameat2, the new file is exchanged with the name (RENAME_EXCHANGE), then
+  /// what came out is looked at: not the file held (a link, another file swapped in up to the
+  /// very last instant) is exchanged back, so the name holds what was swapped in, untouched,
+  /// and the save is refused. A new file is renamed only if the name is still free
+  /// (RENAME_NOREPLACE). Without renameat2 (EINVAL, e.g. some network file systems) the name
+  /// is checked, then renamed over: a swap in between is replaced (never written through).
+  void replace(std::string_view bytes) {
+    struct ::stat old_status {};
+    const bool existed =
+        ::fstatat(dir_.get(), name_.c_str(), &old_status, AT_SYMLINK_NOFOLLOW) == 0;
+    const std::optional<detail::FileIdentity> found =
+        existed ? std::optional(detail::identity_from(old_status)) : std::nullopt;
+    if (found != expected_) {
+      refuse(describe(found, name_.c_str()));
+    }
+    const std::string_view untouched =
+        expected_ ? "the existing file is unchanged" : "nothing was written";
+    detail::TempFile temp(dir_.get(), target_, file_, untouched);
+    detail::fill_temp_file(temp, bytes, existed ? &old_status : nullptr, file_, untouched);
+    detail::reached(SaveStep::replacing);
+    rename_into_place(temp, untouched);
+    expected_ = temp.identity();
+    temp.release();
+    detail::reached(SaveStep::renamed);
+    detail::sync_directory_fd(dir_.get(), detail::directory_of(target_), file_, "saved");
+    detail::reached(SaveStep::directory_synced);
+  }
+
+  /// The file as it was given.
+  const std::filesystem::path& file() const noexcept { return file_; }
+  /// The file, its links followed when this was made: where saves go.
+  const std::filesystem::path& target() const noexcept { return target_; }
+  /// The folder held open.
+  int directory_fd() const noexcept { return dir_.get(); }
+
+private:
+  void hold(int dir_fd) {
+    dir_.reset(dir_fd);
+    if (dir_fd < 0) {
+      const int error = errno;
+      throw FileError(file_, 0,
+                      fmt::format("cannot open its directory '{}': {}; {}",
+                                  detail::directory_of(target_).string(), detail::errno_text(error),
+                                  detail::untouched_note(target_)));
+    }
+    name_ = target_.filename().string();
+    expected_ = detail::identity_at(dir_fd, name_.c_str());
+  }
+
+  void rename_into_place(detail::TempFile& temp, std::string_view untouched) {
+    const int dir = dir_.get();
+    const auto fail = [&](int error) {
+      throw FileError(file_, 0,
+                      fmt::format("cannot rename temporary file '{}' over it: {}; {}",
+                                  temp.path().string(), detail::errno_text(error), untouched));
+    };
+    const unsigned flags = expected_ ? detail::rename_exchange : detail::rename_noreplace;
+    if (detail::rename_with(dir, temp.name(), name_.c_str(), flags) != 0) {
+      const int error = errno;
+      if (!expected_ && error == EEXIST) {
+        refuse(describe(detail::identity_at(dir, name_.c_str()), name_.c_str()));
+      }
+      if (expected_ && error == ENOENT) {
+        refuse(describe(std::nullopt, name_.c_str()));
+      }
+      if (!detail::no_rename_flags(error)) {
+        fail(error);
+      }
+      require_unchanged();  // the fallback: checked, then renamed over
+      if (::renameat(dir, temp.name(), dir, name_.c_str()) != 0) {
+        fail(errno);
+      }
+      return;
+    }
+    if (!expected_) {
+      return;
+    }
+    // Exchanged: the temporary's name now holds what the name held an instant ago.
+    const std::optional<detail::FileIdentity> out = detail::identity_at(dir, temp.name());
+    if (out == expected_) {
+      if (::unlinkat(dir, temp.name(), 0) != 0) {  // the old file, under the temporary's name
+        const int error = errno;
+        expected_ = temp.identity();
+        temp.release();
+        throw FileError(file_, 0,
+                        fmt::format("saved, but cannot remove the old file, now named '{}': {}",
+                                    temp.path().string(), detail::errno_text(error)));
+      }
+      return;
+    }
+    const std::string what = describe(out, temp.name());
+    if (detail::rename_with(dir, temp.name(), name_.c_str(), detail::rename_exchange) != 0) {
+      const int error = errno;
+      temp.release();  // it holds what was swapped in: remove nothing of the user's
+      throw FileError(file_, 0,
+                      fmt::format("{} while this program saved it, and putting it back failed: "
+                                  "{}; it is now named '{}', the name holds the new table",
+                                  what, detail::errno_text(error), temp.path().string()));
+    }
+    refuse(what);  // the temporary, our new file again, is removed by its destructor
+  }
+
+  /// How the file held differs from `found`, the file named `name` (in the folder) holds.
+  std::string describe(const std::optional<detail::FileIdentity>& found, const char* name) const {
+    if (!found) {
+      return "was removed";
+    }
+    if (found->link) {
+      char link[4096] = {};
+      const ::ssize_t n = ::readlinkat(dir_.get(), name, link, sizeof link - 1);
+      return fmt::format("was replaced by a symbolic link to '{}'",
+                         n > 0 ? std::string(link, static_cast<std::size_t>(n)) : "?");
+    }
+    return expected_ ? "was replaced by another file" : "was created by another program";
+  }
+
+  [[noreturn]] void refuse(const std::string& what) const {
+    throw FileError(file_, 0,
+                    fmt::format("{} since this program opened or last saved it: refusing to save "
+                                "over it; {}",
+                                what, lost_));
+  }
+
+  std::filesystem::path file_;
+  std::filesystem::path target_;
+  std::string lost_;
+  detail::UniqueFd dir_;
+  std::string name_;
+  std::optional<detail::FileIdentity> expected_;  ///< what the name held when opened or saved
+};
 
 /// Replaces `file` with `bytes` atomically and durably (see the top of this header); a file
 /// that exists must be a regular file (output_target). Throws FileError; then `file` is exactly
 /// as it was.
 inline void write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
-  (void)output_target(file, false);
-  const std::filesystem::path target = detail::resolve_link(file);
-  const std::string_view untouched = detail::untouched_note(target);
-  const std::optional<detail::FileIdentity> before = detail::identity_of(target);
-  detail::TempFile temp(target, file, untouched);
-  detail::fill_temp_file(temp, bytes, target.string(), file, untouched);
-  // Swapped for a symbolic link (or another file) while it was written: the file resolved
-  // above is no longer the one the name holds; replacing it would hide the swap.
-  if (detail::identity_of(target) != before) {
-    throw FileError(file, 0,
-                    fmt::format("'{}' was replaced by another program while it was being saved; "
-                                "refusing to save over it",
-                                target.string()));
-  }
-  if (::rename(temp.path().c_str(), target.c_str()) != 0) {
-    const int error = errno;
-    throw FileError(file, 0,
-                    fmt::format("cannot rename temporary file '{}' over it: {}; {}",
-                                temp.path().string(), detail::errno_text(error), untouched));
-  }
-  temp.release();
-  detail::reached(SaveStep::renamed);
-  detail::sync_directory(detail::directory_of(target), file, "saved");
-  detail::reached(SaveStep::directory_synced);
+  SaveTarget(file).replace(bytes);
 }
 
 /// An output a user names (a CSV, a JSON report): atomically replaced like
@@ -154,9 +330,11 @@ inline std::filesystem::path backup_file(const std::filesystem::path& file) {
     const bool no_link = error == EPERM || error == EOPNOTSUPP;
     if (no_link && !copy) {
       copy.emplace(target, file, "the file is unchanged");
+      struct ::stat keep {};
+      const bool kept = ::fstat(opened.fd.get(), &keep) == 0;
       detail::fill_temp_file_with(
-          *copy, [&](int fd) { return detail::copy_fd(opened.fd.get(), fd); }, target.string(),
-          file, "the file is unchanged");
+          *copy, [&](int fd) { return detail::copy_fd(opened.fd.get(), fd); },
+          kept ? &keep : nullptr, file, "the file is unchanged");
       --n;  // the same name again, now linking the copy
       continue;
     }

@@ -165,15 +165,30 @@ inline std::optional<std::filesystem::path> backup_existing_table(
   return backup_file(file);
 }
 
+namespace detail {
+/// What a save of `trainer` writes above its table, once the config is checked to describe it.
+template <class TrainerT>
+TableMeta saved_meta(const LearnerConfig& config, const TrainerT& trainer,
+                     const std::filesystem::path& file) {
+  require_describes(config, trainer, file);
+  TableMeta meta = learner_meta(config, trainer.training_episodes());
+  meta.trim_rad_s = trainer.trim().rate_rad_s();
+  return meta;
+}
+}  // namespace detail
+
 /// Saves the trainer's table atomically, with `config`, the training-episode count and the
 /// learned trim.
 template <class TrainerT>
 void save_learner(const std::filesystem::path& file, const LearnerConfig& config,
                   const TrainerT& trainer) {
-  detail::require_describes(config, trainer, file);
-  TableMeta meta = learner_meta(config, trainer.training_episodes());
-  meta.trim_rad_s = trainer.trim().rate_rad_s();
-  save_table(file, meta, trainer.table());
+  save_table(file, detail::saved_meta(config, trainer, file), trainer.table());
+}
+
+/// The same through `target` (LearnerStore's: the file locked and loaded, never a swapped one).
+template <class TrainerT>
+void save_learner(SaveTarget& target, const LearnerConfig& config, const TrainerT& trainer) {
+  save_table(target, detail::saved_meta(config, trainer, target.file()), trainer.table());
 }
 
 /// What load_learner restored, and the hyperparameters that differ from the file's (worth a

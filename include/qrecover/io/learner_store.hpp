@@ -54,10 +54,15 @@ public:
   static LearnerStore open(std::filesystem::path file, LearnerConfig config,
                            StoreOptions options = {}) {
     std::optional<TableLock> lock;
+    std::optional<SaveTarget> target;
     if (options.use == StoreUse::train) {
       lock.emplace(TableLock::acquire(file));
+      // Under the lock, in its folder: the file saved is the file locked and then loaded.
+      target.emplace(file, lock->target(), lock->directory_fd(),
+                     "the table trained since the last save is not saved");
     }
-    return LearnerStore(std::move(file), std::move(config), options, std::move(lock));
+    return LearnerStore(std::move(file), std::move(config), options, std::move(lock),
+                        std::move(target));
   }
 
   /// The stale temporary files open() removed (none when evaluating).
@@ -81,6 +86,9 @@ public:
       } else {
         result.restored = load_learner(file_, config_, trainer);
       }
+      if (target_) {
+        target_->require_unchanged();  // what was loaded is what the name held when locked
+      }
     } catch (const std::bad_alloc&) {  // not a bare bad_alloc: the file it was about
       throw FileError(file_, 0,
                       options_.force_new ? "out of memory while keeping it as a backup"
@@ -103,9 +111,9 @@ public:
     }
     if (options_.use == StoreUse::train) {
       lock_->require_held();
-      require_same_file();
-      save_learner(file_, config_, trainer);
-      saved_ = detail::identity_of(target_);
+      target_->require_unchanged();
+      require_same_path();
+      save_learner(*target_, config_, trainer);
     }
   }
 
@@ -114,41 +122,32 @@ public:
 
 private:
   LearnerStore(std::filesystem::path file, LearnerConfig config, StoreOptions options,
-               std::optional<TableLock> lock)
+               std::optional<TableLock> lock, std::optional<SaveTarget> target)
       : file_(std::move(file)),
-        target_(detail::resolve_link(file_)),
         config_(std::move(config)),
         options_(options),
         lock_(std::move(lock)),
-        saved_(detail::identity_of(target_)) {}
+        target_(std::move(target)) {}
 
-  /// The file saved must be the file locked and loaded: a path swapped since for a symbolic
-  /// link (or another file, or none) would make the next save write somewhere else.
-  void require_same_file() const {
+  /// The saves go to the file locked and loaded whatever the path now says (SaveTarget), but a
+  /// link the user named that now leads elsewhere means the user expects the table there:
+  /// refused rather than saved where the user no longer looks.
+  void require_same_path() const {
     const std::filesystem::path now = detail::resolve_link(file_);
-    const std::optional<detail::FileIdentity> found = detail::identity_of(target_);
-    if (now == target_ && found == saved_) {
-      return;
+    if (now != target_->target()) {
+      throw FileError(file_, 0,
+                      fmt::format("now leads to '{}', not '{}', since this program loaded or last "
+                                  "saved it: refusing to save; the table trained since the last "
+                                  "save is not saved",
+                                  now.string(), target_->target().string()));
     }
-    const std::string what = !found        ? std::string("was removed")
-                             : found->link ? fmt::format("was replaced by a symbolic link to '{}'",
-                                                         detail::resolve_link(target_).string())
-                             : now != target_ ? fmt::format("now leads to '{}', not '{}'",
-                                                            now.string(), target_.string())
-                             : !saved_        ? std::string("was created by another program")
-                                              : std::string("was replaced by another file");
-    throw FileError(file_, 0,
-                    fmt::format("{} since this program loaded or last saved it: refusing to save "
-                                "over it; the table trained since the last save is not saved",
-                                what));
   }
 
   std::filesystem::path file_;
-  std::filesystem::path target_;  ///< file_ with its links followed when opened
   LearnerConfig config_;
   StoreOptions options_;
   std::optional<TableLock> lock_;
-  mutable std::optional<detail::FileIdentity> saved_;  ///< target_ as loaded or last saved
+  mutable std::optional<SaveTarget> target_;  ///< training only: where every save goes
   bool started_ = false;
 };
 

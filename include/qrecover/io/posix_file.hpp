@@ -181,13 +181,30 @@ struct FileIdentity {
   bool operator!=(const FileIdentity& o) const noexcept { return !(*this == o); }
 };
 
-/// The file `path` names now; nullopt when there is none (or it cannot be looked at).
-inline std::optional<FileIdentity> identity_of(const std::filesystem::path& path) noexcept {
+inline FileIdentity identity_from(const struct ::stat& status) noexcept {
+  return FileIdentity{status.st_dev, status.st_ino, S_ISLNK(status.st_mode)};
+}
+
+/// The file `name` names now in the directory open as `dir_fd` (AT_FDCWD: `name` is a path);
+/// nullopt when there is none (or it cannot be looked at).
+inline std::optional<FileIdentity> identity_at(int dir_fd, const char* name) noexcept {
   struct ::stat status {};
-  if (::lstat(path.c_str(), &status) != 0) {
+  if (::fstatat(dir_fd, name, &status, AT_SYMLINK_NOFOLLOW) != 0) {
     return std::nullopt;
   }
-  return FileIdentity{status.st_dev, status.st_ino, S_ISLNK(status.st_mode)};
+  return identity_from(status);
+}
+
+/// The file `path` names now; nullopt when there is none (or it cannot be looked at).
+inline std::optional<FileIdentity> identity_of(const std::filesystem::path& path) noexcept {
+  return identity_at(AT_FDCWD, path.c_str());
+}
+
+/// The directory `dir` held open (readable, so that it can be fsynced): what is created or
+/// renamed through it lands in this directory even if a component of `dir` is later replaced
+/// by a symbolic link. -1 with errno set when it cannot be opened.
+inline int open_directory(const std::filesystem::path& dir) noexcept {
+  return off_standard_streams(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
 }
 
 }  // namespace qrecover::io::detail

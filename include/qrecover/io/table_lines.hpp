@@ -117,17 +117,26 @@ inline Lines check_lines(std::string_view text, const std::filesystem::path& fil
   return out;
 }
 
+/// The checksum line: the first line that starts with "crc32:" (0 and empty when none).
+struct ChecksumLine {
+  std::size_t number = 0;
+  std::string_view text;
+};
+
+inline ChecksumLine find_checksum_line(std::string_view text) noexcept {
+  std::string_view line;
+  for (LineCursor cursor(text); cursor.next(line);) {
+    if (line.substr(0, 6) == "crc32:") {
+      return ChecksumLine{cursor.number(), line};
+    }
+  }
+  return ChecksumLine{};
+}
+
 /// 3. The checksum line comes last and covers every byte before it; returns its number.
 inline std::size_t check_checksum(std::string_view text, const Lines& split,
                                   const std::filesystem::path& file) {
-  std::string_view crc_text;
-  std::size_t crc_line = 0;
-  for (LineCursor cursor(text); cursor.next(crc_text);) {
-    if (crc_text.substr(0, 6) == "crc32:") {
-      crc_line = cursor.number();
-      break;
-    }
-  }
+  const auto [crc_line, crc_text] = find_checksum_line(text);
   if (crc_line == 0) {
     fail(file, split.count,
          split.ends_with_newline

@@ -11,18 +11,21 @@
 // holder still holds the old one), so it stays beside the table, holding the pid of the last
 // holder; acquire() locks only a file its name still names, and require_held() (before every
 // save) finds a lock file that someone else removed or replaced. Only a regular file with one
-// name holding a pid is ever opened as a lock file. flock is released by the kernel when the holder
-// dies, so a kill never leaves a stale lock. Advisory: it keeps out programs that take it
-// (qrecover-sim train, the ROS learner node), not a program that writes the file without asking.
-// Two hard links to one table are two names with two lock files: name a table by one path (a
-// symbolic link is fine). Under the lock, acquire() removes the temporary files that killed saves
-// of this table left behind.
+// name holding a pid is ever opened as a lock file. The folder is opened once, by acquire(), and
+// every later look at the lock file and its temporaries goes through it (a save too, through
+// LearnerStore's SaveTarget): a component of its path replaced by a symbolic link changes nothing.
+// flock is released by the kernel when the holder dies, so a kill never leaves a stale lock.
+// Advisory: it keeps out programs that take it (qrecover-sim train, the ROS learner node), not a
+// program that writes the file without asking. Two hard links to one table are two names with two
+// lock files: name a table by one path (a symbolic link is fine). Under the lock, acquire() removes
+// the temporary files that killed saves of this table left behind.
 #pragma once
 
 #include "qrecover/io/atomic_file.hpp"
 
 #include <fmt/format.h>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -73,10 +76,17 @@ public:
   /// taken, and FileError when the lock file cannot be created or locked.
   static TableLock acquire(const std::filesystem::path& table) {
     const std::filesystem::path lock_path = lock_file_for(table);
+    TableLock lock(table, detail::resolve_link(table), lock_path);
+    lock.dir_.reset(detail::open_directory(detail::directory_of(lock.target_)));
+    if (lock.dir_.get() < 0) {
+      throw FileError(table, 0,
+                      fmt::format("cannot create lock file '{}': {}", lock_path.string(),
+                                  detail::errno_text(errno)));
+    }
     // A lock file removed or replaced between our open() and flock() would be a lock on a
     // name nobody else opens: lock again until the name is the file locked.
     for (int attempt = 0; attempt < 100; ++attempt) {
-      detail::UniqueFd fd = open_lock_file(table, lock_path);
+      detail::UniqueFd fd = lock.open_lock_file();
       int result = 0;
       do {
         result = ::flock(fd.get(), LOCK_EX | LOCK_NB);
@@ -90,7 +100,7 @@ public:
             table, 0,
             fmt::format("cannot lock '{}': {}", lock_path.string(), detail::errno_text(error)));
       }
-      if (!names_this_file(lock_path, fd.get())) {
+      if (!lock.names_this_file(fd.get())) {
         continue;
       }
       // Best effort: the pid only makes a contender's message more useful.
@@ -98,8 +108,8 @@ public:
       if (::ftruncate(fd.get(), 0) == 0) {
         (void)::pwrite(fd.get(), pid.data(), pid.size(), 0);
       }
-      TableLock lock(table, lock_path, fd.release());
-      lock.removed_ = remove_stale_temporaries(detail::resolve_link(table));
+      lock.fd_ = std::move(fd);
+      lock.remove_stale_temporaries();
       return lock;
     }
     throw FileError(table, 0,
@@ -111,7 +121,7 @@ public:
   /// is removed or replaced another trainer can lock the new name, and this lock excludes no
   /// one. Call before every write of the table.
   void require_held() const {
-    if (fd_ < 0 || !names_this_file(lock_file_, fd_)) {
+    if (fd_.get() < 0 || !names_this_file(fd_.get())) {
       throw FileError(
           table_, 0,
           fmt::format("its lock file '{}' was removed or replaced while this program held it: "
@@ -126,70 +136,67 @@ public:
     return removed_;
   }
 
-  TableLock(TableLock&& other) noexcept
-      : table_(std::move(other.table_)),
-        lock_file_(std::move(other.lock_file_)),
-        fd_(std::exchange(other.fd_, -1)),
-        removed_(std::move(other.removed_)) {}
-  TableLock& operator=(TableLock&& other) noexcept {
-    if (this != &other) {
-      release();
-      table_ = std::move(other.table_);
-      lock_file_ = std::move(other.lock_file_);
-      fd_ = std::exchange(other.fd_, -1);
-      removed_ = std::move(other.removed_);
-    }
-    return *this;
-  }
+  TableLock(TableLock&& other) noexcept = default;
+  TableLock& operator=(TableLock&& other) noexcept = default;
   TableLock(const TableLock&) = delete;
   TableLock& operator=(const TableLock&) = delete;
-  ~TableLock() { release(); }
+  ~TableLock() = default;  // closing the descriptor releases the lock
 
   /// Releases the lock now (closing the descriptor releases it); the lock file stays.
-  void release() noexcept {
-    if (fd_ >= 0) {
-      ::close(std::exchange(fd_, -1));
-    }
-  }
-  bool held() const noexcept { return fd_ >= 0; }
+  void release() noexcept { fd_.close(); }
+  bool held() const noexcept { return fd_.get() >= 0; }
   const std::filesystem::path& table() const noexcept { return table_; }
   const std::filesystem::path& lock_file() const noexcept { return lock_file_; }
+  /// The table's file, its links followed when locked: the file beside the lock file.
+  const std::filesystem::path& target() const noexcept { return target_; }
+  /// The folder of both, held open since acquire() (for SaveTarget).
+  int directory_fd() const noexcept { return dir_.get(); }
 
 private:
-  TableLock(std::filesystem::path table, std::filesystem::path lock_file, int fd) noexcept
-      : table_(std::move(table)), lock_file_(std::move(lock_file)), fd_(fd) {}
+  TableLock(std::filesystem::path table, std::filesystem::path target,
+            std::filesystem::path lock_file)
+      : table_(std::move(table)),
+        target_(std::move(target)),
+        lock_file_(std::move(lock_file)),
+        lock_name_(lock_file_.filename().string()) {}
 
   /// Under the lock no other trainer saves this table, so a temporary file of it whose saver's
   /// pid no longer runs is stale. Only what a save of this table provably left is removed: a
   /// name that is exactly the prefix, a pid and a counter (TempFile's), of a regular file (not
   /// a link) with no other name, owned by this user. One whose pid runs is left alone (a
   /// program saving the table without the lock).
-  static std::vector<std::filesystem::path> remove_stale_temporaries(
-      const std::filesystem::path& target) {
-    std::vector<std::filesystem::path> removed;
-    const std::string prefix = detail::temp_name_prefix(target);
-    std::error_code ec;
-    for (const auto& entry :
-         std::filesystem::directory_iterator(detail::directory_of(target), ec)) {
-      const std::string name = entry.path().filename().string();
-      if (name.compare(0, prefix.size(), prefix) != 0) {
-        continue;
+  void remove_stale_temporaries() {
+    const std::string prefix = detail::temp_name_prefix(target_);
+    // The names first, then the removals: the listing is not changed under the reader.
+    std::vector<std::string> names;
+    const int listed = ::fcntl(dir_.get(), F_DUPFD_CLOEXEC, STDERR_FILENO + 1);
+    DIR* listing = listed >= 0 ? ::fdopendir(listed) : nullptr;
+    if (listing == nullptr && listed >= 0) {
+      ::close(listed);
+    }
+    if (listing != nullptr) {  // closedir closes `listed`
+      ::rewinddir(listing);
+      while (const struct ::dirent* entry = ::readdir(listing)) {
+        if (std::string_view(entry->d_name).compare(0, prefix.size(), prefix) == 0) {
+          names.emplace_back(entry->d_name);
+        }
       }
+      ::closedir(listing);
+    }
+    for (const std::string& name : names) {
       const std::optional<long> pid = temp_name_pid(std::string_view(name).substr(prefix.size()));
       if (!pid || ::kill(static_cast<::pid_t>(*pid), 0) == 0 || errno != ESRCH) {
         continue;  // not a temporary's name, or the saver runs (or may: EPERM)
       }
       struct ::stat status {};
-      if (::lstat(entry.path().c_str(), &status) != 0 || !S_ISREG(status.st_mode) ||
-          status.st_nlink != 1 || status.st_uid != ::geteuid()) {
+      if (::fstatat(dir_.get(), name.c_str(), &status, AT_SYMLINK_NOFOLLOW) != 0 ||
+          !S_ISREG(status.st_mode) || status.st_nlink != 1 || status.st_uid != ::geteuid()) {
         continue;
       }
-      std::error_code remove_error;
-      if (std::filesystem::remove(entry.path(), remove_error)) {
-        removed.push_back(entry.path());
+      if (::unlinkat(dir_.get(), name.c_str(), 0) == 0) {
+        removed_.push_back(detail::directory_of(target_) / name);
       }
     }
-    return removed;
   }
 
   /// The pid of "PID.COUNTER" (both plain decimal, nothing after), the end of a TempFile name.
@@ -215,12 +222,14 @@ private:
   /// opened for writing: a symbolic link, a device, a FIFO, a file with a second name (a hard
   /// link: its other name would be truncated) or one holding anything but a pid is refused
   /// before it is opened, and checked again once open (the same file, still so).
-  static detail::UniqueFd open_lock_file(const std::filesystem::path& table,
-                                         const std::filesystem::path& lock_path) {
+  detail::UniqueFd open_lock_file() const {
+    const std::filesystem::path& table = table_;
+    const std::filesystem::path& lock_path = lock_file_;
+    const char* name = lock_name_.c_str();
     constexpr int flags = O_RDWR | O_CLOEXEC | O_NOFOLLOW | O_NOCTTY | O_NONBLOCK;
     for (int attempt = 0; attempt < 100; ++attempt) {
       struct ::stat before {};
-      const bool existed = ::lstat(lock_path.c_str(), &before) == 0;
+      const bool existed = ::fstatat(dir_.get(), name, &before, AT_SYMLINK_NOFOLLOW) == 0;
       if (!existed && errno != ENOENT) {
         throw FileError(table, 0,
                         fmt::format("cannot look at lock file '{}': {}", lock_path.string(),
@@ -230,7 +239,7 @@ private:
         refuse_unless_lock_file(table, lock_path, before);
       }
       detail::UniqueFd fd(detail::off_standard_streams(
-          ::open(lock_path.c_str(), existed ? flags : flags | O_CREAT | O_EXCL, 0666)));
+          ::openat(dir_.get(), name, existed ? flags : flags | O_CREAT | O_EXCL, 0666)));
       if (fd.get() < 0) {
         const int error = errno;
         if (existed ? error == ENOENT : error == EEXIST) {
@@ -303,12 +312,12 @@ private:
     return i == n || (i > 0 && i + 1 == n && buffer[i] == '\n');
   }
 
-  /// Whether `path` names the open file `fd` (not removed, not replaced by another).
-  static bool names_this_file(const std::filesystem::path& path, int fd) noexcept {
+  /// Whether the lock file's name names the open file `fd` (not removed, not replaced).
+  bool names_this_file(int fd) const noexcept {
     struct ::stat named {};
     struct ::stat held {};
-    return ::lstat(path.c_str(), &named) == 0 && ::fstat(fd, &held) == 0 &&
-           detail::same_inode(named, held) && held.st_nlink > 0;
+    return ::fstatat(dir_.get(), lock_name_.c_str(), &named, AT_SYMLINK_NOFOLLOW) == 0 &&
+           ::fstat(fd, &held) == 0 && detail::same_inode(named, held) && held.st_nlink > 0;
   }
 
   static std::optional<long> read_holder(int fd) noexcept {
@@ -326,8 +335,11 @@ private:
   }
 
   std::filesystem::path table_;
+  std::filesystem::path target_;
   std::filesystem::path lock_file_;
-  int fd_ = -1;
+  std::string lock_name_;
+  detail::UniqueFd dir_;
+  detail::UniqueFd fd_;
   std::vector<std::filesystem::path> removed_;
 };
 

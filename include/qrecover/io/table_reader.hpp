@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
@@ -157,7 +158,8 @@ inline DynamicTable read_rows(const Records& records, const TableMeta& meta,
 namespace detail {
 
 /// The header's table sizes, read from the first bytes of a file (`prefix`, its complete lines
-/// only) with the same rules as the whole file; nullopt when the prefix ends first.
+/// only) by the whole file's own rules and readers (for_each_record, read_record); nullopt when
+/// the prefix, or its records before a checksum line, end first.
 struct HeaderSizes {
   std::uint64_t states = 0;
   std::uint64_t actions = 0;
@@ -172,25 +174,19 @@ inline std::optional<HeaderSizes> header_sizes(std::string_view prefix,
   }
   const std::string_view lines = prefix.substr(0, last_newline + 1);
   check_lines(lines, file);
-  HeaderSizes sizes;
+  // A short file's checksum line ends its records: the whole-file check reports the rest.
+  const std::size_t crc_line = find_checksum_line(lines).number;
+  Records header;
   std::size_t n = 0;
-  std::string_view line;
-  for (LineCursor cursor(lines); cursor.next(line);) {
-    const std::size_t number = cursor.number();
-    if (number == 1 || is_comment_or_blank(line) || line.substr(0, 6) == "crc32:") {
-      continue;  // a short file's checksum line: the whole-file check reports it
-    }
-    const RecordText r = split_record(line, number, file);
-    check_header_record(n, r, number, file);
-    if (n == 3) {
-      sizes.states = parse_count(r.value, file, number, "states");
-    } else if (n == 4) {
-      sizes.actions = parse_count(r.value, file, number, "actions");
-      return sizes;
-    }
-    ++n;
+  for_each_record(lines, crc_line == 0 ? std::string_view::npos : crc_line, file,
+                  [&](const RecordText& r, std::size_t line) {
+                    read_record(r, line, file, header);
+                    return ++n < std::size(header_keys);
+                  });
+  if (n < std::size(header_keys)) {
+    return std::nullopt;
   }
-  return std::nullopt;
+  return HeaderSizes{header.state_count, header.action_count};
 }
 
 }  // namespace detail

@@ -201,22 +201,35 @@ inline void require_rows(const std::map<std::uint64_t, LineRecord>& rows, std::u
   }
 }
 
-/// 4. The records between the first line and the checksum (line `crc_line`), each known key
-/// exactly once.
-inline Records read_records(std::string_view text, std::size_t crc_line,
-                            const std::filesystem::path& file) {
-  Records records;
+/// Calls `on(record, line)` for each record of `text` before line `end_line` (the first line,
+/// comments and blank lines passed over), the header's records checked to come first and in
+/// order (check_header_record), until `on` returns false.
+template <class On>
+void for_each_record(std::string_view text, std::size_t end_line, const std::filesystem::path& file,
+                     On&& on) {
   std::size_t n = 0;
   std::string_view line;
-  for (LineCursor cursor(text); cursor.next(line) && cursor.number() < crc_line;) {
+  for (LineCursor cursor(text); cursor.next(line) && cursor.number() < end_line;) {
     if (cursor.number() == 1 || is_comment_or_blank(line)) {
       continue;
     }
     const RecordText r = split_record(line, cursor.number(), file);
     check_header_record(n++, r, cursor.number(), file);
-    read_record(r, cursor.number(), file, records);
+    if (!on(r, cursor.number())) {
+      return;
+    }
   }
+}
 
+/// 4. The records between the first line and the checksum (line `crc_line`), each known key
+/// exactly once.
+inline Records read_records(std::string_view text, std::size_t crc_line,
+                            const std::filesystem::path& file) {
+  Records records;
+  for_each_record(text, crc_line, file, [&](const RecordText& r, std::size_t line) {
+    read_record(r, line, file, records);
+    return true;
+  });
   return records;
 }
 

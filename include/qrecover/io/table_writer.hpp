@@ -93,17 +93,32 @@ std::string format_table(const TableMeta& meta, const Table& table,
   return fmt::to_string(buffer);
 }
 
+namespace detail {
+/// Runs `save`; its FileError becomes the TableFileError a table's save throws.
+template <class Save>
+void as_table_save(Save&& save) {
+  try {
+    save();
+  } catch (const FileError& e) {
+    throw TableFileError(e.file(), e.line(), e.cause());
+  }
+}
+}  // namespace detail
+
 /// Saves atomically: after a crash at any instant `file` holds the old table or the new one.
 /// Throws TableFileError (with the system's reason, e.g. "No space left on device"); then
 /// `file` is exactly as it was.
 template <class Table>
+void save_table(SaveTarget& target, const TableMeta& meta, const Table& table) {
+  const std::string text = format_table(meta, table, target.file());
+  detail::as_table_save([&] { target.replace(text); });
+}
+
+/// The same into the file `file` names now.
+template <class Table>
 void save_table(const std::filesystem::path& file, const TableMeta& meta, const Table& table) {
   const std::string text = format_table(meta, table, file);
-  try {
-    write_file_atomically(file, text);
-  } catch (const FileError& e) {
-    throw TableFileError(e.file(), e.line(), e.cause());
-  }
+  detail::as_table_save([&] { SaveTarget(file).replace(text); });
 }
 
 }  // namespace qrecover::io

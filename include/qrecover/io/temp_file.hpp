@@ -27,6 +27,7 @@ enum class SaveStep {
   partly_written,  ///< the first half of the bytes is written
   written,         ///< all bytes written, not yet fsynced
   synced,          ///< the temporary file is fsynced and closed
+  replacing,       ///< the name checked; the temporary is renamed over it next
   renamed,         ///< renamed over the target, directory not yet fsynced
   directory_synced,
 };
@@ -35,6 +36,12 @@ enum class SaveStep {
 /// see what a crash at that point leaves on disk. Null (do nothing) in real programs; tests
 /// that set it run the save in a forked child.
 inline void (*save_step_hook)(SaveStep) = nullptr;
+
+/// Test seam: when set, called instead of renameat2(2) by every save, so that a test can take
+/// the path of a file system without RENAME_EXCHANGE (return -1 with errno EINVAL). Null in
+/// real programs.
+inline int (*renameat2_hook)(int from_dir, const char* from, int to_dir, const char* to,
+                             unsigned flags) = nullptr;
 
 namespace detail {
 
@@ -64,21 +71,36 @@ class TempFile {
 public:
   /// `untouched` ends every error message: what became of the file being replaced.
   TempFile(const std::filesystem::path& target, const std::filesystem::path& reported_file,
-           std::string_view untouched) {
+           std::string_view untouched)
+      : TempFile(AT_FDCWD, target, reported_file, untouched) {}
+  /// In the directory open as `dir_fd` (which outlives this object; AT_FDCWD: the folder of
+  /// `target`), whose path `target` names the file in.
+  TempFile(int dir_fd, const std::filesystem::path& target,
+           const std::filesystem::path& reported_file, std::string_view untouched)
+      : dir_fd_(dir_fd) {
     static std::atomic<unsigned> counter{0};
     const std::filesystem::path dir = directory_of(target);
     int last_error = 0;
     for (int attempt = 0; attempt < 100; ++attempt) {
-      path_ = dir / fmt::format("{}{}.{}", temp_name_prefix(target), static_cast<long>(::getpid()),
-                                counter.fetch_add(1));
+      const std::string leaf = fmt::format("{}{}.{}", temp_name_prefix(target),
+                                           static_cast<long>(::getpid()), counter.fetch_add(1));
+      path_ = dir / leaf;
+      name_ = dir_fd == AT_FDCWD ? path_.string() : leaf;
       // 0666 lets the umask decide, as for any newly created file.
       const int fd = off_standard_streams(
-          ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666));
-      if (fd >= 0) {
+          ::openat(dir_fd, name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666));
+      struct ::stat status {};
+      if (fd >= 0 && ::fstat(fd, &status) == 0) {
         fd_.reset(fd);
+        identity_ = identity_from(status);
         return;
       }
       last_error = errno;
+      if (fd >= 0) {
+        ::close(fd);
+        (void)::unlinkat(dir_fd, name_.c_str(), 0);
+        break;
+      }
       if (last_error != EEXIST) {
         break;
       }
@@ -93,24 +115,32 @@ public:
   ~TempFile() {
     fd_.close();
     if (!path_.empty()) {
-      ::unlink(path_.c_str());
+      ::unlinkat(dir_fd_, name_.c_str(), 0);
     }
   }
   int fd() const noexcept { return fd_.get(); }
   int close() noexcept { return fd_.close(); }
+  /// Its path, for messages and for callers that work with paths.
   const std::filesystem::path& path() const noexcept { return path_; }
+  /// Its name in the directory it was created through (its path when that is AT_FDCWD).
+  const char* name() const noexcept { return name_.c_str(); }
+  /// The file created (its device and inode): what the target holds once this is renamed.
+  const FileIdentity& identity() const noexcept { return identity_; }
   /// The file now lives under another name: do not remove it.
   void release() noexcept { path_.clear(); }
 
 private:
+  int dir_fd_;
   std::filesystem::path path_;
+  std::string name_;
+  FileIdentity identity_;
   UniqueFd fd_;
 };
 
 /// Fills `temp` by `write(fd)` (which returns 0 or an errno value), then flushes it to the
 /// device and closes it; on failure names the step and the reason.
 template <class Write>
-void fill_temp_file_with(TempFile& temp, Write&& write, const std::string& permissions_from,
+void fill_temp_file_with(TempFile& temp, Write&& write, const struct ::stat* keep,
                          const std::filesystem::path& reported_file, std::string_view untouched) {
   auto fail = [&](std::string_view step, int error) {
     throw FileError(reported_file, 0,
@@ -120,18 +150,17 @@ void fill_temp_file_with(TempFile& temp, Write&& write, const std::string& permi
   reached(SaveStep::temp_created);
   // The file being replaced keeps its owner, group and permission bits (less setuid and
   // setgid, which a rewritten file must not carry): root saving another user's table must not
-  // take it from its owner. What cannot be kept is refused before the rename.
-  struct ::stat old_status {};
+  // take it from its owner. What cannot be kept is refused before the rename. `keep`: the
+  // status of the file replaced (null: a new file, the umask decides).
   struct ::stat temp_status {};
-  if (!permissions_from.empty() && ::stat(permissions_from.c_str(), &old_status) == 0 &&
-      ::fstat(temp.fd(), &temp_status) == 0) {
-    if ((temp_status.st_uid != old_status.st_uid || temp_status.st_gid != old_status.st_gid) &&
-        ::fchown(temp.fd(), old_status.st_uid, old_status.st_gid) != 0) {
+  if (keep != nullptr && ::fstat(temp.fd(), &temp_status) == 0) {
+    if ((temp_status.st_uid != keep->st_uid || temp_status.st_gid != keep->st_gid) &&
+        ::fchown(temp.fd(), keep->st_uid, keep->st_gid) != 0) {
       fail(fmt::format("give the owner (uid {}, gid {}) of the file it replaces to",
-                       static_cast<long>(old_status.st_uid), static_cast<long>(old_status.st_gid)),
+                       static_cast<long>(keep->st_uid), static_cast<long>(keep->st_gid)),
            errno);
     }
-    if (::fchmod(temp.fd(), old_status.st_mode & 01777) != 0) {
+    if (::fchmod(temp.fd(), keep->st_mode & 01777) != 0) {
       fail("give the permissions of the file it replaces to", errno);
     }
   }
@@ -149,8 +178,7 @@ void fill_temp_file_with(TempFile& temp, Write&& write, const std::string& permi
 }
 
 /// The same with `bytes`, in two writes so that a test can stop a save between them (SaveStep).
-inline void fill_temp_file(TempFile& temp, std::string_view bytes,
-                           const std::string& permissions_from,
+inline void fill_temp_file(TempFile& temp, std::string_view bytes, const struct ::stat* keep,
                            const std::filesystem::path& reported_file, std::string_view untouched) {
   const auto write = [&](int fd) {
     const std::size_t half = bytes.size() / 2;
@@ -160,27 +188,30 @@ inline void fill_temp_file(TempFile& temp, std::string_view bytes,
     reached(SaveStep::partly_written);
     return write_all(fd, bytes.substr(half));
   };
-  fill_temp_file_with(temp, write, permissions_from, reported_file, untouched);
+  fill_temp_file_with(temp, write, keep, reported_file, untouched);
 }
 
-/// Makes a rename or link in `dir` durable. File systems that cannot sync a directory
-/// answer EINVAL; there is nothing more to do on them.
-inline void sync_directory(const std::filesystem::path& dir,
-                           const std::filesystem::path& reported_file,
-                           std::string_view what_happened) {
-  UniqueFd dir_fd(off_standard_streams(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)));
-  int error = 0;
-  if (dir_fd.get() < 0) {
-    error = errno;
-  } else if (::fsync(dir_fd.get()) != 0) {
-    error = errno;
-  }
+/// Makes a rename or link in the directory `dir` (open as `dir_fd`, or -1 when it could not be
+/// opened, errno then set) durable. File systems that cannot sync a directory answer EINVAL;
+/// there is nothing more to do on them.
+inline void sync_directory_fd(int dir_fd, const std::filesystem::path& dir,
+                              const std::filesystem::path& reported_file,
+                              std::string_view what_happened) {
+  const int error = dir_fd < 0 ? errno : ::fsync(dir_fd) != 0 ? errno : 0;
   if (error != 0 && error != EINVAL) {
     throw FileError(reported_file, 0,
                     fmt::format("{}, but syncing directory '{}' failed: {}; the new contents are "
                                 "in place but may not survive a power cut",
                                 what_happened, dir.string(), errno_text(error)));
   }
+}
+
+/// The same for a directory named by its path.
+inline void sync_directory(const std::filesystem::path& dir,
+                           const std::filesystem::path& reported_file,
+                           std::string_view what_happened) {
+  const UniqueFd dir_fd(open_directory(dir));
+  sync_directory_fd(dir_fd.get(), dir, reported_file, what_happened);
 }
 
 }  // namespace detail

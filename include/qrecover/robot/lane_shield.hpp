@@ -1,13 +1,16 @@
 // A lane the robot keeps while it learns: a shield between the learner and the robot (safe RL
 // by shielding, Alshiekh et al., AAAI 2018). Before a command is sent, the shield predicts where
 // it takes the robot: through the commands still in flight, then the command for one period,
-// then a recovery back toward the path, with the trainer's nominal model of the base plus the
-// turn-rate damage measured so far. A command after which even that recovery would leave the
-// lane is replaced by the allowed action closest to it; the learner learns from what was sent,
-// and is told the refused action as one that leaves the lane (the paper's punishment).
+// then a recovery back toward the path, with the trainer's nominal model of the base (at the
+// latency that explains the yaw best: LatencyFit) plus the turn-rate damage measured so far, from
+// the reported position smoothed against its noise. A command after which even that recovery
+// would leave the lane is replaced by the allowed action closest to it; the learner learns from
+// what was sent, and is told the refused action as one that leaves the lane (the paper's
+// punishment).
 #pragma once
 
 #include "qrecover/action/command_trim.hpp"
+#include "qrecover/action/feed_forward.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/geometry/arc.hpp"
@@ -17,6 +20,7 @@
 #include "qrecover/state/observation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -38,6 +42,17 @@ struct LaneParams {
   /// that depends on the command) leave.
   double damage_uncertainty_rad_s = deg_to_rad(2.0);
   double unknown_damage_rad_s = deg_to_rad(30.0);
+  /// On top: this many standard errors of the estimate, from how its samples scatter (turn
+  /// noise, a damage that depends on the command); 0 on a robot without noise.
+  double damage_error_sigmas = 2.0;
+  /// The weight of each reported position against where the previous estimate and the period's
+  /// motion put the robot, in (0, 1]; 1: the reported pose as it is. A prediction that starts
+  /// from a noisy position lets through what takes the true robot beyond the lane by the noise.
+  double position_gain = 0.2;
+  /// A report this far from where the estimate and the motion put the robot restarts the
+  /// estimate there (m): the robot did not move as the model says (held back, slipping, its
+  /// speed cut by something else).
+  double position_reset_m = 0.03;
   /// While training, a refused action is learnt as a step that leaves the lane (ending the
   /// episode there): its value falls and its count rises, so an explorer that tries every action
   /// moves on instead of asking for it again, and the greedy policy does not pick it.
@@ -58,6 +73,12 @@ struct LaneParams {
                       "must be >= 0");
     require_parameter(std::isfinite(unknown_damage_rad_s) && unknown_damage_rad_s >= 0.0,
                       "LaneParams.unknown_damage_rad_s", unknown_damage_rad_s, "must be >= 0");
+    require_parameter(std::isfinite(damage_error_sigmas) && damage_error_sigmas >= 0.0,
+                      "LaneParams.damage_error_sigmas", damage_error_sigmas, "must be >= 0");
+    require_parameter(std::isfinite(position_gain) && position_gain > 0.0 && position_gain <= 1.0,
+                      "LaneParams.position_gain", position_gain, "must be in (0, 1]");
+    require_parameter(std::isfinite(position_reset_m) && position_reset_m > 0.0,
+                      "LaneParams.position_reset_m", position_reset_m, "must be > 0");
   }
 };
 
@@ -67,6 +88,7 @@ struct LaneParams {
 class TurnDamageEstimate {
 public:
   static constexpr std::size_t averaged_samples = 5;
+  static constexpr std::size_t spread_samples = 50;
 
   /// A period ended at `yaw` (rad); its commands turned the robot `nominal_turn_rad` and, unless
   /// it stood still (no sample then: a base at rest does not show its damage), moved it.
@@ -75,6 +97,11 @@ public:
       const double sample = (wrap_angle(yaw - last_yaw_) - nominal_turn_rad) / period_s;
       samples_ += samples_ < max_counted ? 1 : 0;
       const std::size_t weight = std::min(samples_, averaged_samples);
+      if (samples_ > 1) {
+        const double deviation = sample - rate_rad_s_;
+        const std::size_t spread_weight = std::min(samples_ - 1, spread_samples);
+        spread_sq_ += (deviation * deviation - spread_sq_) / static_cast<double>(spread_weight);
+      }
       rate_rad_s_ += (sample - rate_rad_s_) / static_cast<double>(weight);
     }
     last_yaw_ = yaw;
@@ -89,15 +116,168 @@ public:
   }
 
   double rate_rad_s() const noexcept { return rate_rad_s_; }
+  /// How far the samples scatter about the estimate (rad/s, RMS over the last ~spread_samples).
+  double spread_rad_s() const noexcept { return std::sqrt(spread_sq_); }
+  /// The estimate's own error from that scatter: the deviation of a mean of averaged_samples.
+  double standard_error_rad_s() const noexcept {
+    return spread_rad_s() / std::sqrt(static_cast<double>(averaged_samples));
+  }
   /// Samples taken (counted up to a million).
   std::size_t samples() const noexcept { return samples_; }
 
 private:
   static constexpr std::size_t max_counted = 1000000;
   double rate_rad_s_ = 0.0;
+  double spread_sq_ = 0.0;
   double last_yaw_ = 0.0;
   std::size_t samples_ = 0;
   bool has_yaw_ = false;
+};
+
+/// The robot's position with the reported pose's noise smoothed (a first-order filter whose
+/// prediction is the period's motion along the reported yaw): white noise of deviation s on the
+/// reported x and y leaves s * sqrt(gain / (2 - gain)) on the estimate. The yaw is the reported
+/// one: the turn-rate damage is measured on it.
+class PositionEstimate {
+public:
+  /// A period ended at `pose` after the robot drove `distance_m`; a report farther than
+  /// `reset_m` from the prediction starts the estimate again at it.
+  void observe(const Pose2D& pose, double distance_m, double gain,
+               double reset_m = std::numeric_limits<double>::infinity()) noexcept {
+    if (!estimate_) {
+      estimate_ = pose;
+      return;
+    }
+    Pose2D& e = *estimate_;
+    const double heading = e.yaw + 0.5 * wrap_angle(pose.yaw - e.yaw);
+    const double x = e.x + distance_m * std::cos(heading);
+    const double y = e.y + distance_m * std::sin(heading);
+    if (std::hypot(pose.x - x, pose.y - y) > reset_m) {
+      ++resets_;
+      e = pose;
+      return;
+    }
+    e = {x + gain * (pose.x - x), y + gain * (pose.y - y), pose.yaw};
+  }
+  /// Reports that restarted the estimate.
+  std::size_t resets() const noexcept { return resets_; }
+  /// The next pose starts a new estimate (a gap in the poses, or the robot moved unseen).
+  void restart() noexcept { estimate_.reset(); }
+  /// The estimate, or `reported` when the series has none yet.
+  Pose2D of(const Pose2D& reported) const noexcept { return estimate_ ? *estimate_ : reported; }
+
+private:
+  std::optional<Pose2D> estimate_;
+  std::size_t resets_ = 0;
+};
+
+/// The latency the lane's model assumes, fitted online. A latency told wrong by a period makes
+/// each damage sample take one command's turn for another's: the samples swing by every change
+/// of command, the uncertainty they leave outgrows what any action can steer against, and the
+/// shield, finding nothing safe, sends what merely stays nearest (issue 20: meters off a 5 cm
+/// lane). So candidates around the told latency (half a period and a period either side, within
+/// what the commands kept cover) each measure the damage through their own model of the base; the
+/// lane uses the told one until another's samples scatter clearly less (switch_ratio).
+class LatencyFit {
+public:
+  static constexpr std::size_t max_candidates = 5;
+  /// The candidates, in periods from the told latency; the told one first.
+  static constexpr std::array<double, max_candidates> offsets_periods{0.0, -0.5, 0.5, -1.0, 1.0};
+  /// A candidate competes once it has this many samples; with two, when the samples of the one
+  /// in use scatter more than the damage itself may be (its model is plainly wrong).
+  static constexpr std::size_t min_samples = 5;
+  static constexpr std::size_t min_samples_misfit = 2;
+  /// It replaces the one in use when its spread is below this fraction of that one's: a wrong
+  /// latency adds the command changes to the noise, a right one leaves the noise alone.
+  static constexpr double switch_ratio = 0.5;
+
+  LatencyFit() = default;
+  /// Around `told`'s latency; `max_periods`: the longest latency (whole periods) the commands
+  /// kept can replay; `misfit_rad_s`: a scatter no damage explains (LaneParams's
+  /// unknown_damage_rad_s, the largest the damage is thought to be).
+  LatencyFit(const NominalBase& told, std::size_t max_periods, double misfit_rad_s)
+      : misfit_rad_s_(misfit_rad_s), count_(0) {
+    const double period = told.period_s();
+    const double told_s =
+        static_cast<double>(told.latency().periods) * period + told.latency().fraction_s;
+    for (const double offset : offsets_periods) {
+      const double latency_s = told_s + offset * period;
+      const LatencySplit split = LatencySplit::of(std::max(latency_s, 0.0), period);
+      if (latency_s < -1e-9 * period || split.periods > max_periods) {
+        continue;
+      }
+      latency_s_[count_] = std::max(latency_s, 0.0);
+      bases_[count_++] = NominalBase(split, period, told.limits());
+    }
+  }
+
+  /// A period has passed: every candidate's model of the base moves on with the commands sent.
+  template <std::size_t Capacity>
+  void advance(const CommandHistory<Capacity>& sent) noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      bases_[i].advance(sent, &motions_[i]);
+    }
+  }
+  /// The period ended at `yaw`: every candidate takes its sample, then the best one is chosen.
+  void observe(double yaw) noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      damage_[i].observe(yaw, motions_[i].turn_rad, bases_[i].period_s(),
+                         motions_[i].distance_m > 0.0);
+    }
+    const double in_use = damage_[chosen_].spread_rad_s();
+    const std::size_t needed = in_use > misfit_rad_s_ ? min_samples_misfit : min_samples;
+    std::size_t best = chosen_;
+    for (std::size_t i = 0; i < count_; ++i) {
+      if (damage_[i].samples() >= needed &&
+          damage_[i].spread_rad_s() < damage_[best].spread_rad_s()) {
+        best = i;
+      }
+    }
+    if (damage_[best].spread_rad_s() < switch_ratio * in_use) {
+      chosen_ = best;
+      ++switches_;
+    }
+  }
+  void break_series() noexcept {
+    for (TurnDamageEstimate& d : damage_) {
+      d.break_series();
+    }
+  }
+  /// An episode starts at `yaw`, the base at rest.
+  void restart(double yaw) noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      damage_[i].restart(yaw);
+      bases_[i].reset();
+    }
+  }
+  /// Back to the told latency, nothing measured.
+  void forget() noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      damage_[i] = {};
+      bases_[i].reset();
+    }
+    chosen_ = 0;
+  }
+
+  /// The candidate in use: its model of the base, what it says the last period did, its damage.
+  const NominalBase& base() const noexcept { return bases_[chosen_]; }
+  const NominalBase::PeriodMotion& motion() const noexcept { return motions_[chosen_]; }
+  const TurnDamageEstimate& damage() const noexcept { return damage_[chosen_]; }
+  /// Its latency (s), and whether it is the told one.
+  double latency_s() const noexcept { return latency_s_[chosen_]; }
+  bool told() const noexcept { return chosen_ == 0; }
+  /// Times the candidate in use changed since construction (a log's sign of a latency told wrong).
+  std::size_t switches() const noexcept { return switches_; }
+
+private:
+  std::array<NominalBase, max_candidates> bases_{};
+  std::array<NominalBase::PeriodMotion, max_candidates> motions_{};
+  std::array<TurnDamageEstimate, max_candidates> damage_{};
+  std::array<double, max_candidates> latency_s_{};
+  double misfit_rad_s_ = std::numeric_limits<double>::infinity();
+  std::size_t count_ = 1;  // default-constructed: one candidate, a base with no latency
+  std::size_t chosen_ = 0;
+  std::size_t switches_ = 0;
 };
 
 /// What the shield let through.
@@ -106,8 +286,8 @@ struct ShieldDecision {
   bool overridden = false;  ///< the chosen action would have left the lane
 };
 
-/// The shield. The trainer tells it every period's motion (observe) and asks before every
-/// command (check).
+/// The shield. The trainer tells it the commands of every period (advance) and the pose it ended
+/// at (observe), and asks before every command (check).
 class LaneShield {
 public:
   /// The recovery the prediction assumes: turn rate per radian of combined angle (1/s).
@@ -117,34 +297,61 @@ public:
   static constexpr std::size_t settled_periods = 2;
 
   LaneShield() = default;
-  LaneShield(const LaneParams& params, const CombinedAngle& angle)
-      : params_(params), angle_(angle) {
+  /// `told`: the base as the trainer models it (its latency is the first candidate, LatencyFit).
+  LaneShield(const LaneParams& params, const CombinedAngle& angle, const NominalBase& told,
+             std::size_t max_latency_periods)
+      : params_(params),
+        angle_(angle),
+        fit_(told, max_latency_periods,
+             std::max(params.unknown_damage_rad_s, params.damage_uncertainty_rad_s)) {
     params_.validate();
   }
 
   bool enabled() const noexcept { return params_.enabled(); }
   const LaneParams& params() const noexcept { return params_; }
-  const TurnDamageEstimate& damage() const noexcept { return damage_; }
+  const TurnDamageEstimate& damage() const noexcept { return fit_.damage(); }
+  const PositionEstimate& position() const noexcept { return position_; }
+  const LatencyFit& latency() const noexcept { return fit_; }
 
-  /// A period ended at `pose`; the base model says the commands that acted in it did `motion`.
-  void observe(const Pose2D& pose, const NominalBase::PeriodMotion& motion,
-               double period_s) noexcept {
-    damage_.observe(pose.yaw, motion.turn_rad, period_s, motion.distance_m > 0.0);
+  /// A control period has passed with the commands `sent` (newest first).
+  template <std::size_t Capacity>
+  void advance(const CommandHistory<Capacity>& sent) noexcept {
+    fit_.advance(sent);
+  }
+  /// The period ended at `pose`.
+  void observe(const Pose2D& pose) noexcept {
+    position_.observe(pose, fit_.motion().distance_m, params_.position_gain,
+                      params_.position_reset_m);
+    fit_.observe(pose.yaw);
   }
   /// No pose came: the next one starts a new series.
-  void break_series() noexcept { damage_.break_series(); }
-  /// An episode starts at `pose`.
-  void start(const Pose2D& pose) noexcept { damage_.restart(pose.yaw); }
+  void break_series() noexcept {
+    fit_.break_series();
+    position_.restart();
+  }
+  /// Forgets what it measured (the damage, the latency, the position): another run, perhaps
+  /// another robot. The base is at rest.
+  void forget() noexcept {
+    fit_.forget();
+    position_ = {};
+  }
+  /// An episode starts at `pose`, the base at rest.
+  void start(const Pose2D& pose) noexcept {
+    fit_.restart(pose.yaw);
+    position_.restart();
+    position_.observe(pose, 0.0, params_.position_gain);
+  }
 
-  /// `chosen` if the robot at `pose` (the base model `base`, the commands in flight `sent`) can
-  /// send it and still recover within the lane; else the allowed action whose turn rate is
-  /// closest to it; when none is allowed, the one predicted to stay nearest the path.
+  /// `chosen` if the robot at `pose` (the last pose observed or started at, then at its
+  /// estimated position; the commands in flight `sent`) can send it and
+  /// still recover within the lane; else the allowed action whose turn rate is closest to it;
+  /// when none is allowed, the one predicted to stay nearest the path.
   template <class Actions, class PathT, std::size_t Capacity>
-  ShieldDecision check(const Pose2D& pose, const PathT& path, const NominalBase& base,
-                       const CommandHistory<Capacity>& sent, const Actions& actions,
-                       const CommandTrim& trim, std::size_t chosen) const {
+  ShieldDecision check(const Pose2D& pose, const PathT& path, const CommandHistory<Capacity>& sent,
+                       const Actions& actions, const CommandTrim& trim, std::size_t chosen) const {
+    const NominalBase& base = fit_.base();
     const double allowed = params_.half_width_m - params_.margin_m;
-    const Start start = in_flight(pose, base, sent);
+    const Start start = in_flight(position_.of(pose), base, sent);
     if (peak(start, path, base, actions, trim, chosen, allowed) <= allowed) {
       return {chosen, false};
     }
@@ -217,19 +424,21 @@ private:
     VelocityCommand velocity = base.velocity();
     if (latency.fraction_s > 0.0) {
       velocity = drive(base, velocity, sent.ago(latency.periods), latency.fraction_s,
-                       damage_.rate_rad_s(), pose);
+                       damage().rate_rad_s(), pose);
     }
     for (std::size_t age = latency.periods; age-- > 0;) {
-      velocity = drive(base, velocity, sent.ago(age), base.period_s(), damage_.rate_rad_s(), pose);
+      velocity = drive(base, velocity, sent.ago(age), base.period_s(), damage().rate_rad_s(), pose);
     }
     return {pose, velocity};
   }
 
-  /// How far the damage may be off now (LaneParams::damage_uncertainty_rad_s).
+  /// How far the damage may be off now (LaneParams::damage_uncertainty_rad_s and
+  /// damage_error_sigmas).
   double uncertainty() const noexcept {
     const double floor = params_.damage_uncertainty_rad_s;
     const double unknown = std::max(params_.unknown_damage_rad_s, floor);
-    return floor + (unknown - floor) / static_cast<double>(damage_.samples() + 1);
+    return floor + (unknown - floor) / static_cast<double>(damage().samples() + 1) +
+           params_.damage_error_sigmas * damage().standard_error_rad_s();
   }
 
   /// The largest |cross-track| (m) predicted when `action` is sent from `start` and the recovery
@@ -239,7 +448,7 @@ private:
   double peak(const Start& start, const PathT& path, const NominalBase& base,
               const Actions& actions, const CommandTrim& trim, std::size_t action,
               double stop_above) const {
-    const double damage = damage_.rate_rad_s();
+    const double damage = fit_.damage().rate_rad_s();
     const double spread = uncertainty();
     const double low =
         peak_at(damage - spread, start, path, base, actions, trim, action, stop_above);
@@ -259,10 +468,14 @@ private:
     double last = 0.0;
     std::size_t closing = 0;  // periods in a row the robot came nearer the path
     std::size_t next = action;
+    // The trainer's commands carry the path's feed-forward (with_feed_forward): so do these.
+    double curvature = path.project(start.pose).curvature;
     for (std::size_t period = 0; period <= periods; ++period) {
-      start.velocity = drive(base, start.velocity, trim.apply(actions[next]), base.period_s(),
-                             damage, start.pose);
+      start.velocity =
+          drive(base, start.velocity, with_feed_forward(trim.apply(actions[next]), curvature),
+                base.period_s(), damage, start.pose);
       const PathError error = path.project(start.pose);
+      curvature = error.curvature;
       const double off = std::fabs(error.cross_track);
       reach = std::max(reach, off);
       closing = off < last ? closing + 1 : 0;
@@ -294,7 +507,8 @@ private:
 
   LaneParams params_{};
   CombinedAngle angle_{};
-  TurnDamageEstimate damage_{};
+  LatencyFit fit_{};
+  PositionEstimate position_{};
 };
 
 }  // namespace qrecover

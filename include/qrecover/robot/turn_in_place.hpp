@@ -12,6 +12,12 @@
 //               (clamped to max_command): slows near the target, no overshoot from latency
 //   arrival     the measured and predicted errors within tolerance and the measured rate below
 //               settle_rate for settle_s; the timeout gives up. Both end with stop_command.
+//   with pose   begun with the pose (not only the heading): first the robot comes to rest (stop
+//               until the commands in flight and rest_s have passed: a turn begun while it
+//               still rolls sweeps an arc), then a forward speed holds it where it rests, the
+//               mean of the positions reported since (white pose noise averages out). Unequal
+//               motors move a turning robot along its heading (a 0.9 motor: about 1.7 cm
+//               sideways over a half turn on a Magni), the one direction the base can drive.
 // No allocation and no virtual call: the commands sent live in a fixed CommandHistory.
 #pragma once
 
@@ -57,6 +63,9 @@ struct TurnInPlaceParams {
   double timeout_s = 30.0;            ///< gives up after this long
   double period_s = 0.2;              ///< control period
   double latency_s = 0.0;             ///< how late commands act
+  double rest_s = 0.3;                ///< with pose: stopped this long after the latency first
+  double hold_gain_per_s = 2.0;       ///< with pose: forward speed per metre from the rest point
+  double max_hold_speed_m_s = 0.05;   ///< with pose: fastest forward speed sent
 
   void validate() const {
     const auto positive = [](double v, const char* field) {
@@ -70,6 +79,14 @@ struct TurnInPlaceParams {
     positive(settle_rate_rad_s, "TurnInPlaceParams.settle_rate_rad_s");
     positive(timeout_s, "TurnInPlaceParams.timeout_s");
     positive(period_s, "TurnInPlaceParams.period_s");
+    require_parameter(std::isfinite(rest_s) && rest_s >= 0.0, "TurnInPlaceParams.rest_s", rest_s,
+                      "must be finite and >= 0");
+    require_parameter(std::isfinite(hold_gain_per_s) && hold_gain_per_s >= 0.0,
+                      "TurnInPlaceParams.hold_gain_per_s", hold_gain_per_s,
+                      "must be finite and >= 0 (0: no hold)");
+    require_parameter(std::isfinite(max_hold_speed_m_s) && max_hold_speed_m_s >= 0.0,
+                      "TurnInPlaceParams.max_hold_speed_m_s", max_hold_speed_m_s,
+                      "must be finite and >= 0");
     require_parameter(
         std::isfinite(correction_gain) && correction_gain >= 0.0 && correction_gain <= 1.0,
         "TurnInPlaceParams.correction_gain", correction_gain, "must be in [0, 1]");
@@ -102,6 +119,8 @@ public:
   explicit TurnInPlace(const TurnInPlaceParams& params) : params_(validated(params)) {
     latency_ = LatencySplit::of(params_.latency_s, params_.period_s);
     settle_steps_ = static_cast<std::size_t>(std::ceil(params_.settle_s / params_.period_s - 1e-9));
+    rest_steps_ = latency_.periods_to_act() +
+                  static_cast<std::size_t>(std::ceil(params_.rest_s / params_.period_s - 1e-9));
     timeout_steps_ =
         static_cast<std::size_t>(std::ceil(params_.timeout_s / params_.period_s - 1e-9));
   }
@@ -109,6 +128,8 @@ public:
   /// Starts a turn to `target_yaw` from rest. The learned correction is kept: the damage that
   /// slowed the last turn is still there.
   void begin(double target_yaw) noexcept {
+    holding_ = false;
+    resting_ = 0;
     target_ = wrap_angle(target_yaw);
     sent_.clear();
     status_ = TurnStatus::turning;
@@ -118,12 +139,54 @@ public:
     rate_ = 0.0;
   }
 
+  /// Starts a turn to `target_yaw` stepped with step(const Pose2D&): the robot may still be
+  /// moving; it comes to rest, then turns held where it rests.
+  void begin_held(double target_yaw) noexcept {
+    begin(target_yaw);
+    holding_ = true;
+    resting_ = rest_steps_;
+    held_samples_ = 0;
+  }
+
   /// Forgets the learned correction (another robot, repaired damage).
   void reset_correction() noexcept { correction_ = 0.0; }
 
   /// One control period: the heading measured now gives the command to send now. stop_command
   /// once the turn has arrived or timed out.
-  VelocityCommand step(double yaw) noexcept {
+  VelocityCommand step(double yaw) noexcept { return step(yaw, 0.0); }
+
+  /// step(yaw) after begin_held(): stop until the robot rests, then turn with the forward
+  /// speed that holds it at the rest point (its offset along the heading, fed back).
+  VelocityCommand step(const Pose2D& pose) noexcept {
+    if (!holding_) {
+      return step(pose.yaw);
+    }
+    if (resting_ > 0) {
+      --resting_;
+      sent_.push(stop_command);
+      return stop_command;
+    }
+    ++held_samples_;
+    const double weight = 1.0 / static_cast<double>(held_samples_);
+    hold_at_.x += weight * (pose.x - hold_at_.x);
+    hold_at_.y += weight * (pose.y - hold_at_.y);
+    const double ahead =
+        (pose.x - hold_at_.x) * std::cos(pose.yaw) + (pose.y - hold_at_.y) * std::sin(pose.yaw);
+    return step(pose.yaw, std::clamp(-params_.hold_gain_per_s * ahead, -params_.max_hold_speed_m_s,
+                                     params_.max_hold_speed_m_s));
+  }
+
+  TurnStatus status() const noexcept { return status_; }
+  bool done() const noexcept { return status_ != TurnStatus::turning; }
+  /// Control periods stepped since begin().
+  std::size_t steps() const noexcept { return steps_; }
+  /// The learned offset: measured turn rate minus commanded (rad/s).
+  double correction_rad_s() const noexcept { return correction_; }
+  double target() const noexcept { return target_; }
+  const TurnInPlaceParams& params() const noexcept { return params_; }
+
+private:
+  VelocityCommand step(double yaw, double linear) noexcept {
     if (status_ != TurnStatus::turning) {
       return stop_command;
     }
@@ -157,22 +220,12 @@ public:
     }
     const double wanted = std::clamp(params_.gain_per_s * predicted_error, -params_.max_rate_rad_s,
                                      params_.max_rate_rad_s);
-    const VelocityCommand c{0.0, std::clamp(wanted - correction_, -params_.max_command_rad_s,
-                                            params_.max_command_rad_s)};
+    const VelocityCommand c{linear, std::clamp(wanted - correction_, -params_.max_command_rad_s,
+                                               params_.max_command_rad_s)};
     sent_.push(c);
     return c;
   }
 
-  TurnStatus status() const noexcept { return status_; }
-  bool done() const noexcept { return status_ != TurnStatus::turning; }
-  /// Control periods stepped since begin().
-  std::size_t steps() const noexcept { return steps_; }
-  /// The learned offset: measured turn rate minus commanded (rad/s).
-  double correction_rad_s() const noexcept { return correction_; }
-  double target() const noexcept { return target_; }
-  const TurnInPlaceParams& params() const noexcept { return params_; }
-
-private:
   struct Turn {
     double angle = 0.0;
     bool driven = true;  ///< no stop command acted in the interval
@@ -229,6 +282,11 @@ private:
   double last_yaw_ = 0.0;
   double rate_ = 0.0;
   bool has_last_ = false;
+  std::size_t rest_steps_ = 0;
+  bool holding_ = false;
+  std::size_t resting_ = 0;  ///< periods still to stop before turning
+  Point2D hold_at_{};
+  std::size_t held_samples_ = 0;
   TurnStatus status_ = TurnStatus::arrived;
   std::size_t steps_ = 0;
   std::size_t settled_ = 0;

@@ -14,6 +14,9 @@ struct Observation {
   /// rad, see CombinedAngle; of the pose predicted through the commands in flight when the
   /// trainer predicts (TrainerParams::predict_latency_s > 0)
   double combined_angle = 0.0;
+  /// 1/m, the path's curvature the next command is fed forward with (with_feed_forward): at the
+  /// closest point, or at the predicted pose's when the trainer predicts, as combined_angle
+  double feed_forward_curvature = 0.0;
   std::size_t previous_action = 0;  ///< action commanded before this tick
 };
 

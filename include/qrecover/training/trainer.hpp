@@ -5,6 +5,7 @@
 
 #include "qrecover/action/action_set.hpp"
 #include "qrecover/action/command_trim.hpp"
+#include "qrecover/action/feed_forward.hpp"
 #include "qrecover/concepts.hpp"
 #include "qrecover/detail/detect.hpp"
 #include "qrecover/error.hpp"
@@ -75,7 +76,7 @@ public:
         // Only the prediction reads the base's model: without it, nothing to follow.
         base_(latency_, params_.control_period_s,
               params_.predict_state ? params_.acceleration : AccelerationLimits{}),
-        shield_(params_.lane, params_.angle) {
+        shield_(params_.lane, params_.angle, base_, TrainerParams::max_predicted_periods) {
     explorer_.validate();
     if constexpr (detail::has_reserve_v<Explorer>) {
       explorer_.reserve(table_.states(), table_.actions());
@@ -167,7 +168,7 @@ public:
     }
     advance_base();  // a control period since the last call
     if (shield_.enabled()) {
-      shield_.observe(pose, motion_, params_.control_period_s);
+      shield_.observe(pose);
     }
     const Observation observation = observation_of(pose, path, acting_previous_);
     const EncodedState encoded = encoder_.encode(observation);
@@ -179,20 +180,23 @@ public:
     }
     acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
     keep_in_lane(pose, path, acting_previous_);
-    const VelocityCommand command = trim_.apply(actions_[acting_previous_]);
+    const VelocityCommand command = command_for(acting_previous_, observation);
     sent_.push(command);
     return command;
   }
   /// Forgets what act() carried from the previous call (guard count, previous action, commands
-  /// in flight: the robot is at rest).
+  /// in flight: the robot is at rest; the lane's measurements: a run acts from the table alone,
+  /// as one loaded from its file does).
   void begin_acting() noexcept {
     guard_.reset();
     acting_previous_ = actions_.neutral();
     sent_.clear();
     base_.reset();
-    shield_.break_series();
+    shield_.forget();
   }
 
+  /// The lane: what it measured (the damage, the latency it fitted: LatencyFit::switches()).
+  const LaneShield& lane() const noexcept { return shield_; }
   const Table& table() const noexcept { return table_; }
   Table& table() noexcept { return table_; }
   const Actions& actions() const noexcept { return actions_; }
@@ -291,7 +295,7 @@ private:
       const std::size_t wanted = action;
       const bool shielded = keep_in_lane(current->pose, path, action);
 
-      const VelocityCommand command = trim_.apply(actions_[action]);
+      const VelocityCommand command = command_for(action, *current);
       send(robot, command);
       if (!tick(robot)) {
         summary.abort_reason = AbortReason::shutdown;
@@ -299,10 +303,12 @@ private:
       }
       const std::optional<Observation> next = observe(robot, path, action);
       if (shield_.enabled() && next) {
-        shield_.observe(next->pose, motion_, params_.control_period_s);
+        shield_.observe(next->pose);
       }
       if (!next) {
-        // No trustworthy pose: stop, learn nothing from this step, resume from the next pose.
+        // No trustworthy pose: stop, learn nothing from this step, resume from the next pose
+        // (the lane measures nothing across the gap either).
+        shield_.break_series();
         current = wait_for_observation(robot, path, summary);
         if (!current) {
           return EpisodeEnd::aborted;
@@ -379,8 +385,19 @@ private:
     return EpisodeEnd::truncated;
   }
 
-  /// The model of the base moves on by a period; the lane's damage estimate needs its motion.
-  void advance_base() noexcept { base_.advance(sent_, shield_.enabled() ? &motion_ : nullptr); }
+  /// The command sent for `action` decided on `at`: the action, trimmed, on top of the path's
+  /// feed-forward (training, evaluation and act() alike).
+  VelocityCommand command_for(std::size_t action, const Observation& at) const noexcept {
+    return with_feed_forward(trim_.apply(actions_[action]), at.feed_forward_curvature);
+  }
+
+  /// The model of the base moves on by a period, and so do the lane's (LatencyFit).
+  void advance_base() noexcept {
+    base_.advance(sent_);
+    if (shield_.enabled()) {
+      shield_.advance(sent_);
+    }
+  }
 
   /// The lane's say on the action about to be sent from `pose` (LaneShield); true when it
   /// replaced it.
@@ -389,7 +406,7 @@ private:
     if (!shield_.enabled()) {
       return false;
     }
-    const ShieldDecision d = shield_.check(pose, path, base_, sent_, actions_, trim_, action);
+    const ShieldDecision d = shield_.check(pose, path, sent_, actions_, trim_, action);
     action = d.action;
     return d.overridden;
   }
@@ -453,9 +470,14 @@ private:
     Observation obs;
     obs.pose = pose;
     obs.error = path.project(pose);
-    obs.combined_angle = params_.predict_state && !latency_.none()
-                             ? params_.angle(path.project(base_.predict(pose, sent_)))
-                             : params_.angle(obs.error);
+    if (params_.predict_state && !latency_.none()) {
+      const PathError predicted = path.project(base_.predict(pose, sent_));
+      obs.combined_angle = params_.angle(predicted);
+      obs.feed_forward_curvature = predicted.curvature;
+    } else {
+      obs.combined_angle = params_.angle(obs.error);
+      obs.feed_forward_curvature = obs.error.curvature;
+    }
     obs.previous_action = previous_action;
     return obs;
   }
@@ -504,7 +526,6 @@ private:
   LatencySplit latency_;
   std::size_t reward_delay_ = 0;  ///< steps from a decision to the measurement that rewards it
   NominalBase base_;              ///< what the prediction knows of the robot
-  NominalBase::PeriodMotion motion_{};  ///< of the period that ended at the last tick
   LaneShield shield_;
   /// The commands in flight and the one before them (NominalBase::advance).
   CommandHistory<TrainerParams::max_predicted_periods + 2> sent_;

@@ -134,6 +134,27 @@ TEST_CASE("A tracker follows a closed route across its seam and counts the lap")
   CHECK(tracker.progress() == Approx(10.0));
 }
 
+TEST_CASE("Figure-eight: a robot placed at the start is on the lap's start, not the other loop") {
+  const Route eight = named_route("figure-eight");
+  RouteTracker tracker(eight, 1.0, 5.0);
+  // The start is the crossing: both loops pass it with one heading, at progress 0 and 2 pi; a
+  // tracker relocated there follows the start's loop (the simulator's true pose once followed
+  // the other loop, 1-2 m off the robot's).
+  for (const double dy : {0.0, 0.005, -0.005}) {
+    for (const double dx : {0.0, 0.005, -0.005}) {
+      CAPTURE(dx, dy);
+      tracker.relocate({dx, dy, 0.0});
+      const double p = tracker.progress();
+      CHECK(std::min(p, eight.length() - p) < 0.01);
+      const Pose2D ahead = eight.pose_at(0.5);
+      CHECK(std::fabs(tracker.project(ahead).cross_track) < 1e-9);
+    }
+  }
+  // Elsewhere the closest point of the whole route wins over the hint.
+  tracker.relocate(eight.pose_at(3.0));
+  CHECK(tracker.progress() == Approx(3.0));
+}
+
 TEST_CASE("Figure-eight: near the crossing the tracker keeps the branch being driven") {
   const Route eight = named_route("figure-eight");
   CHECK(eight.closed());

@@ -9,7 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include "reliability/reliability_support.hpp"
-#include "support/qrecover_test/toy_robot.hpp"
+#include "reliability/store_support.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -36,11 +36,7 @@ qrecover::TrainerParams params_of(const LearnerConfig& c) {
 template <class TrainerT>
 void run(TrainerT& trainer, std::size_t episodes,
          qrecover::EpisodeMode mode = qrecover::EpisodeMode::train) {
-  qrecover_test::ToyRobot robot;
-  const qrecover::StraightLine line({0.0, 0.0}, 0.0);
-  for (std::size_t i = 0; i < episodes; ++i) {
-    trainer.run_episode(robot, line, mode);
-  }
+  qrecover::testing::run_toy_episodes(trainer, episodes, mode);
 }
 
 /// Starts a fresh trainer for `c` from `store` and hands both to `body(trainer, start)`.

@@ -13,12 +13,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <random>
 
 using Catch::Matchers::Contains;
 using qrecover::deg_to_rad;
 using qrecover::LaneParams;
 using qrecover::LaneShield;
 using qrecover::NominalBase;
+using qrecover::PositionEstimate;
 using qrecover::TurnDamageEstimate;
 
 namespace {
@@ -64,6 +66,28 @@ std::size_t steps_replaced(bool learn_refusals, double bias_deg_s, std::uint64_t
   return replaced;
 }
 
+/// A base told `latency_s`, without limits.
+NominalBase told_base(double latency_s = 0.0) {
+  return {qrecover::LatencySplit::of(latency_s, period), period, qrecover::AccelerationLimits{}};
+}
+
+/// A shield on a base told no latency, without limits.
+LaneShield shield_of(const LaneParams& lane) {
+  return {lane, qrecover::CombinedAngle{}, told_base(), 1};
+}
+
+/// What a shield's check needs besides the pose: nothing in flight, the seed's actions untrimmed.
+struct CheckInputs {
+  qrecover::CommandHistory<3> sent;
+  qrecover::SeedActionSet actions = qrecover::seed_actions();
+  qrecover::CommandTrim trim;
+
+  qrecover::ShieldDecision check(const LaneShield& shield, const qrecover::Pose2D& pose,
+                                 std::size_t chosen) const {
+    return shield.check(pose, line, sent, actions, trim, chosen);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("the damage estimate measures a constant turn-rate damage from the first period") {
@@ -80,6 +104,28 @@ TEST_CASE("the damage estimate measures a constant turn-rate damage from the fir
   CHECK(d.samples() == 3);
 }
 
+TEST_CASE("the damage estimate's standard error comes from how its samples scatter") {
+  TurnDamageEstimate d;
+  d.restart(0.0);
+  double yaw = 0.0;
+  const double scatter = deg_to_rad(3.0);
+  for (int k = 0; k < 400; ++k) {  // a damage of 10 deg/s, +-3 deg/s by turns
+    yaw += (deg_to_rad(10.0) + (k % 2 == 0 ? scatter : -scatter)) * period;
+    d.observe(yaw, 0.0, period, /*moved=*/true);
+  }
+  CHECK(d.rate_rad_s() == Approx(deg_to_rad(10.0)).margin(scatter / 2.0));
+  // Alternating samples about a 5-sample mean deviate by a little more than the scatter.
+  CHECK(d.spread_rad_s() == Approx(scatter).epsilon(0.25));
+  CHECK(d.standard_error_rad_s() == Approx(d.spread_rad_s() / std::sqrt(5.0)));
+
+  TurnDamageEstimate steady;  // no scatter: nothing added to the prediction's uncertainty
+  steady.restart(0.0);
+  for (int k = 1; k <= 20; ++k) {
+    steady.observe(deg_to_rad(10.0) * period * k, 0.0, period, /*moved=*/true);
+  }
+  CHECK(steady.standard_error_rad_s() == Approx(0.0).margin(1e-12));
+}
+
 TEST_CASE("a period at rest or after a gap gives no sample") {
   TurnDamageEstimate d;
   d.restart(0.0);
@@ -93,32 +139,180 @@ TEST_CASE("a period at rest or after a gap gives no sample") {
   CHECK(d.rate_rad_s() == Approx(deg_to_rad(5.0)));
 }
 
+TEST_CASE("the position estimate smooths white pose noise as its gain says, and no more") {
+  // A robot driving a circle (0.2 m/s, 10 deg/s); its reported x and y carry white noise.
+  const double noise_m = 0.005;
+  const double v = 0.2;
+  const double w = deg_to_rad(10.0);
+  for (const double gain : {0.2, 0.5}) {
+    PositionEstimate e;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> noise(0.0, noise_m);
+    qrecover::Pose2D truth{};
+    double sum_sq = 0.0;
+    std::size_t n = 0;
+    for (int k = 0; k < 5000; ++k) {
+      const qrecover::Pose2D reported{truth.x + noise(rng), truth.y + noise(rng), truth.yaw};
+      e.observe(reported, k == 0 ? 0.0 : v * period, gain);
+      if (k >= 100) {  // past the first estimate's transient
+        const qrecover::Pose2D est = e.of({});
+        sum_sq += (est.x - truth.x) * (est.x - truth.x) + (est.y - truth.y) * (est.y - truth.y);
+        ++n;
+      }
+      qrecover::integrate_arc(truth, v, w, period);
+    }
+    // Per axis, a first-order filter leaves noise * sqrt(gain / (2 - gain)); the chord of a
+    // 2 degree arc is shorter than the arc by 0.005 %, far below the noise.
+    const double rms_per_axis = std::sqrt(sum_sq / (2.0 * static_cast<double>(n)));
+    INFO("gain " << gain << ": rms " << rms_per_axis);
+    CHECK(rms_per_axis == Approx(noise_m * std::sqrt(gain / (2.0 - gain))).epsilon(0.1));
+  }
+}
+
+TEST_CASE("the position estimate at gain 1 is the reported pose, and restarts after a gap") {
+  PositionEstimate e;
+  const qrecover::Pose2D a{1.0, 2.0, 0.3};
+  CHECK(e.of(a).x == 1.0);  // no estimate yet: the reported pose
+  e.observe(a, 0.0, 1.0);
+  const qrecover::Pose2D b{1.5, 2.5, 0.4};
+  e.observe(b, 0.3, 1.0);
+  CHECK(e.of({}).x == 1.5);
+  CHECK(e.of({}).y == 2.5);
+  e.observe({1.6, 2.6, 0.4}, 0.0, 0.5);  // at rest: halfway from the estimate to the report
+  CHECK(e.of({}).x == Approx(1.55));
+  e.restart();
+  const qrecover::Pose2D c{9.0, 9.0, 0.0};
+  e.observe(c, 5.0, 0.2);  // after a gap the motion is not used: a new series
+  CHECK(e.of({}).x == 9.0);
+}
+
+TEST_CASE("a report far from the prediction restarts the estimate: the model was wrong") {
+  // The model says the robot drives 4 cm a period; something holds it still.
+  PositionEstimate e;
+  const qrecover::Pose2D still{1.0, 0.0, 0.0};
+  e.observe(still, 0.0, 0.2, 0.03);
+  e.observe(still, 0.04, 0.2, 0.03);  // 4 cm off the prediction: taken as reported
+  CHECK(e.of({}).x == 1.0);
+  CHECK(e.resets() == 1);
+  e.observe(still, 0.02, 0.2, 0.03);  // 2 cm: blended, 0.8 of the prediction
+  CHECK(e.of({}).x == Approx(1.016));
+  CHECK(e.resets() == 1);
+}
+
+namespace {
+
+/// A latency fit told `told_s` on a robot (0.2 m/s, -10 deg/s turn damage) whose commands act
+/// `actual_periods` late, after `periods` periods of commands that change every period unless
+/// `steady`.
+qrecover::LatencyFit fitted(double told_s, std::size_t actual_periods, bool steady = false) {
+  qrecover::LatencyFit fit(told_base(told_s), 7, deg_to_rad(30.0));
+  qrecover::CommandHistory<9> sent;
+  const double damage = deg_to_rad(-10.0);
+  fit.restart(0.0);
+  double yaw = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    sent.push({0.2, steady || k % 3 == 0 ? 0.5 : -0.3});
+    const qrecover::VelocityCommand& acting = sent.ago(actual_periods);
+    yaw += acting.linear > 0.0 ? (acting.angular + damage) * period : 0.0;
+    fit.advance(sent);
+    fit.observe(yaw);
+  }
+  return fit;
+}
+
+}  // namespace
+
+TEST_CASE("the latency fit finds the latency the yaw changes follow when told one period wrong") {
+  const qrecover::LatencyFit late = fitted(0.2, 0);  // told 0.2 s, acts at once
+  CHECK(late.latency_s() == Approx(0.0).margin(1e-12));
+  CHECK_FALSE(late.told());
+  CHECK(late.switches() == 1);
+  CHECK(late.damage().rate_rad_s() == Approx(deg_to_rad(-10.0)));
+  CHECK(late.base().latency().periods == 0);
+
+  const qrecover::LatencyFit early = fitted(0.0, 1);  // told none, acts a period late
+  CHECK(early.latency_s() == Approx(0.2));
+  CHECK(early.damage().rate_rad_s() == Approx(deg_to_rad(-10.0)));
+
+  const qrecover::LatencyFit right = fitted(0.2, 1);  // told right: kept
+  CHECK(right.told());
+  CHECK(right.switches() == 0);
+  CHECK(right.damage().rate_rad_s() == Approx(deg_to_rad(-10.0)));
+
+  // Commands that never change tell no latency from another: the told one is kept.
+  const qrecover::LatencyFit steady = fitted(0.2, 0, /*steady=*/true);
+  CHECK(steady.told());
+  CHECK(steady.damage().rate_rad_s() == Approx(deg_to_rad(-10.0)));
+
+  // forget() goes back to the told latency.
+  qrecover::LatencyFit again = late;
+  again.forget();
+  CHECK(again.told());
+  CHECK(again.damage().samples() == 0);
+}
+
+TEST_CASE("best's lane fits the latency of a robot that acts at once when told a period") {
+  qrecover::presets::BestTrainer trainer =
+      qrecover::presets::best_trainer(qrecover::presets::best(/*latency_s=*/period), 1);
+  CHECK(trainer.lane().latency().told());
+  qrecover_test::ToyRobot robot(qrecover_test::ToyRobotParams{period, deg_to_rad(-10.0), {}});
+  const qrecover::EpisodeRecord r = trainer.run_episode(robot, line, qrecover::EpisodeMode::train);
+  CHECK(trainer.lane().latency().latency_s() == Approx(0.0).margin(1e-12));
+  CHECK(trainer.lane().latency().switches() >= 1);
+  CHECK(trainer.lane().damage().rate_rad_s() == Approx(deg_to_rad(-10.0)).margin(1e-6));
+  CHECK(r.summary.max_abs_cross_track_m <= 0.05);
+}
+
+TEST_CASE("the shield decides from the estimated position, not from a noisy report") {
+  LaneParams lane;
+  lane.half_width_m = 0.05;
+  LaneShield shield = shield_of(lane);
+  const CheckInputs in;
+  const std::size_t hard_right = 0;
+  // Driving along the line 1 cm right of it at 0.2 m/s, then one report 3 cm further right (a
+  // noise spike).
+  shield.start({0.0, -0.01, 0.0});
+  qrecover::CommandHistory<3> sent;
+  const auto drive_to = [&](const qrecover::Pose2D& pose) {
+    sent.push({0.2, 0.0});
+    shield.advance(sent);
+    shield.observe(pose);
+  };
+  for (int k = 1; k <= 20; ++k) {
+    drive_to({0.04 * k, -0.01, 0.0});
+  }
+  const qrecover::Pose2D spike{0.84, -0.04, 0.0};
+  drive_to(spike);
+  CHECK(shield.position().of(spike).y == Approx(-0.016));  // 0.2 of the spike
+  CHECK_FALSE(in.check(shield, spike, hard_right).overridden);
+  // The same report taken as it is (gain 1) would have been refused.
+  lane.position_gain = 1.0;
+  LaneShield raw = shield_of(lane);
+  raw.start(spike);
+  CHECK(in.check(raw, spike, hard_right).overridden);
+}
+
 TEST_CASE("the shield lets a command through that can recover, and replaces one that cannot") {
   LaneParams lane;
   lane.half_width_m = 0.05;
-  LaneShield shield(lane, qrecover::CombinedAngle{});
-  const NominalBase base(qrecover::LatencySplit{}, period, qrecover::AccelerationLimits{});
-  const qrecover::CommandHistory<3> sent;
-  const qrecover::SeedActionSet actions = qrecover::seed_actions();
-  const qrecover::CommandTrim trim;
+  const LaneShield shield = shield_of(lane);
+  const CheckInputs in;
   // 3.5 cm right of the line, heading 20 degrees further right.
   const qrecover::Pose2D pose{0.0, -0.035, deg_to_rad(-20.0)};
   const std::size_t hard_right = 0;  // -50 deg/s
-  const std::size_t hard_left = actions.size() - 1;
+  const std::size_t hard_left = in.actions.size() - 1;
 
-  const qrecover::ShieldDecision back =
-      shield.check(pose, line, base, sent, actions, trim, hard_left);
+  const qrecover::ShieldDecision back = in.check(shield, pose, hard_left);
   CHECK_FALSE(back.overridden);
   CHECK(back.action == hard_left);
 
-  const qrecover::ShieldDecision away =
-      shield.check(pose, line, base, sent, actions, trim, hard_right);
+  const qrecover::ShieldDecision away = in.check(shield, pose, hard_right);
   CHECK(away.overridden);
-  CHECK(actions[away.action].angular > 0.0);  // it turns back toward the line
+  CHECK(in.actions[away.action].angular > 0.0);  // it turns back toward the line
 
   // Far from the edge nothing is replaced.
   const qrecover::Pose2D centre{0.0, 0.0, 0.0};
-  CHECK_FALSE(shield.check(centre, line, base, sent, actions, trim, hard_right).overridden);
+  CHECK_FALSE(in.check(shield, centre, hard_right).overridden);
 }
 
 TEST_CASE("with a lane the learner explores without leaving it; without one it leaves it") {
@@ -136,7 +330,7 @@ TEST_CASE("leaving the lane looks like the robot on its edge, heading square out
   LaneParams lane;
   lane.half_width_m = 0.05;
   const qrecover::CombinedAngle angle{};
-  const LaneShield shield(lane, angle);
+  const LaneShield shield(lane, angle, told_base(), 1);
   qrecover::Observation at;
   at.error.cross_track = -0.02;  // right of the line: it would leave on the right
   at.error.heading_error = deg_to_rad(3.0);
@@ -192,4 +386,15 @@ TEST_CASE("LaneParams refuses what it cannot keep, naming the field and value") 
   p.margin_m = 0.0;
   p.horizon_s = 0.0;
   CHECK_THAT(message(p), Contains("LaneParams.horizon_s = 0"));
+  p.horizon_s = 1.0;
+  p.damage_error_sigmas = -1.0;
+  CHECK_THAT(message(p), Contains("LaneParams.damage_error_sigmas = -1"));
+  p.damage_error_sigmas = 2.0;
+  for (const double gain : {0.0, 1.5, std::nan("")}) {
+    p.position_gain = gain;
+    CHECK_THAT(message(p), Contains("LaneParams.position_gain"));
+  }
+  p.position_gain = 0.2;
+  p.position_reset_m = 0.0;
+  CHECK_THAT(message(p), Contains("LaneParams.position_reset_m = 0"));
 }

@@ -1,13 +1,16 @@
 // The turn on the spot closes under bias, motor ratio and latency, where the proportional rule
 // it replaces stops short.
+#include <qrecover/geometry/arc.hpp>
 #include <qrecover/robot/turn_in_place.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 using qrecover::CommandHistory;
 using qrecover::deg_to_rad;
@@ -97,7 +100,105 @@ VelocityCommand old_proportional(double yaw, double target) {
   return {0.0, std::copysign(std::max(rate, 0.1), error)};
 }
 
+/// A Magni-sized base (0.33 m between the wheels) whose right motor gives `ratio` of what it is
+/// told, commands acting `latency` late: turning on the spot it also moves along its heading.
+class UnequalMotors {
+public:
+  UnequalMotors(double ratio, double latency_s, double period_s)
+      : ratio_(ratio), period_(period_s), split_(LatencySplit::of(latency_s, period_s)) {}
+
+  const qrecover::Pose2D& pose() const noexcept { return pose_; }
+
+  void tick(const VelocityCommand& sent) noexcept {
+    sent_.push(sent);
+    const VelocityCommand& c = sent_.ago(split_.periods);
+    const double right = ratio_ * (c.linear + 0.5 * track_m * c.angular);
+    const double left = c.linear - 0.5 * track_m * c.angular;
+    qrecover::integrate_arc(pose_, 0.5 * (right + left), (right - left) / track_m, period_);
+  }
+
+private:
+  static constexpr double track_m = 0.33;
+  double ratio_;
+  double period_;
+  LatencySplit split_;
+  CommandHistory<16> sent_;
+  qrecover::Pose2D pose_{};
+};
+
+/// How far sideways (across its heading before the turn) the robot moves over a half turn begun
+/// while it still drives at 0.2 m/s, from where the forward commands in flight leave it; and the
+/// turn's end status.
+template <class Begin, class Step>
+std::pair<double, TurnStatus> sideways_in_half_turn(Begin begin, Step step, TurnInPlace<>& turn) {
+  UnequalMotors robot(0.9, 0.2, 0.1);
+  for (int k = 0; k < 10; ++k) {
+    robot.tick({0.2, 0.0});
+  }
+  const double heading = robot.pose().yaw;
+  begin(turn, wrap_angle(heading + pi));
+  std::optional<qrecover::Point2D> rolled;  // where the forward commands have acted
+  double reach = 0.0;
+  const auto measure = [&](int k) {
+    if (k == 2) {
+      rolled = qrecover::Point2D{robot.pose().x, robot.pose().y};
+    }
+    if (rolled) {
+      const double across = -std::sin(heading) * (robot.pose().x - rolled->x) +
+                            std::cos(heading) * (robot.pose().y - rolled->y);
+      reach = std::max(reach, std::fabs(across));
+    }
+  };
+  int k = 0;
+  for (; k < 400 && !turn.done(); ++k) {
+    robot.tick(step(turn, robot.pose()));
+    measure(k + 1);
+  }
+  for (int i = 0; i < 4; ++i, ++k) {  // the commands in flight
+    robot.tick(stop_command);
+    measure(k + 1);
+  }
+  return {reach, turn.status()};
+}
+
 }  // namespace
+
+TEST_CASE("turn in place: begun held, it comes to rest first and turns where it rests") {
+  TurnInPlaceParams p;
+  p.period_s = 0.1;
+  p.latency_s = 0.2;
+  TurnInPlace<> held(p);
+  const auto [held_reach, held_status] = sideways_in_half_turn(
+      [](TurnInPlace<>& t, double target) { t.begin_held(target); },
+      [](TurnInPlace<>& t, const qrecover::Pose2D& pose) { return t.step(pose); }, held);
+  CHECK(held_status == TurnStatus::arrived);
+  // A 0.9 motor alone carries the robot 1.7 cm sideways over the half turn (below); the hold,
+  // acting 0.2 s late against a steady drift, leaves a third of it.
+  CHECK(held_reach < 0.008);
+
+  TurnInPlace<> plain(p);
+  const auto [plain_reach, plain_status] = sideways_in_half_turn(
+      [](TurnInPlace<>& t, double target) { t.begin(target); },
+      [](TurnInPlace<>& t, const qrecover::Pose2D& pose) { return t.step(pose.yaw); }, plain);
+  CHECK(plain_status == TurnStatus::arrived);
+  INFO("held " << held_reach << " m, plain " << plain_reach << " m");
+  CHECK(plain_reach > 0.015);
+  CHECK(held_reach < 0.5 * plain_reach);
+}
+
+TEST_CASE("turn in place: begun held, it sends stop until the commands in flight and rest_s pass") {
+  TurnInPlaceParams p;
+  p.period_s = 0.1;
+  p.latency_s = 0.2;
+  p.rest_s = 0.3;
+  TurnInPlace<> turn(p);
+  turn.begin_held(pi / 2);
+  for (int k = 0; k < 5; ++k) {  // 2 periods of latency, 3 of rest
+    CHECK(turn.step(qrecover::Pose2D{0.01 * k, 0.0, 0.0}) == stop_command);
+  }
+  CHECK(turn.step(qrecover::Pose2D{0.05, 0.0, 0.0}).angular > 0.0);
+  CHECK(turn.steps() == 1);  // the rest does not count against the timeout
+}
 
 TEST_CASE("turn in place: arrives within tolerance under bias, motor ratio and latency") {
   TurnInPlaceParams p;
@@ -179,6 +280,12 @@ TEST_CASE("turn in place: bad parameters name the field and the value") {
   p = {};
   p.correction_gain = 1.5;
   CHECK_THAT(message(p), Catch::Contains("TurnInPlaceParams.correction_gain = 1.5"));
+  p = {};
+  p.rest_s = -1.0;
+  CHECK_THAT(message(p), Catch::Contains("TurnInPlaceParams.rest_s = -1"));
+  p = {};
+  p.hold_gain_per_s = std::nan("");
+  CHECK_THAT(message(p), Catch::Contains("TurnInPlaceParams.hold_gain_per_s"));
   p = {};
   p.latency_s = 100.0;
   CHECK_THAT(message(p), Catch::Contains("TurnInPlaceParams.latency_s = 100"));

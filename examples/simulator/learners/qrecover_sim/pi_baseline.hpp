@@ -3,6 +3,7 @@
 #pragma once
 
 #include "qrecover/action/action_set.hpp"
+#include "qrecover/action/feed_forward.hpp"
 #include "qrecover/error.hpp"
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/geometry/combined_angle.hpp"
@@ -16,7 +17,8 @@
 
 namespace qrecover::sim {
 
-/// turn rate = kp * a + ki * integral(a dt), a the combined angle (rad), limited to
+/// turn rate = kp * a + ki * integral(a dt) on top of the path's feed-forward, a the combined angle
+/// (rad), limited to
 /// +-limit_deg_s. Gains tuned once on a grid (docs/metrics.md) at 0.2 m/s and a 0.2 s period,
 /// bias -10 deg/s: the pair that also stays accurate with one period of latency.
 struct PiGains {
@@ -105,8 +107,10 @@ EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
       summary.end = EpisodeEnd::aborted;
       break;
     }
-    const double turn = pi.update(s.angle(path.project(*pose)));
-    robot.command(VelocityCommand{s.speed_m_s, turn});
+    const PathError at = path.project(*pose);
+    const double turn = pi.update(s.angle(at));
+    // The same feed-forward as the learner's commands: the PI corrects on top of it.
+    robot.command(with_feed_forward(VelocityCommand{s.speed_m_s, turn}, at.curvature));
     if (!robot.wait_for_tick()) {
       summary.end = EpisodeEnd::aborted;
       break;

@@ -7,6 +7,7 @@
 // tests/ros/launch_args_test.py checks it).
 #pragma once
 
+#include "qrecover_sim/localization.hpp"
 #include "qrecover_sim/sim_robot.hpp"
 
 #include "qrecover/config/learner_config.hpp"
@@ -56,6 +57,19 @@ struct Scenario {
   double pass_tolerance_m = 0.05;
   double pass_window_m = 3.0;
   std::size_t max_steps = 0;  ///< 0: three times the steps the episode length needs
+  /// Localization (docs/localization.md): fixes of the true pose at this rate; 0: none, the
+  /// learner sees the odometry.
+  double localization_hz = 0.0;
+  double localization_noise_m = 0.02;
+  double localization_yaw_noise_deg = 1.0;
+  double localization_latency_s = 0.2;
+  double localization_blend_s = 1.0;  ///< the fusion's blend time constant (0: the naive jump)
+  /// --route: a route name or file (route_drive.hpp); "line", the default, is today's
+  /// StraightLine through the start.
+  std::string route = "line";
+  std::size_t laps = 1;  ///< --laps: the laps of a closed route an evaluation drives
+
+  bool drives_route() const noexcept { return route != "line"; }
 
   /// Decision cap per episode.
   std::size_t step_cap() const {
@@ -80,8 +94,10 @@ struct Scenario {
   /// The damage for a summary line: "bias -10 deg/s, latency 0.2 s, motor ratio 0.9, ...".
   std::string damage_summary() const;
 
-  /// What the runs count: a shuttle's legs, or episodes.
-  const char* unit() const noexcept { return shuttle ? "legs" : "episodes"; }
+  /// What the runs count: a shuttle's legs, laps, or episodes.
+  const char* unit() const noexcept {
+    return shuttle ? "legs" : drives_route() ? "laps" : "episodes";
+  }
 
   /// The simulated base's acceleration limits (none without --magni-limits).
   AccelerationLimits acceleration() const noexcept {
@@ -136,6 +152,18 @@ struct Scenario {
     return p;
   }
 
+  bool localized() const noexcept { return localization_hz > 0.0; }
+  LocalizationParams localization() const noexcept {
+    return {localization_hz, localization_noise_m, deg_to_rad(localization_yaw_noise_deg),
+            localization_latency_s};
+  }
+  FusionParams fusion() const noexcept {
+    FusionParams f;
+    f.period_s = period_s;
+    f.blend_time_s = localization_blend_s;
+    return f;
+  }
+
   /// The path every run drives: the line through the nominal start along its heading.
   static StraightLine path() { return StraightLine({0.0, 0.0}, 0.0); }
 };
@@ -155,6 +183,7 @@ enum class Echo {
   when_set,           ///< a flag that is on (the JSON of runs without it stays as it was)
   with_random_start,  ///< random_start on
   with_change,        ///< a damage change scheduled
+  with_localization,  ///< localization on (localization_hz > 0)
 };
 
 /// When the summary line names a field: never, always, or when it is not the default's value
@@ -206,6 +235,19 @@ constexpr ScenarioField<bool, Access> flag(ScenarioFieldNames n, const char* hel
           echo,
           summary_text != nullptr ? Summary::when_set : Summary::none,
           summary_text,
+          nullptr};
+}
+/// A field of the localization: in the JSON when it is on; `text`: the summary's words then.
+template <class Access>
+constexpr ScenarioField<double, Access> localization(ScenarioFieldNames n, const char* help,
+                                                     const char* unit, Bounds b, const char* text,
+                                                     Access a) {
+  return {{help, unit, b, a},
+          n,
+          false,
+          Echo::with_localization,
+          text != nullptr ? Summary::when_set : Summary::none,
+          text,
           nullptr};
 }
 template <class Access>
@@ -315,6 +357,60 @@ void for_each_scenario_field(Visit&& visit) {
       {"pass_window_m", "--pass-window-m", nullptr, "pass_window_m"},
       "The pass window: the last this many metres of the episode", "m", open_closed(0, 1000), false,
       [](auto& s) -> auto& { return s.pass_window_m; }));
+  // Localization: fixes of the true pose fused with the odometry (the fake Magni: not yet).
+  visit(localization(
+      {"localization_hz", "--localization-hz", nullptr, "localization_hz"},
+      "Localization: fixes of the true pose at this rate, fused with the odometry (0: none; at "
+      "most one a control period)",
+      "Hz", closed(0, 1000), "localization {} Hz",
+      [](auto& s) -> auto& { return s.localization_hz; }));
+  visit(localization(
+      {"localization_noise_m", "--localization-noise-m", nullptr, "localization_noise_m"},
+      "Localization: standard deviation of a fix's x and y", "m", closed(0, 10), nullptr,
+      [](auto& s) -> auto& { return s.localization_noise_m; }));
+  visit(localization(
+      {"localization_yaw_noise_deg", "--localization-yaw-noise-deg", nullptr,
+       "localization_yaw_noise_deg"},
+      "Localization: standard deviation of a fix's yaw", "deg", closed(0, 180), nullptr,
+      [](auto& s) -> auto& { return s.localization_yaw_noise_deg; }));
+  visit(localization(
+      {"localization_latency_s", "--localization-latency-s", nullptr, "localization_latency_s"},
+      "Localization: a fix arrives this long after it was taken", "s", closed(0, 10), nullptr,
+      [](auto& s) -> auto& { return s.localization_latency_s; }));
+  visit(localization(
+      {"localization_blend_s", "--localization-blend-s", nullptr, "localization_blend_s"},
+      "Localization: time constant over which a fix's correction is blended in (0: at once, "
+      "the naive jump)",
+      "s", closed(0, 100), nullptr, [](auto& s) -> auto& { return s.localization_blend_s; }));
+}
+
+/// The rules between the localization's flags and the rest: a localization flag needs
+/// --localization-hz, the latency must fit the fusion's history, and the shuttle has none yet.
+/// `given(f)` says whether field f was given, `fail(flag, rule)` throws.
+template <class Given, class Fail>
+void check_localization(const Scenario& s, Given&& given, Fail&& fail) {
+  for_each_scenario_field([&](const auto& f) {
+    if (f.echo == Echo::with_localization && !s.localized() && given(f) &&
+        std::string_view(f.name.key) != "localization_hz") {
+      fail(std::string(f.name.flag), "needs --localization-hz above 0");
+    }
+  });
+  if (!s.localized()) {
+    return;
+  }
+  if (s.shuttle) {
+    fail("--localization-hz", "is not available with --shuttle yet");
+  }
+  if (s.drives_route()) {
+    fail("--localization-hz", "is not available with --route yet");
+  }
+  const double most = PoseFusion<>(s.fusion()).max_latency_s();
+  if (s.localization_latency_s > most) {
+    fail("--localization-latency-s",
+         fmt::format("{} s is more than the fusion keeps: {} control periods of --period {} s "
+                     "({} s)",
+                     s.localization_latency_s, PoseFusion<>::capacity - 1, s.period_s, most));
+  }
 }
 
 /// The names and bounds of the field with `key`; throws std::logic_error when no field has it.
@@ -422,5 +518,17 @@ inline std::uint64_t derive_seed(std::uint64_t base, std::uint64_t index, std::u
 
 inline constexpr std::uint64_t robot_stream = 1;
 inline constexpr std::uint64_t learner_stream = 2;
+inline constexpr std::uint64_t localization_stream = 3;
+
+/// Calls fn(io) with what a learner (or the PI baseline) drives: the robot itself, or with
+/// localization the robot seen through its odometry corrected by its fixes (`seed` seeds them).
+template <class Fn>
+decltype(auto) with_pose_source(SimRobot& robot, const Scenario& s, std::uint64_t seed, Fn&& fn) {
+  if (!s.localized()) {
+    return fn(robot);
+  }
+  LocalizedSimRobot localized(robot, s.localization(), s.fusion(), seed);
+  return fn(localized);
+}
 
 }  // namespace qrecover::sim

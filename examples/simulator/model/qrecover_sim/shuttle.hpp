@@ -16,6 +16,13 @@
 
 namespace qrecover::sim {
 
+/// A turn on the spot timed as the simulated robot `p` is: its period and latency.
+inline TurnInPlaceParams with_robot_timing(TurnInPlaceParams t, const SimParams& p) {
+  t.period_s = p.period_s;
+  t.latency_s = p.damage.latency_s;
+  return t;
+}
+
 class ShuttleRobot {
 public:
   /// The turn's period and latency are the simulator's: the owner configures the latency the
@@ -63,16 +70,10 @@ public:
   SimRobot& robot() noexcept { return robot_; }
 
 private:
-  static TurnInPlaceParams with_robot_timing(TurnInPlaceParams t, const SimParams& p) {
-    t.period_s = p.period_s;
-    t.latency_s = p.damage.latency_s;
-    return t;
-  }
-
   void turn_back() {
-    turn_.begin(heading_back(line_));
+    turn_.begin_held(heading_back(line_));
     while (!turn_.done()) {
-      robot_.command(turn_.step(robot_.pose()->yaw));
+      robot_.command(turn_.step(*robot_.pose()));
       tick_turning();
     }
     // Until the commands in flight have acted: the trainer starts from a robot at rest.

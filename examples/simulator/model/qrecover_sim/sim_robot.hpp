@@ -13,6 +13,7 @@
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
+#include <qrecover/geometry/route.hpp>
 #include <qrecover/random.hpp>
 #include <qrecover/robot/command_latency.hpp>
 #include <qrecover/robot/robot_io.hpp>
@@ -117,12 +118,18 @@ public:
     drive_for(sent_.ago(latency_.periods), turn_noise, params_.period_s - latency_.fraction_s);
     ++ticks_;
     draw_pose_noise();
-    true_reach_m_ = std::max(true_reach_m_, std::fabs(path_.project(true_pose_).cross_track));
+    true_reach_m_ = std::max(true_reach_m_, std::fabs(true_cross_track_m()));
     return true;
   }
-  /// The largest |cross-track| of the TRUE pose from the episode's line, sampled after every
-  /// tick since construction (a shuttle's turns too: its reversed line is the same line): what
-  /// a lane bounds on the floor, whatever the odometry reports.
+  /// From now on the true pose's reach is measured from `route` (which must outlive the
+  /// robot), not the start's line: a RouteRobot drives it.
+  void follow(const Route& route) {
+    true_route_.emplace(route);
+    true_route_->relocate(true_pose_);
+  }
+  /// The largest |cross-track| of the TRUE pose from the episode's line (or the route followed),
+  /// sampled after every tick since construction (a shuttle's turns too: its reversed line is the
+  /// same line): what a lane bounds on the floor, whatever the odometry reports.
   double true_max_abs_cross_track_m() const noexcept { return true_reach_m_; }
 
   /// Resets to the start (randomised within bounds when enabled) and applies a scheduled
@@ -192,9 +199,17 @@ public:
     sent_.clear();
     ticks_ = 0;
     draw_pose_noise();
+    if (true_route_) {
+      true_route_->relocate(true_pose_);
+    }
   }
 
 private:
+  double true_cross_track_m() const noexcept {
+    return true_route_ ? true_route_->project(true_pose_).cross_track
+                       : path_.project(true_pose_).cross_track;
+  }
+
   static const SimParams& validated(const SimParams& p) {
     p.validate();
     return p;
@@ -271,6 +286,7 @@ private:
 
   SimParams params_;
   StraightLine path_;
+  std::optional<RouteTracker> true_route_;  ///< follow()
   DamageParams damage_;
   DamagedDrive drive_;
   /// Every command sent, newest first: the latency picks from it.

@@ -187,9 +187,7 @@ struct World {
     learner.stop();
     fake.stop();
     // Shown by ctest --output-on-failure when the test fails.
-    const std::string text = logs();
-    std::fprintf(stderr, "--- node logs (tail) ---\n%s\n",
-                 text.substr(text.size() > 6000 ? text.size() - 6000 : 0).c_str());
+    std::fprintf(stderr, "--- node logs (tail) ---\n%s\n", tail(logs(), 9000).c_str());
     probe.reset();
     nh.reset();
     ros::shutdown();
@@ -202,9 +200,19 @@ struct World {
     // Private parameters outlive the node on the parameter server: start each run clean.
     ros::param::del("/qrecover_magni_node");
     args.insert(args.begin(), "qrecover_magni_node");
+    if (!learner.log().empty()) {  // a failure may lie in an earlier run: keep its log's tail
+      learner.stop();
+      earlier_learners += tail(learner.log_text(), 3000) + "\n";
+    }
     learner = Process(args, dir.path() / log);
   }
-  std::string logs() { return "fake:\n" + fake.log_text() + "\nlearner:\n" + learner.log_text(); }
+  std::string logs() {
+    return "fake:\n" + fake.log_text() + "\nearlier learners:\n" + earlier_learners +
+           "\nlearner:\n" + learner.log_text();
+  }
+  static std::string tail(const std::string& text, std::size_t most) {
+    return text.substr(text.size() > most ? text.size() - most : 0);
+  }
 
   TempDir dir;
   RosMaster master;
@@ -212,6 +220,7 @@ struct World {
   std::unique_ptr<Probe> probe;
   Process fake;
   Process learner;
+  std::string earlier_learners;
 };
 
 /// roslaunch of one of the package's launch files over the World's master, as an owner runs it:

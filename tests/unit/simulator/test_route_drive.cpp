@@ -1,0 +1,142 @@
+// Driving routes in the simulator: a closed route's episodes are laps, one after the other with
+// no reset; an open route's start where it starts; a turn-in-place corner stops and turns the
+// robot on the corner.
+#include <qrecover/config/seed_trainers.hpp>
+#include <qrecover/geometry/angles.hpp>
+#include <qrecover/geometry/named_routes.hpp>
+#include <qrecover_sim/route_drive.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+using qrecover::EpisodeEnd;
+using qrecover::EpisodeMode;
+using qrecover::EpisodeRecord;
+using qrecover::Route;
+using qrecover::sim::RouteRobot;
+using qrecover::sim::SimParams;
+using qrecover::sim::SimRobot;
+
+namespace {
+
+/// The ideal robot placed at the start of `route`.
+SimParams ideal_at_start(const Route& route) {
+  SimParams p;
+  p.damage.bias_rad_s = 0.0;
+  p.start = route.start_pose();
+  return p;
+}
+
+/// A basic trainer whose table always prefers driving straight on (the feed-forward steers).
+qrecover::presets::BasicTrainer straight_on(double episode_length_m) {
+  qrecover::EpisodeSettings episode;
+  episode.episode_length_m = episode_length_m;
+  episode.max_steps = 3000;
+  episode.pass.window_m = 1.0;
+  auto trainer = qrecover::presets::basic_trainer(1, 0.2, episode);
+  for (std::size_t s = 0; s < trainer.table().states(); ++s) {
+    trainer.table().set_value(s, trainer.actions().neutral(), 1.0);
+  }
+  return trainer;
+}
+
+double gap_m(const qrecover::Pose2D& a, const qrecover::Pose2D& b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+}  // namespace
+
+TEST_CASE("on a closed route every episode is a lap, the next starting where the last ended") {
+  const Route route = qrecover::named_route("rounded-square");
+  SimRobot sim(ideal_at_start(route));
+  RouteRobot robot(sim, route, /*evaluation_laps=*/2);
+  auto trainer = straight_on(2.0 * route.length());
+  EpisodeRecord first;
+  trainer.run_episode(robot, robot.path(), EpisodeMode::train, first);
+  REQUIRE(first.summary.end == EpisodeEnd::terminated);
+  CHECK(first.summary.progress_m >= route.length());
+  CHECK(first.summary.progress_m < route.length() + 0.05);
+  const qrecover::Pose2D end = sim.true_pose();
+  EpisodeRecord second;
+  trainer.run_episode(robot, robot.path(), EpisodeMode::train, second);
+  CHECK(gap_m(second.summary.start_pose, end) < 1e-9);  // no teleport between laps
+  CHECK(second.summary.end == EpisodeEnd::terminated);
+  CHECK(second.summary.progress_m < route.length() + 0.05);
+  EpisodeRecord evaluation;
+  trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, evaluation);
+  CHECK(evaluation.summary.end == EpisodeEnd::terminated);
+  CHECK(evaluation.summary.progress_m >= 2.0 * route.length());  // --laps 2
+  // Counted away from the corners only (this table never corrects: the arcs' ends leave it
+  // centimetres off).
+  CHECK(robot.evaluation().away_from_corners_max_m > 0.0);
+  CHECK(robot.evaluation().away_from_corners_max_m <= evaluation.summary.max_abs_cross_track_m);
+  CHECK(sim.training_episodes_begun() == 2);
+}
+
+TEST_CASE("an open route starts every episode at its start") {
+  const Route route = Route::from_waypoints({{{0.0, 0.0}, 0.0}, {{2.0, 0.0}, 0.0}});
+  SimRobot sim(ideal_at_start(route));
+  RouteRobot robot(sim, route);
+  auto trainer = straight_on(route.length());
+  for (int i = 0; i < 2; ++i) {
+    EpisodeRecord r;
+    trainer.run_episode(robot, robot.path(), EpisodeMode::train, r);
+    CHECK(r.summary.end == EpisodeEnd::terminated);
+    CHECK(gap_m(r.summary.start_pose, route.start_pose()) < 1e-9);
+  }
+}
+
+TEST_CASE("at a turn-in-place corner the robot stops on it and turns to the way out") {
+  const Route route = qrecover::named_route("square");
+  SimRobot sim(ideal_at_start(route));
+  RouteRobot robot(sim, route);
+  auto trainer = straight_on(route.length());
+  EpisodeRecord lap;
+  trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
+  CHECK(lap.summary.end == EpisodeEnd::terminated);
+  const qrecover::sim::CornerError& c = robot.evaluation().corner;
+  CHECK(c.corners >= 3);  // the last corner, at the lap's end, may come with the next lap
+  CHECK(c.heading_rad < qrecover::deg_to_rad(2.0));
+  // On the corner, but for the sideways drift of a table that never corrects (a turn's
+  // 1-degree tolerance over a 4 m side is 7 cm).
+  CHECK(c.position_m < 0.05);
+  CHECK(robot.turns_timed_out() == 0);
+  double largest_turn_in_a_step = 0.0;
+  trainer.run_episode(
+      robot, robot.path(), EpisodeMode::train, lap, [&](const qrecover::StepEvent& e) {
+        largest_turn_in_a_step =
+            std::max(largest_turn_in_a_step,
+                     std::fabs(qrecover::wrap_angle(e.next.pose.yaw - e.observation.pose.yaw)));
+      });
+  CHECK(lap.summary.end == EpisodeEnd::terminated);
+  CHECK(robot.corners().corners >= 6);
+  // No step spans a turn: the pose after each is missing to the trainer, which learns nothing
+  // across it.
+  CHECK(largest_turn_in_a_step < qrecover::deg_to_rad(30.0));
+}
+
+TEST_CASE("a lap that ends as the robot stops at the seam's corner turns there to the next side") {
+  // The square's lap starts and ends on a corner. When the lap's goal is reached as the robot
+  // stops there, the next lap still owes that corner's turn: it used to aim past it and turn
+  // to the next corner's heading (90 degrees off, then 4 m from the corner it turned for).
+  const Route route = qrecover::named_route("square");
+  SimRobot sim(ideal_at_start(route));
+  RouteRobot robot(sim, route);
+  auto trainer = straight_on(route.length());
+  constexpr std::size_t laps = 6;
+  for (std::size_t i = 0; i < laps; ++i) {
+    EpisodeRecord lap;
+    trainer.run_episode(robot, robot.path(), EpisodeMode::train, lap);
+    CAPTURE(i);
+    REQUIRE(lap.summary.end == EpisodeEnd::terminated);
+  }
+  const qrecover::sim::CornerError& all = robot.corners();
+  CHECK(all.corners >= 4 * laps - 1);  // the last lap's seam corner comes with the next lap
+  CHECK(all.heading_rad < qrecover::deg_to_rad(2.0));
+  // On the corner it turned for, but for the drift of a table that never corrects (0.27 m
+  // after 6 laps); the corner after it is a side, 4 m, away.
+  CHECK(all.position_m < 0.5);
+}
