@@ -53,6 +53,7 @@ qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
 qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   test_nodes_refusals.cpp test_nodes_latency_probe.cpp TIMEOUT 400 CASES
   "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
+  "nodes: best told 0.2 s of latency by a fake Magni with none warns that its lane fitted another and names latency_s"
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s and the aborted episode's updates are kept"
   "nodes: SIGINT to the learner leaves a zero /cmd_vel as the last command"
   "nodes: shuttle and operator resets start each episode on a line"

@@ -185,6 +185,26 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "nodes: best told 0.2 s of latency by a fake Magni with none warns that its lane fitted "
+    "another and names latency_s",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake(
+      {"_bias_deg_s:=-10", "_time_scale:=5", "_latency_s:=0", "_acceleration_limits:=false"});
+  // A period too much: the told model misses every change of command by a period, so its damage
+  // samples scatter far more than the damage can (the simulator's seeds switch in the first
+  // episode, simulator_cli.lane_latency); two episodes leave ROS scheduling no way to hide it.
+  w.start_learner({"_config:=best", "_latency_s:=0.2", "_episodes:=2", "_eval_every:=0"});
+  const std::optional<int> status = w.learner.wait_exit(120.0);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  const std::string log = w.learner.log_text();
+  CHECK(has(log, "the lane fits the commands to a latency of "));
+  CHECK(has(log, ", not the 0.200 s it was told"));
+  CHECK(has(log, "set ~latency_s"));
+}
+
+TEST_CASE(
     "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change "
     "and "
     "a pass again within 6 training episodes)",

@@ -406,7 +406,7 @@ def case_lane_latency():
     """A latency told wrong by half a period or a period: best's 5 cm lane keeps the robot far
     nearer the line than no lane (0.38 m told 0.2 s on a robot with none), and best still learns.
     At 2321684, before the lane fitted the latency, these seeds went 5.4-38 m off the line and
-    learned in 0-6 % of them where the told latency was a period off."""
+    learned in 0-6 % of them where the told latency was a period off. train says what it fitted."""
     for actual, told in (("0", "0.2"), ("0.2", "0.1"), ("0.2", "0")):
         c = json.loads(run(
             "experiment", "--config", "best", "--seeds", "200", "--max-episodes", "4",
@@ -419,6 +419,14 @@ def case_lane_latency():
         # Measured 0.885-1.
         check(c["learned_fraction"] >= 0.75,
               f"latency {actual} s told {told} s: learned {c['learned_fraction']}")
+    # train says so once the lane's fit leaves the told latency, and not while it keeps it.
+    train = ("train", "--config", "best", "--episodes", "2", "--seed", "1", "--bias-deg-s", "-10",
+             "--quiet")
+    wrong = run(*train, "--latency-s", "0", "--known-latency-s", "0.2").stdout
+    check("the lane fits the commands to a latency of 0.000 s, not the 0.200 s it was told" in wrong
+          and "--known-latency-s" in wrong, f"told 0.2 s on a robot with none:\n{wrong}")
+    right = run(*train, "--latency-s", "0.2", "--known-latency-s", "0.2").stdout
+    check("the lane" not in right, f"told the latency right:\n{right}")
 
 
 def case_localization():

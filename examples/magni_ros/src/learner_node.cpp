@@ -21,6 +21,7 @@
 #include <qrecover/io/learner_file.hpp>
 #include <qrecover/io/learner_store.hpp>
 #include <qrecover/io/table_lock.hpp>
+#include <qrecover/robot/lane_shield.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
 
@@ -135,6 +136,7 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   std::size_t done = 0;  ///< every episode that began, the last one perhaps cut short
   bool cut_short = false;
   double driven_total_m = 0.0;  ///< by this node, in every episode
+  LatencyFitReport latency_report;
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
@@ -172,6 +174,11 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
     ROS_INFO("qrecover: %s", episode_line(s, trainer.training_episodes(),
                                           event.session.episodes_to_learn, detection)
                                  .c_str());
+    if (const std::optional<std::string> line =
+            latency_report.after_episode(trainer.lane().latency())) {
+      ROS_WARN("qrecover: %s: measure the latency (qrecover_latency_probe) and set ~latency_s",
+               line->c_str());
+    }
     if (!p.trajectory_csv.empty()) {
       append_trajectory_csv(csv, record, io.params().control_period_s);
       io::write_output_file(p.trajectory_csv, csv);

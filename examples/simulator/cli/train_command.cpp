@@ -9,6 +9,7 @@
 #include "qrecover/config/with_trainer.hpp"
 #include "qrecover/io/atomic_file.hpp"
 #include "qrecover/io/learner_store.hpp"
+#include "qrecover/robot/lane_shield.hpp"
 #include "qrecover/training/session.hpp"
 
 #include <fmt/format.h>
@@ -79,6 +80,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     }
     std::string csv(record ? trajectory_csv_header : std::string_view());
     bool change_reported = false;
+    LatencyFitReport latency_report;
     const auto after = [&](const SessionEvent& event) {
       const EpisodeRecord& r = event.record;
       if (!change_reported && robot.damage_change_applied()) {
@@ -95,6 +97,11 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
         if (const std::optional<std::string> line = detection_line(event.session)) {
           fmt::print("{}\n", *line);
         }
+      }
+      // Not hushed by --quiet: a latency told wrong is a setting to fix.
+      if (const std::optional<std::string> line =
+              latency_report.after_episode(trainer.lane().latency())) {
+        fmt::print("{}: measure the latency and give it as --known-latency-s\n", *line);
       }
       if (store) {
         store->save(trainer);

@@ -29,6 +29,10 @@ struct LatencySplit {
   }
 
   bool none() const noexcept { return periods == 0 && fraction_s == 0.0; }
+  /// The latency again, k T + f (s).
+  double seconds(double period_s) const noexcept {
+    return static_cast<double>(periods) * period_s + fraction_s;
+  }
   /// Control periods until a command sent now has acted entirely: ceil(L / T).
   std::size_t periods_to_act() const noexcept { return periods + (fraction_s > 0.0 ? 1 : 0); }
 };

@@ -19,12 +19,15 @@
 #include "qrecover/robot/command_latency.hpp"
 #include "qrecover/state/observation.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <string>
 
 namespace qrecover {
 
@@ -59,6 +62,11 @@ struct LaneParams {
   bool learn_refusals = true;
 
   bool enabled() const noexcept { return half_width_m > 0.0; }
+  /// The largest the damage is thought to be before anything is measured: never below what
+  /// remains known after (rad/s).
+  double largest_damage_rad_s() const noexcept {
+    return std::max(unknown_damage_rad_s, damage_uncertainty_rad_s);
+  }
 
   void validate() const {
     require_parameter(std::isfinite(half_width_m) && half_width_m >= 0.0, "LaneParams.half_width_m",
@@ -198,8 +206,7 @@ public:
   LatencyFit(const NominalBase& told, std::size_t max_periods, double misfit_rad_s)
       : misfit_rad_s_(misfit_rad_s), count_(0) {
     const double period = told.period_s();
-    const double told_s =
-        static_cast<double>(told.latency().periods) * period + told.latency().fraction_s;
+    const double told_s = told.latency().seconds(period);
     for (const double offset : offsets_periods) {
       const double latency_s = told_s + offset * period;
       const LatencySplit split = LatencySplit::of(std::max(latency_s, 0.0), period);
@@ -266,6 +273,7 @@ public:
   /// Its latency (s), and whether it is the told one.
   double latency_s() const noexcept { return latency_s_[chosen_]; }
   bool told() const noexcept { return chosen_ == 0; }
+  double told_latency_s() const noexcept { return latency_s_[0]; }
   /// Times the candidate in use changed since construction (a log's sign of a latency told wrong).
   std::size_t switches() const noexcept { return switches_; }
 
@@ -278,6 +286,33 @@ private:
   std::size_t count_ = 1;  // default-constructed: one candidate, a base with no latency
   std::size_t chosen_ = 0;
   std::size_t switches_ = 0;
+};
+
+/// Tells a log when the latency the lane uses changes (LatencyFit), once per change: a fit that
+/// leaves the told latency says the robot's latency was told wrong, and the trainer's own
+/// prediction and reward delay still use the told one. One wording for every program.
+class LatencyFitReport {
+public:
+  /// After an episode: a line when the fit's latency differs from the one last reported (at
+  /// first, the told one), else none.
+  std::optional<std::string> after_episode(const LatencyFit& fit) {
+    const double reported = reported_s_.value_or(fit.told_latency_s());
+    reported_s_ = fit.latency_s();
+    if (fit.latency_s() == reported) {
+      return std::nullopt;
+    }
+    if (fit.told()) {
+      return fmt::format("the lane is back on the told latency of {:.3f} s", fit.latency_s());
+    }
+    return fmt::format(
+        "the lane fits the commands to a latency of {:.3f} s, not the {:.3f} s it was told "
+        "({} {} so far)",
+        fit.latency_s(), fit.told_latency_s(), fit.switches(),
+        fit.switches() == 1 ? "switch" : "switches");
+  }
+
+private:
+  std::optional<double> reported_s_;
 };
 
 /// What the shield let through.
@@ -302,8 +337,7 @@ public:
              std::size_t max_latency_periods)
       : params_(params),
         angle_(angle),
-        fit_(told, max_latency_periods,
-             std::max(params.unknown_damage_rad_s, params.damage_uncertainty_rad_s)) {
+        fit_(told, max_latency_periods, params.largest_damage_rad_s()) {
     params_.validate();
   }
 
@@ -436,7 +470,7 @@ private:
   /// damage_error_sigmas).
   double uncertainty() const noexcept {
     const double floor = params_.damage_uncertainty_rad_s;
-    const double unknown = std::max(params_.unknown_damage_rad_s, floor);
+    const double unknown = params_.largest_damage_rad_s();
     return floor + (unknown - floor) / static_cast<double>(damage().samples() + 1) +
            params_.damage_error_sigmas * damage().standard_error_rad_s();
   }

@@ -13,7 +13,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <string>
 
 using Catch::Matchers::Contains;
 using qrecover::deg_to_rad;
@@ -255,12 +257,25 @@ TEST_CASE("best's lane fits the latency of a robot that acts at once when told a
   qrecover::presets::BestTrainer trainer =
       qrecover::presets::best_trainer(qrecover::presets::best(/*latency_s=*/period), 1);
   CHECK(trainer.lane().latency().told());
+  qrecover::LatencyFitReport report;
+  CHECK(!report.after_episode(trainer.lane().latency()));  // the told latency: nothing to say
   qrecover_test::ToyRobot robot(qrecover_test::ToyRobotParams{period, deg_to_rad(-10.0), {}});
   const qrecover::EpisodeRecord r = trainer.run_episode(robot, line, qrecover::EpisodeMode::train);
   CHECK(trainer.lane().latency().latency_s() == Approx(0.0).margin(1e-12));
   CHECK(trainer.lane().latency().switches() >= 1);
   CHECK(trainer.lane().damage().rate_rad_s() == Approx(deg_to_rad(-10.0)).margin(1e-6));
   CHECK(r.summary.max_abs_cross_track_m <= 0.05);
+
+  // The log hears of the change once, with both latencies, and of the way back.
+  const std::optional<std::string> moved = report.after_episode(trainer.lane().latency());
+  REQUIRE(moved);
+  CHECK(moved->find("a latency of 0.000 s, not the 0.200 s it was told") != std::string::npos);
+  CHECK(!report.after_episode(trainer.lane().latency()));
+  qrecover::LatencyFit forgotten = trainer.lane().latency();
+  forgotten.forget();
+  const std::optional<std::string> back = report.after_episode(forgotten);
+  REQUIRE(back);
+  CHECK(*back == "the lane is back on the told latency of 0.200 s");
 }
 
 TEST_CASE("the shield decides from the estimated position, not from a noisy report") {
