@@ -327,7 +327,9 @@ TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the lear
   w.start_fake(fake);
   w.start_learner(
       {"_episode_reset:=shuttle", "_episodes:=4", "_eval_every:=0", "_episode_length_m:=1.5"});
-  // The turn has begun once a command turns on the spot after the first episode.
+  // The turn has begun once a command turns on the spot after the first episode (a slow forward
+  // speed at most: the hold that brings the robot back onto its line, TurnInPlace's
+  // max_hold_speed_m_s; the learner drives at 0.2 m/s).
   REQUIRE(wait_until([&] { return !w.probe->episodes().empty(); }, 60.0));
   const Clock::time_point ended = Clock::now();
   // Standard output to a file: the episode's line is there while the node runs.
@@ -335,7 +337,7 @@ TEST_CASE("nodes: an odometry restarted during the shuttle's turn stops the lear
   REQUIRE(wait_until(
       [&] {
         for (const Cmd& c : w.probe->cmds()) {
-          if (c.at > ended && c.linear == 0.0 && c.angular != 0.0) {
+          if (c.at > ended && std::fabs(c.linear) <= 0.05 && c.angular != 0.0) {
             return true;
           }
         }

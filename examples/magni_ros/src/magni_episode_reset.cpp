@@ -98,7 +98,7 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
   // rested), then drive it the other way.
   driving_ = true;
   phase_ = "during the shuttle's turn between episodes";
-  shuttle_turn_.begin_held(heading_back(path_));
+  shuttle_turn_.begin_held_on(heading_back(path_), path_);
   restart_schedule();
   const ros::Time deadline = ros::Time::now() + ros::Duration(params_.shuttle_turn_timeout_s);
   while (!shuttle_turn_.done()) {

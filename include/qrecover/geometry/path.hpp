@@ -60,6 +60,10 @@ public:
   static constexpr double length() noexcept { return std::numeric_limits<double>::infinity(); }
   Point2D origin() const noexcept { return origin_; }
   double heading() const noexcept { return heading_; }
+  /// The point of the line `progress` metres from its origin.
+  Point2D point_at(double progress) const noexcept {
+    return {origin_.x + progress * dir_x_, origin_.y + progress * dir_y_};
+  }
 
 private:
   Point2D origin_{};

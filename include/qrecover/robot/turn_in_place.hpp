@@ -15,9 +15,11 @@
 //   with pose   begun with the pose (not only the heading): first the robot comes to rest (stop
 //               until the commands in flight and rest_s have passed: a turn begun while it
 //               still rolls sweeps an arc), then a forward speed holds it where it rests, the
-//               mean of the positions reported since (white pose noise averages out). Unequal
-//               motors move a turning robot along its heading (a 0.9 motor: about 1.7 cm
-//               sideways over a half turn on a Magni), the one direction the base can drive.
+//               mean of the positions reported since (white pose noise averages out), or at
+//               the point of a line nearest it (begin_held_on: the offset from the line is
+//               driven off while the heading sweeps across it). Unequal motors move a turning
+//               robot along its heading (a 0.9 motor: about 1.7 cm sideways over a half turn
+//               on a Magni), the one direction the base can drive.
 // No allocation and no virtual call: the commands sent live in a fixed CommandHistory.
 #pragma once
 
@@ -32,6 +34,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -45,10 +48,7 @@ inline double heading_back(const StraightLine& line) noexcept {
 /// The line a shuttle drives back after turning at `pose`: through the foot of the pose on
 /// `line`, along the opposite heading (the robot starts where it ended up, off the line).
 inline StraightLine line_back(const StraightLine& line, const Pose2D& pose) {
-  const double progress = line.project(pose).progress;
-  const Point2D o = line.origin();
-  return {{o.x + progress * std::cos(line.heading()), o.y + progress * std::sin(line.heading())},
-          heading_back(line)};
+  return {line.point_at(line.project(pose).progress), heading_back(line)};
 }
 
 struct TurnInPlaceParams {
@@ -146,6 +146,16 @@ public:
     holding_ = true;
     resting_ = rest_steps_;
     held_samples_ = 0;
+    onto_.reset();
+  }
+
+  /// begin_held, held at the point of `line` nearest where the robot rests: its offset from the
+  /// line, which the base cannot drive sideways, is driven off while the heading sweeps across
+  /// it (a shuttle's turn ends on its line, not wherever the last leg left it, as near the edge
+  /// of a lane as it came).
+  void begin_held_on(double target_yaw, const StraightLine& line) noexcept {
+    begin_held(target_yaw);
+    onto_ = line;
   }
 
   /// Forgets the learned correction (another robot, repaired damage).
@@ -170,8 +180,10 @@ public:
     const double weight = 1.0 / static_cast<double>(held_samples_);
     hold_at_.x += weight * (pose.x - hold_at_.x);
     hold_at_.y += weight * (pose.y - hold_at_.y);
+    const Point2D at =
+        onto_ ? onto_->point_at(onto_->project({hold_at_.x, hold_at_.y, 0.0}).progress) : hold_at_;
     const double ahead =
-        (pose.x - hold_at_.x) * std::cos(pose.yaw) + (pose.y - hold_at_.y) * std::sin(pose.yaw);
+        (pose.x - at.x) * std::cos(pose.yaw) + (pose.y - at.y) * std::sin(pose.yaw);
     return step(pose.yaw, std::clamp(-params_.hold_gain_per_s * ahead, -params_.max_hold_speed_m_s,
                                      params_.max_hold_speed_m_s));
   }
@@ -286,6 +298,7 @@ private:
   bool holding_ = false;
   std::size_t resting_ = 0;  ///< periods still to stop before turning
   Point2D hold_at_{};
+  std::optional<StraightLine> onto_;  ///< begin_held_on's line
   std::size_t held_samples_ = 0;
   TurnStatus status_ = TurnStatus::arrived;
   std::size_t steps_ = 0;

@@ -1,6 +1,7 @@
 // The turn on the spot closes under bias, motor ratio and latency, where the proportional rule
 // it replaces stops short.
 #include <qrecover/geometry/arc.hpp>
+#include <qrecover/geometry/path.hpp>
 #include <qrecover/robot/turn_in_place.hpp>
 
 #include <catch2/catch.hpp>
@@ -104,8 +105,11 @@ VelocityCommand old_proportional(double yaw, double target) {
 /// told, commands acting `latency` late: turning on the spot it also moves along its heading.
 class UnequalMotors {
 public:
-  UnequalMotors(double ratio, double latency_s, double period_s)
-      : ratio_(ratio), period_(period_s), split_(LatencySplit::of(latency_s, period_s)) {}
+  UnequalMotors(double ratio, double latency_s, double period_s, const qrecover::Pose2D& start = {})
+      : ratio_(ratio),
+        period_(period_s),
+        split_(LatencySplit::of(latency_s, period_s)),
+        pose_(start) {}
 
   const qrecover::Pose2D& pose() const noexcept { return pose_; }
 
@@ -184,6 +188,46 @@ TEST_CASE("turn in place: begun held, it comes to rest first and turns where it 
   INFO("held " << held_reach << " m, plain " << plain_reach << " m");
   CHECK(plain_reach > 0.015);
   CHECK(held_reach < 0.5 * plain_reach);
+}
+
+TEST_CASE("turn in place: held on a line, a half turn begun 8 cm off it ends near it") {
+  TurnInPlaceParams p;
+  p.period_s = 0.1;
+  p.latency_s = 0.2;
+  const qrecover::StraightLine line({0.0, 0.0}, 0.0);
+  // The largest |cross-track| over the turn and where it ends, from 8 cm left of the line.
+  const auto half_turn = [&](bool on_line) {
+    UnequalMotors robot(0.9, p.latency_s, p.period_s, {0.0, 0.08, 0.0});
+    TurnInPlace<> turn(p);
+    for (int k = 0; k < 10; ++k) {
+      robot.tick({0.2, 0.0});
+    }
+    if (on_line) {
+      turn.begin_held_on(pi, line);
+    } else {
+      turn.begin_held(pi);
+    }
+    double reach = 0.0;
+    for (int k = 0; k < 400 && !turn.done(); ++k) {
+      robot.tick(turn.step(robot.pose()));
+      reach = std::max(reach, std::fabs(line.project(robot.pose()).cross_track));
+    }
+    for (int i = 0; i < 4; ++i) {  // the commands in flight
+      robot.tick(stop_command);
+      reach = std::max(reach, std::fabs(line.project(robot.pose()).cross_track));
+    }
+    CHECK(turn.status() == TurnStatus::arrived);
+    return std::pair<double, double>{reach, line.project(robot.pose()).cross_track};
+  };
+  const auto [on_reach, on_end] = half_turn(true);
+  const auto [held_reach, held_end] = half_turn(false);
+  INFO("on the line: reach " << on_reach << " m, end " << on_end << " m; held where it rests: "
+                             << held_reach << " m, " << held_end << " m");
+  // Measured: 1.5 cm past the line (the hold acts 0.2 s late), against 6.8 cm held where it
+  // rests.
+  CHECK(std::fabs(on_end) < 0.025);
+  CHECK(on_reach < 0.08);  // never further out than where it rested
+  CHECK(std::fabs(held_end) > 0.06);
 }
 
 TEST_CASE("turn in place: begun held, it sends stop until the commands in flight and rest_s pass") {

@@ -53,8 +53,14 @@ TEST_CASE("shuttle: every leg starts where the last ended, turned onto the same 
         REQUIRE(shuttle.begin_episode(EpisodeStart{leg, EpisodeMode::train}));
         const Pose2D start = robot.true_pose();
         if (leg > 0) {
-          // Turned on the spot (the motor ratio creeps a few cm), not put back 2 m away.
-          CHECK(distance(start, end) < 0.1);
+          // Turned on the spot, not put back 2 m away: it moves at most back onto the line (the
+          // turn drives off the offset the leg left) and a few cm along it (the motor ratio).
+          const double off = std::fabs(before.project(end).cross_track);
+          const double now_off = std::fabs(before.project(start).cross_track);
+          INFO("ended " << off << " m off the line, starts " << now_off << " m off, "
+                        << distance(start, end) << " m from where it ended");
+          CHECK(distance(start, end) < off + 0.05);
+          CHECK(now_off < off + 0.01);  // nearer the line, or where it was
           heading = wrap_angle(heading + pi);
           // The same line reversed, through the foot of the robot on the old one.
           CHECK(std::fabs(wrap_angle(shuttle.line().heading() - heading)) < 1e-9);

@@ -164,8 +164,9 @@ struct RouteEpisodeMetrics {
 /// last ended, no reset. An evaluation drives `evaluation_laps` laps, a training episode one.
 /// At a turn-in-place corner (RouteCorner) the robot stops on the corner (the command is cut so
 /// that it arrives there, the commands in flight counted), turns in place with TurnInPlace (the
-/// damage acting) to the route's direction out and drives on; with `gap_after_turn` the first
-/// pose after the turn is missing, so that a trainer learns nothing across the turn.
+/// damage acting) to the route's direction out, held on the line out, and drives on; with
+/// `gap_after_turn` the first pose after the turn is missing, so that a trainer learns nothing
+/// across the turn.
 class RouteRobot {
 public:
   /// Metres after a corner (a turn in place, or where the curvature changes) before the
@@ -346,9 +347,10 @@ private:
     };
     hold(settle);
     const RouteCorner corner = *next_corner_;
-    turn_.begin(corner.heading_out);
+    // Held on the line out: the offset the stop left across it is driven off while turning.
+    turn_.begin_held_on(corner.heading_out, StraightLine(corner.position, corner.heading_out));
     while (!turn_.done()) {
-      robot_.command(turn_.step(robot_.pose()->yaw));
+      robot_.command(turn_.step(*robot_.pose()));
       robot_.wait_for_tick();
     }
     timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;

@@ -71,7 +71,7 @@ public:
 
 private:
   void turn_back() {
-    turn_.begin_held(heading_back(line_));
+    turn_.begin_held_on(heading_back(line_), line_);
     while (!turn_.done()) {
       robot_.command(turn_.step(*robot_.pose()));
       tick_turning();
