@@ -140,3 +140,29 @@ TEST_CASE("a lap that ends as the robot stops at the seam's corner turns there t
   // after 6 laps); the corner after it is a side, 4 m, away.
   CHECK(all.position_m < 0.5);
 }
+
+TEST_CASE("a lap started just behind the seam's corner does not turn there at the first tick") {
+  // The square's start is a corner: a start pose a few millimetres behind it (the start's
+  // noise) lies closer to the last side than to the first. The robot faces the first side
+  // already; it used to take the seam's corner for the one ahead and turn at the first tick
+  // (a fifth corner; on the realistic Magni in a 10 cm lane, seeds that left it).
+  const Route route = qrecover::named_route("square");
+  const qrecover::RouteCorner& seam = route.corners().back();
+  REQUIRE(seam.progress == Approx(route.length()));
+  SimParams p = ideal_at_start(route);
+  constexpr double behind_m = 0.003;
+  p.start.x -= behind_m * (std::cos(seam.heading_out) + std::cos(seam.heading_in));
+  p.start.y -= behind_m * (std::sin(seam.heading_out) + std::sin(seam.heading_in));
+  SimRobot sim(p);
+  REQUIRE(route.project(sim.true_pose()).progress > route.length() - 0.01);  // the last side's
+  RouteRobot robot(sim, route);
+  auto trainer = straight_on(route.length());
+  EpisodeRecord lap;
+  trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
+  REQUIRE(lap.summary.end == EpisodeEnd::terminated);
+  const qrecover::sim::CornerError& c = robot.corners();
+  CHECK(c.corners == 4);  // the lap's four, the seam's at its end
+  CHECK(c.heading_rad < qrecover::deg_to_rad(2.0));
+  CHECK(c.position_m < 0.05);
+  CHECK(lap.summary.max_abs_cross_track_m < 0.05);
+}

@@ -239,7 +239,7 @@ public:
       robot_.begin_episode(start);
       path_.restart(*robot_.pose(), laps);
       arriving_ = false;
-      turned_total_ = -std::numeric_limits<double>::infinity();
+      turned_total_ = seam_behind_start();
     }
     ++episodes_;
     episode_ = {};
@@ -306,6 +306,20 @@ private:
       }
     }
     return since;
+  }
+
+  /// A closed route's episode starts on its start, facing out of the corner at the seam: that
+  /// corner counts as turned, whichever side of the seam the start pose (noise on it) projects
+  /// to. Else the robot would arrive there at the first tick and turn from the lap's end.
+  double seam_behind_start() const noexcept {
+    const RouteTracker& t = path_.tracker();
+    const Route& route = t.route();
+    const bool seam_corner = route.closed() && !route.corners().empty() &&
+                             route.corners().back().progress >= route.length() - 1e-9;
+    if (!seam_corner) {
+      return -std::numeric_limits<double>::infinity();
+    }
+    return std::round(t.total_progress() / route.length()) * route.length();
   }
 
   /// The next turn-in-place corner ahead of the robot, in the tracker's total progress.
