@@ -121,8 +121,8 @@ bool MagniRobotIO::reset_by_shuttle(const EpisodeStart& /*start*/) {
     ROS_WARN("qrecover: shuttle turn did not finish in %.0f s; starting from here",
              params_.shuttle_turn_timeout_s);
   }
-  publish(stop_command);
-  if (!idle_wall(0.3)) {
+  // A turn ends at rest (TurnInPlace); one cut short by the deadline comes to rest here.
+  if (!shuttle_turn_.done() && !idle_wall(0.3)) {
     return false;
   }
   path_ = line_back(path_, *pose());

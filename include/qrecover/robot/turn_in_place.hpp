@@ -12,14 +12,16 @@
 //               (clamped to max_command): slows near the target, no overshoot from latency
 //   arrival     the measured and predicted errors within tolerance and the measured rate below
 //               settle_rate for settle_s; the timeout gives up. Both end with stop_command.
-//   with pose   begun with the pose (not only the heading): first the robot comes to rest (stop
+//   with pose   begun with the pose (not only the heading): the robot comes to rest first (stop
 //               until the commands in flight and rest_s have passed: a turn begun while it
-//               still rolls sweeps an arc), then a forward speed holds it where it rests, the
-//               mean of the positions reported since (white pose noise averages out), or at
-//               the point of a line nearest it (begin_held_on: the offset from the line is
-//               driven off while the heading sweeps across it). Unequal motors move a turning
-//               robot along its heading (a 0.9 motor: about 1.7 cm sideways over a half turn
-//               on a Magni), the one direction the base can drive.
+//               still rolls sweeps an arc) and last (done() once the turn's own commands in
+//               flight have acted: what drives next starts from rest); between, a forward
+//               speed holds it where it rests, the mean of the positions reported since (white
+//               pose noise averages out), or at the point of a line nearest it (begin_held_on:
+//               the offset from the line is driven off while the heading sweeps across it).
+//               Unequal motors move a turning robot along its heading (a 0.9 motor: about
+//               1.7 cm sideways over a half turn on a Magni), the one direction the base can
+//               drive.
 // No allocation and no virtual call: the commands sent live in a fixed CommandHistory.
 #pragma once
 
@@ -63,7 +65,7 @@ struct TurnInPlaceParams {
   double timeout_s = 30.0;            ///< gives up after this long
   double period_s = 0.2;              ///< control period
   double latency_s = 0.0;             ///< how late commands act
-  double rest_s = 0.3;                ///< with pose: stopped this long after the latency first
+  double rest_s = 0.3;                ///< with pose: at rest this long past the latency, both ends
   double hold_gain_per_s = 2.0;       ///< with pose: forward speed per metre from the rest point
   double max_hold_speed_m_s = 0.05;   ///< with pose: fastest forward speed sent
 
@@ -130,6 +132,7 @@ public:
   void begin(double target_yaw) noexcept {
     holding_ = false;
     resting_ = 0;
+    ending_ = 0;
     target_ = wrap_angle(target_yaw);
     sent_.clear();
     status_ = TurnStatus::turning;
@@ -173,8 +176,11 @@ public:
     }
     if (resting_ > 0) {
       --resting_;
-      sent_.push(stop_command);
-      return stop_command;
+      return stopped();
+    }
+    if (status_ != TurnStatus::turning && ending_ > 0) {
+      --ending_;
+      return stopped();
     }
     ++held_samples_;
     const double weight = 1.0 / static_cast<double>(held_samples_);
@@ -189,7 +195,8 @@ public:
   }
 
   TurnStatus status() const noexcept { return status_; }
-  bool done() const noexcept { return status_ != TurnStatus::turning; }
+  /// Arrived or timed out, and (begun with the pose) come to rest after.
+  bool done() const noexcept { return status_ != TurnStatus::turning && ending_ == 0; }
   /// Control periods stepped since begin().
   std::size_t steps() const noexcept { return steps_; }
   /// The learned offset: measured turn rate minus commanded (rad/s).
@@ -280,6 +287,11 @@ private:
 
   VelocityCommand finish(TurnStatus status) noexcept {
     status_ = status;
+    ending_ = holding_ ? rest_steps_ : 0;
+    return stopped();
+  }
+
+  VelocityCommand stopped() noexcept {
     sent_.push(stop_command);
     return stop_command;
   }
@@ -297,6 +309,7 @@ private:
   std::size_t rest_steps_ = 0;
   bool holding_ = false;
   std::size_t resting_ = 0;  ///< periods still to stop before turning
+  std::size_t ending_ = 0;   ///< periods still to stop after it
   Point2D hold_at_{};
   std::optional<StraightLine> onto_;  ///< begin_held_on's line
   std::size_t held_samples_ = 0;

@@ -244,6 +244,36 @@ TEST_CASE("turn in place: begun held, it sends stop until the commands in flight
   CHECK(turn.steps() == 1);  // the rest does not count against the timeout
 }
 
+TEST_CASE("turn in place: begun held, it is done once its own commands in flight have acted") {
+  TurnInPlaceParams p;
+  p.period_s = 0.1;
+  p.latency_s = 0.2;
+  TurnInPlace<> turn(p);
+  TinyTurner robot(deg_to_rad(-10.0), 0.9, p.latency_s, p.period_s);
+  turn.begin_held(pi / 2);
+  std::optional<double> finished_at;  // the heading when the turn stopped commanding
+  std::size_t stops_after = 0;
+  for (int k = 0; k < 400 && !turn.done(); ++k) {
+    const VelocityCommand c = turn.step(qrecover::Pose2D{0.0, 0.0, robot.yaw()});
+    if (turn.status() != TurnStatus::turning) {
+      finished_at = finished_at.value_or(robot.yaw());
+      CHECK(c == stop_command);
+      ++stops_after;
+    }
+    robot.tick(c);
+  }
+  REQUIRE(turn.done());
+  REQUIRE(turn.status() == TurnStatus::arrived);
+  const double done_at = robot.yaw();
+  for (int k = 0; k < 10; ++k) {
+    robot.tick(stop_command);
+  }
+  INFO(stops_after << " stops after the finish");
+  CHECK(std::fabs(done_at - *finished_at) > 1e-6);  // the commands in flight still turned it
+  CHECK(robot.yaw() == done_at);                    // done: nothing of the turn left to act
+  CHECK(std::fabs(wrap_angle(done_at - pi / 2)) < p.tolerance_rad);
+}
+
 TEST_CASE("turn in place: arrives within tolerance under bias, motor ratio and latency") {
   TurnInPlaceParams p;
   p.timeout_s = 60.0;

@@ -346,20 +346,9 @@ private:
     path_.stop_at(next_corner_, next_corner_total_);
   }
 
-  /// Stopped at the corner: settle, turn to the direction out, settle, and count the error.
+  /// Stopped at the corner: turn to the direction out (from rest to rest) and count the error.
   void turn_at_corner() {
     arriving_ = false;
-    const std::size_t settle = LatencySplit::of(robot_.active_damage().latency_s,
-                                                robot_.params().period_s)
-                                   .periods_to_act() +
-                               2;  // the commands in flight, then the ramp to rest
-    const auto hold = [&](std::size_t ticks) {
-      robot_.command(stop_command);
-      for (std::size_t i = 0; i < ticks; ++i) {
-        robot_.wait_for_tick();
-      }
-    };
-    hold(settle);
     const RouteCorner corner = *next_corner_;
     // Held on the line out: the offset the stop left across it is driven off while turning.
     turn_.begin_held_on(corner.heading_out, StraightLine(corner.position, corner.heading_out));
@@ -368,7 +357,6 @@ private:
       robot_.wait_for_tick();
     }
     timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;
-    hold(settle);
     const Pose2D& truth = robot_.true_pose();
     CornerError e;
     e.position_m = std::hypot(truth.x - corner.position.x, truth.y - corner.position.y);

@@ -72,15 +72,8 @@ public:
 private:
   void turn_back() {
     turn_.begin_held_on(heading_back(line_), line_);
-    while (!turn_.done()) {
+    while (!turn_.done()) {  // from rest to rest: the trainer starts from a robot at rest
       robot_.command(turn_.step(*robot_.pose()));
-      tick_turning();
-    }
-    // Until the commands in flight have acted: the trainer starts from a robot at rest.
-    const std::size_t settle =
-        LatencySplit::of(robot_.active_damage().latency_s, robot_.params().period_s)
-            .periods_to_act();
-    for (std::size_t i = 0; i < settle; ++i) {
       tick_turning();
     }
     timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;
