@@ -6,14 +6,14 @@
 # every control period of the run, of the reported pose and of the true one (mm,
 # median/p90/max over the seeds).
 #
-#   benchmarks/lane_routes.sh BUILD_DIR [SEEDS]
+#   [ROUTES="square ..."] [THREADS=N] benchmarks/lane_routes.sh BUILD_DIR [SEEDS]
 set -euo pipefail
 
 source "$(dirname "$0")/sim_env.sh" "$@"
 
 echo "| route | robot | bias (deg/s) | learned in 3 laps | mean laps | forgot | reported (mm) | true (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
-for route in rounded-square figure-eight square; do
+for route in ${ROUTES:-rounded-square figure-eight square}; do
   for robot in ideal realistic; do
     extra=(--latency-s 0.2)
     [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")

@@ -9,14 +9,14 @@
 # (10 training episodes on the line), passes (TRANSFER_SEEDS of them, 100 unless given: one
 # process per seed).
 #
-#   benchmarks/routes.sh BUILD_DIR [SEEDS]
+#   [ROUTES="square ..."] benchmarks/routes.sh BUILD_DIR [SEEDS]   (ROUTES: the routes' rows to run)
 set -euo pipefail
 
 source "$(dirname "$0")/sim_env.sh" "$@"
 
 echo "| route | robot | speed (m/s) | learned in 3 laps | mean laps | forgot | RMS (mm) | PI RMS (mm) | RMS / PI | away from corners (mm) | corner position (mm) | corner heading (deg) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
-for route in rounded-square figure-eight square; do
+for route in ${ROUTES:-rounded-square figure-eight square}; do
   for robot in ideal realistic; do
     extra=()
     [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")

@@ -179,6 +179,20 @@ def case_deterministic():
     two = strip_timing(json.loads(run(*args, "--threads", "2").stdout))
     three = strip_timing(json.loads(run(*args, "--threads", "3").stdout))
     check(one == two == three, "experiment results depend on --threads")
+    # train --run I drives run I of the experiment again: the worst run's excursion, to 0.1 mm.
+    flags = ["--config", "best", "--seed", "3", "--turn-noise-deg-s", "2", "--random-start",
+             "--eval-every", "1"]
+    j = json.loads(run("experiment", "--seeds", "6", "--max-episodes", "3", "--no-pi", "--json",
+                       *flags).stdout)
+    worst = j["configs"][0]["max_cross_track_m"]
+    check(isinstance(worst["max_run"], int) and 0 < worst["max_run"] < 6,
+          f"max_run: {worst} (run 0 is train's default: this check needs another --seed)")
+    out = run("train", "--episodes", "3", "--run", str(worst["max_run"]), *flags).stdout
+    reached = max(float(m) for m in re.findall(r"max\|xt\|\s+([0-9.]+) mm", out))
+    check(abs(reached - 1000 * worst["max"]) < 0.051,
+          f"train --run {worst['max_run']} reached {reached} mm, the experiment's run "
+          f"{1000 * worst['max']:.2f} mm")
+    check(f"seed 3 run {worst['max_run']}," in out, "the run named")
 
 
 def case_qtable():

@@ -17,6 +17,7 @@ struct TrainOptions {
   std::string config = "basic";
   std::size_t episodes = 10;
   std::uint64_t seed = 1;
+  std::uint64_t run = 0;  ///< replays run `run` of an experiment with --seed `seed`
   std::size_t eval_every = 2;
   bool eval_untrained = false;
   std::string qtable;

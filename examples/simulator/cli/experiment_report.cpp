@@ -74,11 +74,13 @@ json distribution(const Distribution& d) {
   return j;
 }
 
-/// How far the robot left the path over the seeds (docs/metrics.md), in metres.
+/// How far the robot left the path over the seeds (docs/metrics.md), in metres; max_run: the
+/// run that went furthest (train --seed BASE --run I replays it).
 json excursion(const std::vector<double>& per_seed) {
   json j = distribution(distribution_of(per_seed));
-  j["max"] =
-      per_seed.empty() ? json(nullptr) : json(*std::max_element(per_seed.begin(), per_seed.end()));
+  const auto worst = std::max_element(per_seed.begin(), per_seed.end());
+  j["max"] = per_seed.empty() ? json(nullptr) : json(*worst);
+  j["max_run"] = per_seed.empty() ? json(nullptr) : json(worst - per_seed.begin());
   return j;
 }
 

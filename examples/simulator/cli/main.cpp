@@ -89,6 +89,12 @@ int run(int argc, char** argv) {
       ->check(count_in(0, UINT64_MAX))
       ->capture_default_str();
   train_cmd
+      ->add_option("--run", train.run,
+                   "Replay run I of an experiment with the same --seed (its JSON's max_run names "
+                   "the worst one); 0: run 0, as `experiment --seeds 1`")
+      ->check(count_in(0, UINT64_MAX))
+      ->capture_default_str();
+  train_cmd
       ->add_option("--eval-every", train.eval_every,
                    "A greedy evaluation after every this many training episodes (0: never)")
       ->check(count_in(0, 1000000))

@@ -54,9 +54,10 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     }
   }
   const std::optional<Route> route = scenario_route(scenario);
-  SimRobot robot(placed_at_start(scenario.sim_params(derive_seed(o.seed, 0, robot_stream)), route));
+  SimRobot robot(
+      placed_at_start(scenario.sim_params(derive_seed(o.seed, o.run, robot_stream)), route));
   const TrainerParams params = trainer_params(config, scenario.episode_settings(record),
-                                              derive_seed(o.seed, 0, learner_stream));
+                                              derive_seed(o.seed, o.run, learner_stream));
   return with_trainer(config, params, [&](auto& trainer) {
     if (store) {
       const io::StoreStart start = store->start(trainer);
@@ -73,10 +74,11 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
       }
     }
     if (!o.quiet) {
-      fmt::print("training '{}' for {} {}{}, seed {}, greedy evaluation every {}{}\n", config.name,
-                 o.episodes, scenario.unit(),
+      fmt::print("training '{}' for {} {}{}, seed {}{}, greedy evaluation every {}{}\n",
+                 config.name, o.episodes, scenario.unit(),
                  scenario.shuttle ? " (shuttle: turns on the spot, no reset)" : "", o.seed,
-                 o.eval_every, o.eval_every == 0 ? " (never)" : "");
+                 o.run == 0 ? std::string() : fmt::format(" run {}", o.run), o.eval_every,
+                 o.eval_every == 0 ? " (never)" : "");
     }
     std::string csv(record ? trajectory_csv_header : std::string_view());
     bool change_reported = false;
@@ -118,7 +120,7 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     };
     std::string summary_turns;  // the shuttle's turns, for the summary
     const SessionResult result =
-        drive_scenario(robot, scenario, route, derive_seed(o.seed, 0, localization_stream),
+        drive_scenario(robot, scenario, route, derive_seed(o.seed, o.run, localization_stream),
                        [&](auto& io, const auto& path) {
                          if constexpr (std::is_same_v<std::decay_t<decltype(io)>, ShuttleRobot>) {
                            const SessionResult r = run(io, path);
