@@ -376,16 +376,19 @@ public:
     position_.observe(pose, 0.0, params_.position_gain);
   }
 
-  /// `chosen` if the robot at `pose` (the last pose observed or started at, then at its
-  /// estimated position; the commands in flight `sent`) can send it and
-  /// still recover within the lane; else the allowed action whose turn rate is closest to it;
-  /// when none is allowed, the one predicted to stay nearest the path.
+  /// `chosen` if the robot observed `at` (its pose, the last observed or started at, then at
+  /// its estimated position; the commands in flight `sent`) can send it and still recover
+  /// within the lane; else the allowed action whose turn rate is closest to it; when none is
+  /// allowed, the one predicted to stay nearest the path. The command decided carries the
+  /// feed-forward of `at` (with_feed_forward, the trainer's prediction's curvature): at an
+  /// arc's end the curvature at the lane's own start pose may be the other piece's.
   template <class Actions, class PathT, std::size_t Capacity>
-  ShieldDecision check(const Pose2D& pose, const PathT& path, const CommandHistory<Capacity>& sent,
-                       const Actions& actions, const CommandTrim& trim, std::size_t chosen) const {
+  ShieldDecision check(const Observation& at, const PathT& path,
+                       const CommandHistory<Capacity>& sent, const Actions& actions,
+                       const CommandTrim& trim, std::size_t chosen) const {
     const NominalBase& base = fit_.base();
     const double allowed = params_.half_width_m - params_.margin_m;
-    const Start start = in_flight(position_.of(pose), base, sent);
+    const Start start{in_flight(position_.of(at.pose), base, sent), at.feed_forward_curvature};
     if (peak(start, path, base, actions, trim, chosen, allowed) <= allowed) {
       return {chosen, false};
     }
@@ -429,10 +432,15 @@ public:
   }
 
 private:
-  /// Where the next command starts to act, and the velocity the base has reached then.
-  struct Start {
+  /// Where the next command starts to act and the velocity the base has reached then.
+  struct InFlight {
     Pose2D pose;
     VelocityCommand velocity;
+  };
+  /// That, and the curvature the next command is fed forward with.
+  struct Start {
+    InFlight at;
+    double feed_forward_curvature = 0.0;
   };
 
   template <class Actions>
@@ -452,8 +460,8 @@ private:
   }
 
   template <std::size_t Capacity>
-  Start in_flight(Pose2D pose, const NominalBase& base,
-                  const CommandHistory<Capacity>& sent) const noexcept {
+  InFlight in_flight(Pose2D pose, const NominalBase& base,
+                     const CommandHistory<Capacity>& sent) const noexcept {
     const LatencySplit& latency = base.latency();
     VelocityCommand velocity = base.velocity();
     if (latency.fraction_s > 0.0) {
@@ -494,7 +502,7 @@ private:
   }
 
   template <class Actions, class PathT>
-  double peak_at(double damage, Start start, const PathT& path, const NominalBase& base,
+  double peak_at(double damage, const Start& start, const PathT& path, const NominalBase& base,
                  const Actions& actions, const CommandTrim& trim, std::size_t action,
                  double stop_above) const {
     const auto periods = static_cast<std::size_t>(std::ceil(params_.horizon_s / base.period_s()));
@@ -502,13 +510,15 @@ private:
     double last = 0.0;
     std::size_t closing = 0;  // periods in a row the robot came nearer the path
     std::size_t next = action;
-    // The trainer's commands carry the path's feed-forward (with_feed_forward): so do these.
-    double curvature = path.project(start.pose).curvature;
+    // The trainer's commands carry the path's feed-forward (with_feed_forward): so do these,
+    // the recovery's at the curvature where the robot is predicted.
+    InFlight robot = start.at;
+    double curvature = start.feed_forward_curvature;
     for (std::size_t period = 0; period <= periods; ++period) {
-      start.velocity =
-          drive(base, start.velocity, with_feed_forward(trim.apply(actions[next]), curvature),
-                base.period_s(), damage, start.pose);
-      const PathError error = path.project(start.pose);
+      robot.velocity =
+          drive(base, robot.velocity, with_feed_forward(trim.apply(actions[next]), curvature),
+                base.period_s(), damage, robot.pose);
+      const PathError error = path.project(robot.pose);
       curvature = error.curvature;
       const double off = std::fabs(error.cross_track);
       reach = std::max(reach, off);

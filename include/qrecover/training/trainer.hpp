@@ -179,7 +179,7 @@ public:
                   params_.control_period_s);
     }
     acting_previous_ = forced ? *forced : greedy_.choose(table_, encoded.state, rng_);
-    keep_in_lane(pose, path, acting_previous_);
+    keep_in_lane(observation, path, acting_previous_);
     const VelocityCommand command = command_for(acting_previous_, observation);
     sent_.push(command);
     return command;
@@ -293,7 +293,7 @@ private:
         action = greedy_.choose(table_, encoded.state, rng_);
       }
       const std::size_t wanted = action;
-      const bool shielded = keep_in_lane(current->pose, path, action);
+      const bool shielded = keep_in_lane(*current, path, action);
 
       const VelocityCommand command = command_for(action, *current);
       send(robot, command);
@@ -399,14 +399,14 @@ private:
     }
   }
 
-  /// The lane's say on the action about to be sent from `pose` (LaneShield); true when it
+  /// The lane's say on the action about to be sent, decided on `at` (LaneShield); true when it
   /// replaced it.
   template <class PathT>
-  bool keep_in_lane(const Pose2D& pose, const PathT& path, std::size_t& action) const {
+  bool keep_in_lane(const Observation& at, const PathT& path, std::size_t& action) const {
     if (!shield_.enabled()) {
       return false;
     }
-    const ShieldDecision d = shield_.check(pose, path, sent_, actions_, trim_, action);
+    const ShieldDecision d = shield_.check(at, path, sent_, actions_, trim_, action);
     action = d.action;
     return d.overridden;
   }

@@ -84,9 +84,13 @@ struct CheckInputs {
   qrecover::SeedActionSet actions = qrecover::seed_actions();
   qrecover::CommandTrim trim;
 
+  /// `feed_forward_curvature`: what the trainer's own prediction feeds the command forward with.
   qrecover::ShieldDecision check(const LaneShield& shield, const qrecover::Pose2D& pose,
-                                 std::size_t chosen) const {
-    return shield.check(pose, line, sent, actions, trim, chosen);
+                                 std::size_t chosen, double feed_forward_curvature = 0.0) const {
+    qrecover::Observation at;
+    at.pose = pose;
+    at.feed_forward_curvature = feed_forward_curvature;
+    return shield.check(at, line, sent, actions, trim, chosen);
   }
 };
 
@@ -328,6 +332,23 @@ TEST_CASE("the shield lets a command through that can recover, and replaces one 
   // Far from the edge nothing is replaced.
   const qrecover::Pose2D centre{0.0, 0.0, 0.0};
   CHECK_FALSE(in.check(shield, centre, hard_right).overridden);
+}
+
+TEST_CASE("the shield judges a command with the feed-forward the trainer sends it with") {
+  // At an arc's end the trainer's prediction may still lie on the arc while the lane's own start
+  // pose lies past it: the command carries the arc's feed-forward all the same.
+  LaneParams lane;
+  lane.half_width_m = 0.05;
+  const LaneShield shield = shield_of(lane);
+  const CheckInputs in;
+  const qrecover::Pose2D centre{0.0, 0.0, 0.0};
+  const std::size_t hard_left = in.actions.size() - 1;
+  CHECK_FALSE(in.check(shield, centre, hard_left).overridden);
+  // Fed forward for an arc of radius 0.1 m turning left (+2 rad/s at 0.2 m/s) on top of
+  // +50 deg/s, the robot turns 33 degrees off in a period and cannot recover within the lane.
+  const qrecover::ShieldDecision on_arc = in.check(shield, centre, hard_left, 10.0);
+  CHECK(on_arc.overridden);
+  CHECK(in.actions[on_arc.action].angular < in.actions[hard_left].angular);
 }
 
 TEST_CASE("with a lane the learner explores without leaving it; without one it leaves it") {
