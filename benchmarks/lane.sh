@@ -15,8 +15,7 @@ source "$(dirname "$0")/sim_env.sh" "$@"
 echo "| robot | lane | bias (deg/s) | learned | mean episodes | forgot | first training episode (mm) | every episode (mm) | PI's run (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
-  extra=()
-  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+  robot_flags "$robot"
   for lane in none default no-refusals 10cm; do
     case "$lane" in
       none) flags=(--lane-half-width-m 0) ;;

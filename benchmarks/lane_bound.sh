@@ -13,8 +13,7 @@ source "$(dirname "$0")/sim_env.sh" "$@"
 echo "| robot | shuttle | bias (deg/s) | mean episodes | forgot | reported (mm) | true (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
-  extra=(--latency-s 0.2)
-  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+  robot_flags "$robot" --latency-s 0.2
   for shuttle in no yes; do
     legs=()
     [ "$shuttle" = yes ] && legs=(--shuttle)

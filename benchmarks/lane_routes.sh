@@ -13,10 +13,9 @@ source "$(dirname "$0")/sim_env.sh" "$@"
 
 echo "| route | robot | bias (deg/s) | learned in 3 laps | mean laps | forgot | reported (mm) | true (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
-for route in ${ROUTES:-rounded-square figure-eight square}; do
+for route in $routes; do
   for robot in ideal realistic; do
-    extra=(--latency-s 0.2)
-    [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+    robot_flags "$robot" --latency-s 0.2
     for bias in -20 -5 8 20; do
       "$sim" experiment --config best --seeds "$seeds" --max-episodes 3 --eval-every 1 --seed 1 \
         --bias-deg-s "$bias" --route "$route" --lane-half-width-m 0.1 "${extra[@]}" --no-pi \

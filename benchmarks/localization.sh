@@ -38,8 +38,7 @@ print(f\"| $robot | $damage | $loc | $blend | {100 * c['learned_fraction']:.1f} 
 echo "| robot | damage | localization | blend (s) | learned | true learned | true episodes median/p90 | RMS (mm) | true RMS (mm) | PI true RMS (mm) | true max (mm) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for robot in ideal realistic; do
-  extra=()
-  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+  robot_flags "$robot"
   for damage in "flat tyre 0.97" "yaw drift 2 deg/m"; do
     case "$damage" in
       flat*) flags=(--wheel-radius-scale 0.97) ;;

@@ -16,10 +16,9 @@ source "$(dirname "$0")/sim_env.sh" "$@"
 
 echo "| route | robot | speed (m/s) | learned in 3 laps | mean laps | forgot | RMS (mm) | PI RMS (mm) | RMS / PI | away from corners (mm) | corner position (mm) | corner heading (deg) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
-for route in ${ROUTES:-rounded-square figure-eight square}; do
+for route in $routes; do
   for robot in ideal realistic; do
-    extra=()
-    [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+    robot_flags "$robot"
     for speed in 0.2 0.35; do
       "$sim" experiment --config best --seeds "$seeds" --max-episodes 3 --eval-every 1 --seed 1 \
         --bias-deg-s -10 --route "$route" --speed "$speed" "${extra[@]}" --json |
@@ -49,8 +48,7 @@ echo
 echo "| transfer line -> rounded-square | robot | seeds | first lap passes |"
 echo "| --- | --- | --- | --- |"
 for robot in ideal realistic; do
-  extra=()
-  [ "$robot" = realistic ] && extra=("${realistic_magni[@]}")
+  robot_flags "$robot"
   passed=0
   for seed in $(seq 1 "$transfer_seeds"); do
     table="$work/table-$robot-$seed.json"

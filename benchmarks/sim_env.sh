@@ -11,3 +11,12 @@ python=/usr/bin/python3
 # The realistic Magni: commands 0.2 s late, acceleration limits, turn and pose noise, a right motor
 # at 90 %.
 realistic_magni=(--latency-s 0.2 --magni-limits --turn-noise-deg-s 3 --pose-noise-m 0.005 --motor-ratio 0.9)
+# robot_flags ROBOT [FLAG...]: sets `extra` to the realistic Magni's flags for ROBOT "realistic",
+# else to the FLAGs (the ideal robot's: none, or its latency).
+robot_flags() {
+  local robot="$1"
+  shift
+  if [ "$robot" = realistic ]; then extra=("${realistic_magni[@]}"); else extra=("$@"); fi
+}
+# The routes of the scripts that cover the named closed routes: ROUTES, else all three.
+routes="${ROUTES:-rounded-square figure-eight square}"
