@@ -193,8 +193,7 @@ public:
       progress += pieces[i].length();
     }
     for (const RouteCorner& c : route.corners()) {
-      // A closed route's corner at its start is reported at length(): the same place.
-      corner_marks_.push_back(c.progress >= route.length() && route.closed() ? 0.0 : c.progress);
+      corner_marks_.push_back(at_seam(route, c) ? 0.0 : c.progress);
     }
   }
 
@@ -308,15 +307,18 @@ private:
     return since;
   }
 
+  /// A closed route's corner at its start, where laps start and end: reported at length().
+  static bool at_seam(const Route& route, const RouteCorner& c) noexcept {
+    return route.closed() && c.progress >= route.length();
+  }
+
   /// A closed route's episode starts on its start, facing out of the corner at the seam: that
   /// corner counts as turned, whichever side of the seam the start pose (noise on it) projects
   /// to. Else the robot would arrive there at the first tick and turn from the lap's end.
   double seam_behind_start() const noexcept {
     const RouteTracker& t = path_.tracker();
     const Route& route = t.route();
-    const bool seam_corner = route.closed() && !route.corners().empty() &&
-                             route.corners().back().progress >= route.length() - 1e-9;
-    if (!seam_corner) {
+    if (route.corners().empty() || !at_seam(route, route.corners().back())) {
       return -std::numeric_limits<double>::infinity();
     }
     return std::round(t.total_progress() / route.length()) * route.length();
