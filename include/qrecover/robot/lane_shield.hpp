@@ -328,8 +328,10 @@ public:
   /// The recovery the prediction assumes: turn rate per radian of combined angle (1/s).
   static constexpr double recovery_gain = 2.5;
   /// The recovery has turned the robot back once it came nearer the path this many periods in a
-  /// row.
+  /// row and heads along the path within settled_heading_rad: a robot still crossing toward the
+  /// path at an angle may yet overshoot it.
   static constexpr std::size_t settled_periods = 2;
+  static constexpr double settled_heading_rad = deg_to_rad(2.0);
 
   LaneShield() = default;
   /// `told`: the base as the trainer models it (its latency is the first candidate, LatencyFit).
@@ -524,7 +526,8 @@ private:
       reach = std::max(reach, off);
       closing = off < last ? closing + 1 : 0;
       // Past the peak: the recovery has turned the robot back.
-      if (reach > stop_above || closing >= settled_periods) {
+      if (reach > stop_above ||
+          (closing >= settled_periods && std::fabs(error.heading_error) <= settled_heading_rad)) {
         break;
       }
       last = off;

@@ -351,6 +351,25 @@ TEST_CASE("the shield judges a command with the feed-forward the trainer sends i
   CHECK(in.actions[on_arc.action].angular < in.actions[hard_left].angular);
 }
 
+TEST_CASE("the shield follows a recovery that crosses the path at an angle past the crossing") {
+  // 8.5 cm left of the line in a 10 cm lane, heading 45 degrees toward it, nothing measured yet
+  // (the damage may be 30 deg/s either way): the robot comes nearer the line for periods on
+  // end, then crosses it too steeply to turn parallel before the far edge. The prediction used
+  // to stop once it came nearer two periods in a row and let the straight-on command through.
+  LaneParams lane;
+  lane.half_width_m = 0.1;
+  const LaneShield shield = shield_of(lane);
+  const CheckInputs in;
+  const qrecover::Pose2D steep{0.0, 0.085, deg_to_rad(-45.0)};
+  const std::size_t straight_on = in.actions.neutral();
+  const qrecover::ShieldDecision d = in.check(shield, steep, straight_on);
+  CHECK(d.overridden);
+  CHECK(in.actions[d.action].angular > 0.0);  // it turns parallel sooner
+  // Heading along the line there is nothing to overshoot.
+  const qrecover::Pose2D along{0.0, 0.085, deg_to_rad(-5.0)};
+  CHECK_FALSE(in.check(shield, along, straight_on).overridden);
+}
+
 TEST_CASE("with a lane the learner explores without leaving it; without one it leaves it") {
   double with_lane = 0.0;
   double without = 0.0;

@@ -166,3 +166,28 @@ TEST_CASE("a lap started just behind the seam's corner does not turn there at th
   CHECK(c.position_m < 0.05);
   CHECK(lap.summary.max_abs_cross_track_m < 0.05);
 }
+
+TEST_CASE("near a turn-in-place corner a pose off the line in is judged from the line in") {
+  // 3 cm before the square's first corner and 9 cm to the left of the line in, a pose is
+  // nearer the next side than the line in. The robot stops at the corner along the line in:
+  // the trainer and the lane used to see it 3 cm off the next side, 90 degrees off its
+  // heading (the lane's prediction under-read an ideal robot's excursion by 6 cm, 102 mm in a
+  // 10 cm lane), and the stop came 9 cm early.
+  const Route route = qrecover::named_route("square");
+  const qrecover::RouteCorner& first = route.corners().front();
+  REQUIRE(first.heading_in == Approx(0.0).margin(1e-12));
+  SimParams p = ideal_at_start(route);
+  p.start = {first.position.x - 0.5, first.position.y, 0.0};  // half a metre before it
+  SimRobot sim(p);
+  RouteRobot robot(sim, route);
+  REQUIRE(robot.begin_episode({0, EpisodeMode::train}));
+  const qrecover::Pose2D near_corner{first.position.x - 0.03, first.position.y + 0.09, 0.0};
+  REQUIRE(std::fabs(route.project(near_corner).cross_track) < 0.05);  // the next side's
+  const qrecover::PathError e = robot.path().project(near_corner);
+  CHECK(e.cross_track == Approx(0.09));
+  CHECK(e.heading_error == Approx(0.0).margin(1e-12));
+  CHECK(e.progress == Approx(0.5 - 0.03));  // from where the episode began
+  const std::optional<double> to_go = robot.path().to_corner(near_corner);
+  REQUIRE(to_go);
+  CHECK(*to_go == Approx(0.03));
+}

@@ -56,9 +56,6 @@ public:
   explicit LapPath(const Route& route) : tracker_(route) {}
 
   PathError project(const Pose2D& pose) const noexcept {
-    if (const std::optional<PathError> past = past_corner(pose)) {
-      return *past;
-    }
     const Route& route = tracker_.route();
     PathError e = route.project_near(pose, tracker_.progress(), window_m);
     double total = e.progress;
@@ -72,8 +69,23 @@ public:
       }
       total = laps * lap + e.progress;
     }
+    // A pose nearer the side after the corner ahead than the line in (near the corner, off the
+    // line), or past the corner, is still on its way along the line in: the robot stops there.
+    if (corner_) {
+      const PathError in = on_line_in(pose);
+      if (total > corner_total_ || in.progress + origin_ > corner_total_) {
+        return in;
+      }
+    }
     e.progress = total - origin_;
     return e;
+  }
+  /// Metres along the route from `pose` to the corner ahead (negative past it), or none.
+  std::optional<double> to_corner(const Pose2D& pose) const noexcept {
+    if (!corner_) {
+      return std::nullopt;
+    }
+    return corner_total_ - origin_ - project(pose).progress;
   }
   double length() const noexcept {
     return tracker_.route().closed() ? static_cast<double>(laps_) * tracker_.length()
@@ -99,9 +111,10 @@ public:
   const RouteTracker& tracker() const noexcept { return tracker_; }
 
   /// The robot stops at `corner` (at total progress `total`, RouteTracker::total_progress) and
-  /// turns there: until told otherwise a pose past it lies on the line it arrives along, as
-  /// past an open route's end, not off the route (the lane's and the trainer's predictions see
-  /// the stop ahead, not a wall). None: no corner ahead.
+  /// turns there: until told otherwise a pose past it, or nearer the side after it than the line
+  /// in, lies on the line it arrives along, as past an open route's end, not off the route (the
+  /// lane's and the trainer's predictions see the stop ahead, not a wall or the next side's
+  /// near edge). None: no corner ahead.
   void stop_at(const std::optional<RouteCorner>& corner, double total) noexcept {
     corner_ = corner;
     corner_total_ = total;
@@ -110,23 +123,17 @@ public:
 private:
   static constexpr double window_m = 3.0;
 
-  std::optional<PathError> past_corner(const Pose2D& pose) const noexcept {
-    if (!corner_) {
-      return std::nullopt;
-    }
+  /// The error of `pose` from the line in to the corner ahead, extended past it.
+  PathError on_line_in(const Pose2D& pose) const noexcept {
     const double cx = std::cos(corner_->heading_in);
     const double cy = std::sin(corner_->heading_in);
     const double dx = pose.x - corner_->position.x;
     const double dy = pose.y - corner_->position.y;
-    const double along = dx * cx + dy * cy;
-    if (!(along > 0.0)) {
-      return std::nullopt;
-    }
     PathError e;
     e.cross_track = dy * cx - dx * cy;
     e.path_heading = wrap_angle(corner_->heading_in);
     e.heading_error = wrap_angle(pose.yaw - corner_->heading_in);
-    e.progress = corner_total_ + along - origin_;
+    e.progress = corner_total_ + dx * cx + dy * cy - origin_;
     e.curvature = 0.0;
     return e;
   }
@@ -207,13 +214,12 @@ public:
   }
   void command(const VelocityCommand& cmd) {
     VelocityCommand sent = cmd;
-    if (next_corner_) {
+    if (const std::optional<double> to_go = path_.to_corner(reported_)) {
       // Cut the speed so the robot stops on the corner: what is left after the commands in
       // flight have driven, in one period.
       const SimParams& p = robot_.params();
-      const double to_go = next_corner_total_ - path_.tracker().total_progress();
       const double in_flight = robot_.held_command().linear * robot_.active_damage().latency_s;
-      const double room = to_go - in_flight;
+      const double room = *to_go - in_flight;
       if (room < sent.linear * p.period_s) {
         sent.linear = std::max(0.0, room / p.period_s);
         arriving_ = true;
@@ -236,7 +242,8 @@ public:
       path_.continue_with(laps);
     } else {
       robot_.begin_episode(start);
-      path_.restart(*robot_.pose(), laps);
+      reported_ = *robot_.pose();
+      path_.restart(reported_, laps);
       arriving_ = false;
       turned_total_ = seam_behind_start();
     }
@@ -278,6 +285,7 @@ private:
     if (!reported || !is_finite(*reported)) {
       return;
     }
+    reported_ = *reported;
     const PathError e = path_.follow(*reported);
     if (since_mark(e.progress) >= settle_m) {
       const double off = std::fabs(e.cross_track);
@@ -385,6 +393,7 @@ private:
   std::vector<double> corner_marks_;       ///< route progress of the turn-in-place corners
   std::optional<RouteCorner> next_corner_;
   double next_corner_total_ = 0.0;
+  Pose2D reported_;  ///< the last pose reported
   double turned_total_ = -std::numeric_limits<double>::infinity();
   bool arriving_ = false;
   mutable bool gap_ = false;
