@@ -5,6 +5,13 @@
 //   bool wait_for_tick()                    block until the next control tick; false on shutdown
 //   bool begin_episode(const EpisodeStart&) reset or hand over before an episode; false to stop
 //
+// Optional:
+//   bool in_motion() const                  true when begin_episode handed the robot over still
+//                                           moving under the last episode's commands (no reset:
+//                                           a closed route driven lap after lap); the trainer
+//                                           then keeps its model of the commands in flight.
+//                                           Without it, an episode starts at rest.
+//
 // The trainer sends qrecover::stop_command when an episode ends, however it ends.
 // Under C++20 this is the concept qrecover::RobotIO (concepts.hpp); check_robot_io<R>() is the
 // C++17 check, with one message per missing member.
@@ -40,7 +47,20 @@ template <class R>
 inline constexpr bool robot_has_wait_for_tick = is_detected_convertible_v<bool, wait_for_tick_t, R>;
 template <class R>
 inline constexpr bool robot_has_begin_episode = is_detected_convertible_v<bool, begin_episode_t, R>;
+template <class R>
+using in_motion_t = decltype(std::declval<const R&>().in_motion());
 }  // namespace detail
+
+/// Whether `robot`, its episode just begun, still moves as the last episode left it (its
+/// optional `in_motion()`; without one, no: the episode starts at rest).
+template <class R>
+bool begins_in_motion(const R& robot) {
+  if constexpr (detail::is_detected_convertible_v<bool, detail::in_motion_t, R>) {
+    return robot.in_motion();
+  } else {
+    return false;
+  }
+}
 
 /// The RobotIO requirements as a C++17 value (what check_robot_io<R>() tests member by member).
 template <class R>

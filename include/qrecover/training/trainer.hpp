@@ -125,7 +125,7 @@ public:
     const double goal = std::min(params_.episode_length_m, static_cast<double>(path.length()));
     CrossTrackStats stats;
     stats.reset(params_.pass, goal);
-    summary.end = run_steps(robot, path, goal, out, stats, on_step);
+    summary.end = run_steps(robot, path, goal, begins_in_motion(robot), out, stats, on_step);
     stats.write(summary);
     if (mode == EpisodeMode::evaluate && summary.end != EpisodeEnd::aborted) {
       convergence_.follow(summary, table_);
@@ -252,8 +252,8 @@ private:
   }
 
   template <class Robot, class PathT, class OnStep>
-  EpisodeEnd run_steps(Robot& robot, const PathT& path, double goal, EpisodeRecord& out,
-                       CrossTrackStats& stats, OnStep& on_step) {
+  EpisodeEnd run_steps(Robot& robot, const PathT& path, double goal, bool in_motion,
+                       EpisodeRecord& out, CrossTrackStats& stats, OnStep& on_step) {
     EpisodeSummary& summary = out.summary;
     const std::size_t schedule_episode = summary.training_episodes_before;
     const bool train = summary.mode == EpisodeMode::train;
@@ -261,8 +261,10 @@ private:
     explorer_.begin_episode(schedule_episode);
     greedy_.begin_episode(schedule_episode);
     guard_.reset();
-    sent_.clear();  // an episode starts at rest
-    base_.reset();
+    if (!in_motion) {  // an episode starts at rest, unless the robot says otherwise
+      sent_.clear();
+      base_.reset();
+    }
     pending_.clear(PendingUpdate{});
 
     // The observation the next decision is made on, and whether it still needs binning: the
@@ -273,7 +275,9 @@ private:
       return EpisodeEnd::aborted;
     }
     summary.start_pose = current->pose;
-    shield_.start(current->pose);
+    if (!in_motion) {  // else the lane's series goes on: it saw this pose end the last period
+      shield_.start(current->pose);
+    }
     bool needs_binning = true;
     EncodedState encoded{};
 

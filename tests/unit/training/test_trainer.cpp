@@ -417,3 +417,53 @@ TEST_CASE("a pose gap drops the decisions still waiting for a delayed reward") {
   CHECK(unlearned == 4);
   CHECK(record.summary.learned_steps == learned.size() - 4);
 }
+
+namespace {
+/// A ToyRobot whose episodes go on from where the last one left it, still moving (a closed
+/// route driven lap after lap) when `says_in_motion`; it says so through in_motion().
+struct ContinuingRobot : ToyRobot {
+  bool says_in_motion = true;
+  bool begin_episode(const qrecover::EpisodeStart& start) {
+    starts.push_back(start);
+    return true;
+  }
+  bool in_motion() const noexcept { return says_in_motion; }
+};
+
+/// The first observation of a second episode on `robot`, a trainer told a latency of one
+/// period; and the last command of the first episode that moved the robot.
+std::pair<qrecover::Observation, qrecover::VelocityCommand> second_start(ContinuingRobot& robot) {
+  qrecover::TrainerParams p;
+  p.latency_s = 0.2;  // one period: the last command still acts as the next episode begins
+  p.episode_length_m = 1.0;
+  qrecover::Trainer<> trainer(p);
+  trainer.run_episode(robot, line, EpisodeMode::train);
+  REQUIRE(robot.commands.size() >= 2);
+  const qrecover::VelocityCommand last = robot.commands[robot.commands.size() - 2].command;
+  std::optional<qrecover::Observation> first;
+  EpisodeRecord record;
+  trainer.run_episode(robot, line, EpisodeMode::train, record, [&](const qrecover::StepEvent& e) {
+    if (!first) {
+      first = e.observation;
+    }
+  });
+  REQUIRE(first);
+  return {*first, last};
+}
+}  // namespace
+
+TEST_CASE("an episode that goes on from the last one's motion is predicted from its commands") {
+  // Told the robot is still moving, the trainer predicts the first state through the last
+  // episode's command in flight; told nothing, it starts at rest (the pose as it is).
+  const qrecover::CombinedAngle angle;
+  ContinuingRobot moving;
+  const auto [on, last] = second_start(moving);
+  REQUIRE(last.linear > 0.0);
+  const Pose2D predicted = qrecover_test::unicycle_step(on.pose, last.linear, last.angular, 0.2);
+  CHECK(on.combined_angle == Approx(angle(line.project(predicted))).margin(1e-9));
+
+  ContinuingRobot unsaid;
+  unsaid.says_in_motion = false;
+  const auto [at_rest, unused] = second_start(unsaid);
+  CHECK(at_rest.combined_angle == Approx(angle(at_rest.error)).margin(1e-9));
+}

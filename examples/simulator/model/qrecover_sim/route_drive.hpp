@@ -237,7 +237,8 @@ public:
   }
   bool begin_episode(const EpisodeStart& start) {
     const std::size_t laps = start.mode == EpisodeMode::evaluate ? evaluation_laps_ : 1;
-    if (path_.tracker().route().closed() && episodes_ > 0) {
+    in_motion_ = path_.tracker().route().closed() && episodes_ > 0;
+    if (in_motion_) {
       robot_.count_episode(start);
       path_.continue_with(laps);
     } else {
@@ -261,6 +262,9 @@ public:
     }
     return true;
   }
+
+  /// A closed route's later laps go on from the last one's motion, its commands in flight.
+  bool in_motion() const noexcept { return in_motion_; }
 
   // ---- route ------------------------------------------------------------------------------
   /// The Path the trainer follows (it lives as long as this robot).
@@ -396,6 +400,7 @@ private:
   Pose2D reported_;  ///< the last pose reported
   double turned_total_ = -std::numeric_limits<double>::infinity();
   bool arriving_ = false;
+  bool in_motion_ = false;
   mutable bool gap_ = false;
   std::size_t episodes_ = 0;
   bool evaluating_ = false;
