@@ -2,11 +2,11 @@
 // by shielding, Alshiekh et al., AAAI 2018). Before a command is sent, the shield predicts where
 // it takes the robot: through the commands still in flight, then the command for one period,
 // then a recovery back toward the path, with the trainer's nominal model of the base (at the
-// latency that explains the yaw best: LatencyFit) plus the turn-rate damage measured so far, from
-// the reported position smoothed against its noise. A command after which even that recovery
-// would leave the lane is replaced by the allowed action closest to it; the learner learns from
-// what was sent, and is told the refused action as one that leaves the lane (the paper's
-// punishment).
+// latency that explains the yaw best: LatencyFit) plus the turn-rate damage measured so far (and
+// how far it may be off, at the turn rates measured and at others), from the reported position
+// smoothed against its noise. A command after which even that recovery would leave the lane is
+// replaced by the allowed action closest to it; the learner learns from what was sent, and is
+// told the refused action as one that leaves the lane (the paper's punishment).
 #pragma once
 
 #include "qrecover/action/command_trim.hpp"
@@ -41,13 +41,20 @@ struct LaneParams {
   double horizon_s = 6.0;
   /// How far the measured turn-rate damage may be off (rad/s), either way: a command must be safe
   /// at both ends. Before any measurement, `unknown_damage_rad_s`; after n samples it shrinks as
-  /// 1 / (n + 1) toward `damage_uncertainty_rad_s`, what turn noise and a motor ratio (a damage
-  /// that depends on the command) leave.
+  /// 1 / (n + 1) toward `damage_uncertainty_rad_s`, what turn noise leaves.
   double damage_uncertainty_rad_s = deg_to_rad(2.0);
   double unknown_damage_rad_s = deg_to_rad(30.0);
+  /// And the damage may change with the turn rate: by up to this share of each rad/s a predicted
+  /// command turns more or less than the ones it was measured at, either way. A motor weaker than
+  /// its twin takes a share of every turn (0.9 of its twin: 5 %), so a damage measured on an arc
+  /// is off in a hard recovery turn against it. 4 %, with damage_error_sigmas 1.75, kept every
+  /// route and line within the 10 cm lane and the default lane's forgetting within 1.5 % on the
+  /// realistic Magni (docs/results.md: the share and the sigmas measured at 3-5 % and 1.5-2).
+  double turn_share_uncertainty = 0.04;
   /// On top: this many standard errors of the estimate, from how its samples scatter (turn
-  /// noise, a damage that depends on the command); 0 on a robot without noise.
-  double damage_error_sigmas = 2.0;
+  /// noise, and the damage's share of the turn rates they were taken at); 0 on a robot without
+  /// noise.
+  double damage_error_sigmas = 1.75;
   /// The weight of each reported position against where the previous estimate and the period's
   /// motion put the robot, in (0, 1]; 1: the reported pose as it is. A prediction that starts
   /// from a noisy position lets through what takes the true robot beyond the lane by the noise.
@@ -81,6 +88,10 @@ struct LaneParams {
                       "must be >= 0");
     require_parameter(std::isfinite(unknown_damage_rad_s) && unknown_damage_rad_s >= 0.0,
                       "LaneParams.unknown_damage_rad_s", unknown_damage_rad_s, "must be >= 0");
+    require_parameter(std::isfinite(turn_share_uncertainty) && turn_share_uncertainty >= 0.0 &&
+                          turn_share_uncertainty <= 1.0,
+                      "LaneParams.turn_share_uncertainty", turn_share_uncertainty,
+                      "must be in [0, 1]");
     require_parameter(std::isfinite(damage_error_sigmas) && damage_error_sigmas >= 0.0,
                       "LaneParams.damage_error_sigmas", damage_error_sigmas, "must be >= 0");
     require_parameter(std::isfinite(position_gain) && position_gain > 0.0 && position_gain <= 1.0,
@@ -111,6 +122,7 @@ public:
         spread_sq_ += (deviation * deviation - spread_sq_) / static_cast<double>(spread_weight);
       }
       rate_rad_s_ += (sample - rate_rad_s_) / static_cast<double>(weight);
+      turn_rad_s_ += (nominal_turn_rad / period_s - turn_rad_s_) / static_cast<double>(weight);
     }
     last_yaw_ = yaw;
     has_yaw_ = true;
@@ -124,11 +136,15 @@ public:
   }
 
   double rate_rad_s() const noexcept { return rate_rad_s_; }
+  /// The nominal turn rate the samples in rate_rad_s() were taken at (rad/s, the same average).
+  double turn_rad_s() const noexcept { return turn_rad_s_; }
   /// How far the samples scatter about the estimate (rad/s, RMS over the last ~spread_samples).
   double spread_rad_s() const noexcept { return std::sqrt(spread_sq_); }
-  /// The estimate's own error from that scatter: the deviation of a mean of averaged_samples.
+  /// The estimate's own error from that scatter: the deviation of a mean of the samples it
+  /// averages (the first few, then averaged_samples).
   double standard_error_rad_s() const noexcept {
-    return spread_rad_s() / std::sqrt(static_cast<double>(averaged_samples));
+    return spread_rad_s() /
+           std::sqrt(static_cast<double>(std::clamp<std::size_t>(samples_, 1, averaged_samples)));
   }
   /// Samples taken (counted up to a million).
   std::size_t samples() const noexcept { return samples_; }
@@ -136,6 +152,7 @@ public:
 private:
   static constexpr std::size_t max_counted = 1000000;
   double rate_rad_s_ = 0.0;
+  double turn_rad_s_ = 0.0;
   double spread_sq_ = 0.0;
   double last_yaw_ = 0.0;
   std::size_t samples_ = 0;
@@ -439,6 +456,18 @@ private:
     Pose2D pose;
     VelocityCommand velocity;
   };
+  /// The turn-rate damage a prediction assumes: `rate` (rad/s) at the turn rate `measured_at`,
+  /// and `per_turn` of each rad/s a turn rate lies above it on top (a line in the turn rate).
+  struct AssumedDamage {
+    double rate = 0.0;
+    double measured_at = 0.0;
+    double per_turn = 0.0;
+    double at(double turn_rad_s) const noexcept {
+      return rate + per_turn * (turn_rad_s - measured_at);
+    }
+  };
+  AssumedDamage as_measured() const noexcept { return {damage().rate_rad_s(), 0.0, 0.0}; }
+
   /// That, and the curvature the next command is fed forward with.
   struct Start {
     InFlight at;
@@ -454,9 +483,10 @@ private:
   /// limits, moving `pose`: the base ramps what it is told, and the damage turns the robot on
   /// top. Coarser pieces than the trainer's prediction: a bound followed for seconds.
   static VelocityCommand drive(const NominalBase& base, const VelocityCommand& from,
-                               const VelocityCommand& to, double dt, double damage, Pose2D& pose) {
-    const auto move = [&pose, damage](double v, double w, double h) noexcept {
-      integrate_arc(pose, v, w + damage, h);
+                               const VelocityCommand& to, double dt, const AssumedDamage& damage,
+                               Pose2D& pose) {
+    const auto move = [&pose, &damage](double v, double w, double h) noexcept {
+      integrate_arc(pose, v, w + damage.at(w), h);
     };
     return drive_ramped(from, to, base.limits(), dt, 0.25 * base.period_s(), move);
   }
@@ -467,11 +497,11 @@ private:
     const LatencySplit& latency = base.latency();
     VelocityCommand velocity = base.velocity();
     if (latency.fraction_s > 0.0) {
-      velocity = drive(base, velocity, sent.ago(latency.periods), latency.fraction_s,
-                       damage().rate_rad_s(), pose);
+      velocity =
+          drive(base, velocity, sent.ago(latency.periods), latency.fraction_s, as_measured(), pose);
     }
     for (std::size_t age = latency.periods; age-- > 0;) {
-      velocity = drive(base, velocity, sent.ago(age), base.period_s(), damage().rate_rad_s(), pose);
+      velocity = drive(base, velocity, sent.ago(age), base.period_s(), as_measured(), pose);
     }
     return {pose, velocity};
   }
@@ -486,27 +516,37 @@ private:
   }
 
   /// The largest |cross-track| (m) predicted when `action` is sent from `start` and the recovery
-  /// follows, at either end of the damage's uncertainty; it stops early once that exceeds
-  /// `stop_above`.
+  /// follows, at either end of the damage's uncertainty, with the damage's share of the turn rate
+  /// either way (four lines in the turn rate); it stops early once that exceeds `stop_above`.
   template <class Actions, class PathT>
   double peak(const Start& start, const PathT& path, const NominalBase& base,
               const Actions& actions, const CommandTrim& trim, std::size_t action,
               double stop_above) const {
-    const double damage = fit_.damage().rate_rad_s();
+    const TurnDamageEstimate& measured = damage();
     const double spread = uncertainty();
-    const double low =
-        peak_at(damage - spread, start, path, base, actions, trim, action, stop_above);
-    if (low > stop_above || spread == 0.0) {
-      return low;
+    const double share = params_.turn_share_uncertainty;
+    double reach = 0.0;
+    for (const double offset : {-spread, spread}) {
+      for (const double per_turn : {-share, share}) {
+        const AssumedDamage assumed{measured.rate_rad_s() + offset, measured.turn_rad_s(),
+                                    per_turn};
+        reach =
+            std::max(reach, peak_at(assumed, start, path, base, actions, trim, action, stop_above));
+        if (reach > stop_above || share == 0.0) {
+          break;  // past the lane already, or the other share is the same line
+        }
+      }
+      if (reach > stop_above || spread == 0.0) {
+        break;
+      }
     }
-    return std::max(low,
-                    peak_at(damage + spread, start, path, base, actions, trim, action, stop_above));
+    return reach;
   }
 
   template <class Actions, class PathT>
-  double peak_at(double damage, const Start& start, const PathT& path, const NominalBase& base,
-                 const Actions& actions, const CommandTrim& trim, std::size_t action,
-                 double stop_above) const {
+  double peak_at(const AssumedDamage& damage, const Start& start, const PathT& path,
+                 const NominalBase& base, const Actions& actions, const CommandTrim& trim,
+                 std::size_t action, double stop_above) const {
     const auto periods = static_cast<std::size_t>(std::ceil(params_.horizon_s / base.period_s()));
     double reach = 0.0;
     double last = 0.0;
@@ -531,7 +571,7 @@ private:
         break;
       }
       last = off;
-      next = recovery(error, actions, trim, damage);
+      next = recovery(error, actions, trim, damage.rate);
     }
     return reach;
   }

@@ -49,13 +49,15 @@ template <class R>
 inline constexpr bool robot_has_begin_episode = is_detected_convertible_v<bool, begin_episode_t, R>;
 template <class R>
 using in_motion_t = decltype(std::declval<const R&>().in_motion());
+template <class R>
+inline constexpr bool robot_has_in_motion = is_detected_convertible_v<bool, in_motion_t, R>;
 }  // namespace detail
 
 /// Whether `robot`, its episode just begun, still moves as the last episode left it (its
 /// optional `in_motion()`; without one, no: the episode starts at rest).
 template <class R>
 bool begins_in_motion(const R& robot) {
-  if constexpr (detail::is_detected_convertible_v<bool, detail::in_motion_t, R>) {
+  if constexpr (detail::robot_has_in_motion<R>) {
     return robot.in_motion();
   } else {
     return false;

@@ -16,6 +16,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 using Catch::Matchers::Contains;
 using qrecover::deg_to_rad;
@@ -108,6 +109,7 @@ TEST_CASE("the damage estimate measures a constant turn-rate damage from the fir
     CHECK(d.rate_rad_s() == Approx(damage));
   }
   CHECK(d.samples() == 3);
+  CHECK(d.turn_rad_s() == Approx(commanded));  // where it was measured
 }
 
 TEST_CASE("the damage estimate's standard error comes from how its samples scatter") {
@@ -370,6 +372,42 @@ TEST_CASE("the shield follows a recovery that crosses the path at an angle past 
   CHECK_FALSE(in.check(shield, along, straight_on).overridden);
 }
 
+TEST_CASE("the shield allows for a damage that changes with the turn rate commanded") {
+  // 2.25 cm left of the line in a 5 cm lane on a base 0.2 s late, after 12 s of driving along it
+  // told -30 deg/s against a damage of +30 deg/s. A weaker motor takes a share of every turn:
+  // the recovery from a period at +25 deg/s must turn right, 80 deg/s away from where the damage
+  // was measured, and may turn 4 deg/s less than it would at that damage.
+  const double y = 0.0225;
+  const auto decisions = [y](double share) {
+    LaneParams lane;
+    lane.half_width_m = 0.05;
+    lane.turn_share_uncertainty = share;
+    LaneShield shield(lane, qrecover::CombinedAngle{}, told_base(0.2), 2);
+    CheckInputs in;
+    shield.start({0.0, y, 0.0});
+    for (int k = 1; k <= 60; ++k) {
+      in.sent.push({0.2, deg_to_rad(-30.0)});
+      shield.advance(in.sent);
+      shield.observe({0.04 * k, y, 0.0});
+    }
+    CHECK(shield.damage().rate_rad_s() == Approx(deg_to_rad(30.0)));
+    CHECK(shield.damage().turn_rad_s() == Approx(deg_to_rad(-30.0)));
+    std::vector<bool> refused;
+    for (std::size_t a = 0; a < in.actions.size(); ++a) {
+      refused.push_back(in.check(shield, {2.4, y, 0.0}, a).overridden);
+    }
+    return refused;
+  };
+  const std::vector<bool> constant = decisions(0.0);
+  const std::vector<bool> shared = decisions(0.05);
+  const std::size_t left_25 = 7;  // +25 deg/s
+  CHECK_FALSE(constant[left_25]);
+  CHECK(shared[left_25]);
+  for (std::size_t a = 0; a < constant.size(); ++a) {
+    CHECK((!constant[a] || shared[a]));  // it lets through nothing the constant damage refuses
+  }
+}
+
 TEST_CASE("with a lane the learner explores without leaving it; without one it leaves it") {
   double with_lane = 0.0;
   double without = 0.0;
@@ -445,6 +483,11 @@ TEST_CASE("LaneParams refuses what it cannot keep, naming the field and value") 
   p.damage_error_sigmas = -1.0;
   CHECK_THAT(message(p), Contains("LaneParams.damage_error_sigmas = -1"));
   p.damage_error_sigmas = 2.0;
+  for (const double share : {-0.1, 1.5, std::nan("")}) {
+    p.turn_share_uncertainty = share;
+    CHECK_THAT(message(p), Contains("LaneParams.turn_share_uncertainty"));
+  }
+  p.turn_share_uncertainty = 0.05;
   for (const double gain : {0.0, 1.5, std::nan("")}) {
     p.position_gain = gain;
     CHECK_THAT(message(p), Contains("LaneParams.position_gain"));

@@ -214,7 +214,8 @@ public:
   }
   void command(const VelocityCommand& cmd) {
     VelocityCommand sent = cmd;
-    if (const std::optional<double> to_go = path_.to_corner(reported_)) {
+    // The pose the trainer just decided on: a SimRobot always reports one.
+    if (const std::optional<double> to_go = path_.to_corner(*robot_.pose())) {
       // Cut the speed so the robot stops on the corner: what is left after the commands in
       // flight have driven, in one period.
       const SimParams& p = robot_.params();
@@ -243,8 +244,7 @@ public:
       path_.continue_with(laps);
     } else {
       robot_.begin_episode(start);
-      reported_ = *robot_.pose();
-      path_.restart(reported_, laps);
+      path_.restart(*robot_.pose(), laps);
       arriving_ = false;
       turned_total_ = seam_behind_start();
     }
@@ -289,7 +289,6 @@ private:
     if (!reported || !is_finite(*reported)) {
       return;
     }
-    reported_ = *reported;
     const PathError e = path_.follow(*reported);
     if (since_mark(e.progress) >= settle_m) {
       const double off = std::fabs(e.cross_track);
@@ -397,7 +396,6 @@ private:
   std::vector<double> corner_marks_;       ///< route progress of the turn-in-place corners
   std::optional<RouteCorner> next_corner_;
   double next_corner_total_ = 0.0;
-  Pose2D reported_;  ///< the last pose reported
   double turned_total_ = -std::numeric_limits<double>::infinity();
   bool arriving_ = false;
   bool in_motion_ = false;
