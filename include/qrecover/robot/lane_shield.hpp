@@ -49,7 +49,7 @@ struct LaneParams {
   /// its twin takes a share of every turn (0.9 of its twin: 5 %), so a damage measured on an arc
   /// is off in a hard recovery turn against it. 4 %, with damage_error_sigmas 1.75, kept every
   /// route and line within the 10 cm lane and the default lane's forgetting within 1.5 % on the
-  /// realistic Magni (docs/results.md: the share and the sigmas measured at 3-5 % and 1.5-2).
+  /// realistic Magni (docs/results.md, "Run 713": the pairs measured, 0-5 % and 1.75-2).
   double turn_share_uncertainty = 0.04;
   /// On top: this many standard errors of the estimate, from how its samples scatter (turn
   /// noise, and the damage's share of the turn rates they were taken at); 0 on a robot without
