@@ -66,7 +66,7 @@ qrecover_magni_target(qrecover_fake_magni)
 
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(qrecover_magni_node src/learner_node.cpp src/learner_params.cpp
-                                   src/learner_telemetry.cpp)
+                                   src/learner_telemetry.cpp src/path_route.cpp)
 # The trajectory CSV, shared with qrecover-sim (examples/support; under catkin, added here).
 if(NOT TARGET qrecover::example_support)
   add_subdirectory("${QRECOVER_MAGNI_ROOT}/examples/support" qrecover_example_support)

@@ -10,6 +10,7 @@
 #include "qrecover/geometry/angles.hpp"
 #include "qrecover/geometry/arc.hpp"
 #include "qrecover/geometry/combined_angle.hpp"
+#include "qrecover/geometry/lap_path.hpp"
 #include "qrecover/geometry/named_routes.hpp"
 #include "qrecover/geometry/path.hpp"
 #include "qrecover/geometry/path_piece.hpp"
@@ -37,6 +38,7 @@
 #include "qrecover/robot/pose_fusion.hpp"
 #include "qrecover/robot/recovery_guard.hpp"
 #include "qrecover/robot/robot_io.hpp"
+#include "qrecover/robot/route_driver.hpp"
 #include "qrecover/robot/turn_in_place.hpp"
 
 #include "qrecover/training/episode_record.hpp"

@@ -51,7 +51,7 @@ qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
 
 # One executable, its cases in a file per concern (the names stay ros.nodes.*).
 qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
-  test_nodes_refusals.cpp test_nodes_latency_probe.cpp TIMEOUT 400 CASES
+  test_nodes_refusals.cpp test_nodes_latency_probe.cpp test_nodes_routes.cpp TIMEOUT 400 CASES
   "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
   "nodes: best told 0.2 s of latency by a fake Magni with none warns that its lane fitted another and names latency_s"
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s and the aborted episode's updates are kept"
@@ -74,7 +74,9 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
   "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them"
   "nodes: the fake Magni's damage change is refused without its trigger or its damage"
-  "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)")
+  "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)"
+  "nodes: best learns the rounded square reset-free against a fake Magni with latency and noise and a motor ratio and shows the route"
+  "nodes: a nav_msgs/Path published by another node is followed and one in another frame is refused naming it")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 # The latency probe's measurements against fake Magnis: timing, which a sanitizer build (several

@@ -31,7 +31,7 @@ def node_params(*sources):
     return names
 
 
-learner = node_params("learner_node.cpp", "magni_robot_io.cpp") | set(learner_fields)
+learner = node_params("learner_node.cpp", "learner_params.cpp", "magni_robot_io.cpp") | set(learner_fields)
 fake = node_params("fake_magni_node.cpp") | {field[0] for field in scenario_fields}
 probe = node_params("latency_probe_node.cpp")
 assert len(learner_fields) > 30 and len(learner) > 50 and len(fake) > 15 and len(probe) > 8, (

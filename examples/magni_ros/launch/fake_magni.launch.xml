@@ -31,6 +31,8 @@
   <arg name="start_x" default=""/>
   <arg name="start_y" default=""/>
   <arg name="start_yaw_deg" default=""/>
+  <!-- the route's start as the start, and the truth measured from the route -->
+  <arg name="route" default=""/>
   <node pkg="qrecover_magni" type="qrecover_fake_magni" name="qrecover_fake_magni"
         output="screen" required="true">
     <rosparam command="load" file="$(find qrecover_magni)/config/fake_magni.yaml"/>
@@ -51,6 +53,7 @@
     <param name="start_x" value="$(arg start_x)" unless="$(eval arg('start_x') == '')"/>
     <param name="start_y" value="$(arg start_y)" unless="$(eval arg('start_y') == '')"/>
     <param name="start_yaw_deg" value="$(arg start_yaw_deg)" unless="$(eval arg('start_yaw_deg') == '')"/>
+    <param name="route" type="str" value="$(arg route)" unless="$(eval arg('route') == '')"/>
     <param name="random_start" value="$(arg random_start)" unless="$(eval arg('random_start') == '')"/>
     <param name="start_lateral_m" value="$(arg start_lateral_m)" unless="$(eval arg('start_lateral_m') == '')"/>
     <param name="start_yaw_spread_deg" value="$(arg start_yaw_spread_deg)" unless="$(eval arg('start_yaw_spread_deg') == '')"/>

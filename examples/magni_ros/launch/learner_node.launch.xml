@@ -20,6 +20,10 @@
     <param name="pass_window_m" value="$(arg pass_window_m)" unless="$(eval arg('pass_window_m') == '')"/>
     <param name="pass_tolerance_m" value="$(arg pass_tolerance_m)" unless="$(eval arg('pass_tolerance_m') == '')"/>
     <param name="control_period_s" value="$(arg control_period_s)" unless="$(eval arg('control_period_s') == '')"/>
+    <param name="route" type="str" value="$(arg route)" unless="$(eval arg('route') == '')"/>
+    <param name="path_topic" type="str" value="$(arg path_topic)" unless="$(eval arg('path_topic') == '')"/>
+    <param name="path_corner_radius_m" value="$(arg path_corner_radius_m)" unless="$(eval arg('path_corner_radius_m') == '')"/>
+    <param name="laps" value="$(arg laps)" unless="$(eval arg('laps') == '')"/>
     <!-- learner fields: generated from the table of learner fields (launch_fields.py) -->
     <param name="bin_edges_deg" value="$(arg bin_edges_deg)" unless="$(eval arg('bin_edges_deg') == '')"/>
     <param name="actions_deg_s" value="$(arg actions_deg_s)" unless="$(eval arg('actions_deg_s') == '')"/>

@@ -60,6 +60,11 @@
   <arg name="pass_window_m" default=""/>
   <arg name="pass_tolerance_m" default=""/>
   <arg name="control_period_s" default=""/>
+  <!-- a route instead of the line (docs/routes.md): a name or file, or a nav_msgs/Path topic -->
+  <arg name="route" default=""/>
+  <arg name="path_topic" default=""/>
+  <arg name="path_corner_radius_m" default=""/>
+  <arg name="laps" default=""/>
   <arg name="seed" default=""/>
   <!-- files -->
   <arg name="qtable_path" default="$(env HOME)/.ros/qrecover_magni.qtable"/>

@@ -1,6 +1,7 @@
 <!-- The fake Magni and the learner, on a simulated clock.
      roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true
-     Every parameter of both nodes is an argument (seed, odom_frame, base_frame and latency_s go to both;
+     roslaunch qrecover_magni sim_learn.launch route:=rounded-square time_scale:=5 rviz:=true
+     Every parameter of both nodes is an argument (seed, odom_frame, base_frame, latency_s and route go to both;
      the fake Magni's own are declared in fake_magni.launch.xml); empty means the config file's
      value. No table is saved unless qtable_path:= is given. -->
 <launch>
@@ -61,6 +62,11 @@
   <arg name="pass_window_m" default=""/>
   <arg name="pass_tolerance_m" default=""/>
   <arg name="control_period_s" default=""/>
+  <!-- a route instead of the line (docs/routes.md): a name or file, or a nav_msgs/Path topic -->
+  <arg name="route" default=""/>
+  <arg name="path_topic" default=""/>
+  <arg name="path_corner_radius_m" default=""/>
+  <arg name="laps" default=""/>
   <arg name="seed" default=""/>
   <!-- files -->
   <arg name="qtable_path" default=""/>

@@ -4,7 +4,8 @@
 // the Magni's motor node does), publishes /odom at ~rate_hz and the tf odom -> base_footprint,
 // offers ~reset (std_srvs/Empty). With /use_sim_time it owns the clock: it publishes /clock,
 // ~time_scale times faster than the wall clock. ~change_after_m changes the damage once the robot
-// has driven that far (re-adaptation).
+// has driven that far (re-adaptation). ~route (a route name or file, as the learner's) starts
+// the robot at the route's start and measures its true pose from the route.
 #include <qrecover_sim/scenario.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
@@ -13,7 +14,9 @@
 #include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
+#include <qrecover/error.hpp>
 #include <qrecover/geometry/angles.hpp>
+#include <qrecover/io/route_file.hpp>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
@@ -59,6 +62,7 @@ struct FakeParams {
   std::string base_frame = "base_footprint";
   std::string base_link_frame = "base_link";
   bool publish_tf = true;
+  std::optional<qrecover::Route> route;
 };
 
 /// The scenario fields the fake Magni has (a ~param in qrecover_sim/scenario.hpp's table), read
@@ -119,9 +123,20 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   qrecover::sim::SimParams& s = f.sim;
   s.period_s = 1.0 / f.rate_hz;  // one physics step per odometry message
   scenario.apply_to(s);
-  s.start.x = magni::number_param(pnh, "start_x", 0.0, -1e6, 1e6);
-  s.start.y = magni::number_param(pnh, "start_y", 0.0, -1e6, 1e6);
-  s.start.yaw = deg_to_rad(magni::number_param(pnh, "start_yaw_deg", 0.0, -360.0, 360.0));
+  const std::string route = magni::param_or<std::string>(pnh, "route", "");
+  if (!route.empty()) {
+    try {
+      f.route = qrecover::io::load_route_or_named(route);
+    } catch (const qrecover::Error& e) {
+      magni::throw_bad_param(pnh, "route", route, e.what());
+    }
+  }
+  // The route's start unless told: where the learner's first lap begins.
+  const Pose2D start = f.route ? f.route->start_pose() : Pose2D{};
+  s.start.x = magni::number_param(pnh, "start_x", start.x, -1e6, 1e6);
+  s.start.y = magni::number_param(pnh, "start_y", start.y, -1e6, 1e6);
+  s.start.yaw = deg_to_rad(
+      magni::number_param(pnh, "start_yaw_deg", qrecover::rad_to_deg(start.yaw), -360.0, 360.0));
   s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
   s.validate();
   f.change = read_change(pnh, scenario);
@@ -132,6 +147,9 @@ class FakeMagni {
 public:
   FakeMagni(ros::NodeHandle& nh, ros::NodeHandle& pnh, FakeParams params)
       : params_(std::move(params)), robot_(params_.sim) {
+    if (params_.route) {
+      robot_.follow(*params_.route);
+    }
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 20);
     truth_pub_ = pnh.advertise<nav_msgs::Odometry>("true_odom", 20);
     if (params_.sim_clock) {
@@ -194,6 +212,8 @@ public:
       driven_m_ += std::fabs(robot_.true_velocity().linear) * dt;
       change_damage_when_due(sim_time(k + 1));
     }
+    ROS_INFO("qrecover_fake_magni: the true pose's largest |cross-track| from %s: %.4f m",
+             params_.route ? "the route" : "the start's line", robot_.true_max_abs_cross_track_m());
     // What the base was last told, as a real base would act on it without the timeout: a test
     // of the learner's exit paths reads this line.
     if (last_sender_.empty()) {
@@ -244,6 +264,7 @@ private:
 
   bool on_reset(std_srvs::Empty::Request& /*req*/, std_srvs::Empty::Response& /*res*/) {
     robot_.begin_episode(qrecover::EpisodeStart{resets_++, qrecover::EpisodeMode::train});
+    ROS_INFO("qrecover_fake_magni: reset %zu: placed at the start", resets_);
     have_cmd_ = false;
     cmd_ = qrecover::stop_command;
     return true;

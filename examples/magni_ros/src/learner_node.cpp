@@ -1,11 +1,14 @@
-// qrecover_magni_node: learns, by tabular Q-learning, to drive a straight line on a Magni (or
-// the fake Magni), with any named learner configuration of the simulator.
+// qrecover_magni_node: learns, by tabular Q-learning, to drive a straight line or a route (~route,
+// ~path_topic: a nav_msgs/Path) on a Magni (or the fake Magni), with any named learner
+// configuration of the simulator; a closed route is driven reset-free, an episode a lap.
 //
 // Publishes /qrecover/episode (std_msgs/String, one JSON object per episode),
-// /qrecover/target_path and /qrecover/trajectory (nav_msgs/Path), /qrecover/markers
-// (visualization_msgs/MarkerArray: combined angle, state, action). Parameters: docs/magni.md.
+// /qrecover/target_path (the line or the route) and /qrecover/trajectory (nav_msgs/Path),
+// /qrecover/markers (visualization_msgs/MarkerArray: combined angle, state, action).
+// Parameters: docs/magni.md.
 #include "learner_params.hpp"
 #include "learner_telemetry.hpp"
+#include "path_route.hpp"
 
 #include "qrecover_magni/magni_robot_io.hpp"
 #include "qrecover_magni/node_main.hpp"
@@ -22,6 +25,7 @@
 #include <qrecover/io/learner_store.hpp>
 #include <qrecover/io/table_lock.hpp>
 #include <qrecover/robot/lane_shield.hpp>
+#include <qrecover/robot/route_driver.hpp>
 #include <qrecover/training/session.hpp>
 #include <qrecover/training/statistics.hpp>
 
@@ -62,6 +66,28 @@ struct CurrentPath {
   static constexpr double length() noexcept { return std::numeric_limits<double>::infinity(); }
 };
 
+using MagniRoute = RouteDriver<MagniRobotIO>;
+
+/// What the episode beginning drives, for RViz.
+void show_target(Telemetry& telemetry, const MagniRobotIO& io) { telemetry.begin(io.path()); }
+void show_target(Telemetry& telemetry, const MagniRoute& route) { telemetry.begin(route.route()); }
+
+/// Calls `fn(drive, path)` with what the node drives: `route` through a RouteDriver (its corners
+/// turned as the shuttle turns, to 1 degree), else the line of the reset mode.
+template <class Fn>
+int with_drive(MagniRobotIO& io, const std::optional<Route>& route, std::size_t laps, Fn&& fn) {
+  if (!route) {
+    const CurrentPath path{&io};
+    return fn(io, path);
+  }
+  RouteDriverParams params;
+  params.evaluation_laps = laps;
+  params.turn = io.params().shuttle_turn();
+  params.turn.tolerance_rad = RouteDriverParams::corner_turn().tolerance_rad;
+  MagniRoute drive(io, *route, params);
+  return fn(drive, drive.path());
+}
+
 void report_latency(const MagniRobotIO& io) {
   const auto& a = io.pose_to_command_s();
   const auto& b = io.tick_to_command_s();
@@ -99,9 +125,9 @@ bool began(const EpisodeSummary& s) {
   throw io::TableFileError(e.file(), 0, fmt::format("{}. {}", e.cause(), advice));
 }
 
-template <class TrainerT>
-int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& telemetry,
-          std::optional<io::LearnerStore>& store) {
+template <class TrainerT, class Drive, class PathT>
+int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Drive& drive, const PathT& path,
+          Telemetry& telemetry, std::optional<io::LearnerStore>& store) {
   if (store) {
     io::StoreStart start;
     try {
@@ -126,7 +152,6 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
       ROS_INFO("qrecover: no table at %s yet; starting empty", p.qtable_path.c_str());
     }
   }
-  const CurrentPath path{&io};
   std::string csv(trajectory_csv_header);
   // A regular file is replaced whole after each episode; a stream (this process's standard
   // output or error) is given only the rows it has not had yet, and /dev/null nothing.
@@ -140,7 +165,7 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
 
   const auto on_step = [&](const StepEvent& e) {
     if (e.step == 0) {
-      telemetry.begin(io.path());
+      show_target(telemetry, drive);
     }
     telemetry.step(e.observation.pose, e.observation.combined_angle, e.state.state, e.action,
                    e.command);
@@ -199,7 +224,8 @@ int learn(TrainerT& trainer, const NodeParams& p, MagniRobotIO& io, Telemetry& t
   session.stop_after_passes = p.stop_when_passed ? 1 : 0;
   session.retries_after_refusal = std::numeric_limits<std::size_t>::max();
   EpisodeRecord record;
-  const SessionResult result = run_session(trainer, io, path, session, record, on_episode, on_step);
+  const SessionResult result =
+      run_session(trainer, drive, path, session, record, on_episode, on_step);
   const std::string episodes_run =
       fmt::format("{} episodes ({} training, {} evaluations{})", done, result.training_episodes,
                   result.evaluations, cut_short ? ", and one cut short" : "");
@@ -247,8 +273,17 @@ int run_node() {
     }
   }
   magni::MagniIOParams io_params = magni::MagniIOParams::from_ros(pnh);
-  io_params.shuttle_latency_s = p.config.latency_s;  // the shuttle's turn predicts through it
-  p.episode.control_period_s = io_params.control_period_s;
+  io_params.shuttle_latency_s = p.config.latency_s;  // the shuttle's and the corners' turns
+  magni::require_route_resets(p, pnh, io_params.reset == magni::EpisodeReset::shuttle);
+  if (!p.path_topic.empty()) {
+    p.route =
+        magni::wait_for_path_route(nh, p.path_topic, p.path_corner_radius_m, io_params.odom_frame);
+    if (!p.route) {
+      ROS_INFO("qrecover: stopped on request before a route arrived");
+      return 0;
+    }
+  }
+  magni::fit_episode(p, pnh, io_params.control_period_s, p.route ? &*p.route : nullptr);
   if (LatencySplit::of(p.config.latency_s, io_params.control_period_s).periods >
       TrainerParams::max_predicted_periods) {
     magni::throw_bad_param(
@@ -260,13 +295,22 @@ int run_node() {
   const TrainerParams tp = trainer_params(p.config, p.episode, p.seed);
   MagniRobotIO io(nh, pnh, io_params);
   Telemetry telemetry(nh, io_params.odom_frame, p.episode.episode_length_m);
+  const std::string drives =
+      !p.route ? std::string("the line")
+               : fmt::format("the {} route {} ({:.2f} m{})", p.route->closed() ? "closed" : "open",
+                             p.path_topic.empty() ? p.route_name : nh.resolveName(p.path_topic),
+                             p.route->length(), p.route->closed() ? ", reset-free laps" : "");
   ROS_INFO(
-      "qrecover: config %s, %s %zu episodes, reset %s, period %.3f s, speed %.2f m/s, "
+      "qrecover: config %s, %s %zu episodes on %s, reset %s, period %.3f s, speed %.2f m/s, "
       "latency %.3f s",
-      p.config.name.c_str(), to_string(p.mode), p.episodes, magni::to_string(io_params.reset),
-      io_params.control_period_s, p.config.speed_m_s, p.config.latency_s);
-  return with_trainer(p.config, tp,
-                      [&](auto& trainer) { return learn(trainer, p, io, telemetry, store); });
+      p.config.name.c_str(), to_string(p.mode), p.episodes, drives.c_str(),
+      magni::to_string(io_params.reset), io_params.control_period_s, p.config.speed_m_s,
+      p.config.latency_s);
+  return with_trainer(p.config, tp, [&](auto& trainer) {
+    return with_drive(io, p.route, p.laps, [&](auto& drive, const auto& path) {
+      return learn(trainer, p, io, drive, path, telemetry, store);
+    });
+  });
 }
 
 /// ~exit_status_file: roslaunch returns 0 whatever its nodes return, so a script reads the

@@ -6,6 +6,7 @@
 #include <qrecover/config/presets.hpp>
 #include <qrecover/io/atomic_file.hpp>
 #include <qrecover/io/learner_file.hpp>
+#include <qrecover/io/route_file.hpp>
 #include <qrecover/io/table_lock.hpp>
 
 #include <fmt/format.h>
@@ -147,6 +148,22 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
 
   p.episode.episode_length_m = magni::positive_param(pnh, "episode_length_m", 4.0, 1000.0);
   p.episode.max_steps = magni::count_param(pnh, "max_steps", 300, 1, 100000);
+  p.route_name = magni::param_or<std::string>(pnh, "route", "");
+  p.path_topic = magni::param_or<std::string>(pnh, "path_topic", "");
+  if (!p.route_name.empty() && !p.path_topic.empty()) {
+    magni::throw_bad_param(pnh, "path_topic", p.path_topic,
+                           fmt::format("and {} = {} are two routes: give one",
+                                       pnh.resolveName("route"), p.route_name));
+  }
+  if (!p.route_name.empty()) {
+    try {
+      p.route = io::load_route_or_named(p.route_name);
+    } catch (const Error& e) {
+      magni::throw_bad_param(pnh, "route", p.route_name, e.what());
+    }
+  }
+  p.path_corner_radius_m = magni::number_param(pnh, "path_corner_radius_m", 0.5, 0.0, 100.0);
+  p.laps = magni::count_param(pnh, "laps", 1, 1, 1000);
   p.episode.pass.window_m =
       magni::positive_param(pnh, "pass_window_m", p.episode.pass.window_m, 1000.0);
   p.episode.pass.tolerance_m =
@@ -184,6 +201,44 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   }
   require_output(pnh, "trajectory_csv", p.trajectory_csv, true, csv_probe_bytes);
   return p;
+}
+
+void require_route_resets(const NodeParams& p, const ros::NodeHandle& pnh, bool shuttle) {
+  if (shuttle && (p.route || !p.path_topic.empty())) {
+    const std::string source = !p.path_topic.empty() ? "path_topic" : "route";
+    magni::throw_bad_param(
+        pnh, "episode_reset", "shuttle",
+        fmt::format("drives the line back and forth: not with {}", pnh.resolveName(source)));
+  }
+}
+
+void fit_episode(NodeParams& p, const ros::NodeHandle& pnh, double control_period_s,
+                 const Route* route) {
+  p.episode.control_period_s = control_period_s;
+  if (route == nullptr) {
+    if (pnh.hasParam("laps") && p.laps != 1) {
+      magni::throw_bad_param(pnh, "laps", fmt::format("{}", p.laps),
+                             "needs a closed route (~route or ~path_topic)");
+    }
+  } else {
+    const std::string source = !p.path_topic.empty() ? "path_topic" : "route";
+    if (!route->closed() && p.laps != 1) {
+      magni::throw_bad_param(
+          pnh, "laps", fmt::format("{}", p.laps),
+          fmt::format("needs a closed route; {} is open", pnh.resolveName(source)));
+    }
+    const double laps = route->closed() ? static_cast<double>(p.laps) : 1.0;
+    if (!pnh.hasParam("episode_length_m")) {
+      p.episode.episode_length_m = laps * route->length();
+    }
+    if (!pnh.hasParam("pass_window_m")) {
+      p.episode.pass.window_m = route->length();
+    }
+  }
+  if (!pnh.hasParam("max_steps")) {
+    p.episode.max_steps =
+        default_step_cap(p.episode.episode_length_m, p.config.speed_m_s, control_period_s);
+  }
 }
 
 }  // namespace qrecover::magni

@@ -10,7 +10,9 @@
 #include <visualization_msgs/MarkerArray.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace qrecover::magni {
 namespace {
@@ -44,6 +46,25 @@ void Telemetry::begin(const StraightLine& line) {
   for (const double s : {-0.5, length}) {
     target.poses.push_back(pose_stamped({o.x + s * std::cos(h), o.y + s * std::sin(h), h}, frame_));
   }
+  publish_target(target);
+}
+
+void Telemetry::begin(const Route& route) {
+  nav_msgs::Path target;
+  target.header.frame_id = frame_;
+  target.header.stamp = ros::Time::now();
+  const double spacing_m = 0.05;
+  const auto points = static_cast<std::size_t>(std::ceil(route.length() / spacing_m));
+  for (std::size_t i = 0; i <= points; ++i) {
+    const double progress = std::min(route.length(), static_cast<double>(i) * spacing_m);
+    // A closed route's last point is its start again: the loop drawn closed.
+    target.poses.push_back(
+        pose_stamped(route.pose_at(route.closed() && i == points ? 0.0 : progress), frame_));
+  }
+  publish_target(target);
+}
+
+void Telemetry::publish_target(const nav_msgs::Path& target) {
   target_pub_.publish(target);
   trajectory_.poses.clear();
   trajectory_.header.frame_id = frame_;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <qrecover/geometry/path.hpp>
+#include <qrecover/geometry/route.hpp>
 #include <qrecover/training/episode_record.hpp>
 
 #include <nav_msgs/Path.h>
@@ -22,6 +23,8 @@ public:
   Telemetry(ros::NodeHandle& nh, std::string frame, double episode_length_m);
   /// The target line of the episode beginning.
   void begin(const StraightLine& line);
+  /// The route of the episode beginning (a point every 5 cm).
+  void begin(const Route& route);
   /// One step: the trajectory so far (every 10th step) and the markers.
   void step(const Pose2D& pose, double combined_angle, std::size_t state, std::size_t action,
             const VelocityCommand& cmd);
@@ -29,6 +32,8 @@ public:
   void end(const EpisodeRecord& record, const std::string& json);
 
 private:
+  void publish_target(const nav_msgs::Path& target);
+
   std::string frame_;
   double episode_length_m_;
   ros::Publisher episode_pub_;

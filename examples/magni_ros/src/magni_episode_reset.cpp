@@ -169,6 +169,11 @@ bool MagniRobotIO::begin_episode(const EpisodeStart& start) {
   return true;
 }
 
+void MagniRobotIO::continue_episode(const EpisodeStart& /*start*/) {
+  ++episodes_begun_;
+  phase_ = "during an episode";
+}
+
 void MagniRobotIO::stop_and_flush() {
   publish(stop_command);
   // The transport writes from roscpp's own thread: give it time to send the zero.

@@ -246,7 +246,7 @@ void ScenarioFlags::check_route() {
   }
   std::optional<Route> route;
   try {
-    route = sim::route_named(scenario_.route);
+    route = io::load_route_or_named(scenario_.route);
   } catch (const Error& e) {
     throw CLI::ValidationError("--route", e.what());
   }

@@ -41,6 +41,13 @@ struct RouteCorner {
   double progress = 0.0;     ///< m; a closed route's corner at its start: length()
 };
 
+/// What Route::from_waypoints does with a corner radius whose arc does not fit between the
+/// neighbouring corners.
+enum class CornerFit {
+  refuse,  ///< an error naming the waypoint (a route file: the radius is the author's)
+  shrink   ///< the largest radius that takes at most half of each neighbouring segment
+};
+
 /// A waypoint list was refused; index() names the waypoint (the route file maps it to a line).
 class RouteWaypointError : public InvalidParameter {
 public:
@@ -89,7 +96,10 @@ public:
   /// fewer than 2 points, a point not finite, a repeat of the previous point, a radius < 0,
   /// on an open route's end, or one whose arc does not fit between its neighbouring corners.
   /// A closed route with a rounded first corner starts where that corner's arc ends.
-  static Route from_waypoints(const std::vector<RouteWaypoint>& waypoints) {
+  /// CornerFit::shrink rounds a corner whose arc does not fit with the largest radius that
+  /// takes at most half of each neighbouring segment instead (a planner's dense path).
+  static Route from_waypoints(const std::vector<RouteWaypoint>& waypoints,
+                              CornerFit fit = CornerFit::refuse) {
     const std::size_t count = waypoints.size();
     for (std::size_t i = 0; i < count; ++i) {
       const RouteWaypoint& w = waypoints[i];
@@ -131,6 +141,7 @@ public:
     // Each corner's turn and the length its arc takes from each neighbouring segment.
     std::vector<double> turn(k, 0.0);
     std::vector<double> cut(k, 0.0);
+    std::vector<double> arc_radius(k, 0.0);
     for (std::size_t c = 0; c < k; ++c) {
       const bool interior = closed || (c > 0 && c + 1 < k);
       const double radius = waypoints[c].corner_radius_m;
@@ -140,9 +151,18 @@ public:
         }
         continue;
       }
-      turn[c] = wrap_angle(heading[c % segments] - heading[(c + segments - 1) % segments]);
+      const std::size_t in = (c + segments - 1) % segments;
+      const std::size_t out = c % segments;
+      turn[c] = wrap_angle(heading[out] - heading[in]);
       if (radius > 0.0 && std::fabs(turn[c]) > corner_tolerance_rad) {
-        cut[c] = radius * std::tan(0.5 * std::fabs(turn[c]));
+        const double half_turn_tan = std::tan(0.5 * std::fabs(turn[c]));
+        cut[c] = radius * half_turn_tan;
+        arc_radius[c] = radius;
+        const double room = 0.5 * std::min(seg_length[in], seg_length[out]);
+        if (fit == CornerFit::shrink && cut[c] > room) {
+          cut[c] = room;
+          arc_radius[c] = room / half_turn_tan;
+        }
       }
     }
     for (std::size_t j = 0; j < segments; ++j) {
@@ -171,8 +191,7 @@ public:
         pieces.push_back(PathPiece::segment(from, to));
       }
       if (cut[next] > 0.0) {
-        pieces.push_back(
-            PathPiece::arc({to.x, to.y, heading[j]}, waypoints[next].corner_radius_m, turn[next]));
+        pieces.push_back(PathPiece::arc({to.x, to.y, heading[j]}, arc_radius[next], turn[next]));
       }
     }
     return from_pieces(std::move(pieces), closed);

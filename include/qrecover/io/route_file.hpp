@@ -5,6 +5,8 @@
 // the file, the line and the value at fault. The format: docs/routes.md.
 #pragma once
 
+#include "qrecover/error.hpp"
+#include "qrecover/geometry/named_routes.hpp"
 #include "qrecover/geometry/route.hpp"
 #include "qrecover/io/file_error.hpp"
 #include "qrecover/io/read_file.hpp"
@@ -137,6 +139,22 @@ inline Route parse_route(std::string_view text, const std::filesystem::path& fil
 /// Reads the route file `file` (a regular file of at most route_file_max_bytes).
 inline Route load_route(const std::filesystem::path& file) {
   return parse_route(read_file(file, route_file_max_bytes), file);
+}
+
+/// The route `name_or_file` names: one of route_names (named_routes.hpp), else a route file
+/// (load_route). One that is neither is refused listing the names.
+inline Route load_route_or_named(const std::string& name_or_file) {
+  for (const auto name : route_names) {
+    if (name_or_file == name) {
+      return named_route(name_or_file);
+    }
+  }
+  std::error_code ec;
+  if (!std::filesystem::exists(name_or_file, ec)) {
+    throw InvalidParameter(fmt::format("invalid route '{}': neither a route name ({}) nor a file",
+                                       name_or_file, fmt::join(route_names, ", ")));
+  }
+  return load_route(name_or_file);
 }
 
 }  // namespace qrecover::io

@@ -45,6 +45,12 @@ struct EpisodeSettings {
   double control_period_s = 0.2;
 };
 
+/// A step cap that leaves an episode of `length_m` at `speed_m_s`, decided every `period_s`,
+/// three times the decisions it needs (the simulator's and the ROS node's default).
+inline std::size_t default_step_cap(double length_m, double speed_m_s, double period_s) {
+  return static_cast<std::size_t>(3.0 * std::ceil(length_m / (speed_m_s * period_s)));
+}
+
 /// What a learner decides beyond its components, in the trainer's units. LearnerConfig holds it
 /// as it is: a new setting is a member here (or in one of these structs) and one line in
 /// config/learner_fields.hpp.

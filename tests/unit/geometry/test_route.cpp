@@ -2,6 +2,7 @@
 // figure-eight's crossing, and driven: a pose integrated along each named route stays on it.
 #include <qrecover/concepts.hpp>
 #include <qrecover/error.hpp>
+#include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/arc.hpp>
 #include <qrecover/geometry/named_routes.hpp>
 #include <qrecover/geometry/path.hpp>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+using qrecover::deg_to_rad;
 using qrecover::InvalidParameter;
 using qrecover::named_route;
 using qrecover::PathError;
@@ -247,6 +249,30 @@ TEST_CASE("Routes from waypoints: corners, closure, what does not fit") {
     CHECK(r.pieces().size() == 4);
     CHECK(r.length() == Approx(2.0 * pi));
     CHECK(r.project({1.0, 1.0 + 0.5, 0.0}).cross_track == Approx(0.5));
+  }
+  SECTION("CornerFit::shrink rounds a corner that does not fit with what fits") {
+    // 4 m sides: a 2.5 m radius would take 2.5 m of each side at each end; half a side, 2 m,
+    // is a 2 m radius at a right angle.
+    const Route r = Route::from_waypoints(
+        {W{{0.0, 0.0}}, W{{4.0, 0.0}, 2.5}, W{{4.0, 4.0}, 2.5}, W{{0.0, 4.0}}},
+        qrecover::CornerFit::shrink);
+    CHECK(r.length() == Approx(2.0 + pi + pi + 2.0));
+    CHECK(r.project({1.0, 0.1, 0.0}).curvature == Approx(0.0));
+    CHECK(r.project({3.0, 0.5, pi / 4.0}).curvature == Approx(0.5));
+    // A planner's dense path: a 1 m circle sampled every 10 degrees, any radius asked for,
+    // is driven as the circle (the feed-forward's curvature within 1 %).
+    std::vector<W> circle;
+    for (int deg = 0; deg <= 360; deg += 10) {
+      const double a = deg_to_rad(static_cast<double>(deg == 360 ? 0 : deg));
+      circle.push_back(W{{std::sin(a), 1.0 - std::cos(a)}, 5.0});
+    }
+    const Route c = Route::from_waypoints(circle, qrecover::CornerFit::shrink);
+    CHECK(c.closed());
+    CHECK(c.length() == Approx(2.0 * pi).epsilon(0.01));
+    for (const double progress : {0.3, 1.7, 4.1}) {
+      CHECK(c.project(c.pose_at(progress)).curvature == Approx(1.0).epsilon(0.01));
+    }
+    CHECK_THROWS_WITH(Route::from_waypoints(circle), Catch::Contains("does not fit"));
   }
   SECTION("refusals name the waypoint") {
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -97,7 +97,7 @@ TEST_CASE("at a turn-in-place corner the robot stops on it and turns to the way 
   EpisodeRecord lap;
   trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
   CHECK(lap.summary.end == EpisodeEnd::terminated);
-  const qrecover::sim::CornerError& c = robot.evaluation().corner;
+  const qrecover::CornerError& c = robot.evaluation().corner;
   CHECK(c.corners >= 3);  // the last corner, at the lap's end, may come with the next lap
   CHECK(c.heading_rad < qrecover::deg_to_rad(2.0));
   // On the corner, but for the sideways drift of a table that never corrects (a turn's
@@ -133,7 +133,7 @@ TEST_CASE("a lap that ends as the robot stops at the seam's corner turns there t
     CAPTURE(i);
     REQUIRE(lap.summary.end == EpisodeEnd::terminated);
   }
-  const qrecover::sim::CornerError& all = robot.corners();
+  const qrecover::CornerError& all = robot.corners();
   CHECK(all.corners >= 4 * laps - 1);  // the last lap's seam corner comes with the next lap
   CHECK(all.heading_rad < qrecover::deg_to_rad(2.0));
   // On the corner it turned for, but for the drift of a table that never corrects (0.27 m
@@ -160,7 +160,7 @@ TEST_CASE("a lap started just behind the seam's corner does not turn there at th
   EpisodeRecord lap;
   trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
   REQUIRE(lap.summary.end == EpisodeEnd::terminated);
-  const qrecover::sim::CornerError& c = robot.corners();
+  const qrecover::CornerError& c = robot.corners();
   CHECK(c.corners == 4);  // the lap's four, the seam's at its end
   CHECK(c.heading_rad < qrecover::deg_to_rad(2.0));
   CHECK(c.position_m < 0.05);

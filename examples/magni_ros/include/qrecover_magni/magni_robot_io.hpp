@@ -111,6 +111,9 @@ public:
   void command(const VelocityCommand& cmd);
   bool wait_for_tick();
   bool begin_episode(const EpisodeStart& start);
+  /// The next episode goes on from the last one's motion, no reset and no stop (a closed
+  /// route's next lap: qrecover::RouteDriver).
+  void continue_episode(const EpisodeStart& start);
 
   // ---- node -------------------------------------------------------------------------------
   /// Publishes zero velocity now and gives the transport a moment to send it.

@@ -76,8 +76,7 @@ struct Scenario {
     if (max_steps > 0) {
       return max_steps;
     }
-    const double nominal = std::ceil(episode_length_m / (speed_m_s * period_s));
-    return static_cast<std::size_t>(3.0 * nominal);
+    return default_step_cap(episode_length_m, speed_m_s, period_s);
   }
 
   EpisodeSettings episode_settings(bool record_steps) const {

@@ -42,7 +42,7 @@ public:
       robot_.begin_episode(start);
       line_ = robot_.path();
     } else {
-      robot_.count_episode(start);
+      robot_.continue_episode(start);
       turn_back();
     }
     ++legs_;

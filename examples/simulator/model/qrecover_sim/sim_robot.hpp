@@ -135,14 +135,15 @@ public:
   /// Resets to the start (randomised within bounds when enabled) and applies a scheduled
   /// damage change. Only training episodes are counted. Always true.
   bool begin_episode(const EpisodeStart& start) {
-    count_episode(start);
+    continue_episode(start);
     reset_to(params_.random_start ? random_start() : params_.start);
     return true;
   }
 
   /// What begin_episode does besides the reset: counts a training episode and applies a
-  /// scheduled damage change (a shuttle leg begins where the last one ended).
-  void count_episode(const EpisodeStart& start) {
+  /// scheduled damage change. An episode that goes on from where the last ended (a shuttle's
+  /// leg, a closed route's lap: RouteDriver) begins with this alone.
+  void continue_episode(const EpisodeStart& start) {
     if (start.mode == EpisodeMode::train) {
       if (params_.change && !change_applied_ &&
           training_episodes_begun_ >= params_.change->at_training_episode) {

@@ -97,6 +97,15 @@ public:
     return start_yaws_;
   }
   std::size_t markers() const { return markers_seen_; }
+  /// Each target published: its pose count and its first and last points.
+  struct Target {
+    std::size_t poses = 0;
+    double first_x = 0.0, first_y = 0.0, last_x = 0.0, last_y = 0.0;
+  };
+  std::vector<Target> target_shapes() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return target_shapes_;
+  }
 
 private:
   template <class M>
@@ -150,6 +159,9 @@ private:
       return;
     }
     target_headings_.push_back(yaw_of(m->poses.front()));
+    const geometry_msgs::Point& first = m->poses.front().pose.position;
+    const geometry_msgs::Point& last = m->poses.back().pose.position;
+    target_shapes_.push_back({m->poses.size(), first.x, first.y, last.x, last.y});
     ++targets_;
   }
   void on_markers(const visualization_msgs::MarkerArray::ConstPtr& m) {
@@ -163,6 +175,7 @@ private:
   std::vector<Cmd> cmds_;
   std::vector<Episode> episodes_;
   std::vector<double> target_headings_;
+  std::vector<Target> target_shapes_;
   std::vector<double> start_yaws_;
   ros::Time last_start_stamp_;
   ros::Time last_target_stamp_;

@@ -1,0 +1,134 @@
+// RouteDriver on a robot that is only a RobotIO (no truth, no continue_episode: a real base):
+// the laps of a closed route follow one another on the robot's own begin_episode only once,
+// a corner's error is measured on the reported pose, and a robot that stops ticking during a
+// corner's turn ends the episode there.
+#include <qrecover/config/seed_trainers.hpp>
+#include <qrecover/geometry/angles.hpp>
+#include <qrecover/geometry/named_routes.hpp>
+#include <qrecover/robot/robot_io.hpp>
+#include <qrecover/robot/route_driver.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <optional>
+
+using qrecover::EpisodeEnd;
+using qrecover::EpisodeMode;
+using qrecover::EpisodeRecord;
+using qrecover::EpisodeStart;
+using qrecover::Pose2D;
+using qrecover::Route;
+using qrecover::RouteDriver;
+using qrecover::RouteDriverParams;
+using qrecover::VelocityCommand;
+
+namespace {
+
+constexpr double period_s = 0.2;
+
+/// A unicycle that does exactly what it is told, one period after it is told, and stops
+/// ticking after `ticks_left` ticks.
+struct ExactRobot {
+  Pose2D pose_now{};
+  VelocityCommand held{};
+  std::size_t resets = 0;
+  std::size_t ticks_left = 1000000;
+
+  std::optional<Pose2D> pose() const { return pose_now; }
+  void command(const VelocityCommand& c) { held = c; }
+  bool wait_for_tick() {
+    if (ticks_left == 0) {
+      return false;
+    }
+    --ticks_left;
+    const double yaw = pose_now.yaw + 0.5 * held.angular * period_s;
+    pose_now.x += held.linear * period_s * std::cos(yaw);
+    pose_now.y += held.linear * period_s * std::sin(yaw);
+    pose_now.yaw = qrecover::wrap_angle(pose_now.yaw + held.angular * period_s);
+    return true;
+  }
+  bool begin_episode(const EpisodeStart& /*start*/) {
+    ++resets;
+    return true;
+  }
+};
+
+static_assert(qrecover::check_robot_io<RouteDriver<ExactRobot>>());
+
+RouteDriverParams timed() {
+  RouteDriverParams p;
+  p.turn.period_s = period_s;
+  p.turn.latency_s = 0.0;
+  // A straight-on table does not correct a heading: 0.1 degree off drifts 7 mm over a side.
+  p.turn.tolerance_rad = qrecover::deg_to_rad(0.1);
+  return p;
+}
+
+/// A basic trainer whose table always prefers driving straight on (the feed-forward steers).
+qrecover::presets::BasicTrainer straight_on(double episode_length_m) {
+  qrecover::EpisodeSettings episode;
+  episode.episode_length_m = episode_length_m;
+  episode.max_steps = 3000;
+  episode.pass.window_m = 1.0;
+  episode.control_period_s = period_s;
+  auto trainer = qrecover::presets::basic_trainer(1, /*speed_m_s=*/0.2, episode);
+  for (std::size_t s = 0; s < trainer.table().states(); ++s) {
+    trainer.table().set_value(s, trainer.actions().neutral(), 1.0);
+  }
+  return trainer;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "RouteDriver: a plain RobotIO drives the square's laps reset-free, corners measured on "
+    "its pose") {
+  const Route square = qrecover::named_route("square");
+  ExactRobot robot;
+  robot.pose_now = square.start_pose();
+  RouteDriver<ExactRobot> driver(robot, square, timed());
+  auto trainer = straight_on(square.length());
+  for (int lap = 0; lap < 2; ++lap) {
+    EpisodeRecord record;
+    trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, record);
+    REQUIRE(record.summary.end == EpisodeEnd::terminated);
+    CHECK(record.summary.max_abs_cross_track_m < 0.01);
+    CHECK(driver.in_motion() == (lap > 0));
+  }
+  CHECK(robot.resets == 1);  // the first lap only: the robot's begin_episode is its reset
+  // Four corners a lap; the last lap's fourth is turned as the next lap begins.
+  CHECK(driver.corners().corners >= 7);
+  CHECK(driver.corners().position_m < 0.01);
+  CHECK(driver.corners().heading_rad < qrecover::deg_to_rad(0.1));
+  CHECK(driver.turns_timed_out() == 0);
+}
+
+TEST_CASE("RouteDriver: a robot that stops ticking in a corner's turn ends the episode there") {
+  const Route square = qrecover::named_route("square");
+  ExactRobot robot;
+  robot.pose_now = square.start_pose();
+  // 4 m at 0.2 m/s is 100 ticks to the first corner; the turn takes more than 5.
+  robot.ticks_left = 105;
+  RouteDriver<ExactRobot> driver(robot, square, timed());
+  auto trainer = straight_on(square.length());
+  EpisodeRecord record;
+  trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, record);
+  CHECK(record.summary.end == EpisodeEnd::aborted);
+  CHECK(driver.corners().corners == 0);
+  CHECK(robot.held.linear == 0.0);  // the trainer's stop on the way out
+  CHECK(robot.held.angular == 0.0);
+}
+
+TEST_CASE("RouteDriverParams are checked naming the field") {
+  RouteDriverParams p = timed();
+  p.evaluation_laps = 0;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("RouteDriverParams.evaluation_laps = 0"));
+  p = timed();
+  p.turn.period_s = 0.0;
+  const Route square = qrecover::named_route("square");
+  ExactRobot robot;
+  CHECK_THROWS_WITH((RouteDriver<ExactRobot>(robot, square, p)),
+                    Catch::Contains("TurnInPlaceParams.period_s"));
+}
