@@ -2,7 +2,8 @@
 # The README's main command: a simulated Magni with a -10 deg/s turn-rate bias learns to drive
 # straight; 1000 seeds compare the seed report's basic and optimized learners with ours (best)
 # and a PI controller, on an ideal robot and on a realistic Magni (latency, limits, noise); one
-# training run of best is traced; plots, the learnt table and a summary land in OUT_DIR.
+# training run of best is traced, on the line and on a route (with a PI's lap); plots, the
+# learnt table and a summary land in OUT_DIR.
 #
 #   examples/simulator/demo.sh BUILD_DIR OUT_DIR
 #
@@ -59,11 +60,22 @@ echo "== train: one realistic Magni, best learner, seed 1 (every step in $out/tr
 grep -E "evaluate|summary" "$out/train.txt"
 
 echo
+echo "== a route: the same Magni learns the rounded square (4 m sides, 0.5 m corner arcs), lap after lap"
+"$sim" train --config best --episodes 3 --eval-every 1 --seed 1 --eval-untrained \
+  --route rounded-square "${scenario[@]}" "${magni[@]}" \
+  --trajectory-csv "$out/route_trajectory.csv" >"$out/route_train.txt"
+grep -E "evaluate|summary" "$out/route_train.txt"
+"$sim" experiment --config best --seeds 1 --max-episodes 1 --seed 1 --route rounded-square \
+  "${scenario[@]}" "${magni[@]}" --pi-trajectory-csv "$out/route_pi.csv" >/dev/null
+
+echo
 echo "== plots"
 "$python" "$here/plots/plot_results.py" --trajectory-csv "$out/trajectory.csv" \
   --experiment-json "$out/experiment.json" --qtable "$out/best.qtable" --out "$out"
 "$python" "$here/plots/plot_results.py" --experiment-json "$out/experiment_magni.json" \
   --curves-name learning_curves_magni.png --out "$out"
+"$python" "$here/plots/plot_results.py" --route-trajectory-csv "$out/route_trajectory.csv" \
+  --pi-trajectory-csv "$out/route_pi.csv" --out "$out"
 
 echo
 echo "== summary"
@@ -99,4 +111,5 @@ PY
 done
 echo "files in $out: experiment.json experiment.txt experiment_magni.json experiment_magni.txt"
 echo "  trajectory.csv train.txt best.qtable trajectories.png learning_curves.png"
-echo "  learning_curves_magni.png table.png"
+echo "  learning_curves_magni.png table.png route_trajectory.csv route_train.txt route_pi.csv"
+echo "  route_laps.png"

@@ -2,7 +2,7 @@
 # Runs sim_learn.launch with roslaunch (its own master on a free port) and checks that the
 # learner trains, evaluates and exits, taking the launch down with it. Run it inside
 # run_in_netns.sh. Also: a failing launch shows in the learner's exit_status_file, and
-# latency_probe.launch ends quietly.
+# latency_probe.launch ends quietly; route:= drives a lap.
 # Usage: launch_test.sh <package dir> <dir of the node executables>
 set -eu
 pkg_dir=$(cd "$1" && pwd)
@@ -55,6 +55,19 @@ if [ "$status" -ne 0 ] || [ "$episodes" -ne 0 ] || [ "$evaluations" -ne 2 ] ||
   exit 1
 fi
 echo "sim_learn.launch mode:=evaluate: 2 evaluations, the table byte for byte as it was"
+
+# route:= reaches both nodes past config/learner.yaml: a training episode is the lap (15.14 m),
+# the fake Magni starts on the route and is reset once.
+timeout -s INT -k 10 120 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \
+  route:=rounded-square episodes:=1 eval_every:=0 > "$tmp/route.log" 2>&1 || status=$?
+laps=$(count 'qrecover: training episode 0 .*: terminated after [0-9]* steps, 15\.[1-9][0-9] m' "$tmp/route.log")
+resets=$(count 'qrecover_fake_magni: reset ' "$tmp/route.log")
+if [ "$status" -ne 0 ] || [ "$laps" -ne 1 ] || [ "$resets" -ne 1 ]; then
+  echo "route:=rounded-square: roslaunch exit $status, $laps laps, $resets resets"
+  tail -40 "$tmp/route.log"
+  exit 1
+fi
+echo "sim_learn.launch route:=rounded-square: a training episode is the lap, one reset"
 
 # A scripted launch that fails: roslaunch itself returns 0, the learner's status file says 2.
 timeout -s INT -k 10 120 roslaunch qrecover_magni sim_learn.launch time_scale:=10 \

@@ -68,13 +68,13 @@ TEST_CASE(
   w.start_fake({"_route:=rounded-square", "_latency_s:=0.2", "_turn_noise_deg_s:=3",
                 "_motor_ratio:=0.9", "_bias_deg_s:=-10", "_acceleration_limits:=true",
                 "_pose_noise_m:=0.005", "_time_scale:=5"});
-  // Simulated (1000 seeds, docs/routes.md) every seed learns within 3 laps, and with 0.1 s more
-  // latency than the learner is told (ROS scheduling) within BUDGET (docs/magni_tests.md).
-  const std::size_t budget = 4;
+  // Simulated (1000 seeds, docs/magni_tests.md) every seed learns within 4 laps, and with 0.1 s
+  // more latency than the learner is told (ROS scheduling at x5 adds far less) within 6.
+  const std::size_t budget = 6;
   w.start_learner({"_route:=rounded-square", "_latency_s:=0.2",
                    "_episodes:=" + std::to_string(budget), "_eval_every:=1",
                    "_stop_when_passed:=true"});
-  const std::optional<int> status = w.learner.wait_exit(300.0);
+  const std::optional<int> status = w.learner.wait_exit(330.0);
   REQUIRE(status);
   CHECK(*status == 0);
   const std::vector<Episode> episodes = w.probe->episodes();
@@ -116,6 +116,8 @@ TEST_CASE(
   CHECK(has(refused, "the nav_msgs/Path on /plan: is in frame 'map'"));
   CHECK(has(refused, "(~odom_frame)"));
 
+  // Simulated (1000 seeds, docs/magni_tests.md) every seed learns in its first lap, and with
+  // 0.1 s of latency the learner is not told within 4.
   plan.publish(planner_path("odom"));
   w.start_learner(
       {"_path_topic:=/plan", "_episodes:=4", "_eval_every:=1", "_stop_when_passed:=true"});

@@ -308,7 +308,8 @@ def case_readapt():
 
 
 def case_plots():
-    """plot_results.py draws the trajectory, the learning curves and the learnt table."""
+    """plot_results.py draws the trajectory, the learning curves, the learnt table and a route's
+    laps."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",
                           "simulator", "plots", "plot_results.py")
     python = "/usr/bin/python3"  # Debian's, with python3-matplotlib
@@ -322,7 +323,16 @@ def case_plots():
                         "--qtable", table, "--out", out], capture_output=True, text=True,
                        timeout=300)
     check(p.returncode == 0, f"plot_results.py failed:\n{p.stdout}\n{p.stderr}")
-    for name in ("trajectories.png", "learning_curves.png", "table.png"):
+    # A route's laps, with the PI's.
+    route_csv, pi_csv = path("route.csv"), path("route_pi.csv")
+    run("train", "--config", "best", "--episodes", "1", "--eval-untrained", "--route",
+        "rounded-square", "--trajectory-csv", route_csv)
+    run("experiment", "--config", "best", "--seeds", "1", "--max-episodes", "1", "--route",
+        "rounded-square", "--pi-trajectory-csv", pi_csv)
+    p = subprocess.run([python, script, "--route-trajectory-csv", route_csv, "--pi-trajectory-csv",
+                        pi_csv, "--out", out], capture_output=True, text=True, timeout=300)
+    check(p.returncode == 0, f"plot_results.py --route-trajectory-csv failed:\n{p.stderr}")
+    for name in ("trajectories.png", "learning_curves.png", "table.png", "route_laps.png"):
         with open(os.path.join(out, name), "rb") as f:
             check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{name} is not a PNG")
     with open(table) as f:
@@ -540,6 +550,27 @@ def case_routes():
     check("route.csv:3" in bad, f"a bad route file does not name its line:\n{bad}")
     bad = run("train", "--route", "rounded-square", "--shuttle", expect=1).stderr
     check("--shuttle" in bad, f"--shuttle with --route:\n{bad}")
+    # The first seed's PI lap, step by step: one lap of the route, its worst the JSON's max.
+    pi_csv, pi_json = path("pi.csv"), path("pi.json")
+    run("experiment", "--config", "best", "--seeds", "2", "--max-episodes", "1", "--route",
+        "rounded-square", "--json-file", pi_json, "--pi-trajectory-csv", pi_csv)
+    with open(pi_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    check(rows and all(r["mode"] == "pi" and r["episode"] == "0" for r in rows),
+          "the PI CSV holds other rows than the PI's lap")
+    check([int(r["step"]) for r in rows] == list(range(len(rows))), "the PI CSV skips steps")
+    driven = sum(math.hypot(float(b["x"]) - float(a["x"]), float(b["y"]) - float(a["y"]))
+                 for a, b in zip(rows, rows[1:]))
+    lap = 12.0 + math.pi
+    check(abs(driven - lap) < 0.1, f"the PI CSV drives {driven:.3f} m, not the lap's {lap:.3f}")
+    pi_max = max(abs(float(r["cross_track"])) for r in rows)
+    with open(pi_json) as f:
+        j = json.load(f)
+    check(pi_max <= j["pi_baseline"]["first_training_max_cross_track_m"]["max"] + 1e-9,
+          f"the PI CSV's worst {pi_max} is past the JSON's")
+    bad = run("experiment", "--seeds", "1", "--no-pi", "--pi-trajectory-csv", pi_csv,
+              expect=1).stderr
+    check("--pi-trajectory-csv" in bad and "--no-pi" in bad, f"--pi-trajectory-csv --no-pi:\n{bad}")
 
 
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}

@@ -6,12 +6,18 @@ mode: train                # train | evaluate
 episodes: 30               # training episodes (evaluations in evaluate mode), then exit 0
 eval_every: 2              # a greedy evaluation after every N training episodes; 0: never
 stop_when_passed: false    # exit at the first passing evaluation
-episode_length_m: 4.0
+# Unset here, as their defaults follow the path (docs/magni.md): episode_length_m (4.0; a
+# route: its lap), max_steps (three times the decisions the episode needs: 300 for 4 m at
+# 0.2 m/s), pass_window_m (3.0; a route: its length).
 control_period_s: 0.2
 speed: 0.2                 # m/s, the forward speed of every action
-max_steps: 300
-pass_window_m: 3.0         # an evaluation passes when it reaches the end and, over the last
-pass_tolerance_m: 0.05     #   pass_window_m, |cross-track| stays below pass_tolerance_m
+pass_tolerance_m: 0.05     # an evaluation passes when it reaches the end and, over the last
+                           #   pass_window_m, |cross-track| stays below pass_tolerance_m
+route: ""                  # a route name or file instead of the line (docs/routes.md)
+path_topic: ""             # or a nav_msgs/Path topic to wait for and follow
+path_corner_radius_m: 100.0  # the largest corner radius of path_topic's path; each corner takes
+                             #   at most half of each neighbouring segment (0: turn in place)
+laps: 1                    # laps of a closed route an evaluation drives
 seed: 0
 qtable_path: ""            # loaded at start when present; in train mode saved atomically after every episode (evaluations too), in evaluate mode only read
 force_new: false           # true: keep an existing (e.g. damaged) qtable_path file as FILE.bak and start fresh

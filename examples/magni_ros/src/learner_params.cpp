@@ -162,7 +162,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
       magni::throw_bad_param(pnh, "route", p.route_name, e.what());
     }
   }
-  p.path_corner_radius_m = magni::number_param(pnh, "path_corner_radius_m", 0.5, 0.0, 100.0);
+  p.path_corner_radius_m = magni::number_param(pnh, "path_corner_radius_m", 100.0, 0.0, 100.0);
   p.laps = magni::count_param(pnh, "laps", 1, 1, 1000);
   p.episode.pass.window_m =
       magni::positive_param(pnh, "pass_window_m", p.episode.pass.window_m, 1000.0);

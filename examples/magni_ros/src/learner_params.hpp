@@ -31,8 +31,10 @@ struct NodeParams {
   std::optional<Route> route;  ///< loaded from ~route
   /// ~path_topic: a nav_msgs/Path to wait for and follow instead ("": none).
   std::string path_topic;
-  double path_corner_radius_m = 0.5;  ///< the corners of ~path_topic's path
-  std::size_t laps = 1;               ///< of a closed route, per evaluation
+  /// The largest radius of ~path_topic's corners; each takes at most half of each neighbouring
+  /// segment (route_from_path), 0: turn in place.
+  double path_corner_radius_m = 100.0;
+  std::size_t laps = 1;  ///< of a closed route, per evaluation
 };
 
 /// Every parameter of ~ (pnh) but the robot's (MagniIOParams::from_ros); throws naming the

@@ -34,6 +34,8 @@ struct ExperimentFlags {
   bool json = false;
   std::string json_file;  ///< also write the JSON object here (atomically)
   bool no_pi = false;
+  /// The first seed's PI run, every step, in the trajectory CSV's columns (mode "pi").
+  std::string pi_trajectory_csv;
 };
 
 int run_experiment_command(const ExperimentOptions& options, const ExperimentFlags& flags);

@@ -311,8 +311,18 @@ ExperimentResult run_experiment(const ExperimentOptions& o, const ProgressFn& pr
           [&](auto& io, const auto& path) {
             TrueTrack<std::decay_t<decltype(path)>> truth(robot, path, pi_settings.pass,
                                                           pi_settings.episode_length_m);
+            const bool trace = o.trace_pi && seed == 0;
             const EpisodeSummary summary = run_pi_episode(
-                io, path, pi, pi_settings, 0, [&](const Pose2D&, double, double) { truth.step(); });
+                io, path, pi, pi_settings, 0, [&](const Pose2D& pose, double cross_track, double) {
+                  truth.step();
+                  if (trace) {
+                    StepRecord r;
+                    r.step = result.pi->first_steps.size();
+                    r.pose = pose;
+                    r.cross_track = cross_track;
+                    result.pi->first_steps.push_back(r);
+                  }
+                });
             true_s = truth.finish(summary);
             RouteEpisodeMetrics m;
             read_route_metrics(io, m);

@@ -30,6 +30,7 @@ struct ExperimentOptions {
   std::uint64_t base_seed = 1;
   unsigned threads = 0;  ///< 0: every core
   bool run_pi = true;
+  bool trace_pi = false;  ///< keep every step of the first seed's PI run (PiRuns::first_steps)
   bool reopen_at_change = false;  ///< tell the learners when the damage changes (SessionParams)
   PiGains pi{};
 };
@@ -96,6 +97,9 @@ struct PiRuns {
   std::vector<double> true_max_m;        ///< the same, of the true pose
   std::vector<double> true_final_rms_m;  ///< per seed, its run judged on the true pose
   RouteRuns route;                       ///< on a route only
+  /// Every step of the first seed's run, with ExperimentOptions::trace_pi (state, action and
+  /// reward 0: the PI has none).
+  std::vector<StepRecord> first_steps;
   std::uint64_t final_passed = 0;
   std::uint64_t true_final_passed = 0;
   std::uint64_t steps = 0;

@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "qrecover_examples/trajectory_csv.hpp"
+
 #include "qrecover/error.hpp"
 #include "qrecover/io/atomic_file.hpp"
 
@@ -41,6 +43,11 @@ int run_experiment_command(const ExperimentOptions& options, const ExperimentFla
     }
     if (!flags.json) {
       print_table(std::cout, options, result);
+    }
+    if (!flags.pi_trajectory_csv.empty() && result.pi) {
+      std::string csv(trajectory_csv_header);
+      append_trajectory_rows(csv, 0, "pi", result.pi->first_steps, options.scenario.period_s);
+      io::write_output_file(flags.pi_trajectory_csv, csv);
     }
   } catch (const std::bad_alloc&) {
     throw Error(

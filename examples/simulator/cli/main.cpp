@@ -158,7 +158,12 @@ int run(int argc, char** argv) {
       experiment_cmd->add_option("--json-file", experiment_flags.json_file,
                                  "Also write the JSON object to this file (the table still goes to "
                                  "stdout unless --json)");
-  experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
+  auto* no_pi_option =
+      experiment_cmd->add_flag("--no-pi", experiment_flags.no_pi, "Skip the PI baseline");
+  auto* pi_csv_option = experiment_cmd->add_option(
+      "--pi-trajectory-csv", experiment_flags.pi_trajectory_csv,
+      "Write every step of the first seed's PI baseline run to this CSV file (the columns of "
+      "train --trajectory-csv, mode pi)");
   auto* reopen_option = experiment_cmd->add_flag(
       "--reopen-at-change", experiment.reopen_at_change,
       "Tell the learners when the damage changes: they re-open learning then, as on a detection "
@@ -224,6 +229,17 @@ int run(int argc, char** argv) {
       experiment_learner.check();
       if (json_file_option->count() > 0) {
         require_output_file(experiment_flags.json_file, "--json-file", true, output_probe_bytes);
+      }
+      if (pi_csv_option->count() > 0) {
+        if (no_pi_option->count() > 0) {
+          throw CLI::ValidationError("--pi-trajectory-csv",
+                                     "needs the PI baseline: not with --no-pi");
+        }
+        require_output_file(experiment_flags.pi_trajectory_csv, "--pi-trajectory-csv", true,
+                            output_probe_bytes);
+        require_distinct_files({{"--json-file", experiment_flags.json_file},
+                                {"--pi-trajectory-csv", experiment_flags.pi_trajectory_csv}});
+        experiment.trace_pi = true;
       }
       experiment.scenario = experiment_scenario.scenario();
       if (reopen_option->count() > 0 && !experiment.scenario.change_at_episode) {

@@ -13,7 +13,9 @@ actions, how often each pair was updated and the net turn rate the robot is comm
 greedy action plus the learned trim: the two share the correction, so neither alone is the
 damage); given the train run's --trajectory-csv too, it also estimates the damage as the turn
 command that drives this robot straight (a number to check on the robot). Any input may be
-given alone.
+given alone. --route-trajectory-csv (from `qrecover-sim train --route R --eval-untrained`)
+gives route_laps.png: the route's laps from above and their cross-track along the lap, with the
+PI's lap from --pi-trajectory-csv (`qrecover-sim experiment --route R --pi-trajectory-csv`).
 """
 import argparse
 import csv
@@ -45,14 +47,17 @@ def read_episodes(path):
             try:
                 key = int(row["episode"])
                 x, y = float(row["x"]), float(row["y"])
+                cross_track = float(row["cross_track"])
                 action = int(row["action"]) if row.get("action") not in (None, "") else None
             except (TypeError, ValueError):
                 sys.exit(f"{path}:{line}: malformed row")
             if key not in episodes:
-                episodes[key] = {"index": key, "mode": row["mode"], "x": [], "y": [], "action": []}
+                episodes[key] = {"index": key, "mode": row["mode"], "x": [], "y": [],
+                                 "cross_track": [], "action": []}
                 order.append(key)
             episodes[key]["x"].append(x)
             episodes[key]["y"].append(y)
+            episodes[key]["cross_track"].append(cross_track)
             episodes[key]["action"].append(action)
     if not order:
         sys.exit(f"{path}: no steps")
@@ -75,9 +80,9 @@ def pick_trajectories(episodes):
     training = [e for e in episodes if e["mode"] == "train"]
     if training and training[0] is not first:
         # The first training episode is the wildest: how far learning takes the robot off the path.
-        reach = max(abs(v) for v in training[0]["y"]) if training[0]["y"] else 0.0
-        picks.append((f"while learning: the first training episode (max |y| {100.0 * reach:.1f} cm)",
-                      training[0]))
+        reach = max(abs(v) for v in training[0]["cross_track"]) if training[0]["y"] else 0.0
+        picks.append((f"while learning: the first training episode "
+                      f"(max |cross-track| {100.0 * reach:.1f} cm)", training[0]))
     evaluations = [e for e in episodes if e["mode"] == "evaluate" and e is not first]
     if evaluations:
         last = evaluations[-1]
@@ -115,6 +120,56 @@ def plot_trajectories(csv_path, out_dir, episode_length_m=4.0, pass_window_m=3.0
     fig.suptitle("A simulated Magni with a turn-rate bias learns to drive straight", fontsize=12)
     fig.tight_layout()
     path = os.path.join(out_dir, "trajectories.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def driven_m(e):
+    """Metres driven from the episode's first step, at each step."""
+    out = [0.0]
+    for i in range(1, len(e["x"])):
+        out.append(out[-1] + ((e["x"][i] - e["x"][i - 1]) ** 2 + (e["y"][i] - e["y"][i - 1]) ** 2)
+                   ** 0.5)
+    return out
+
+
+def plot_route_laps(csv_path, pi_csv_path, out_dir, tolerance_m=0.05):
+    """route_laps.png: a route's laps from above and their cross-track along the lap, untrained,
+    the first training lap and trained (from `train --route R --eval-untrained`), with the PI
+    baseline's lap (from `experiment --pi-trajectory-csv`)."""
+    picks = pick_trajectories(read_episodes(csv_path))
+    # The labels without pick_trajectories' reach: the legend gives every lap's.
+    laps = [(label.split(" (max")[0].replace("episode", "lap"), e, colour)
+            for (label, e), colour in zip(picks, ["#7f7f7f", "#ff7f0e", "#1f77b4"])]
+    if pi_csv_path:
+        pi = read_episodes(pi_csv_path)[0]
+        laps.append(("PI with the route's feed-forward (no learning)", pi, "#9467bd"))
+    fig, (top, side) = plt.subplots(1, 2, figsize=(13, 6.4),
+                                    gridspec_kw={"width_ratios": [1, 1.5]})
+    tol_cm = 100.0 * tolerance_m
+    for label, e, colour in laps:
+        worst = 100.0 * max(abs(v) for v in e["cross_track"])
+        top.plot(e["x"], e["y"], color=colour, lw=1.6, label=label)
+        side.plot(driven_m(e), [100.0 * v for v in e["cross_track"]], color=colour, lw=1.4,
+                  label=f"{label}: max |cross-track| {worst:.1f} cm")
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_title("from above (odometry)", fontsize=11, loc="left")
+    top.grid(alpha=0.3)
+    side.axhspan(-tol_cm, tol_cm, color="#2ca02c", alpha=0.12,
+                 label=f"pass band: ±{tol_cm:g} cm")
+    side.axhline(0.0, color="black", lw=1.0, ls="--")
+    side.set_xlabel("distance driven in the lap (m, between the reported poses)")
+    side.set_ylabel("cross-track (cm)")
+    side.set_title("off the route, along the lap", fontsize=11, loc="left")
+    side.grid(alpha=0.3)
+    side.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
+    fig.suptitle("A simulated Magni learns a route: its laps untrained, while learning, trained, "
+                 "and a PI's", fontsize=12)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "route_laps.png")
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -320,11 +375,22 @@ def main():
                         help="the train run's --episode-length (for the pass band)")
     parser.add_argument("--pass-window-m", type=float, default=3.0)
     parser.add_argument("--pass-tolerance-m", type=float, default=0.05)
+    parser.add_argument("--route-trajectory-csv",
+                        help="CSV from qrecover-sim train --route R --eval-untrained "
+                             "--trajectory-csv: route_laps.png")
+    parser.add_argument("--pi-trajectory-csv",
+                        help="CSV from qrecover-sim experiment --route R --pi-trajectory-csv: the "
+                             "PI's lap in route_laps.png")
     args = parser.parse_args()
-    if not args.trajectory_csv and not args.experiment_json and not args.qtable:
-        parser.error("give --trajectory-csv, --experiment-json and/or --qtable")
+    if not (args.trajectory_csv or args.experiment_json or args.qtable or
+            args.route_trajectory_csv):
+        parser.error("give --trajectory-csv, --experiment-json, --qtable and/or "
+                     "--route-trajectory-csv")
+    if args.pi_trajectory_csv and not args.route_trajectory_csv:
+        parser.error("--pi-trajectory-csv needs --route-trajectory-csv")
     os.makedirs(args.out, exist_ok=True)
-    for source in (args.trajectory_csv, args.experiment_json, args.qtable):
+    for source in (args.trajectory_csv, args.experiment_json, args.qtable,
+                   args.route_trajectory_csv, args.pi_trajectory_csv):
         if source and not os.path.isfile(source):
             sys.exit(f"{source}: no such file")
     if args.trajectory_csv:
@@ -335,6 +401,9 @@ def main():
     if args.qtable:
         print("wrote " + plot_table(args.qtable, args.out, args.trajectory_csv,
                                     args.episode_length_m - args.pass_window_m))
+    if args.route_trajectory_csv:
+        print("wrote " + plot_route_laps(args.route_trajectory_csv, args.pi_trajectory_csv,
+                                         args.out, args.pass_tolerance_m))
 
 
 if __name__ == "__main__":
