@@ -42,23 +42,12 @@ print(f\"| $route | $robot | $speed | {100 * b['learned_fraction']:.1f} % | \"
 done
 
 transfer_seeds="${TRANSFER_SEEDS:-100}"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 echo
 echo "| transfer line -> rounded-square | robot | seeds | first lap passes |"
 echo "| --- | --- | --- | --- |"
 for robot in ideal realistic; do
   robot_flags "$robot"
-  passed=0
-  for seed in $(seq 1 "$transfer_seeds"); do
-    table="$work/table-$robot-$seed.json"
-    "$sim" train --config best --seed "$seed" --episodes 10 --eval-every 0 --qtable "$table" \
-      --quiet "${extra[@]}" > /dev/null
-    out=$("$sim" train --config best --seed "$seed" --route rounded-square --episodes 1 \
-      --eval-every 0 --eval-untrained --qtable "$table" "${extra[@]}")
-    if grep -q '^episode    1 evaluate .* pass ' <<< "$out"; then
-      passed=$((passed + 1))
-    fi
-  done
+  read -r passed _ _ < <(transfer_passes "$transfer_seeds" --episodes 10 "${extra[@]}" -- \
+    --route rounded-square "${extra[@]}")
   echo "| | $robot | $transfer_seeds | $passed |"
 done

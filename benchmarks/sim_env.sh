@@ -20,3 +20,34 @@ robot_flags() {
 }
 # The routes of the scripts that cover the named closed routes: ROUTES, else all three.
 routes="${ROUTES:-rounded-square figure-eight square}"
+# transfer_passes SEEDS LEARN_FLAGS... -- USE_FLAGS...: per seed S in 1..SEEDS (one process
+# each), `train --config best --seed S --eval-every 0 --qtable T LEARN_FLAGS` learns a table,
+# then `train --config best --seed S --episodes 1 --eval-every 0 --eval-untrained --qtable T
+# USE_FLAGS` drives one greedy episode with it. Prints the seeds whose episode passes, the seeds
+# whose episode stays within 5 cm (passing or not: the pass rule also fails an episode the lane
+# touched) and the median of its RMS cross-track in mm.
+transfer_passes() {
+  local count="$1"
+  shift
+  local learn=() use=()
+  while [ $# -gt 0 ] && [ "$1" != -- ]; do learn+=("$1"); shift; done
+  shift
+  use=("$@")
+  local work passed=0 inside=0 rms=()
+  work=$(mktemp -d)
+  for seed in $(seq 1 "$count"); do
+    "$sim" train --config best --seed "$seed" --eval-every 0 --qtable "$work/t$seed" --quiet \
+      "${learn[@]}" > /dev/null
+    local out
+    out=$("$sim" train --config best --seed "$seed" --episodes 1 --eval-every 0 --eval-untrained \
+      --qtable "$work/t$seed" "${use[@]}")
+    local first
+    first=$(grep -m1 '^episode    1 evaluate ' <<< "$out")
+    if grep -q ' pass ' <<< "$first"; then passed=$((passed + 1)); fi
+    if awk '{ if (match($0, /max\|xt\| +[0-9.]+/)) { split(substr($0, RSTART, RLENGTH), f, " ");
+               exit !(f[2] < 50) } exit 1 }' <<< "$first"; then inside=$((inside + 1)); fi
+    rms+=("$(sed -E 's/.* RMS +([0-9.]+) mm.*/\1/' <<< "$first")")
+  done
+  rm -rf "$work"
+  echo "$passed $inside $(printf '%s\n' "${rms[@]}" | sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}')"
+}

@@ -201,7 +201,8 @@ TEST_CASE(
   CHECK(has(other_speed, "the table was learnt at 0.2 m/s, the running config drives at 0.1 m/s"));
   CHECK(has(other_speed,
             "To go on with this table set /qrecover_magni_node/speed to 0.2 "
-            "(speed:=0.2); to learn at 0.1 m/s give that speed its own table "
+            "(speed:=0.2), or set /qrecover_magni_node/use_other_speed to true to use it at "
+            "0.1 m/s; to learn at 0.1 m/s give that speed its own table "
             "(another /qrecover_magni_node/qtable_path) or set "
             "/qrecover_magni_node/force_new to true to start this file afresh (the "
             "old table kept as " +

@@ -214,6 +214,22 @@ def case_qtable():
     check(table in p.stderr and "config" in p.stderr, f"mismatch error:\n{p.stderr}")
     with open(table, "rb") as f:
         check(f.read() == before, "a refused table was modified")
+    # Another speed: refused, naming both, unless told to use the table there.
+    p = run("train", "--config", "optimized", "--episodes", "1", "--speed", "0.3", "--qtable",
+            table, expect=1)
+    check("learnt at 0.2 m/s, the running config drives at 0.3 m/s" in p.stderr,
+          f"another speed:\n{p.stderr}")
+    with open(table, "rb") as f:
+        check(f.read() == before, "a table refused for its speed was modified")
+    p = run("train", "--config", "optimized", "--episodes", "1", "--speed", "0.3", "--qtable",
+            table, "--use-other-speed")
+    check("6 training episodes so far" in p.stdout and
+          "learnt at 0.2 m/s and is used at 0.3 m/s" in p.stdout,
+          f"--use-other-speed did not go on with the table:\n{p.stdout}")
+    p = run("train", "--config", "optimized", "--episodes", "1", "--speed", "0.3", "--qtable",
+            table)  # saved at 0.3 m/s: no flag needed any more
+    check("7 training episodes so far" in p.stdout and "learnt at" not in p.stdout,
+          f"--use-other-speed did not save at the new speed:\n{p.stdout}")
 
 
 def case_corrupt_qtable():

@@ -21,6 +21,7 @@ laps: 1                    # laps of a closed route an evaluation drives
 seed: 0
 qtable_path: ""            # loaded at start when present; in train mode saved atomically after every episode (evaluations too), in evaluate mode only read
 force_new: false           # true: keep an existing (e.g. damaged) qtable_path file as FILE.bak and start fresh
+use_other_speed: false     # true: use a qtable_path file learnt at another speed (its turn rates at this one)
 trajectory_csv: ""         # every step, in qrecover-sim's CSV columns
 
 # Safety and the robot

@@ -71,6 +71,7 @@
     <param name="seed" value="$(arg seed)" unless="$(eval arg('seed') == '')"/>
     <param name="qtable_path" type="str" value="$(arg qtable_path)" unless="$(eval arg('qtable_path') == '')"/>
     <param name="force_new" value="$(arg force_new)" unless="$(eval arg('force_new') == '')"/>
+    <param name="use_other_speed" value="$(arg use_other_speed)" unless="$(eval arg('use_other_speed') == '')"/>
     <param name="trajectory_csv" type="str" value="$(arg trajectory_csv)" unless="$(eval arg('trajectory_csv') == '')"/>
     <param name="exit_status_file" type="str" value="$(arg exit_status_file)" unless="$(eval arg('exit_status_file') == '')"/>
     <param name="stale_timeout_s" value="$(arg stale_timeout_s)" unless="$(eval arg('stale_timeout_s') == '')"/>

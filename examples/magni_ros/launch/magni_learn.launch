@@ -69,6 +69,7 @@
   <!-- files -->
   <arg name="qtable_path" default="$(env HOME)/.ros/qrecover_magni.qtable"/>
   <arg name="force_new" default=""/>
+  <arg name="use_other_speed" default=""/>
   <arg name="trajectory_csv" default=""/>
   <!-- the learner writes its exit status here (roslaunch returns 0 whatever it returns) -->
   <arg name="exit_status_file" default=""/>

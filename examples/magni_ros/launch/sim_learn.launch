@@ -71,6 +71,7 @@
   <!-- files -->
   <arg name="qtable_path" default=""/>
   <arg name="force_new" default=""/>
+  <arg name="use_other_speed" default=""/>
   <arg name="trajectory_csv" default=""/>
   <!-- the learner writes its exit status here (roslaunch returns 0 whatever it returns) -->
   <arg name="exit_status_file" default=""/>

@@ -113,8 +113,10 @@ bool began(const EpisodeSummary& s) {
 [[noreturn]] void refuse_other_speed(const io::TableMismatchError& e, const io::SpeedChange& speed,
                                      EpisodeMode mode) {
   const ros::NodeHandle pnh("~");
-  std::string advice = fmt::format("To go on with this table set {} to {} (speed:={})",
-                                   pnh.resolveName("speed"), speed.in_file_m_s, speed.in_file_m_s);
+  std::string advice = fmt::format(
+      "To go on with this table set {} to {} (speed:={}), or set {} to true to use it at {} m/s",
+      pnh.resolveName("speed"), speed.in_file_m_s, speed.in_file_m_s,
+      pnh.resolveName("use_other_speed"), speed.running_m_s);
   if (mode == EpisodeMode::train) {
     advice += fmt::format(
         "; to learn at {} m/s give that speed its own table (another {}) or set {} to true to "
@@ -266,7 +268,9 @@ int run_node() {
   if (!p.qtable_path.empty()) {
     const io::StoreUse use =
         p.mode == EpisodeMode::train ? io::StoreUse::train : io::StoreUse::evaluate;
-    store = io::LearnerStore::open(p.qtable_path, p.config, {use, p.force_new});
+    store = io::LearnerStore::open(
+        p.qtable_path, p.config,
+        {use, p.force_new, p.use_other_speed ? io::OtherSpeed::use : io::OtherSpeed::refuse});
     for (const fs::path& stale : store->removed_temporaries()) {
       ROS_INFO("qrecover: removed %s: a temporary file left by a save that was killed",
                stale.string().c_str());

@@ -176,6 +176,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   p.stop_when_passed = magni::param_or<bool>(pnh, "stop_when_passed", false);
   p.qtable_path = magni::param_or<std::string>(pnh, "qtable_path", "");
   p.force_new = magni::param_or<bool>(pnh, "force_new", false);
+  p.use_other_speed = magni::param_or<bool>(pnh, "use_other_speed", false);
   p.trajectory_csv = magni::param_or<std::string>(pnh, "trajectory_csv", "");
   if (p.mode == EpisodeMode::evaluate && p.qtable_path.empty()) {
     ROS_WARN("qrecover: ~mode evaluate without ~qtable_path evaluates an empty table");

@@ -24,7 +24,8 @@ struct NodeParams {
   std::size_t eval_every = 2;
   bool stop_when_passed = false;
   std::string qtable_path;
-  bool force_new = false;  ///< keep an existing ~qtable_path file as FILE.bak and start fresh
+  bool force_new = false;        ///< keep an existing ~qtable_path file as FILE.bak and start fresh
+  bool use_other_speed = false;  ///< use a ~qtable_path file learnt at another ~speed
   std::string trajectory_csv;
   /// ~route: a route name or file in the odometry frame ("": the line of the reset mode).
   std::string route_name;

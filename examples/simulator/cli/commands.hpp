@@ -21,7 +21,8 @@ struct TrainOptions {
   std::size_t eval_every = 2;
   bool eval_untrained = false;
   std::string qtable;
-  bool force_new = false;  ///< keep an existing --qtable file as FILE.bak, start fresh
+  bool force_new = false;        ///< keep an existing --qtable file as FILE.bak, start fresh
+  bool use_other_speed = false;  ///< go on with a --qtable file learnt at another --speed
   std::string trajectory_csv;
   bool quiet = false;
 };

@@ -107,6 +107,11 @@ int run(int argc, char** argv) {
       ->add_flag("--force-new", train.force_new,
                  "Do not load the --qtable file: keep it as FILE.bak and start a fresh table")
       ->needs(qtable_option);
+  train_cmd
+      ->add_flag("--use-other-speed", train.use_other_speed,
+                 "Go on with a --qtable file learnt at another --speed: its turn rates at this "
+                 "speed (saved at this speed); without it such a file is refused")
+      ->needs(qtable_option);
   auto* csv_option =
       train_cmd->add_option("--trajectory-csv", train.trajectory_csv,
                             "Write every step (episode, mode, step, t, x, y, yaw, state, action, "

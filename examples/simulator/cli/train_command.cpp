@@ -47,7 +47,10 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
   // Held for the whole run: a second trainer on this table would silently lose training.
   std::optional<io::LearnerStore> store;
   if (!o.qtable.empty()) {
-    store = io::LearnerStore::open(o.qtable, config, {io::StoreUse::train, o.force_new});
+    store =
+        io::LearnerStore::open(o.qtable, config,
+                               {io::StoreUse::train, o.force_new,
+                                o.use_other_speed ? io::OtherSpeed::use : io::OtherSpeed::refuse});
     for (const auto& stale : store->removed_temporaries()) {
       fmt::print("removed {}: a temporary file left by a save that was killed\n",
                  io::quoted_name(stale));

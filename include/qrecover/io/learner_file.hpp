@@ -202,20 +202,29 @@ struct RestoredLearner {
 /// `config`); nullopt, and the trainer untouched, when there is no file. Throws TableFileError
 /// naming the file and every difference when the file is invalid or its table means something else;
 /// the file is never modified.
+/// With OtherSpeed::use a table learnt at another speed is restored too, noted among the notes.
 template <class TrainerT>
 std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
-                                            const LearnerConfig& config, TrainerT& trainer) {
+                                            const LearnerConfig& config, TrainerT& trainer,
+                                            OtherSpeed other_speed = OtherSpeed::refuse) {
   if (!table_file_exists(file)) {
     return std::nullopt;
   }
   detail::require_describes(config, trainer, file);
   const LoadedTable loaded = load_table(file);
   const TableMeta running = learner_meta(config, trainer.training_episodes());
-  require_compatible(loaded.meta, running, file);
+  require_compatible(loaded.meta, running, file, other_speed);
   copy_table(loaded.table, trainer.table());
   trainer.set_training_episodes(loaded.meta.training_episodes);
   trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
-  return RestoredLearner{loaded.meta.training_episodes, compatibility_notes(loaded.meta, running)};
+  RestoredLearner restored{loaded.meta.training_episodes,
+                           compatibility_notes(loaded.meta, running)};
+  if (const std::optional<SpeedChange> speed = speed_change(loaded.meta, running)) {
+    restored.notes.push_back(fmt::format(
+        "the table was learnt at {} m/s and is used at {} m/s (its turn rates, its trim)",
+        speed->in_file_m_s, speed->running_m_s));
+  }
+  return restored;
 }
 
 namespace detail {

@@ -38,6 +38,8 @@ struct StoreOptions {
   StoreUse use = StoreUse::train;
   /// Keep an existing file as FILE.bak (FILE.bak.N) and start with a fresh table.
   bool force_new = false;
+  /// A table learnt at another speed: refused, or used at the running one (saved at it).
+  OtherSpeed other_speed = OtherSpeed::refuse;
 };
 
 /// What LearnerStore::start did. Neither set: there was no file, the table starts fresh.
@@ -84,7 +86,7 @@ public:
       if (options_.force_new) {
         result.backup = backup_existing_table(file_);
       } else {
-        result.restored = load_learner(file_, config_, trainer);
+        result.restored = load_learner(file_, config_, trainer, options_.other_speed);
       }
       if (target_) {
         target_->require_unchanged();  // what was loaded is what the name held when locked

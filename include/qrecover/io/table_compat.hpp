@@ -51,6 +51,12 @@ inline std::optional<SpeedChange> speed_change(const TableMeta& in_file, const T
   return SpeedChange{*from, *to};
 }
 
+/// What loading does with a table learnt at another speed than the running one.
+enum class OtherSpeed {
+  refuse,  ///< a difference: the table's states meant other motions
+  use      ///< its turn rates at the running speed (a speed transfer; docs/routes.md measures it)
+};
+
 /// require_compatible's refusal; speed_change() is set when the speed is one of the differences.
 class TableMismatchError : public TableFileError {
 public:
@@ -64,10 +70,12 @@ private:
 };
 
 /// Every difference between a file's meta and the running configuration that makes the
-/// table mean something else: state and action counts, bin edges, actions, config name.
-/// Empty when compatible. Hyperparameters are not compared (see compatibility_notes).
+/// table mean something else: state and action counts, bin edges, actions (with
+/// OtherSpeed::use, their turn rates only), config name. Empty when compatible. Hyperparameters
+/// are not compared (see compatibility_notes).
 inline std::vector<std::string> incompatibilities(const TableMeta& in_file,
-                                                  const TableMeta& running) {
+                                                  const TableMeta& running,
+                                                  OtherSpeed other_speed = OtherSpeed::refuse) {
   std::vector<std::string> out;
   if (in_file.config_name != running.config_name) {
     out.push_back(fmt::format("the file was trained with config '{}', the running config is '{}'",
@@ -98,7 +106,7 @@ inline std::vector<std::string> incompatibilities(const TableMeta& in_file,
     }
   }
   const std::optional<SpeedChange> speed = speed_change(in_file, running);
-  if (speed) {
+  if (speed && other_speed == OtherSpeed::refuse) {
     out.push_back(fmt::format(
         "the table was learnt at {} m/s, the running config drives at {} m/s (a table holds one "
         "speed: run at the table's speed to go on with it, or learn a new table for the new one)",
@@ -161,8 +169,9 @@ inline std::vector<std::string> compatibility_notes(const TableMeta& in_file,
 /// Throws TableMismatchError naming `file` and every difference unless the table in the file
 /// means the same as the running configuration's (see incompatibilities()).
 inline void require_compatible(const TableMeta& in_file, const TableMeta& running,
-                               const std::filesystem::path& file) {
-  const std::vector<std::string> problems = incompatibilities(in_file, running);
+                               const std::filesystem::path& file,
+                               OtherSpeed other_speed = OtherSpeed::refuse) {
+  const std::vector<std::string> problems = incompatibilities(in_file, running, other_speed);
   if (!problems.empty()) {
     std::string cause = "the table does not fit the running configuration: ";
     for (std::size_t i = 0; i < problems.size(); ++i) {

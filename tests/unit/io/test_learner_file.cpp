@@ -157,6 +157,38 @@ TEST_CASE("a table that means something else is refused, naming the difference")
   CHECK(contents(file) == before);  // the file is never modified
 }
 
+TEST_CASE("a table learnt at another speed is refused unless told to use it there") {
+  const fs::path file = temp_file("speed.qtable");
+  const LearnerConfig saved = qrecover::presets::optimized();
+  train_and_save(saved, file);
+  const std::string before = contents(file);
+  LearnerConfig faster = saved;
+  faster.speed_m_s = 0.35;
+  qrecover::with_trainer(faster, params_of(faster), [&](auto& trainer) {
+    CHECK_THROWS_WITH(qrecover::io::load_learner(file, faster, trainer),
+                      Contains("learnt at 0.2 m/s, the running config drives at 0.35 m/s"));
+    CHECK(trainer.table().total_visits() == 0);
+    const auto restored =
+        qrecover::io::load_learner(file, faster, trainer, qrecover::io::OtherSpeed::use);
+    REQUIRE(restored.has_value());
+    REQUIRE(restored->notes.size() == 1);
+    CHECK_THAT(restored->notes[0], Contains("learnt at 0.2 m/s and is used at 0.35 m/s"));
+    CHECK(trainer.table().total_visits() > 0);
+    CHECK(trainer.actions()[0].linear == Approx(0.35));  // the running speed drives
+    return 0;
+  });
+  // Other turn rates are another table at any speed.
+  LearnerConfig other = faster;
+  other.actions_deg_s.back() = 45.0;
+  qrecover::with_trainer(other, params_of(other), [&](auto& trainer) {
+    CHECK_THROWS_WITH(
+        qrecover::io::load_learner(file, other, trainer, qrecover::io::OtherSpeed::use),
+        Contains("action 8"));
+    return 0;
+  });
+  CHECK(contents(file) == before);
+}
+
 TEST_CASE("other hyperparameters load, with a note naming each difference") {
   const fs::path file = temp_file("notes.qtable");
   const LearnerConfig saved = qrecover::presets::optimized();
