@@ -39,16 +39,8 @@ TEST_CASE("nodes: the learner learns against a biased fake Magni and a restarted
   w.start_learner({"_config:=best", "_latency_s:=0", "_episodes:=" + std::to_string(budget),
                    "_eval_every:=2", "_stop_when_passed:=true", "_seed:=3",
                    "_qtable_path:=" + table, "_trajectory_csv:=" + csv});
-  const std::optional<int> status = w.learner.wait_exit(240.0);
-  REQUIRE(status);
-  CHECK(*status == 0);
-
-  const std::vector<Episode> episodes = w.probe->episodes();
-  REQUIRE(!episodes.empty());
+  const std::vector<Episode> episodes = require_learned_within(w, budget, 240.0, "best");
   const std::optional<std::size_t> learned_at = learned_after(episodes);
-  REQUIRE(learned_at);
-  std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
-  CHECK(*learned_at <= budget);
   CHECK(episodes.back().mode == "evaluate");  // stop_when_passed: the passing one is the last
   CHECK(episodes.back().passed);
   // Each episode line says how far the robot left the path (docs/metrics.md).
@@ -156,18 +148,11 @@ TEST_CASE(
   const std::size_t budget = 10;
   w.start_learner({"_latency_s:=0.2", "_episodes:=" + std::to_string(budget),
                    "_stop_when_passed:=true", "_qtable_path:=" + table});
-  const std::optional<int> status = w.learner.wait_exit(240.0);
-  REQUIRE(status);
-  CHECK(*status == 0);
-  const std::vector<Episode> episodes = w.probe->episodes();
-  REQUIRE(!episodes.empty());
+  const std::vector<Episode> episodes =
+      require_learned_within(w, budget, 240.0, "best as the default");
   for (const Episode& e : episodes) {
     CHECK(field(e.json, "config") == "best");
   }
-  const std::optional<std::size_t> learned_at = learned_after(episodes);
-  REQUIRE(learned_at);
-  std::fprintf(stderr, "best learned after %zu training episodes\n", *learned_at);
-  CHECK(*learned_at <= budget);
   // best's default lane (5 cm) in its first run. Simulated (1000 seeds, docs/results.md) the
   // largest is 64 mm with the latency told, 80 mm with 0.05 s more, 117 mm with 0.1 s more (ROS
   // scheduling at x5); without the lane the first run's median is over 200 mm.

@@ -74,15 +74,8 @@ TEST_CASE(
   w.start_learner({"_route:=rounded-square", "_latency_s:=0.2",
                    "_episodes:=" + std::to_string(budget), "_eval_every:=1",
                    "_stop_when_passed:=true"});
-  const std::optional<int> status = w.learner.wait_exit(330.0);
-  REQUIRE(status);
-  CHECK(*status == 0);
-  const std::vector<Episode> episodes = w.probe->episodes();
-  REQUIRE(!episodes.empty());
-  const std::optional<std::size_t> learned_at = learned_after(episodes);
-  REQUIRE(learned_at);
-  std::fprintf(stderr, "best learned the rounded square after %zu training laps\n", *learned_at);
-  CHECK(*learned_at <= budget);
+  const std::vector<Episode> episodes =
+      require_learned_within(w, budget, 330.0, "best on the rounded square");
   // A lap an episode: each ends a lap further round (its progress the route's length).
   const double lap_m = qrecover::named_route("rounded-square").length();
   for (const Episode& e : episodes) {
@@ -121,12 +114,7 @@ TEST_CASE(
   plan.publish(planner_path("odom"));
   w.start_learner(
       {"_path_topic:=/plan", "_episodes:=4", "_eval_every:=1", "_stop_when_passed:=true"});
-  const std::optional<int> status = w.learner.wait_exit(240.0);
-  REQUIRE(status);
-  CHECK(*status == 0);
-  const std::vector<Episode> episodes = w.probe->episodes();
-  const std::optional<std::size_t> learned_at = learned_after(episodes);
-  REQUIRE(learned_at);
+  const std::vector<Episode> episodes = require_learned_within(w, 4, 240.0, "best on /plan");
   // The route is the path: 1.5 + pi/2 + 1.5 m, open, every episode from its start (the reset).
   const double length_m = 3.0 + qrecover::pi / 2.0;
   for (const Episode& e : episodes) {

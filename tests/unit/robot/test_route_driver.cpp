@@ -2,6 +2,8 @@
 // the laps of a closed route follow one another on the robot's own begin_episode only once,
 // a corner's error is measured on the reported pose, and a robot that stops ticking during a
 // corner's turn ends the episode there.
+#include "support/qrecover_test/straight_on.hpp"
+
 #include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/named_routes.hpp>
@@ -66,20 +68,6 @@ RouteDriverParams timed() {
   return p;
 }
 
-/// A basic trainer whose table always prefers driving straight on (the feed-forward steers).
-qrecover::presets::BasicTrainer straight_on(double episode_length_m) {
-  qrecover::EpisodeSettings episode;
-  episode.episode_length_m = episode_length_m;
-  episode.max_steps = 3000;
-  episode.pass.window_m = 1.0;
-  episode.control_period_s = period_s;
-  auto trainer = qrecover::presets::basic_trainer(1, /*speed_m_s=*/0.2, episode);
-  for (std::size_t s = 0; s < trainer.table().states(); ++s) {
-    trainer.table().set_value(s, trainer.actions().neutral(), 1.0);
-  }
-  return trainer;
-}
-
 }  // namespace
 
 TEST_CASE(
@@ -89,7 +77,7 @@ TEST_CASE(
   ExactRobot robot;
   robot.pose_now = square.start_pose();
   RouteDriver<ExactRobot> driver(robot, square, timed());
-  auto trainer = straight_on(square.length());
+  auto trainer = qrecover_test::straight_on_trainer(square.length());
   for (int lap = 0; lap < 2; ++lap) {
     EpisodeRecord record;
     trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, record);
@@ -112,7 +100,7 @@ TEST_CASE("RouteDriver: a robot that stops ticking in a corner's turn ends the e
   // 4 m at 0.2 m/s is 100 ticks to the first corner; the turn takes more than 5.
   robot.ticks_left = 105;
   RouteDriver<ExactRobot> driver(robot, square, timed());
-  auto trainer = straight_on(square.length());
+  auto trainer = qrecover_test::straight_on_trainer(square.length());
   EpisodeRecord record;
   trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, record);
   CHECK(record.summary.end == EpisodeEnd::aborted);

@@ -1,6 +1,8 @@
 // Driving routes in the simulator: a closed route's episodes are laps, one after the other with
 // no reset; an open route's start where it starts; a turn-in-place corner stops and turns the
 // robot on the corner.
+#include "support/qrecover_test/straight_on.hpp"
+
 #include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/geometry/angles.hpp>
 #include <qrecover/geometry/named_routes.hpp>
@@ -30,19 +32,6 @@ SimParams ideal_at_start(const Route& route) {
   return p;
 }
 
-/// A basic trainer whose table always prefers driving straight on (the feed-forward steers).
-qrecover::presets::BasicTrainer straight_on(double episode_length_m) {
-  qrecover::EpisodeSettings episode;
-  episode.episode_length_m = episode_length_m;
-  episode.max_steps = 3000;
-  episode.pass.window_m = 1.0;
-  auto trainer = qrecover::presets::basic_trainer(1, 0.2, episode);
-  for (std::size_t s = 0; s < trainer.table().states(); ++s) {
-    trainer.table().set_value(s, trainer.actions().neutral(), 1.0);
-  }
-  return trainer;
-}
-
 double gap_m(const qrecover::Pose2D& a, const qrecover::Pose2D& b) {
   return std::hypot(a.x - b.x, a.y - b.y);
 }
@@ -53,7 +42,7 @@ TEST_CASE("on a closed route every episode is a lap, the next starting where the
   const Route route = qrecover::named_route("rounded-square");
   SimRobot sim(ideal_at_start(route));
   RouteRobot robot(sim, route, /*evaluation_laps=*/2);
-  auto trainer = straight_on(2.0 * route.length());
+  auto trainer = qrecover_test::straight_on_trainer(2.0 * route.length());
   EpisodeRecord first;
   trainer.run_episode(robot, robot.path(), EpisodeMode::train, first);
   REQUIRE(first.summary.end == EpisodeEnd::terminated);
@@ -80,7 +69,7 @@ TEST_CASE("an open route starts every episode at its start") {
   const Route route = Route::from_waypoints({{{0.0, 0.0}, 0.0}, {{2.0, 0.0}, 0.0}});
   SimRobot sim(ideal_at_start(route));
   RouteRobot robot(sim, route);
-  auto trainer = straight_on(route.length());
+  auto trainer = qrecover_test::straight_on_trainer(route.length());
   for (int i = 0; i < 2; ++i) {
     EpisodeRecord r;
     trainer.run_episode(robot, robot.path(), EpisodeMode::train, r);
@@ -93,7 +82,7 @@ TEST_CASE("at a turn-in-place corner the robot stops on it and turns to the way 
   const Route route = qrecover::named_route("square");
   SimRobot sim(ideal_at_start(route));
   RouteRobot robot(sim, route);
-  auto trainer = straight_on(route.length());
+  auto trainer = qrecover_test::straight_on_trainer(route.length());
   EpisodeRecord lap;
   trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
   CHECK(lap.summary.end == EpisodeEnd::terminated);
@@ -125,7 +114,7 @@ TEST_CASE("a lap that ends as the robot stops at the seam's corner turns there t
   const Route route = qrecover::named_route("square");
   SimRobot sim(ideal_at_start(route));
   RouteRobot robot(sim, route);
-  auto trainer = straight_on(route.length());
+  auto trainer = qrecover_test::straight_on_trainer(route.length());
   constexpr std::size_t laps = 6;
   for (std::size_t i = 0; i < laps; ++i) {
     EpisodeRecord lap;
@@ -156,7 +145,7 @@ TEST_CASE("a lap started just behind the seam's corner does not turn there at th
   SimRobot sim(p);
   REQUIRE(route.project(sim.true_pose()).progress > route.length() - 0.01);  // the last side's
   RouteRobot robot(sim, route);
-  auto trainer = straight_on(route.length());
+  auto trainer = qrecover_test::straight_on_trainer(route.length());
   EpisodeRecord lap;
   trainer.run_episode(robot, robot.path(), EpisodeMode::evaluate, lap);
   REQUIRE(lap.summary.end == EpisodeEnd::terminated);

@@ -269,6 +269,22 @@ inline std::optional<std::size_t> learned_after(const std::vector<Episode>& epis
   return std::nullopt;
 }
 
+/// Waits up to `wait_s` for the learner to exit 0 and returns its episodes, checking that an
+/// evaluation passed after at most `budget` training episodes (printed with `what`).
+inline std::vector<Episode> require_learned_within(World& w, std::size_t budget, double wait_s,
+                                                   const std::string& what) {
+  const std::optional<int> status = w.learner.wait_exit(wait_s);
+  REQUIRE(status);
+  CHECK(*status == 0);
+  std::vector<Episode> episodes = w.probe->episodes();
+  REQUIRE(!episodes.empty());
+  const std::optional<std::size_t> learned_at = learned_after(episodes);
+  REQUIRE(learned_at);
+  std::fprintf(stderr, "%s: learned after %zu training episodes\n", what.c_str(), *learned_at);
+  CHECK(*learned_at <= budget);
+  return episodes;
+}
+
 /// Seconds from `t0` to the first zero command after it, and whether anything moved later.
 struct ZeroAfter {
   std::optional<double> first_zero_s;
