@@ -304,24 +304,23 @@ private:
     const RouteCorner corner = *next_corner_;
     // Held on the line out: the offset the stop left across it is driven off while turning.
     turn_.begin_held_on(corner.heading_out, StraightLine(corner.position, corner.heading_out));
-    std::optional<Pose2D> last;
     while (!turn_.done()) {
       const std::optional<Pose2D> now = robot_.pose();
-      if (now) {
-        last = now;
+      if (!now) {
+        // No pose (a RobotIO's stale one): stop; the trainer, seeing none either, ends the
+        // episode, and the turn is owed from the start when the next tick has a pose.
+        send(stop_command);
+        arriving_ = true;
+        return true;
       }
-      // Without a pose the robot holds still (a RobotIO's stale pose): the turn waits for one.
-      send(now ? turn_.step(*now) : stop_command);
+      send(turn_.step(*now));
       if (!robot_.wait_for_tick()) {
         return false;
       }
     }
     timed_out_ += turn_.status() == TurnStatus::timed_out ? 1U : 0U;
     if (const std::optional<Pose2D> after = robot_.pose()) {
-      last = after;
-    }
-    if (last) {
-      const Pose2D at = measured_pose(*last);
+      const Pose2D at = measured_pose(*after);
       CornerError e;
       e.position_m = std::hypot(at.x - corner.position.x, at.y - corner.position.y);
       e.heading_rad = std::fabs(wrap_angle(at.yaw - corner.heading_out));

@@ -38,13 +38,22 @@ struct ExactRobot {
   std::size_t resets = 0;
   std::size_t ticks_left = 1000000;
 
-  std::optional<Pose2D> pose() const { return pose_now; }
+  std::size_t ticks = 0;
+  std::size_t blind_from = 0, blind_to = 0;  ///< no pose for ticks in [blind_from, blind_to)
+
+  std::optional<Pose2D> pose() const {
+    if (ticks >= blind_from && ticks < blind_to) {
+      return std::nullopt;
+    }
+    return pose_now;
+  }
   void command(const VelocityCommand& c) { held = c; }
   bool wait_for_tick() {
     if (ticks_left == 0) {
       return false;
     }
     --ticks_left;
+    ++ticks;
     const double yaw = pose_now.yaw + 0.5 * held.angular * period_s;
     pose_now.x += held.linear * period_s * std::cos(yaw);
     pose_now.y += held.linear * period_s * std::sin(yaw);
@@ -107,6 +116,45 @@ TEST_CASE("RouteDriver: a robot that stops ticking in a corner's turn ends the e
   CHECK(driver.corners().corners == 0);
   CHECK(robot.held.linear == 0.0);  // the trainer's stop on the way out
   CHECK(robot.held.angular == 0.0);
+}
+
+TEST_CASE("RouteDriver: a pose lost in a corner's turn goes to the trainer and the turn resumes") {
+  const Route square = qrecover::named_route("square");
+  // 4 m at 0.2 m/s: the first corner's turn starts at about tick 101 and takes more than 7.
+  const auto run = [&](std::size_t blind_ticks, EpisodeRecord& first, EpisodeRecord& next) {
+    ExactRobot robot;
+    robot.pose_now = square.start_pose();
+    robot.blind_from = 104;
+    robot.blind_to = 104 + blind_ticks;
+    RouteDriver<ExactRobot> driver(robot, square, timed());
+    auto trainer = qrecover_test::straight_on_trainer(square.length());
+    trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, first);
+    trainer.run_episode(driver, driver.path(), EpisodeMode::evaluate, next);
+    return driver.corners();
+  };
+  SECTION(
+      "a few ticks: the trainer counts them stale, the turn starts again and ends on the "
+      "corner") {
+    EpisodeRecord first;
+    EpisodeRecord next;
+    const qrecover::CornerError c = run(3, first, next);
+    CHECK(first.summary.end == EpisodeEnd::terminated);
+    CHECK(first.summary.stale_ticks == 4);  // the 3 blind ones (not swallowed) and the gap after
+    CHECK(c.corners >= 7);
+    CHECK(c.position_m < 0.01);
+    CHECK(c.heading_rad < qrecover::deg_to_rad(0.1));
+  }
+  SECTION("too many: the trainer ends the episode; the next one turns at the corner first") {
+    EpisodeRecord first;
+    EpisodeRecord next;
+    const qrecover::CornerError c = run(8, first, next);  // the trainer allows 5
+    CHECK(first.summary.end == EpisodeEnd::aborted);
+    CHECK(next.summary.end == EpisodeEnd::terminated);
+    CHECK(next.summary.max_abs_cross_track_m < 0.01);
+    CHECK(c.corners >= 4);
+    CHECK(c.position_m < 0.01);
+    CHECK(c.heading_rad < qrecover::deg_to_rad(0.1));
+  }
 }
 
 TEST_CASE("RouteDriverParams are checked naming the field") {
