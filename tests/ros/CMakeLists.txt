@@ -76,7 +76,8 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: the fake Magni's damage change is refused without its trigger or its damage"
   "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)"
   "nodes: best learns the rounded square reset-free against a fake Magni with latency and noise and a motor ratio and shows the route"
-  "nodes: a nav_msgs/Path published by another node is followed and one in another frame is refused naming it")
+  "nodes: a nav_msgs/Path published by another node is followed and one in another frame is refused naming it"
+  "nodes: route parameters that name no route or do not go together are refused naming the parameter")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 # The latency probe's measurements against fake Magnis: timing, which a sanitizer build (several

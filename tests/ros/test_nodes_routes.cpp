@@ -1,6 +1,7 @@
 // The learner node on routes against the fake Magni, over a real rosmaster: it learns the rounded
 // square reset-free (one reset, then lap after lap) and shows the route; it follows a
-// nav_msgs/Path that another node publishes, and refuses one in another frame naming it.
+// nav_msgs/Path that another node publishes, and refuses one in another frame naming it; route
+// parameters that do not go together are refused before the robot moves.
 #include "qrecover_ros_test/nodes_world.hpp"
 
 #include <fmt/format.h>
@@ -14,6 +15,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -127,4 +130,32 @@ TEST_CASE(
   CHECK(targets.back().first_x == Approx(0.0).margin(1e-6));
   CHECK(targets.back().last_x == Approx(2.5).margin(1e-3));
   CHECK(targets.back().last_y == Approx(2.5).margin(1e-3));
+}
+
+TEST_CASE(
+    "nodes: route parameters that name no route or do not go together are refused naming the "
+    "parameter",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake({"_time_scale:=10"});
+  const std::filesystem::path file = w.dir.path() / "aisle.csv";
+  std::ofstream(file) << "x,y\n0,0\n4,nowhere\n";
+  const std::string bad_file =
+      refused_before_moving(w, {"_route:=" + file.string(), "_episodes:=1"}, "r1.log");
+  CHECK(has(bad_file, "/qrecover_magni_node/route"));
+  CHECK(has(bad_file, file.string() + ":3"));
+  const std::string unknown = refused_before_moving(w, {"_route:=loop", "_episodes:=1"}, "r2.log");
+  CHECK(has(unknown, "line, square, rounded-square, figure-eight"));
+  const std::string both =
+      refused_before_moving(w, {"_route:=square", "_path_topic:=/plan", "_episodes:=1"}, "r3.log");
+  CHECK(has(both, "/qrecover_magni_node/path_topic"));
+  CHECK(has(both, "are two routes: give one"));
+  const std::string shuttle = refused_before_moving(
+      w, {"_route:=square", "_episode_reset:=shuttle", "_episodes:=1"}, "r4.log");
+  CHECK(has(shuttle, "/qrecover_magni_node/episode_reset"));
+  CHECK(has(shuttle, "not with /qrecover_magni_node/route"));
+  const std::string open_laps =
+      refused_before_moving(w, {"_route:=line", "_laps:=2", "_episodes:=1"}, "r5.log");
+  CHECK(has(open_laps, "/qrecover_magni_node/laps"));
+  CHECK(has(open_laps, "needs a closed route"));
 }
