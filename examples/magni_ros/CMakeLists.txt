@@ -55,7 +55,7 @@ target_include_directories(qrecover_magni_sim INTERFACE
 target_link_libraries(qrecover_magni_sim INTERFACE qrecover::qrecover)
 
 add_library(qrecover_magni_io STATIC src/magni_robot_io.cpp src/magni_tick.cpp
-                                     src/magni_episode_reset.cpp)
+                                     src/magni_episode_reset.cpp src/magni_localization.cpp)
 target_include_directories(qrecover_magni_io PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(qrecover_magni_io PUBLIC qrecover::qrecover qrecover_magni_ros)
 qrecover_magni_target(qrecover_magni_io)

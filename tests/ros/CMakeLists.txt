@@ -51,7 +51,8 @@ qrecover_ros_test(test_magni_io test_magni_io.cpp CASES
 
 # One executable, its cases in a file per concern (the names stay ros.nodes.*).
 qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
-  test_nodes_refusals.cpp test_nodes_latency_probe.cpp test_nodes_routes.cpp TIMEOUT 400 CASES
+  test_nodes_refusals.cpp test_nodes_latency_probe.cpp test_nodes_routes.cpp
+  test_nodes_localization.cpp TIMEOUT 400 CASES
   "nodes: the learner learns against a biased fake Magni and a restarted one resumes"
   "nodes: best told 0.2 s of latency by a fake Magni with none warns that its lane fitted another and names latency_s"
   "nodes: when the fake Magni dies /cmd_vel reads zero within 0.5 s and the aborted episode's updates are kept"
@@ -73,11 +74,13 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: the latency probe moves only with floor_is_clear and stops on SIGINT"
   "nodes: best as the default learns against a fake Magni with latency and noise and a motor ratio within 10 training episodes"
   "nodes: the learner fields qrecover-sim sets are parameters and are checked naming them"
-  "nodes: the fake Magni's damage change is refused without its trigger or its damage"
+  "nodes: the fake Magni's damage change is refused without its trigger or its damage and its localizer without its rate or in its odometry's frame"
   "nodes: best re-adapts when the fake Magni's bias changes sign (a detection after the change and a pass again within 6 training episodes)"
   "nodes: best learns the rounded square reset-free against a fake Magni with latency and noise and a motor ratio and shows the route"
   "nodes: a nav_msgs/Path published by another node is followed and one in another frame is refused naming it"
-  "nodes: route parameters that name no route or do not go together are refused naming the parameter")
+  "nodes: route parameters that name no route or do not go together are refused naming the parameter"
+  "nodes: in the map frame against a fake Magni with a flat tyre and a 5 Hz correction best learns the true line on true_odom"
+  "nodes: when the map frame stops the robot stops and the learner names the correction")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 # The latency probe's measurements against fake Magnis: timing, which a sanitizer build (several
@@ -151,3 +154,14 @@ if(QRECOVER_ROSLAUNCH)
                    $<TARGET_FILE_DIR:qrecover_magni_node>)
   set_tests_properties(ros.sim_learn_launch PROPERTIES LABELS "ros" TIMEOUT 240 RUN_SERIAL ON)
 endif()
+
+# The long learning runs against the fake Magni (label `long_learning`, 2.4 min of the sanitizer
+# pass): .ci/run's sanitizer pass leaves them out. The node code they drive runs there in the
+# shorter cases (a learning run and its resume, the table's saves, the map frame, the refusals),
+# and the library's learning in the unit and simulator tests.
+get_directory_property(qrecover_ros_tests TESTS)
+foreach(test IN LISTS qrecover_ros_tests)
+  if(test MATCHES "re_adapts|rounded_square_reset_free|best_as_the_default_learns|nav_msgs_Path_published|sim_learn_launch")
+    set_property(TEST ${test} APPEND PROPERTY LABELS long_learning)
+  endif()
+endforeach()

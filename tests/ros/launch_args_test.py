@@ -42,6 +42,10 @@ launches = {
     "magni_learn.launch": {"qrecover_magni_node": learner},
     "sim_learn.launch": {"qrecover_magni_node": learner, "qrecover_fake_magni": fake},
 }
+# sim_learn.launch: with the fake's localizer (localization_hz given) the learner drives in the
+# fake's map_frame over the fake's odometry frame.
+derived = {"sim_learn.launch": {("qrecover_magni_node", "odom_frame"): "given_map_frame",
+                                ("qrecover_magni_node", "odometry_frame"): "given_odom_frame"}}
 env = dict(os.environ, ROS_PACKAGE_PATH=os.path.dirname(pkg))
 failures = []
 # The generated blocks are what the table says.
@@ -61,7 +65,8 @@ for launch, nodes in launches.items():
     for node, node_names in nodes.items():
         for name in sorted(node_names):
             got = params.get(f"/{node}/{name}")
-            if got != f"given_{name}":
+            want = derived.get(launch, {}).get((node, name), f"given_{name}")
+            if got != want:
                 failures.append(f"{launch}: {name}:=given_{name} gives /{node}/{name} = {got!r}")
 # docs/magni.md lists every learner field's parameter.
 with open(os.path.join(pkg, "..", "..", "docs", "magni.md")) as f:

@@ -278,8 +278,10 @@ TEST_CASE("nodes: the learner fields qrecover-sim sets are parameters and are ch
   CHECK(hyper(table, "greedy_after_passes") == "2");
 }
 
-TEST_CASE("nodes: the fake Magni's damage change is refused without its trigger or its damage",
-          "[ros]") {
+TEST_CASE(
+    "nodes: the fake Magni's damage change is refused without its trigger or its damage and its "
+    "localizer without its rate or in its odometry's frame",
+    "[ros]") {
   World w(/*sim_time=*/true);
   const auto refused = [&](std::vector<std::string> args, const std::string& log) {
     w.start_fake(std::move(args), log);
@@ -302,4 +304,15 @@ TEST_CASE("nodes: the fake Magni's damage change is refused without its trigger 
   ros::param::del("/qrecover_fake_magni");
   const std::string zero = refused({"_change_after_m:=0", "_bias_after_deg_s:=5"}, "f4.log");
   CHECK(has(zero, "/qrecover_fake_magni/change_after_m = 0"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string no_rate = refused({"_localization_noise_m:=0.05"}, "f5.log");
+  CHECK(has(no_rate, "/qrecover_fake_magni/localization_noise_m = 0.05"));
+  CHECK(has(no_rate, "needs /qrecover_fake_magni/localization_hz above 0"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string no_stop = refused({"_localization_stop_after_m:=2"}, "f6.log");
+  CHECK(has(no_stop, "localization_stop_after_m = 2"));
+  ros::param::del("/qrecover_fake_magni");
+  const std::string same_frame = refused({"_localization_hz:=5", "_map_frame:=odom"}, "f7.log");
+  CHECK(has(same_frame, "/qrecover_fake_magni/map_frame = odom"));
+  CHECK(has(same_frame, "must be a frame other than odom_frame (odom)"));
 }

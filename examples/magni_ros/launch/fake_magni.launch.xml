@@ -33,6 +33,13 @@
   <arg name="start_yaw_deg" default=""/>
   <!-- the route's start as the start, and the truth measured from the route -->
   <arg name="route" default=""/>
+  <!-- a localizer's map -> odom correction on tf (its frame, and after how many metres it stops) -->
+  <arg name="localization_hz" default=""/>
+  <arg name="localization_noise_m" default=""/>
+  <arg name="localization_yaw_noise_deg" default=""/>
+  <arg name="localization_latency_s" default=""/>
+  <arg name="map_frame" default=""/>
+  <arg name="localization_stop_after_m" default=""/>
   <node pkg="qrecover_magni" type="qrecover_fake_magni" name="qrecover_fake_magni"
         output="screen" required="true">
     <rosparam command="load" file="$(find qrecover_magni)/config/fake_magni.yaml"/>
@@ -62,5 +69,11 @@
     <param name="base_frame" type="str" value="$(arg base_frame)" unless="$(eval arg('base_frame') == '')"/>
     <param name="base_link_frame" type="str" value="$(arg base_link_frame)" unless="$(eval arg('base_link_frame') == '')"/>
     <param name="publish_tf" value="$(arg publish_tf)" unless="$(eval arg('publish_tf') == '')"/>
+    <param name="localization_hz" value="$(arg localization_hz)" unless="$(eval arg('localization_hz') == '')"/>
+    <param name="localization_noise_m" value="$(arg localization_noise_m)" unless="$(eval arg('localization_noise_m') == '')"/>
+    <param name="localization_yaw_noise_deg" value="$(arg localization_yaw_noise_deg)" unless="$(eval arg('localization_yaw_noise_deg') == '')"/>
+    <param name="localization_latency_s" value="$(arg localization_latency_s)" unless="$(eval arg('localization_latency_s') == '')"/>
+    <param name="map_frame" type="str" value="$(arg map_frame)" unless="$(eval arg('map_frame') == '')"/>
+    <param name="localization_stop_after_m" value="$(arg localization_stop_after_m)" unless="$(eval arg('localization_stop_after_m') == '')"/>
   </node>
 </launch>

@@ -81,6 +81,9 @@
     <param name="handicap_motor_ratio" value="$(arg handicap_motor_ratio)" unless="$(eval arg('handicap_motor_ratio') == '')"/>
     <param name="wheel_separation_m" value="$(arg wheel_separation_m)" unless="$(eval arg('wheel_separation_m') == '')"/>
     <param name="odom_frame" type="str" value="$(arg odom_frame)" unless="$(eval arg('odom_frame') == '')"/>
+    <param name="odometry_frame" type="str" value="$(arg odometry_frame)" unless="$(eval arg('odometry_frame') == '')"/>
+    <param name="localization_timeout_s" value="$(arg localization_timeout_s)" unless="$(eval arg('localization_timeout_s') == '')"/>
+    <param name="localization_blend_s" value="$(arg localization_blend_s)" unless="$(eval arg('localization_blend_s') == '')"/>
     <param name="base_frame" type="str" value="$(arg base_frame)" unless="$(eval arg('base_frame') == '')"/>
     <param name="odom_topic" type="str" value="$(arg odom_topic)" unless="$(eval arg('odom_topic') == '')"/>
     <param name="cmd_vel_topic" type="str" value="$(arg cmd_vel_topic)" unless="$(eval arg('cmd_vel_topic') == '')"/>

@@ -78,6 +78,10 @@
   <arg name="max_linear_m_s" default=""/>
   <arg name="max_angular_rad_s" default=""/>
   <arg name="odom_frame" default=""/>
+  <!-- a localizer's frame as odom_frame (map): the odometry's frame, and the correction's age and blend -->
+  <arg name="odometry_frame" default=""/>
+  <arg name="localization_timeout_s" default=""/>
+  <arg name="localization_blend_s" default=""/>
   <arg name="base_frame" default=""/>
   <arg name="odom_topic" default=""/>
   <arg name="cmd_vel_topic" default=""/>

@@ -1,6 +1,7 @@
 <!-- The fake Magni and the learner, on a simulated clock.
      roslaunch qrecover_magni sim_learn.launch bias_deg_s:=-10 time_scale:=5 rviz:=true
      roslaunch qrecover_magni sim_learn.launch route:=rounded-square time_scale:=5 rviz:=true
+     roslaunch qrecover_magni sim_learn.launch wheel_radius_scale:=0.97 localization_hz:=5 time_scale:=5
      Every parameter of both nodes is an argument (seed, odom_frame, base_frame, latency_s and route go to both;
      the fake Magni's own are declared in fake_magni.launch.xml); empty means the config file's
      value. No table is saved unless qtable_path:= is given. -->
@@ -80,6 +81,10 @@
   <arg name="max_linear_m_s" default=""/>
   <arg name="max_angular_rad_s" default=""/>
   <arg name="odom_frame" default=""/>
+  <!-- with the fake's localizer (localization_hz) the learner drives in map_frame over the fake's
+       odometry, odom_frame: its odometry_frame follows -->
+  <arg name="localization_timeout_s" default=""/>
+  <arg name="localization_blend_s" default=""/>
   <arg name="base_frame" default=""/>
   <arg name="odom_topic" default=""/>
   <arg name="cmd_vel_topic" default=""/>
@@ -99,6 +104,8 @@
   <!-- the fake Magni: its arguments are declared in fake_magni.launch.xml (pass_all_args gives it
        every argument given); here only its default damage -->
   <arg name="bias_deg_s" default="-10.0"/>
+  <arg name="localization_hz" default=""/>
+  <arg name="map_frame" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="qrecover_sim"/>  <!-- relative: under ROS_HOME (~/.ros) -->
@@ -106,7 +113,11 @@
   <param name="/use_sim_time" value="true"/>
 
   <include file="$(find qrecover_magni)/launch/fake_magni.launch.xml" pass_all_args="true"/>
-  <include file="$(find qrecover_magni)/launch/learner_node.launch.xml" pass_all_args="true"/>
+  <include file="$(find qrecover_magni)/launch/learner_node.launch.xml" pass_all_args="true">
+    <arg name="odom_frame"
+         value="$(eval (map_frame or 'map') if localization_hz not in ('', '0', '0.0') else odom_frame)"/>
+    <arg name="odometry_frame" value="$(arg odom_frame)"/>
+  </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find qrecover_magni)/rviz/qrecover.rviz"/>

@@ -5,7 +5,10 @@
 // offers ~reset (std_srvs/Empty). With /use_sim_time it owns the clock: it publishes /clock,
 // ~time_scale times faster than the wall clock. ~change_after_m changes the damage once the robot
 // has driven that far (re-adaptation). ~route (a route name or file, as the learner's) starts
-// the robot at the route's start and measures its true pose from the route.
+// the robot at the route's start and measures its true pose from the route. ~localization_hz
+// publishes a localizer's map -> odom correction on tf, computed from the truth as AMCL computes
+// it from its estimate: the fix (truth plus noise) times the inverse of the odometry at the fix's
+// time, stamped then and sent ~localization_latency_s later (docs/magni.md).
 #include <qrecover_sim/scenario.hpp>
 #include <qrecover_sim/sim_robot.hpp>
 
@@ -27,9 +30,11 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <deque>
 #include <exception>
 #include <optional>
 #include <string>
@@ -63,6 +68,11 @@ struct FakeParams {
   std::string base_link_frame = "base_link";
   bool publish_tf = true;
   std::optional<qrecover::Route> route;
+  /// The localizer's map -> odom correction, when localization_hz > 0.
+  std::optional<qrecover::sim::LocalizationParams> localization;
+  std::uint64_t localization_seed = 0;
+  std::string map_frame = "map";
+  double localization_stop_after_m = 0.0;  ///< true distance driven; 0: never stops
 };
 
 /// The scenario fields the fake Magni has (a ~param in qrecover_sim/scenario.hpp's table), read
@@ -96,6 +106,40 @@ std::optional<FakeChange> read_change(const ros::NodeHandle& pnh, qrecover::sim:
   read_scenario_fields(pnh, s, [](const auto& f) { return f.before == nullptr; });
   c.damage = s.damage_after();
   return c;
+}
+
+/// The localizer's parameters (the scenario's localization fields, read with the rest), its frame
+/// and when it stops; a localization field without localization_hz above 0 is refused.
+void read_localization(const ros::NodeHandle& pnh, const qrecover::sim::Scenario& s,
+                       FakeParams& f) {
+  const bool stop_given = pnh.hasParam("localization_stop_after_m");
+  qrecover::sim::check_localization_given(
+      s,
+      [&pnh](const auto& field) {
+        return field.name.param != nullptr && pnh.hasParam(field.name.param);
+      },
+      [&pnh](const auto& n) { return pnh.resolveName(n.param); },
+      [&pnh](const std::string& name, const std::string& rule) {
+        magni::throw_bad_param(pnh, name, magni::detail::describe(pnh, name), rule);
+      });
+  f.map_frame = magni::param_or<std::string>(pnh, "map_frame", f.map_frame);
+  if (!s.localized()) {
+    if (stop_given) {
+      magni::throw_bad_param(pnh, "localization_stop_after_m",
+                             magni::detail::describe(pnh, "localization_stop_after_m"),
+                             "needs localization_hz above 0");
+    }
+    return;
+  }
+  if (f.map_frame.empty() || f.map_frame == f.odom_frame) {
+    magni::throw_bad_param(pnh, "map_frame", f.map_frame,
+                           fmt::format("must be a frame other than odom_frame ({})", f.odom_frame));
+  }
+  f.localization = s.localization();
+  f.localization_seed =
+      qrecover::sim::derive_seed(f.sim.seed, 0, qrecover::sim::localization_stream);
+  f.localization_stop_after_m =
+      magni::number_param(pnh, "localization_stop_after_m", 0.0, 0.0, 1e6);
 }
 
 FakeParams read_params(const ros::NodeHandle& pnh) {
@@ -140,6 +184,7 @@ FakeParams read_params(const ros::NodeHandle& pnh) {
   s.seed = static_cast<std::uint64_t>(magni::count_param(pnh, "seed", 0, 0, 2147483647));
   s.validate();
   f.change = read_change(pnh, scenario);
+  read_localization(pnh, scenario, f);
   return f;
 }
 
@@ -149,6 +194,9 @@ public:
       : params_(std::move(params)), robot_(params_.sim) {
     if (params_.route) {
       robot_.follow(*params_.route);
+    }
+    if (params_.localization) {
+      localizer_.emplace(robot_, *params_.localization, params_.localization_seed);
     }
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 20);
     truth_pub_ = pnh.advertise<nav_msgs::Odometry>("true_odom", 20);
@@ -161,8 +209,10 @@ public:
     cmd.transport_hints = ros::TransportHints().tcpNoDelay();
     cmd_sub_ = nh.subscribe(cmd);
     reset_srv_ = pnh.advertiseService("reset", &FakeMagni::on_reset, this);
-    if (params_.publish_tf) {
+    if (params_.publish_tf || localizer_) {
       tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+    }
+    if (params_.publish_tf) {
       geometry_msgs::TransformStamped link;
       link.header.stamp = ros::Time(wall_epoch());
       link.header.frame_id = params_.base_frame;
@@ -211,6 +261,11 @@ public:
       robot_.wait_for_tick();
       driven_m_ += std::fabs(robot_.true_velocity().linear) * dt;
       change_damage_when_due(sim_time(k + 1));
+    }
+    if (localizer_) {
+      ROS_INFO("qrecover_fake_magni: %llu %s -> %s corrections sent",
+               static_cast<unsigned long long>(corrections_sent_), params_.map_frame.c_str(),
+               params_.odom_frame.c_str());
     }
     ROS_INFO("qrecover_fake_magni: the true pose's largest |cross-track| from %s: %.4f m",
              params_.route ? "the route" : "the start's line", robot_.true_max_abs_cross_track_m());
@@ -265,6 +320,12 @@ private:
   bool on_reset(std_srvs::Empty::Request& /*req*/, std_srvs::Empty::Response& /*res*/) {
     robot_.begin_episode(qrecover::EpisodeStart{resets_++, qrecover::EpisodeMode::train});
     ROS_INFO("qrecover_fake_magni: reset %zu: placed at the start", resets_);
+    // A simulator's localizer starts again with its robot: what it had in flight is void.
+    if (localizer_) {
+      localizer_->restart();
+      odometry_seen_.clear();
+      localizer_epoch_ = step_ + 1;
+    }
     have_cmd_ = false;
     cmd_ = qrecover::stop_command;
     return true;
@@ -302,7 +363,8 @@ private:
            robot_.true_velocity().angular);
       truth_pub_.publish(truth);
     }
-    if (tf_) {
+    publish_correction(now, reported);
+    if (tf_ && params_.publish_tf) {
       geometry_msgs::TransformStamped t;
       t.header = odom.header;
       t.child_frame_id = params_.base_frame;
@@ -313,8 +375,61 @@ private:
     }
   }
 
+  /// The localizer's clock: seconds since it last started (at the start or a reset).
+  double localizer_time_s() const {
+    return static_cast<double>(step_ - localizer_epoch_) * params_.sim.period_s;
+  }
+
+  /// Takes a fix when one is due and publishes, on tf, each correction whose latency has passed.
+  void publish_correction(const ros::Time& now, const Pose2D& reported) {
+    if (!localizer_ || step_ < localizer_epoch_) {
+      return;
+    }
+    if (params_.localization_stop_after_m > 0.0 && driven_m_ >= params_.localization_stop_after_m) {
+      if (!localization_stopped_) {
+        localization_stopped_ = true;
+        ROS_INFO(
+            "qrecover_fake_magni: the %s -> %s correction stops after %.2f m driven (ROS time "
+            "%.3f)",
+            params_.map_frame.c_str(), params_.odom_frame.c_str(), driven_m_, now.toSec());
+      }
+      return;
+    }
+    const double t = localizer_time_s();
+    // The odometry as published, for the fixes in flight: one a step over the latency.
+    odometry_seen_.push_back({t, reported});
+    const double keep_s = params_.localization->latency_s + 2.0 * params_.sim.period_s;
+    while (odometry_seen_.size() > 1 && odometry_seen_.front().first < t - keep_s) {
+      odometry_seen_.pop_front();
+    }
+    while (const std::optional<qrecover::PoseFix> fix = localizer_->poll(t)) {
+      const auto at =
+          std::find_if(odometry_seen_.begin(), odometry_seen_.end(), [&](const auto& o) {
+            return std::fabs(o.first - fix->stamp_s) < 1e-6 * params_.sim.period_s;
+          });
+      if (at == odometry_seen_.end()) {
+        continue;  // taken before the odometry kept (cannot happen with keep_s above)
+      }
+      const Pose2D correction = qrecover::compose(fix->pose, qrecover::inverse(at->second));
+      geometry_msgs::TransformStamped c;
+      c.header.stamp = now - ros::Duration(t - fix->stamp_s);
+      c.header.frame_id = params_.map_frame;
+      c.child_frame_id = params_.odom_frame;
+      c.transform.translation.x = correction.x;
+      c.transform.translation.y = correction.y;
+      c.transform.rotation = magni::yaw_quaternion(correction.yaw);
+      tf_->sendTransform(c);
+      ++corrections_sent_;
+    }
+  }
+
   FakeParams params_;
   qrecover::sim::SimRobot robot_;
+  std::optional<qrecover::sim::SimLocalization> localizer_;
+  std::deque<std::pair<double, Pose2D>> odometry_seen_;
+  std::uint64_t localizer_epoch_ = 0;  ///< the step the localizer's clock started at
+  std::uint64_t corrections_sent_ = 0;
+  bool localization_stopped_ = false;
   ros::Publisher odom_pub_;
   ros::Publisher truth_pub_;
   ros::Publisher clock_pub_;

@@ -61,6 +61,7 @@ bool MagniRobotIO::reset_by_service() {
       return false;
     }
   }
+  restart_correction();  // the localizer's correction from before the reset is void
   // Let the reset reach the odometry before the first observation.
   if (!idle_wall(std::max(0.05, 2.0 * params_.poll_period_s))) {
     return false;
@@ -78,6 +79,7 @@ bool MagniRobotIO::reset_by_operator() {
       return false;
     }
   }
+  restart_correction();  // a robot placed by hand: the localizer must find it again
   if (!wait_for_fresh_pose()) {
     return false;
   }

@@ -3,6 +3,7 @@
 // magni_episode_reset.cpp.
 #include "qrecover_magni/magni_robot_io.hpp"
 
+#include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <qrecover/geometry/angles.hpp>
@@ -25,24 +26,13 @@ volatile std::sig_atomic_t g_stop_requested = 0;
 
 constexpr std::size_t latency_capacity = 200000;
 
-double yaw_of(double x, double y, double z, double w) {
-  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
-}
-
-bool finite_quaternion(double x, double y, double z, double w) {
-  return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && std::isfinite(w) &&
-         (x * x + y * y + z * z + w * w) > 1e-12;
-}
-
 /// A pose from /odom or tf, seen now; yaw is NaN when the orientation is not usable.
 template <class Position, class Orientation>
 PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& stamp) {
   PoseSample s;
   s.seen = ros::WallTime::now();
   s.stamp = stamp;
-  s.pose = {p.x, p.y,
-            finite_quaternion(q.x, q.y, q.z, q.w) ? yaw_of(q.x, q.y, q.z, q.w)
-                                                  : std::numeric_limits<double>::quiet_NaN()};
+  s.pose = {p.x, p.y, yaw_of(q.x, q.y, q.z, q.w)};
   s.valid = is_finite(s.pose);
   return s;
 }
@@ -52,6 +42,11 @@ PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& s
 MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
   MagniIOParams p;
   p.odom_frame = param_or<std::string>(pnh, "odom_frame", p.odom_frame);
+  p.odometry_frame = param_or<std::string>(pnh, "odometry_frame", p.odometry_frame);
+  p.localization_timeout_s =
+      positive_param(pnh, "localization_timeout_s", p.localization_timeout_s, 60.0);
+  p.localization_blend_s =
+      number_param(pnh, "localization_blend_s", p.localization_blend_s, 0.0, 100.0);
   p.base_frame = param_or<std::string>(pnh, "base_frame", p.base_frame);
   p.odom_topic = param_or<std::string>(pnh, "odom_topic", p.odom_topic);
   p.cmd_vel_topic = param_or<std::string>(pnh, "cmd_vel_topic", p.cmd_vel_topic);
@@ -83,6 +78,10 @@ MagniIOParams MagniIOParams::from_ros(const ros::NodeHandle& pnh) {
 void MagniIOParams::validate() const {
   qrecover::require_parameter(!odom_frame.empty(), "odom_frame", odom_frame, "must not be empty");
   qrecover::require_parameter(!base_frame.empty(), "base_frame", base_frame, "must not be empty");
+  qrecover::require_parameter(!odometry_frame.empty(), "odometry_frame", odometry_frame,
+                              "must not be empty");
+  qrecover::require_parameter(std::isfinite(localization_timeout_s) && localization_timeout_s > 0.0,
+                              "localization_timeout_s", localization_timeout_s, "must be > 0");
   qrecover::require_parameter(std::isfinite(stale_timeout_s) && stale_timeout_s > 0.0,
                               "stale_timeout_s", stale_timeout_s, "must be > 0");
   qrecover::require_parameter(std::isfinite(control_period_s) && control_period_s > 0.0,
@@ -92,6 +91,16 @@ void MagniIOParams::validate() const {
   limits.validate();
   handicap.validate();
   shuttle_turn().validate();
+  if (localized()) {
+    fusion().validate();
+  }
+}
+
+FusionParams MagniIOParams::fusion() const {
+  FusionParams f;
+  f.period_s = control_period_s;
+  f.blend_time_s = localization_blend_s;
+  return f;
 }
 
 TurnInPlaceParams MagniIOParams::shuttle_turn() const {
@@ -136,7 +145,10 @@ MagniRobotIO::MagniRobotIO(ros::NodeHandle nh, ros::NodeHandle pnh, MagniIOParam
   }
   odom_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &odom_queue_);
   odom_spinner_->start();
-  if (params_.use_tf) {
+  if (params_.localized()) {
+    fusion_.emplace(params_.fusion());
+  }
+  if (params_.use_tf || params_.localized()) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(5.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
   }
@@ -205,12 +217,12 @@ bool MagniRobotIO::on_start_episode(std_srvs::Trigger::Request& /*req*/,
 }
 
 void MagniRobotIO::refresh_tf() {
-  if (!tf_buffer_) {
+  if (!params_.use_tf) {
     return;
   }
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, ros::Time(0));
+    t = tf_buffer_->lookupTransform(params_.odometry_frame, params_.base_frame, ros::Time(0));
   } catch (const tf2::TransformException&) {
     return;  // not (yet) available: only the age of the last one counts
   }
@@ -230,7 +242,7 @@ std::optional<PoseSample> MagniRobotIO::latest(std::string* source) {
   // tf first; a fresh but invalid tf pose is no pose, whatever /odom says (same source).
   if (params_.use_tf && fresh(tf_)) {
     if (source != nullptr) {
-      *source = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+      *source = fmt::format("tf {} -> {}", params_.odometry_frame, params_.base_frame);
     }
     return tf_;
   }
@@ -256,7 +268,16 @@ std::optional<PoseSample> MagniRobotIO::freshest() {
     return std::nullopt;
   }
   watch_for_jump(*s);
-  return fault_ ? std::nullopt : s;  // after a fault no pose is fit to drive on
+  if (fault_) {
+    return std::nullopt;  // after a fault no pose is fit to drive on
+  }
+  if (fusion_) {
+    refresh_correction();
+    if (!correction_fresh()) {
+      return std::nullopt;
+    }
+  }
+  return s;
 }
 
 void MagniRobotIO::watch_for_jump(const PoseSample& s) {
@@ -296,9 +317,9 @@ std::string MagniRobotIO::why_no_pose() {
       return fmt::format("the pose from {} is not finite (x {}, y {}, yaw {})", source, s->pose.x,
                          s->pose.y, s->pose.yaw);
     }
-    return "the pose is fresh";
+    return fusion_ && !correction_fresh() ? why_no_correction() : "the pose is fresh";
   }
-  const std::string tf = fmt::format("tf {} -> {}", params_.odom_frame, params_.base_frame);
+  const std::string tf = fmt::format("tf {} -> {}", params_.odometry_frame, params_.base_frame);
   const std::string odom = nh_.resolveName(params_.odom_topic);
   return fmt::format("no pose newer than {} s of wall time from {}", params_.stale_timeout_s,
                      params_.use_tf && params_.use_odom ? tf + " or " + odom
@@ -315,7 +336,7 @@ std::optional<Pose2D> MagniRobotIO::pose() {
     return std::nullopt;
   }
   used_pose_seen_ = s->seen;
-  return s->pose;
+  return fusion_ ? fusion_->corrected(s->pose) : s->pose;
 }
 
 void MagniRobotIO::publish(const VelocityCommand& cmd) {

@@ -78,6 +78,7 @@ bool MagniRobotIO::wait_for_tick() {
     next_tick_ = last_now_ + ros::Duration(params_.control_period_s);
   }
   last_tick_wall_ = ros::WallTime::now();
+  step_fusion(last_now_);
   return true;
 }
 

@@ -135,6 +135,25 @@ public:
     return outcome;
   }
 
+  /// Takes a correction the localizer has already placed (ROS's map -> odom: the fix times the
+  /// inverse of the odometry at its stamp) as the target; refused, and counted, when not finite.
+  FixOutcome add_correction(const Pose2D& correction) noexcept {
+    if (!is_finite(correction)) {
+      ++counts_.not_finite;
+      return FixOutcome::not_finite;
+    }
+    ++counts_.applied;
+    target_ = correction;
+    if (fraction_ >= 1.0) {
+      correction_ = target_;
+    }
+    return FixOutcome::applied;
+  }
+
+  /// The correction becomes the target at once, without a blend: after a reset that moved the
+  /// robot (placed by hand, a simulator's reset), the old correction says nothing of the new pose.
+  void snap() noexcept { correction_ = target_; }
+
   /// One period of the blend: the corrected pose of the latest odometry moves toward the
   /// target's by the blend fraction of the way, at most max_rate x period in position and yaw.
   void blend() noexcept {

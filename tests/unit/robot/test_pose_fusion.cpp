@@ -195,6 +195,43 @@ TEST_CASE("fixes the fusion cannot place are refused, each reason counted") {
   CHECK(fusion.max_latency_s() == Approx(7 * dt));
 }
 
+TEST_CASE("a correction placed by the localizer is blended as a fix's and snapped after a reset") {
+  FusionParams p;
+  p.period_s = dt;
+  p.blend_time_s = 1.0;
+  p.max_rate_m_s = std::numeric_limits<double>::infinity();
+  PoseFusion<8> fusion(p);
+  const Pose2D odometry{2.0, 0.0, 0.0};
+  fusion.record(0.0, odometry);
+  // map -> odom: the odometry's frame lies 0.1 m to the left of the map's.
+  const Pose2D shift{0.0, 0.1, 0.0};
+  CHECK(fusion.add_correction(shift) == FixOutcome::applied);
+  CHECK(fusion.corrected(odometry).y == 0.0);  // a target, not yet applied
+  fusion.blend();
+  const double share = -std::expm1(-dt / 1.0);
+  CHECK(fusion.corrected(odometry).y == Approx(0.1 * share));
+  // As a fix at the same place would do.
+  PoseFusion<8> by_fix(p);
+  by_fix.record(0.0, odometry);
+  REQUIRE(by_fix.add_fix({0.0, qrecover::compose(shift, odometry)}) == FixOutcome::applied);
+  by_fix.blend();
+  CHECK(by_fix.corrected(odometry).y == Approx(fusion.corrected(odometry).y));
+  // After a reset the new correction holds at once.
+  const Pose2D after_reset{0.5, -0.2, 0.1};
+  CHECK(fusion.add_correction(after_reset) == FixOutcome::applied);
+  fusion.snap();
+  const Pose2D seen = fusion.corrected(odometry);
+  const Pose2D expected = qrecover::compose(after_reset, odometry);
+  CHECK(distance(seen, expected) < 1e-12);
+  CHECK(yaw_gap(seen, expected) < 1e-12);
+  // A correction that is not finite is refused and leaves the target.
+  CHECK(fusion.add_correction({std::nan(""), 0.0, 0.0}) == FixOutcome::not_finite);
+  fusion.blend();
+  CHECK(distance(fusion.corrected(odometry), expected) < 1e-12);
+  CHECK(fusion.counts().applied == 2);
+  CHECK(fusion.counts().not_finite == 1);
+}
+
 TEST_CASE("fusion parameters are refused naming the field and the value") {
   FusionParams p;
   p.blend_time_s = -1.0;

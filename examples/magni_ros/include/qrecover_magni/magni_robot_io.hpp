@@ -1,6 +1,8 @@
 // MagniRobotIO: qrecover's RobotIO over ROS 1 (roscpp).
 //
-//   pose          tf2 lookup odom_frame -> base_frame, /odom (nav_msgs/Odometry) as fallback
+//   pose          tf2 lookup odometry_frame -> base_frame, /odom (nav_msgs/Odometry) as fallback;
+//                 when odom_frame is another frame (a localizer's map), that odometry corrected
+//                 by tf's odom_frame -> odometry_frame, blended in (magni_localization.cpp)
 //   command       geometry_msgs/Twist on /cmd_vel: handicap, then the Magni's limits
 //   wait_for_tick one control period of ROS time (so it follows /use_sim_time), but never
 //                 longer than one period of WALL time once the pose has gone stale; a ROS
@@ -23,6 +25,7 @@
 #include <qrecover/enum_names.hpp>
 #include <qrecover/geometry/path.hpp>
 #include <qrecover/geometry/pose.hpp>
+#include <qrecover/robot/pose_fusion.hpp>
 #include <qrecover/robot/robot_io.hpp>
 #include <qrecover/robot/turn_in_place.hpp>
 
@@ -60,7 +63,11 @@ inline constexpr const auto& names_of(EpisodeReset /*tag*/) noexcept { return ep
 inline const char* to_string(EpisodeReset reset) noexcept { return kind_name(reset); }
 
 struct MagniIOParams {
+  /// The frame the path is in and the robot is driven in: the odometry's, or a localizer's map.
   std::string odom_frame = "odom";
+  /// The odometry's own frame (tf odometry_frame -> base_frame, /odom's frame). When odom_frame
+  /// is another, the localizer's correction odom_frame -> odometry_frame is fused in.
+  std::string odometry_frame = "odom";
   std::string base_frame = "base_footprint";
   std::string odom_topic = "odom";
   std::string cmd_vel_topic = "cmd_vel";
@@ -72,6 +79,16 @@ struct MagniIOParams {
   double poll_period_s = 0.002;   ///< wall-clock granularity of waits and stale detection
   VelocityLimits limits{};
   Handicap handicap{};
+
+  /// Wall-clock age of the newest odom_frame -> odometry_frame correction beyond which there is
+  /// no pose (the localizer stopped): the robot stops until one comes.
+  double localization_timeout_s = 2.0;
+  /// The blend's time constant (qrecover/robot/pose_fusion.hpp); 0: each correction at once.
+  double localization_blend_s = 1.0;
+  /// Driven in a localizer's frame: odom_frame is not the odometry's.
+  bool localized() const noexcept { return odom_frame != odometry_frame; }
+  /// The fusion of the localizer's corrections with the odometry.
+  FusionParams fusion() const;
 
   EpisodeReset reset = EpisodeReset::service;
   std::string reset_service = "/qrecover_fake_magni/reset";
@@ -151,8 +168,19 @@ private:
   void refresh_tf();
   /// The newest pose within stale_timeout_s (tf first), valid or not, and where it came from.
   std::optional<PoseSample> latest(std::string* source);
-  /// The same, when valid and not a jump (watch_for_jump).
+  /// The same, when valid and not a jump (watch_for_jump), and with localization while the
+  /// correction is fresh.
   std::optional<PoseSample> freshest();
+  /// With localization: takes a new odom_frame -> odometry_frame correction from tf.
+  void refresh_correction();
+  /// With localization: a usable correction newer than localization_timeout_s (wall clock).
+  bool correction_fresh() const;
+  /// For a person: why the correction is not usable.
+  std::string why_no_correction() const;
+  /// After a reset that may move the robot: only a correction stamped later counts, taken at once.
+  void restart_correction();
+  /// One period of the blend on the newest odometry (once a tick).
+  void step_fusion(const ros::Time& now);
   /// A fault when `s` lies further from the previous pose of its source than the robot can
   /// drive in the time between them.
   void watch_for_jump(const PoseSample& s);
@@ -193,6 +221,12 @@ private:
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   PoseSample tf_{};
+
+  // Localization (odom_frame is a localizer's): the correction from tf, fused with the odometry.
+  std::optional<PoseFusion<>> fusion_;
+  PoseSample correction_{};       ///< the newest correction seen (its stamp, when first seen)
+  ros::Time correction_after_{};  ///< corrections stamped at or before this are void (a reset)
+  bool correction_snap_ = true;   ///< the next correction is taken at once
 
   ros::ServiceServer start_server_;
   bool start_requested_ = false;

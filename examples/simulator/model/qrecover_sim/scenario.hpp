@@ -356,24 +356,27 @@ void for_each_scenario_field(Visit&& visit) {
       {"pass_window_m", "--pass-window-m", nullptr, "pass_window_m"},
       "The pass window: the last this many metres of the episode", "m", open_closed(0, 1000), false,
       [](auto& s) -> auto& { return s.pass_window_m; }));
-  // Localization: fixes of the true pose fused with the odometry (the fake Magni: not yet).
+  // Localization: fixes of the true pose fused with the odometry. The fake Magni publishes them
+  // as map -> odom; the blend is the learner's (its ~localization_blend_s).
   visit(localization(
-      {"localization_hz", "--localization-hz", nullptr, "localization_hz"},
+      {"localization_hz", "--localization-hz", "localization_hz", "localization_hz"},
       "Localization: fixes of the true pose at this rate, fused with the odometry (0: none; at "
       "most one a control period)",
       "Hz", closed(0, 1000), "localization {} Hz",
       [](auto& s) -> auto& { return s.localization_hz; }));
   visit(localization(
-      {"localization_noise_m", "--localization-noise-m", nullptr, "localization_noise_m"},
+      {"localization_noise_m", "--localization-noise-m", "localization_noise_m",
+       "localization_noise_m"},
       "Localization: standard deviation of a fix's x and y", "m", closed(0, 10), nullptr,
       [](auto& s) -> auto& { return s.localization_noise_m; }));
   visit(localization(
-      {"localization_yaw_noise_deg", "--localization-yaw-noise-deg", nullptr,
+      {"localization_yaw_noise_deg", "--localization-yaw-noise-deg", "localization_yaw_noise_deg",
        "localization_yaw_noise_deg"},
       "Localization: standard deviation of a fix's yaw", "deg", closed(0, 180), nullptr,
       [](auto& s) -> auto& { return s.localization_yaw_noise_deg; }));
   visit(localization(
-      {"localization_latency_s", "--localization-latency-s", nullptr, "localization_latency_s"},
+      {"localization_latency_s", "--localization-latency-s", "localization_latency_s",
+       "localization_latency_s"},
       "Localization: a fix arrives this long after it was taken", "s", closed(0, 10), nullptr,
       [](auto& s) -> auto& { return s.localization_latency_s; }));
   visit(localization(
@@ -381,35 +384,6 @@ void for_each_scenario_field(Visit&& visit) {
       "Localization: time constant over which a fix's correction is blended in (0: at once, "
       "the naive jump)",
       "s", closed(0, 100), nullptr, [](auto& s) -> auto& { return s.localization_blend_s; }));
-}
-
-/// The rules between the localization's flags and the rest: a localization flag needs
-/// --localization-hz, the latency must fit the fusion's history, and the shuttle has none yet.
-/// `given(f)` says whether field f was given, `fail(flag, rule)` throws.
-template <class Given, class Fail>
-void check_localization(const Scenario& s, Given&& given, Fail&& fail) {
-  for_each_scenario_field([&](const auto& f) {
-    if (f.echo == Echo::with_localization && !s.localized() && given(f) &&
-        std::string_view(f.name.key) != "localization_hz") {
-      fail(std::string(f.name.flag), "needs --localization-hz above 0");
-    }
-  });
-  if (!s.localized()) {
-    return;
-  }
-  if (s.shuttle) {
-    fail("--localization-hz", "is not available with --shuttle yet");
-  }
-  if (s.drives_route()) {
-    fail("--localization-hz", "is not available with --route yet");
-  }
-  const double most = PoseFusion<>(s.fusion()).max_latency_s();
-  if (s.localization_latency_s > most) {
-    fail("--localization-latency-s",
-         fmt::format("{} s is more than the fusion keeps: {} control periods of --period {} s "
-                     "({} s)",
-                     s.localization_latency_s, PoseFusion<>::capacity - 1, s.period_s, most));
-  }
 }
 
 /// The names and bounds of the field with `key`; throws std::logic_error when no field has it.
@@ -428,6 +402,47 @@ inline ScenarioFieldInfo scenario_field(std::string_view key) {
     throw std::logic_error(fmt::format("no scenario field {}", key));
   }
   return *found;
+}
+
+/// A localization field given without localization_hz above 0 fails: `given(f)` says whether
+/// field f was given, `name(f.name)` is how the caller names it, `fail(name, rule)` throws.
+template <class Given, class Name, class Fail>
+void check_localization_given(const Scenario& s, Given&& given, Name&& name, Fail&& fail) {
+  if (s.localized()) {
+    return;
+  }
+  const std::string hz = name(scenario_field("localization_hz").name);
+  for_each_scenario_field([&](const auto& f) {
+    if (f.echo == Echo::with_localization && given(f) &&
+        std::string_view(f.name.key) != "localization_hz") {
+      fail(name(f.name), fmt::format("needs {} above 0", hz));
+    }
+  });
+}
+
+/// The rules between the localization's flags and the rest: a localization flag needs
+/// --localization-hz, the latency must fit the fusion's history, and the shuttle has none yet.
+/// `given(f)` says whether field f was given, `fail(flag, rule)` throws.
+template <class Given, class Fail>
+void check_localization(const Scenario& s, Given&& given, Fail&& fail) {
+  check_localization_given(
+      s, given, [](const ScenarioFieldNames& n) { return std::string(n.flag); }, fail);
+  if (!s.localized()) {
+    return;
+  }
+  if (s.shuttle) {
+    fail("--localization-hz", "is not available with --shuttle yet");
+  }
+  if (s.drives_route()) {
+    fail("--localization-hz", "is not available with --route yet");
+  }
+  const double most = PoseFusion<>(s.fusion()).max_latency_s();
+  if (s.localization_latency_s > most) {
+    fail("--localization-latency-s",
+         fmt::format("{} s is more than the fusion keeps: {} control periods of --period {} s "
+                     "({} s)",
+                     s.localization_latency_s, PoseFusion<>::capacity - 1, s.period_s, most));
+  }
 }
 
 /// The number field with `key` of `s`; throws std::logic_error when no number field has it.

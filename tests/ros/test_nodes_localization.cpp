@@ -1,0 +1,158 @@
+// The learner node in a localizer's frame (~odom_frame map) against the fake Magni with a flat
+// tyre: its odometry says it drives straight while it curves. The fake publishes the map -> odom
+// correction a localizer would, computed from its truth (5 Hz, 2 cm, 1 deg, 0.2 s late). The
+// node learns the true line, judged here on the fake's ~true_odom, and holds the robot still
+// when the map frame stops.
+#include "qrecover_ros_test/nodes_world.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+using namespace qrecover_ros_test;
+
+namespace {
+
+/// What the fake's truth and odometry did in each episode of the learner: true poses and the
+/// odometry's are gathered until the learner reports the episode, on one queue and thread so
+/// that they stay in the order they came.
+class TruthByEpisode {
+public:
+  struct Record {
+    std::string mode;
+    bool passed = false;              ///< as the learner judged it, on the pose it saw
+    double true_max_abs_y_m = 0.0;    ///< the truth's worst |y| over the pass window
+    double odometry_final_y_m = 0.0;  ///< where the odometry put the robot at the end
+    double true_final_y_m = 0.0;
+  };
+
+  TruthByEpisode(ros::NodeHandle& nh, double window_from_m) : window_from_m_(window_from_m) {
+    truth_ = subscribe<nav_msgs::Odometry>(nh, "qrecover_fake_magni/true_odom",
+                                           &TruthByEpisode::on_truth);
+    odometry_ = subscribe<nav_msgs::Odometry>(nh, "odom", &TruthByEpisode::on_odometry);
+    episode_ = subscribe<std_msgs::String>(nh, "qrecover/episode", &TruthByEpisode::on_episode);
+    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
+    spinner_->start();
+  }
+  ~TruthByEpisode() { spinner_->stop(); }
+
+  std::vector<Record> records() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return records_;
+  }
+
+private:
+  template <class M>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic,
+                            void (TruthByEpisode::*cb)(const typename M::ConstPtr&)) {
+    ros::SubscribeOptions o = ros::SubscribeOptions::create<M>(
+        topic, 1000, boost::bind(cb, this, boost::placeholders::_1), ros::VoidPtr(), &queue_);
+    return nh.subscribe(o);
+  }
+  void on_truth(const nav_msgs::Odometry::ConstPtr& m) {
+    const double x = m->pose.pose.position.x;
+    const double y = m->pose.pose.position.y;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    // An episode's truth begins at the reset that puts the robot back at the start.
+    started_ = started_ || x < 0.5;
+    if (started_ && x >= window_from_m_) {
+      current_.true_max_abs_y_m = std::max(current_.true_max_abs_y_m, std::fabs(y));
+    }
+    current_.true_final_y_m = y;
+  }
+  void on_odometry(const nav_msgs::Odometry::ConstPtr& m) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    current_.odometry_final_y_m = m->pose.pose.position.y;
+  }
+  void on_episode(const std_msgs::String::ConstPtr& m) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    current_.mode = field(m->data, "mode");
+    current_.passed = field(m->data, "passed") == "true";
+    records_.push_back(current_);
+    current_ = Record{};
+    started_ = false;
+  }
+
+  double window_from_m_;
+  ros::CallbackQueue queue_;
+  ros::Subscriber truth_, odometry_, episode_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::mutex mutex_;
+  Record current_{};
+  bool started_ = true;  // the first episode starts where the fake does
+  std::vector<Record> records_;
+};
+
+/// The fake Magni with a flat tyre and a localizer (docs/magni.md), x5.
+std::vector<std::string> flat_tyre_localized(std::vector<std::string> more) {
+  std::vector<std::string> args{"_wheel_radius_scale:=0.97", "_localization_hz:=5",
+                                "_localization_noise_m:=0.02", "_localization_latency_s:=0.2",
+                                "_time_scale:=5"};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "nodes: in the map frame against a fake Magni with a flat tyre and a 5 Hz correction best "
+    "learns the true line on true_odom",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  // The pass window: the last 3 m of the 4 m line (the learner's defaults).
+  TruthByEpisode truth(*w.nh, 1.0);
+  w.start_fake(flat_tyre_localized({}));
+  // Simulated (docs/localization.md, 1000 seeds) every seed learns the true line within 10
+  // training episodes, the median after 2.
+  const std::size_t budget = 10;
+  w.start_learner({"_odom_frame:=map", "_episodes:=" + std::to_string(budget), "_eval_every:=1",
+                   "_stop_when_passed:=true"});
+  require_learned_within(w, budget, 300.0, "map frame, flat tyre");
+  const std::vector<TruthByEpisode::Record> records = truth.records();
+  REQUIRE(!records.empty());
+  const TruthByEpisode::Record& last = records.back();
+  CHECK(last.mode == "evaluate");
+  CHECK(last.passed);
+  std::fprintf(stderr,
+               "passing evaluation: true worst |y| over the window %.4f m, at the end true y "
+               "%.4f m, odometry y %.4f m\n",
+               last.true_max_abs_y_m, last.true_final_y_m, last.odometry_final_y_m);
+  // On the floor the robot drove the line, within the pass band.
+  CHECK(last.true_max_abs_y_m < 0.05);
+  // While its odometry says it curved away: the learner followed the map, not the odometry.
+  CHECK(std::fabs(last.odometry_final_y_m - last.true_final_y_m) > 0.1);
+  // The learner's last command reached the base as a zero, and the fake's localizer ran.
+  CHECK(base_last_received_zero(w));
+  CHECK(has(w.fake.log_text(), "map -> odom corrections sent"));
+}
+
+TEST_CASE("nodes: when the map frame stops the robot stops and the learner names the correction",
+          "[ros]") {
+  World w(/*sim_time=*/true);
+  // The last correction after 1 m driven: in the first episode, which is 4 m long.
+  w.start_fake(flat_tyre_localized({"_localization_stop_after_m:=1"}));
+  w.start_learner({"_odom_frame:=map", "_episodes:=20", "_eval_every:=0"});
+  REQUIRE(wait_until([&] { return has(w.fake.log_text(), "correction stops"); }, 60.0));
+  const Clock::time_point stopped = Clock::now();
+  // The learner's ~localization_timeout_s is 2 s of wall time: a zero within it and a margin,
+  // and nothing moving after it.
+  const ZeroAfter z = zero_after_waiting(*w.probe, stopped, 3.0);
+  REQUIRE(z.first_zero_s);
+  CHECK(*z.first_zero_s < 2.5);
+  CHECK(z.moving_after == 0);
+  CHECK(w.learner.running());
+  CHECK(has(w.learner.log_text(), "the localizer's correction tf map -> odom is"));
+  CHECK(has(w.learner.log_text(), "more than ~localization_timeout_s 2 s (the localizer stopped)"));
+}
