@@ -2,8 +2,9 @@
 # The README's main command: a simulated Magni with a -10 deg/s turn-rate bias learns to drive
 # straight; 1000 seeds compare the seed report's basic and optimized learners with ours (best)
 # and a PI controller, on an ideal robot and on a realistic Magni (latency, limits, noise); one
-# training run of best is traced, on the line and on a route (with a PI's lap); plots, the
-# learnt table and a summary land in OUT_DIR.
+# training run of best is traced, on the line, on a route (with a PI's lap) and with a flat tyre
+# the odometry cannot see (without and with localization); plots, the learnt table and a summary
+# land in OUT_DIR.
 #
 #   examples/simulator/demo.sh BUILD_DIR OUT_DIR
 #
@@ -69,6 +70,19 @@ grep -E "evaluate|summary" "$out/route_train.txt"
   "${scenario[@]}" "${magni[@]}" --pi-trajectory-csv "$out/route_pi.csv" >/dev/null
 
 echo
+echo "== the true line: a flat tyre (--wheel-radius-scale 0.97) the odometry cannot see, on the same Magni"
+flat=(--bias-deg-s 0 --speed 0.2 --period 0.2 --wheel-radius-scale 0.97)
+echo "-- on odometry alone"
+"$sim" train --config best --episodes 4 --eval-every 1 --seed 1 --eval-untrained "${flat[@]}" \
+  "${magni[@]}" --trajectory-csv "$out/flat_tyre_odometry.csv" >"$out/flat_tyre_odometry.txt"
+grep -E "summary" "$out/flat_tyre_odometry.txt"
+echo "-- with a localizer's fixes at 5 Hz (2 cm, 1 deg, 0.2 s late) fused with the odometry"
+"$sim" train --config best --episodes 4 --eval-every 1 --seed 1 --eval-untrained "${flat[@]}" \
+  "${magni[@]}" --localization-hz 5 --trajectory-csv "$out/flat_tyre_localized.csv" \
+  >"$out/flat_tyre_localized.txt"
+grep -E "summary" "$out/flat_tyre_localized.txt"
+
+echo
 echo "== plots"
 "$python" "$here/plots/plot_results.py" --trajectory-csv "$out/trajectory.csv" \
   --experiment-json "$out/experiment.json" --qtable "$out/best.qtable" --out "$out"
@@ -76,6 +90,12 @@ echo "== plots"
   --curves-name learning_curves_magni.png --out "$out"
 "$python" "$here/plots/plot_results.py" --route-trajectory-csv "$out/route_trajectory.csv" \
   --pi-trajectory-csv "$out/route_pi.csv" --out "$out"
+"$python" "$here/plots/plot_results.py" --trajectory-csv "$out/flat_tyre_odometry.csv" \
+  --trajectories-name flat_tyre_odometry.png --out "$out" \
+  --trajectories-title "A flat tyre on odometry alone: it passes on the odometry, the robot curves away"
+"$python" "$here/plots/plot_results.py" --trajectory-csv "$out/flat_tyre_localized.csv" \
+  --trajectories-name flat_tyre_localized.png --out "$out" \
+  --trajectories-title "The same flat tyre with a localizer at 5 Hz: the robot learns the true line"
 
 echo
 echo "== summary"
@@ -112,4 +132,5 @@ done
 echo "files in $out: experiment.json experiment.txt experiment_magni.json experiment_magni.txt"
 echo "  trajectory.csv train.txt best.qtable trajectories.png learning_curves.png"
 echo "  learning_curves_magni.png table.png route_trajectory.csv route_train.txt route_pi.csv"
-echo "  route_laps.png"
+echo "  route_laps.png flat_tyre_odometry.csv flat_tyre_odometry.txt flat_tyre_odometry.png"
+echo "  flat_tyre_localized.csv flat_tyre_localized.txt flat_tyre_localized.png"

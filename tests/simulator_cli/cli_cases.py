@@ -101,7 +101,7 @@ def case_train_csv():
     with open(csv_path, newline="") as f:
         rows = list(csv.reader(f))
     header = ["episode", "mode", "step", "t", "x", "y", "yaw", "state", "action", "reward",
-              "cross_track", "guarded", "shielded"]
+              "cross_track", "guarded", "shielded", "true_x", "true_y"]
     check(rows[0] == header, f"CSV header is {rows[0]}")
     body = rows[1:]
     check(len(body) > 7 * 90, f"CSV has only {len(body)} rows")
@@ -116,6 +116,9 @@ def case_train_csv():
     for r in body:
         last[r[0]] = float(r[4])
     check(all(x >= 4.0 for x in last.values()), f"episodes do not reach 4 m: {last}")
+    # A bias only: the odometry is exact, so the true position is the reported one.
+    check(all(r[13] == r[4] and r[14] == r[5] for r in body),
+          "the true position differs from an exact odometry's")
 
 
 def case_experiment_json():
@@ -348,7 +351,17 @@ def case_plots():
     p = subprocess.run([python, script, "--route-trajectory-csv", route_csv, "--pi-trajectory-csv",
                         pi_csv, "--out", out], capture_output=True, text=True, timeout=300)
     check(p.returncode == 0, f"plot_results.py --route-trajectory-csv failed:\n{p.stderr}")
-    for name in ("trajectories.png", "learning_curves.png", "table.png", "route_laps.png"):
+    # The true position beside the fused pose: a flat tyre with a localizer.
+    flat_csv = path("flat.csv")
+    run("train", "--config", "best", "--episodes", "1", "--eval-untrained",
+        "--wheel-radius-scale", "0.97", "--localization-hz", "5", "--trajectory-csv", flat_csv)
+    p = subprocess.run([python, script, "--trajectory-csv", flat_csv, "--trajectories-name",
+                        "true_line.png", "--trajectories-title", "flat tyre", "--out", out],
+                       capture_output=True, text=True, timeout=300)
+    check(p.returncode == 0 and "true_line.png" in p.stdout,
+          f"plot_results.py --trajectories-name failed:\n{p.stderr}")
+    for name in ("trajectories.png", "learning_curves.png", "table.png", "route_laps.png",
+                 "true_line.png"):
         with open(os.path.join(out, name), "rb") as f:
             check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{name} is not a PNG")
     with open(table) as f:
@@ -521,9 +534,24 @@ def case_localization():
           ["episodes_to_learn"], "exact odometry, yet the true episodes to learn differ")
     check(exact["pi_baseline"]["true_pass_fraction"] == exact["pi_baseline"]["pass_fraction"],
           "exact odometry, yet the PI's true pass fraction differs")
+    csv_path = path("localized.csv")
     out = run("train", "--config", "best", "--episodes", "2", "--wheel-radius-scale", "0.97",
-              "--localization-hz", "5").stdout
+              "--localization-hz", "5", "--trajectory-csv", csv_path).stdout
     check("summary: 2 training episodes" in out, f"train with localization:\n{out}")
+    # The CSV's true position is the floor's. With localization the fused pose stays within a
+    # few cm of it; without, the truth curves far off the line while the odometry says straight.
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    gaps = [math.hypot(float(r["x"]) - float(r["true_x"]), float(r["y"]) - float(r["true_y"]))
+            for r in rows]
+    check(0.001 < max(gaps) < 0.1, f"fused vs true position: at most {max(gaps)} m apart")
+    plain_csv = path("odometry_only.csv")
+    run("train", "--config", "best", "--episodes", "2", "--wheel-radius-scale", "0.97",
+        "--trajectory-csv", plain_csv)
+    with open(plain_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    worst = max(abs(float(r["true_y"])) for r in rows)
+    check(worst > 0.3, f"without localization the true y reaches only {worst} m")
     table = run(*common[:-1], "--localization-hz", "5").stdout
     check("localization 5 Hz" in table, f"the summary line does not name it:\n{table}")
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 namespace qrecover::sim::cli {
 namespace {
@@ -83,7 +84,8 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                  o.run == 0 ? std::string() : fmt::format(" run {}", o.run), o.eval_every,
                  o.eval_every == 0 ? " (never)" : "");
     }
-    std::string csv(record ? trajectory_csv_header : std::string_view());
+    std::string csv(record ? trajectory_csv_header_with_truth : std::string_view());
+    std::vector<Pose2D> truth;  // the true pose at each step of the episode, for the CSV
     bool change_reported = false;
     LatencyFitReport latency_report;
     const auto after = [&](const SessionEvent& event) {
@@ -94,7 +96,8 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
                    robot.training_episodes_begun(), scenario.bias_after_deg_s);
       }
       if (record) {
-        append_trajectory_csv(csv, r, scenario.period_s);
+        append_trajectory_csv(csv, r, scenario.period_s, &truth);
+        truth.clear();
       }
       if (!o.quiet) {
         print_episode(r.summary, trainer.training_episodes(), event.session.episodes_to_learn,
@@ -119,7 +122,11 @@ int run_train(const TrainOptions& o, const LearnerConfig& config, const Scenario
     session.damage_change_after = scenario.change_at_episode;  // for the detection delay
     EpisodeRecord episode;
     const auto run = [&](auto& io, const auto& path) {
-      return run_session(trainer, io, path, session, episode, after);
+      return run_session(trainer, io, path, session, episode, after, [&](const StepEvent&) {
+        if (record) {
+          truth.push_back(robot.true_pose());
+        }
+      });
     };
     std::string summary_turns;  // the shuttle's turns, for the summary
     const SessionResult result =

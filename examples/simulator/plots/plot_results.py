@@ -4,7 +4,9 @@
   plot_results.py --trajectory-csv train.csv --experiment-json experiment.json --out DIR
 
 --trajectory-csv (from `qrecover-sim train --trajectory-csv`) gives trajectories.png: the
-robot's path untrained, during training and trained, against the path (the seed's Figure 5).
+robot's path untrained, during training and trained, against the path (the seed's Figure 5);
+where the simulator's true position differs from the pose the learner saw (a flat tyre, a
+localizer), it is drawn dotted beside it.
 --experiment-json (from `qrecover-sim experiment --json`) gives learning_curves.png: greedy
 evaluation pass rate and RMS cross-track against training episodes per configuration, with
 95 % bands over seeds (the seed's Figure 7). --qtable (from `qrecover-sim train --qtable`)
@@ -49,14 +51,20 @@ def read_episodes(path):
                 x, y = float(row["x"]), float(row["y"])
                 cross_track = float(row["cross_track"])
                 action = int(row["action"]) if row.get("action") not in (None, "") else None
+                # The simulator's CSV has the true position too (the ROS node's has not).
+                true_xy = ((float(row["true_x"]), float(row["true_y"]))
+                           if row.get("true_x") not in (None, "") else None)
             except (TypeError, ValueError):
                 sys.exit(f"{path}:{line}: malformed row")
             if key not in episodes:
                 episodes[key] = {"index": key, "mode": row["mode"], "x": [], "y": [],
-                                 "cross_track": [], "action": []}
+                                 "cross_track": [], "action": [], "true_x": [], "true_y": []}
                 order.append(key)
             episodes[key]["x"].append(x)
             episodes[key]["y"].append(y)
+            if true_xy is not None:
+                episodes[key]["true_x"].append(true_xy[0])
+                episodes[key]["true_y"].append(true_xy[1])
             episodes[key]["cross_track"].append(cross_track)
             episodes[key]["action"].append(action)
     if not order:
@@ -90,10 +98,21 @@ def pick_trajectories(episodes):
     return picks
 
 
+def truth_differs(e, by_m=0.001):
+    """Whether the episode has a true position that differs from the reported one."""
+    return len(e["true_x"]) == len(e["x"]) and any(
+        abs(tx - x) > by_m or abs(ty - y) > by_m
+        for tx, ty, x, y in zip(e["true_x"], e["true_y"], e["x"], e["y"]))
+
+
 def plot_trajectories(csv_path, out_dir, episode_length_m=4.0, pass_window_m=3.0,
-                      tolerance_m=0.05):
+                      tolerance_m=0.05, file_name="trajectories.png",
+                      title="A simulated Magni with a turn-rate bias learns to drive straight"):
     episodes = read_episodes(csv_path)
     picks = pick_trajectories(episodes)
+    # The robot on the floor, where the pose the learner saw is not it (an odometry blind to a
+    # damage, or one corrected by a localizer).
+    with_truth = any(truth_differs(e) for _, e in picks)
     fig, axes = plt.subplots(len(picks), 1, figsize=(9, 2.6 * len(picks) + 0.6), sharex=True)
     if len(picks) == 1:
         axes = [axes]
@@ -107,7 +126,13 @@ def plot_trajectories(csv_path, out_dir, episode_length_m=4.0, pass_window_m=3.0
         ax.axhline(0.0, color="black", lw=1.2, ls="--", label="path (y = 0)")
         ax.fill_between([window_start, x_end], -tol_cm, tol_cm, color="#2ca02c", alpha=0.12,
                         label=f"pass band: ±{tol_cm:g} cm over the last {pass_window_m:g} m")
-        ax.plot(xs, ys, color=colour, lw=2.0, label="robot (odometry)")
+        ax.plot(xs, ys, color=colour, lw=2.0,
+                label="robot: the pose the learner saw" if with_truth else "robot (odometry)")
+        if with_truth and truth_differs(e):
+            true_ys = [0.0] + [100.0 * v for v in e["true_y"]]
+            ax.plot([0.0] + e["true_x"], true_ys, color=colour, lw=1.6, ls=":",
+                    label="robot: its true position")
+            ys = ys + true_ys
         ax.set_title(label, fontsize=11, loc="left")
         ax.set_ylabel("y (cm)")
         ax.grid(alpha=0.3)
@@ -117,9 +142,9 @@ def plot_trajectories(csv_path, out_dir, episode_length_m=4.0, pass_window_m=3.0
     axes[0].legend(loc="upper left", fontsize=9, ncol=3, framealpha=0.9)
     axes[-1].set_xlabel("x along the path (m)")
     axes[-1].set_xlim(min(-0.05, min(min(e["x"]) for _, e in picks)), x_max + 0.05)
-    fig.suptitle("A simulated Magni with a turn-rate bias learns to drive straight", fontsize=12)
+    fig.suptitle(title, fontsize=12)
     fig.tight_layout()
-    path = os.path.join(out_dir, "trajectories.png")
+    path = os.path.join(out_dir, file_name)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -370,6 +395,11 @@ def main():
     parser.add_argument("--qtable", help="table file from qrecover-sim train --qtable")
     parser.add_argument("--curves-name", default="learning_curves.png",
                         help="file name of the learning-curve figure in --out")
+    parser.add_argument("--trajectories-name", default="trajectories.png",
+                        help="file name of the --trajectory-csv figure in --out")
+    parser.add_argument("--trajectories-title",
+                        default="A simulated Magni with a turn-rate bias learns to drive straight",
+                        help="title of the --trajectory-csv figure")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     parser.add_argument("--episode-length-m", type=float, default=4.0,
                         help="the train run's --episode-length (for the pass band)")
@@ -395,7 +425,8 @@ def main():
             sys.exit(f"{source}: no such file")
     if args.trajectory_csv:
         print("wrote " + plot_trajectories(args.trajectory_csv, args.out, args.episode_length_m,
-                                           args.pass_window_m, args.pass_tolerance_m))
+                                           args.pass_window_m, args.pass_tolerance_m,
+                                           args.trajectories_name, args.trajectories_title))
     if args.experiment_json:
         print("wrote " + plot_curves(args.experiment_json, args.out, args.curves_name))
     if args.qtable:
