@@ -1,9 +1,16 @@
 # Behaviour tests of the qrecover-sim program (python3 drives the real binary).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(case help bad_flags train_csv experiment_json deterministic qtable corrupt_qtable latency
-             readapt plots shuttle lane lane_latency localization routes)
+# cli_cases.py: the program, its flags and its files; cli_cases_robot.py: the simulated robot.
+foreach(case help bad_flags train_csv experiment_json deterministic qtable corrupt_qtable plots
+             robot:latency robot:readapt robot:shuttle robot:lane robot:lane_latency
+             robot:localization robot:routes)
+  set(script cli_cases.py)
+  if(case MATCHES "^robot:")
+    set(script cli_cases_robot.py)
+    string(REGEX REPLACE "^robot:" "" case "${case}")
+  endif()
   add_test(NAME simulator_cli.${case}
-    COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.py"
+    COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/${script}"
             $<TARGET_FILE:qrecover-sim> ${case} "${CMAKE_CURRENT_BINARY_DIR}/work_${case}")
   set_tests_properties(simulator_cli.${case} PROPERTIES LABELS "simulator_cli" TIMEOUT 300)
 endforeach()
