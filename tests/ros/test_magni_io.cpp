@@ -3,6 +3,7 @@
 // One test case per process (ctest runs each alone, inside a private network namespace).
 #include "qrecover_magni/magni_robot_io.hpp"
 #include "qrecover_ros_test/harness.hpp"
+#include "qrecover_ros_test/listener.hpp"
 #include "qrecover_ros_test/pose_source.hpp"
 
 #include <catch2/catch.hpp>
@@ -32,14 +33,11 @@ struct Sent {
 class CmdRecorder {
 public:
   explicit CmdRecorder(ros::NodeHandle& nh) {
-    ros::SubscribeOptions o = ros::SubscribeOptions::create<geometry_msgs::Twist>(
-        "cmd_vel", 100, boost::bind(&CmdRecorder::on_cmd, this, boost::placeholders::_1),
-        ros::VoidPtr(), &queue_);
-    sub_ = nh.subscribe(o);
-    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
-    spinner_->start();
+    sub_ =
+        listener_.subscribe<geometry_msgs::Twist>(nh, "cmd_vel", this, &CmdRecorder::on_cmd, 100);
+    listener_.start();
   }
-  ~CmdRecorder() { spinner_->stop(); }
+  ~CmdRecorder() { listener_.stop(); }
   std::vector<Sent> all() {
     const std::lock_guard<std::mutex> lock(mutex_);
     return sent_;
@@ -51,9 +49,8 @@ private:
     const std::lock_guard<std::mutex> lock(mutex_);
     sent_.push_back({Clock::now(), m->linear.x, m->angular.z});
   }
-  ros::CallbackQueue queue_;
+  Listener listener_;
   ros::Subscriber sub_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
   std::mutex mutex_;
   std::vector<Sent> sent_;
 };

@@ -8,14 +8,12 @@
 #include <catch2/catch.hpp>
 
 #include <nav_msgs/Odometry.h>
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -39,14 +37,15 @@ public:
   };
 
   TruthByEpisode(ros::NodeHandle& nh, double window_from_m) : window_from_m_(window_from_m) {
-    truth_ = subscribe<nav_msgs::Odometry>(nh, "qrecover_fake_magni/true_odom",
-                                           &TruthByEpisode::on_truth);
-    odometry_ = subscribe<nav_msgs::Odometry>(nh, "odom", &TruthByEpisode::on_odometry);
-    episode_ = subscribe<std_msgs::String>(nh, "qrecover/episode", &TruthByEpisode::on_episode);
-    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
-    spinner_->start();
+    truth_ = listener_.subscribe<nav_msgs::Odometry>(nh, "qrecover_fake_magni/true_odom", this,
+                                                     &TruthByEpisode::on_truth);
+    odometry_ =
+        listener_.subscribe<nav_msgs::Odometry>(nh, "odom", this, &TruthByEpisode::on_odometry);
+    episode_ = listener_.subscribe<std_msgs::String>(nh, "qrecover/episode", this,
+                                                     &TruthByEpisode::on_episode);
+    listener_.start();
   }
-  ~TruthByEpisode() { spinner_->stop(); }
+  ~TruthByEpisode() { listener_.stop(); }
 
   std::vector<Record> records() {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -54,13 +53,6 @@ public:
   }
 
 private:
-  template <class M>
-  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic,
-                            void (TruthByEpisode::*cb)(const typename M::ConstPtr&)) {
-    ros::SubscribeOptions o = ros::SubscribeOptions::create<M>(
-        topic, 1000, boost::bind(cb, this, boost::placeholders::_1), ros::VoidPtr(), &queue_);
-    return nh.subscribe(o);
-  }
   void on_truth(const nav_msgs::Odometry::ConstPtr& m) {
     const double x = m->pose.pose.position.x;
     const double y = m->pose.pose.position.y;
@@ -86,9 +78,8 @@ private:
   }
 
   double window_from_m_;
-  ros::CallbackQueue queue_;
+  Listener listener_;
   ros::Subscriber truth_, odometry_, episode_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
   std::mutex mutex_;
   Record current_{};
   bool started_ = true;  // the first episode starts where the fake does

@@ -4,13 +4,13 @@
 #pragma once
 
 #include "qrecover_ros_test/harness.hpp"
+#include "qrecover_ros_test/listener.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Path.h>
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -64,16 +64,18 @@ inline bool has(const std::string& text, const std::string& part) {
 class Probe {
 public:
   explicit Probe(ros::NodeHandle& nh) {
-    cmd_ = subscribe<geometry_msgs::Twist>(nh, "cmd_vel", &Probe::on_cmd);
-    episode_ = subscribe<std_msgs::String>(nh, "qrecover/episode", &Probe::on_episode);
-    trajectory_ = subscribe<nav_msgs::Path>(nh, "qrecover/trajectory", &Probe::on_trajectory);
-    target_ = subscribe<nav_msgs::Path>(nh, "qrecover/target_path", &Probe::on_target);
-    markers_ =
-        subscribe<visualization_msgs::MarkerArray>(nh, "qrecover/markers", &Probe::on_markers);
-    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
-    spinner_->start();
+    cmd_ = listener_.subscribe<geometry_msgs::Twist>(nh, "cmd_vel", this, &Probe::on_cmd);
+    episode_ =
+        listener_.subscribe<std_msgs::String>(nh, "qrecover/episode", this, &Probe::on_episode);
+    trajectory_ =
+        listener_.subscribe<nav_msgs::Path>(nh, "qrecover/trajectory", this, &Probe::on_trajectory);
+    target_ =
+        listener_.subscribe<nav_msgs::Path>(nh, "qrecover/target_path", this, &Probe::on_target);
+    markers_ = listener_.subscribe<visualization_msgs::MarkerArray>(nh, "qrecover/markers", this,
+                                                                    &Probe::on_markers);
+    listener_.start();
   }
-  ~Probe() { spinner_->stop(); }
+  ~Probe() { listener_.stop(); }
 
   std::vector<Cmd> cmds() {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -108,13 +110,6 @@ public:
   }
 
 private:
-  template <class M>
-  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic,
-                            void (Probe::*cb)(const typename M::ConstPtr&)) {
-    ros::SubscribeOptions o = ros::SubscribeOptions::create<M>(
-        topic, 1000, boost::bind(cb, this, boost::placeholders::_1), ros::VoidPtr(), &queue_);
-    return nh.subscribe(o);
-  }
   void on_cmd(const geometry_msgs::Twist::ConstPtr& m) {
     const std::lock_guard<std::mutex> lock(mutex_);
     cmds_.push_back({Clock::now(), m->linear.x, m->angular.z});
@@ -168,9 +163,8 @@ private:
     markers_seen_ += m->markers.empty() ? 0 : 1;
   }
 
-  ros::CallbackQueue queue_;
+  Listener listener_;
   ros::Subscriber cmd_, episode_, trajectory_, target_, markers_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
   std::mutex mutex_;
   std::vector<Cmd> cmds_;
   std::vector<Episode> episodes_;
