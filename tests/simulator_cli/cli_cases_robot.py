@@ -273,6 +273,14 @@ def case_routes():
           "route" not in plain["configs"][0], "the line's JSON changed")
     out = run("train", "--config", "best", "--episodes", "2", "--route", "rounded-square").stdout
     check("2 training laps" in out, f"train --route summary:\n{out}")
+    # An open route's episode drives it once: episodes, not laps.
+    with open(path("open.csv"), "w") as f:
+        f.write("x,y\n0,0\n2,0\n2,2\n")
+    out = run("train", "--config", "best", "--episodes", "2", "--route", path("open.csv")).stdout
+    check("2 training episodes" in out and "laps" not in out, f"an open route's summary:\n{out}")
+    j = json.loads(run("experiment", "--config", "best", "--seeds", "2", "--max-episodes", "1",
+                       "--route", path("open.csv"), "--json").stdout)
+    check(j["unit"] == "episodes", f"an open route's JSON unit: {j['unit']}")
     bad = run("train", "--route", "nowhere", expect=1).stderr
     check("--route" in bad and "line, square, rounded-square, figure-eight" in bad,
           f"a bad --route does not list the names:\n{bad}")

@@ -242,8 +242,8 @@ nlohmann::json to_json(const ExperimentOptions& o, const ExperimentResult& r) {
     j["protocol"]["unit"] = "legs";
   }
   if (o.scenario.drives_route()) {
-    j["unit"] = "laps";  // an episode is a lap of a closed route (the route, open)
-    j["protocol"]["unit"] = "laps";
+    j["unit"] = o.scenario.unit();  // a closed route's episode is a lap, an open one's the route
+    j["protocol"]["unit"] = o.scenario.unit();
   }
   json configs = json::array();
   for (const ConfigRuns& runs : r.configs) {

@@ -256,6 +256,7 @@ void ScenarioFlags::check_route() {
   }
   // An episode is the route (a closed one's evaluation: its laps), judged over the last lap,
   // unless told otherwise.
+  scenario_.route_closed = route->closed();
   const double laps = route->closed() ? static_cast<double>(scenario_.laps) : 1.0;
   if (options_.at("--episode-length")->count() == 0) {
     scenario_.episode_length_m = laps * route->length();

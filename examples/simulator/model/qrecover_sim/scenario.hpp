@@ -68,6 +68,9 @@ struct Scenario {
   /// StraightLine through the start.
   std::string route = "line";
   std::size_t laps = 1;  ///< --laps: the laps of a closed route an evaluation drives
+  /// Whether the route closes (set where the route is read): an open one's episode is the route
+  /// driven once, not a lap.
+  bool route_closed = true;
 
   bool drives_route() const noexcept { return route != "line"; }
 
@@ -93,9 +96,9 @@ struct Scenario {
   /// The damage for a summary line: "bias -10 deg/s, latency 0.2 s, motor ratio 0.9, ...".
   std::string damage_summary() const;
 
-  /// What the runs count: a shuttle's legs, laps, or episodes.
+  /// What the runs count: a shuttle's legs, a closed route's laps, or episodes.
   const char* unit() const noexcept {
-    return shuttle ? "legs" : drives_route() ? "laps" : "episodes";
+    return shuttle ? "legs" : drives_route() && route_closed ? "laps" : "episodes";
   }
 
   /// The simulated base's acceleration limits (none without --magni-limits).
