@@ -80,7 +80,8 @@ qrecover_ros_test(test_nodes test_nodes_learning.cpp test_nodes_driving.cpp
   "nodes: a nav_msgs/Path published by another node is followed and one in another frame is refused naming it"
   "nodes: route parameters that name no route or do not go together are refused naming the parameter"
   "nodes: in the map frame against a fake Magni with a flat tyre and a 5 Hz correction best learns the true line on true_odom"
-  "nodes: when the map frame stops the robot stops and the learner names the correction")
+  "nodes: when the map frame stops the robot stops and the learner names the correction"
+  "nodes: in the map frame best learns the rounded square reset-free against a fake Magni with a flat tyre and keeps the truth near the route")
 # The nodes under test, found on PATH by the tests.
 add_dependencies(test_nodes qrecover_fake_magni qrecover_magni_node qrecover_latency_probe)
 # The latency probe's measurements against fake Magnis: timing, which a sanitizer build (several

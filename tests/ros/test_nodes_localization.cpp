@@ -147,3 +147,31 @@ TEST_CASE("nodes: when the map frame stops the robot stops and the learner names
   CHECK(has(w.learner.log_text(), "the localizer's correction tf map -> odom is"));
   CHECK(has(w.learner.log_text(), "more than ~localization_timeout_s 2 s (the localizer stopped)"));
 }
+
+TEST_CASE(
+    "nodes: in the map frame best learns the rounded square reset-free against a fake Magni with "
+    "a flat tyre and keeps the truth near the route",
+    "[ros]") {
+  World w(/*sim_time=*/true);
+  w.start_fake(flat_tyre_localized({"_route:=rounded-square"}));
+  // Simulated (docs/localization.md, 1000 seeds, realistic Magni) every seed learns the true
+  // route in its first lap; on odometry alone the truth ends 1.8 m off it.
+  const std::size_t budget = 3;
+  w.start_learner({"_route:=rounded-square", "_odom_frame:=map",
+                   "_episodes:=" + std::to_string(budget), "_eval_every:=1",
+                   "_stop_when_passed:=true"});
+  require_learned_within(w, budget, 300.0, "map frame, flat tyre, rounded square");
+  CHECK(has(w.learner.log_text(), "on the closed route rounded-square"));
+  w.fake.stop();
+  const std::string fake_log = w.fake.log_text();
+  // Reset-free: placed at the start once; the laps went on in the map frame.
+  CHECK(has(fake_log, "qrecover_fake_magni: reset 1: placed at the start"));
+  CHECK(!has(fake_log, "qrecover_fake_magni: reset 2:"));
+  // The whole run on the floor, learning laps too: the simulated worst over 1000 seeds is 70 mm.
+  const std::string key = "largest |cross-track| from the route: ";
+  const std::size_t at = fake_log.find(key);
+  REQUIRE(at != std::string::npos);
+  const double true_max_m = std::stod(fake_log.substr(at + key.size()));
+  std::fprintf(stderr, "the truth's largest |cross-track| from the route: %.4f m\n", true_max_m);
+  CHECK(true_max_m < 0.1);
+}

@@ -240,6 +240,16 @@ def case_localization():
         rows = list(csv.DictReader(f))
     worst = max(abs(float(r["true_y"])) for r in rows)
     check(worst > 0.3, f"without localization the true y reaches only {worst} m")
+    # On a route too: the laps go on with the fusion, and the true figures follow the route.
+    route = ("experiment", "--config", "best", "--seeds", "20", "--max-episodes", "3",
+             "--eval-every", "1", "--seed", "1", "--bias-deg-s", "0", "--wheel-radius-scale",
+             "0.97", "--route", "rounded-square", "--json")
+    blind = json.loads(run(*route).stdout)["configs"][0]
+    seen = json.loads(run(*route, "--localization-hz", "5").stdout)["configs"][0]
+    check(blind["learned_fraction"] == 1.0 and blind["true_learned_fraction"] == 0.0,
+          f"a flat tyre on the route without localization: {blind['true_learned_fraction']}")
+    check(seen["true_learned_fraction"] >= 0.9,
+          f"a flat tyre on the route with localization: {seen['true_learned_fraction']}")
     table = run(*common[:-1], "--localization-hz", "5").stdout
     check("localization 5 Hz" in table, f"the summary line does not name it:\n{table}")
 

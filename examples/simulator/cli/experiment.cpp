@@ -56,7 +56,7 @@ void keep_route_metrics(RouteRuns& runs, std::size_t seed, const RouteEpisodeMet
 /// What a run's robot says of the route it drove (nothing but on a route).
 template <class Io>
 void read_route_metrics(const Io& io, RouteEpisodeMetrics& out) {
-  if constexpr (std::is_same_v<Io, RouteRobot>) {
+  if constexpr (is_route_robot_v<Io>) {
     out = io.evaluation();
   }
 }

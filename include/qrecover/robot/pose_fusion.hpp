@@ -312,6 +312,18 @@ public:
     return true;
   }
 
+  /// The robot's own optional members, when it has them: the next episode goes on from the last
+  /// one's motion (a closed route's next lap), the fusion and its source going on with it; and
+  /// the pose on the floor.
+  template <class R = Robot, class = detail::continue_episode_t<R>>
+  void continue_episode(const EpisodeStart& start) {
+    robot_.continue_episode(start);
+  }
+  template <class R = Robot, class = detail::true_pose_t<R>>
+  decltype(auto) true_pose() const {
+    return robot_.true_pose();
+  }
+
   // ---- fusion ------------------------------------------------------------------------------
   /// Seconds since the episode began on this adapter's clock.
   double time_s() const noexcept { return static_cast<double>(ticks_) * fusion_.params().period_s; }

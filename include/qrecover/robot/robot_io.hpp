@@ -51,6 +51,13 @@ template <class R>
 using in_motion_t = decltype(std::declval<const R&>().in_motion());
 template <class R>
 inline constexpr bool robot_has_in_motion = is_detected_convertible_v<bool, in_motion_t, R>;
+// More optional members (qrecover/robot/route_driver.hpp): the next episode goes on from the
+// last one's motion; the pose on the floor, where the robot knows it (a simulator).
+template <class R>
+using continue_episode_t =
+    decltype(std::declval<R&>().continue_episode(std::declval<const EpisodeStart&>()));
+template <class R>
+using true_pose_t = decltype(std::declval<const R&>().true_pose());
 }  // namespace detail
 
 /// Whether `robot`, its episode just begun, still moves as the last episode left it (its

@@ -82,14 +82,6 @@ struct RouteDriverParams {
   }
 };
 
-namespace detail {
-template <class R>
-using continue_episode_t =
-    decltype(std::declval<R&>().continue_episode(std::declval<const EpisodeStart&>()));
-template <class R>
-using true_pose_t = decltype(std::declval<const R&>().true_pose());
-}  // namespace detail
-
 template <class Robot>
 class RouteDriver {
 public:

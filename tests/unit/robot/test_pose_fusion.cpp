@@ -338,3 +338,33 @@ TEST_CASE("FusedRobot hands out the corrected odometry as a RobotIO") {
   CHECK(fixes.restarts == 2);
   CHECK(fused.pose()->y == Approx(0.3));  // started again without a correction
 }
+
+namespace {
+
+/// The offset robot with the optional members a route driver uses: it goes on from one lap to
+/// the next without a reset, and knows its true pose.
+struct LappingRobot : OffsetRobot {
+  std::size_t continued = 0;
+  void continue_episode(const qrecover::EpisodeStart&) { ++continued; }
+  const Pose2D& true_pose() const { return truth; }
+};
+
+}  // namespace
+
+TEST_CASE("FusedRobot goes on with its fusion over a robot's next lap and shows its truth") {
+  static_assert(!qrecover::detail::is_detected_v<qrecover::detail::continue_episode_t,
+                                                 qrecover::FusedRobot<OffsetRobot, LateTruth>>);
+  LappingRobot robot;
+  LateTruth fixes{&robot, {}, 0, 0};
+  qrecover::FusedRobot<LappingRobot, LateTruth> fused(robot, fixes, naive());
+  REQUIRE(fused.begin_episode({0, qrecover::EpisodeMode::train}));
+  fused.wait_for_tick();
+  fused.wait_for_tick();
+  REQUIRE(fused.pose()->y == Approx(0.0).margin(1e-12));  // corrected
+  fused.continue_episode({1, qrecover::EpisodeMode::train});
+  CHECK(robot.continued == 1);
+  CHECK(fixes.restarts == 1);                           // the source goes on
+  CHECK(fused.pose()->y == Approx(0.0).margin(1e-12));  // and so does the correction
+  CHECK(fused.time_s() == Approx(2 * dt));              // and the clock
+  CHECK(fused.true_pose().x == robot.truth.x);
+}

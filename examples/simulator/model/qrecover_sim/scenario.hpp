@@ -436,9 +436,6 @@ void check_localization(const Scenario& s, Given&& given, Fail&& fail) {
   if (s.shuttle) {
     fail("--localization-hz", "is not available with --shuttle yet");
   }
-  if (s.drives_route()) {
-    fail("--localization-hz", "is not available with --route yet");
-  }
   const double most = PoseFusion<>(s.fusion()).max_latency_s();
   if (s.localization_latency_s > most) {
     fail("--localization-latency-s",
