@@ -5,8 +5,6 @@
 // coming (older than ~localization_timeout_s) leaves no pose, and the robot stops.
 #include "qrecover_magni/magni_robot_io.hpp"
 
-#include "qrecover_magni/ros_conversions.hpp"
-
 #include <fmt/format.h>
 #include <tf2/exceptions.h>
 
@@ -22,11 +20,7 @@ void MagniRobotIO::refresh_correction() {
   if (t.header.stamp <= correction_after_ || t.header.stamp == correction_.stamp) {
     return;  // from before the last reset, or the one already taken
   }
-  PoseSample c;
-  c.seen = ros::WallTime::now();
-  c.stamp = t.header.stamp;
-  const geometry_msgs::Quaternion& q = t.transform.rotation;
-  c.pose = {t.transform.translation.x, t.transform.translation.y, yaw_of(q.x, q.y, q.z, q.w)};
+  PoseSample c = sample_of(t.transform.translation, t.transform.rotation, t.header.stamp);
   c.valid = fusion_->add_correction(c.pose) == FixOutcome::applied;
   correction_ = c;
   if (c.valid && correction_snap_) {

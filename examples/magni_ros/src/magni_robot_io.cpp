@@ -3,7 +3,6 @@
 // magni_episode_reset.cpp.
 #include "qrecover_magni/magni_robot_io.hpp"
 
-#include "qrecover_magni/ros_conversions.hpp"
 #include "qrecover_magni/ros_params.hpp"
 
 #include <qrecover/geometry/angles.hpp>
@@ -15,7 +14,6 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
-#include <limits>
 #include <utility>
 
 namespace qrecover::magni {
@@ -25,17 +23,6 @@ namespace {
 volatile std::sig_atomic_t g_stop_requested = 0;
 
 constexpr std::size_t latency_capacity = 200000;
-
-/// A pose from /odom or tf, seen now; yaw is NaN when the orientation is not usable.
-template <class Position, class Orientation>
-PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& stamp) {
-  PoseSample s;
-  s.seen = ros::WallTime::now();
-  s.stamp = stamp;
-  s.pose = {p.x, p.y, yaw_of(q.x, q.y, q.z, q.w)};
-  s.valid = is_finite(s.pose);
-  return s;
-}
 
 }  // namespace
 

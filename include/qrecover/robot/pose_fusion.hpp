@@ -116,38 +116,16 @@ public:
 
   /// Takes a fix: the correction that puts the odometry pose at its stamp onto it becomes the
   /// target (at once without a blend).
-  FixOutcome add_fix(const PoseFix& fix) noexcept {
-    const FixOutcome outcome = place(fix);
-    switch (outcome) {
-      case FixOutcome::applied:
-        ++counts_.applied;
-        break;
-      case FixOutcome::not_finite:
-        ++counts_.not_finite;
-        break;
-      case FixOutcome::too_old:
-        ++counts_.too_old;
-        break;
-      case FixOutcome::ahead:
-        ++counts_.ahead;
-        break;
-    }
-    return outcome;
-  }
+  FixOutcome add_fix(const PoseFix& fix) noexcept { return counted(place(fix)); }
 
   /// Takes a correction the localizer has already placed (ROS's map -> odom: the fix times the
   /// inverse of the odometry at its stamp) as the target; refused, and counted, when not finite.
   FixOutcome add_correction(const Pose2D& correction) noexcept {
     if (!is_finite(correction)) {
-      ++counts_.not_finite;
-      return FixOutcome::not_finite;
+      return counted(FixOutcome::not_finite);
     }
-    ++counts_.applied;
-    target_ = correction;
-    if (fraction_ >= 1.0) {
-      correction_ = target_;
-    }
-    return FixOutcome::applied;
+    aim_at(correction);
+    return counted(FixOutcome::applied);
   }
 
   /// The correction becomes the target at once, without a blend: after a reset that moved the
@@ -209,11 +187,34 @@ private:
     if (fix.stamp_s > history_.ago(0).time_s + snap) {
       return FixOutcome::ahead;
     }
-    target_ = compose(fix.pose, inverse(odometry_at(fix.stamp_s, snap)));
+    aim_at(compose(fix.pose, inverse(odometry_at(fix.stamp_s, snap))));
+    return FixOutcome::applied;
+  }
+
+  /// The correction the blend heads for from now on (at once without a blend).
+  void aim_at(const Pose2D& target) noexcept {
+    target_ = target;
     if (fraction_ >= 1.0) {
       correction_ = target_;
     }
-    return FixOutcome::applied;
+  }
+
+  FixOutcome counted(FixOutcome outcome) noexcept {
+    switch (outcome) {
+      case FixOutcome::applied:
+        ++counts_.applied;
+        break;
+      case FixOutcome::not_finite:
+        ++counts_.not_finite;
+        break;
+      case FixOutcome::too_old:
+        ++counts_.too_old;
+        break;
+      case FixOutcome::ahead:
+        ++counts_.ahead;
+        break;
+    }
+    return outcome;
   }
 
   /// The odometry pose at `t` within the history: linear between the two recorded around it.

@@ -21,6 +21,7 @@
 #pragma once
 
 #include "qrecover_magni/command_shaping.hpp"
+#include "qrecover_magni/ros_conversions.hpp"
 
 #include <qrecover/enum_names.hpp>
 #include <qrecover/geometry/path.hpp>
@@ -115,6 +116,18 @@ struct PoseSample {
   bool valid = false;  ///< finite and present
   bool from_tf = false;
 };
+
+/// A pose from /odom or tf (a position and an orientation), seen now; yaw is NaN when the
+/// orientation is not usable.
+template <class Position, class Orientation>
+PoseSample sample_of(const Position& p, const Orientation& q, const ros::Time& stamp) {
+  PoseSample s;
+  s.seen = ros::WallTime::now();
+  s.stamp = stamp;
+  s.pose = {p.x, p.y, yaw_of(q.x, q.y, q.z, q.w)};
+  s.valid = is_finite(s.pose);
+  return s;
+}
 
 class MagniRobotIO {
 public:
