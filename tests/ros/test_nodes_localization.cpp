@@ -155,7 +155,7 @@ TEST_CASE(
   World w(/*sim_time=*/true);
   w.start_fake(flat_tyre_localized({"_route:=rounded-square"}));
   // Simulated (docs/localization.md, 1000 seeds, realistic Magni) every seed learns the true
-  // route in its first lap; on odometry alone the truth ends 1.8 m off it.
+  // route in its first lap; on odometry alone the truth strays up to 1.8 m from it.
   const std::size_t budget = 3;
   w.start_learner({"_route:=rounded-square", "_odom_frame:=map",
                    "_episodes:=" + std::to_string(budget), "_eval_every:=1",
