@@ -319,8 +319,10 @@ private:
     double last = 0.0;
     std::size_t closing = 0;  // periods in a row the robot came nearer the path
     std::size_t next = action;
+    double owed = 0.0;  // the turn rate the recovery's actions fell short of so far (rad/s)
     // The trainer's commands carry the path's feed-forward (with_feed_forward): so do these,
-    // the recovery's at the curvature where the robot is predicted.
+    // the recovery's with the path's curvature over the period each acts from where the robot
+    // is predicted (feed_forward_curvature).
     InFlight robot = start.at;
     double curvature = start.feed_forward_curvature;
     for (std::size_t period = 0; period <= periods; ++period) {
@@ -328,7 +330,6 @@ private:
           drive(base, robot.velocity, with_feed_forward(trim.apply(actions[next]), curvature),
                 base.period_s(), damage, robot.pose);
       const PathError error = path.project(robot.pose);
-      curvature = error.curvature;
       const double off = std::fabs(error.cross_track);
       reach = std::max(reach, off);
       closing = off < last ? closing + 1 : 0;
@@ -338,24 +339,37 @@ private:
         break;
       }
       last = off;
-      next = recovery(error, actions, trim, damage.rate);
+      curvature = feed_forward_curvature(path, robot.pose, error,
+                                         std::fabs(robot.velocity.linear) * base.period_s());
+      next = recovery(error, actions, trim, damage.rate, owed);
     }
     return reach;
   }
 
   /// The action the assumed recovery sends at `error`: the one whose turn, with the damage,
-  /// comes closest to turning toward the path's lookahead point at recovery_gain.
+  /// comes closest to turning toward the path's lookahead point at recovery_gain, what earlier
+  /// periods fell short of (`owed`) included. The actions are a few turn rates apart: a damage
+  /// between two of them, recovered with the nearest alone, leaves the robot turning short by up
+  /// to half the gap for as long as that stays nearest, drifting out while the combined angle
+  /// grows to the gap (at 25 deg/s apart, 5 deg: 4 cm). Mixing the two, as a table does, turns
+  /// at the rate wanted on average.
   template <class Actions>
   std::size_t recovery(const PathError& error, const Actions& actions, const CommandTrim& trim,
-                       double damage) const noexcept {
-    const double wanted = recovery_gain * angle_(error) - damage;
+                       double damage, double& owed) const noexcept {
+    const double wanted = recovery_gain * angle_(error) - damage + owed;
     std::size_t best = 0;
+    double lowest = trim.apply(actions[0]).angular;
+    double highest = lowest;
     for (std::size_t a = 1; a < actions.size(); ++a) {
-      if (std::fabs(trim.apply(actions[a]).angular - wanted) <
-          std::fabs(trim.apply(actions[best]).angular - wanted)) {
+      const double turn = trim.apply(actions[a]).angular;
+      lowest = std::min(lowest, turn);
+      highest = std::max(highest, turn);
+      if (std::fabs(turn - wanted) < std::fabs(trim.apply(actions[best]).angular - wanted)) {
         best = a;
       }
     }
+    // Beyond the actions' range nothing more can be turned: no debt to carry.
+    owed = std::clamp(wanted, lowest, highest) - trim.apply(actions[best]).angular;
     return best;
   }
 

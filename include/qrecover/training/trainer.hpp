@@ -474,13 +474,17 @@ private:
     Observation obs;
     obs.pose = pose;
     obs.error = path.project(pose);
+    // The next command acts for a period from where it lands.
+    const double acts_over_m =
+        std::fabs(actions_[actions_.neutral()].linear) * params_.control_period_s;
     if (params_.predict_state && !latency_.none()) {
-      const PathError predicted = path.project(base_.predict(pose, sent_));
+      const Pose2D lands = base_.predict(pose, sent_);
+      const PathError predicted = path.project(lands);
       obs.combined_angle = params_.angle(predicted);
-      obs.feed_forward_curvature = predicted.curvature;
+      obs.feed_forward_curvature = feed_forward_curvature(path, lands, predicted, acts_over_m);
     } else {
       obs.combined_angle = params_.angle(obs.error);
-      obs.feed_forward_curvature = obs.error.curvature;
+      obs.feed_forward_curvature = feed_forward_curvature(path, pose, obs.error, acts_over_m);
     }
     obs.previous_action = previous_action;
     return obs;

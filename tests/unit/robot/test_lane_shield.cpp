@@ -496,3 +496,30 @@ TEST_CASE("LaneParams refuses what it cannot keep, naming the field and value") 
   p.position_reset_m = 0.0;
   CHECK_THAT(message(p), Contains("LaneParams.position_reset_m = 0"));
 }
+
+TEST_CASE("the shield's recovery mixes two actions when the damage lies between them") {
+  // A damage of -25 deg/s, measured exactly: +25 deg/s holds the heading, and the turn back
+  // wanted lies between it and +50. 2.5 cm right of the line heading 1 degree away, in a lane
+  // that allows 3 cm: a recovery that sends the nearest action alone holds +25 while the combined
+  // angle is under 5 degrees, drifting out to 3.5 cm; one that mixes +25 and +50 turns back at
+  // the rate wanted on average and stays within the lane.
+  LaneParams lane;
+  lane.half_width_m = 0.05;
+  lane.margin_m = 0.02;
+  lane.damage_uncertainty_rad_s = 0.0;
+  lane.turn_share_uncertainty = 0.0;
+  LaneShield shield = shield_of(lane);
+  CheckInputs in;
+  const double y = -0.025;
+  shield.start({0.0, y, 0.0});
+  for (int k = 1; k <= 60; ++k) {
+    in.sent.push({0.2, deg_to_rad(25.0)});
+    shield.advance(in.sent);
+    shield.observe({0.04 * k, y, 0.0});
+  }
+  REQUIRE(shield.damage().rate_rad_s() == Approx(deg_to_rad(-25.0)));
+  const std::size_t left_25 = 7;  // +25 deg/s: no turn with the damage
+  CHECK_FALSE(in.check(shield, {2.4, y, deg_to_rad(-1.0)}, left_25).overridden);
+  const std::size_t hard_right = 0;  // -75 deg/s with the damage: the lane still binds
+  CHECK(in.check(shield, {2.4, y, deg_to_rad(-1.0)}, hard_right).overridden);
+}

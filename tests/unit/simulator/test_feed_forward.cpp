@@ -49,6 +49,29 @@ TEST_CASE("with_feed_forward adds v * curvature and leaves a straight path's com
   CHECK(qrecover::with_feed_forward(c, -1.0).angular == Approx(-0.1 - 0.2));
 }
 
+TEST_CASE("a command is fed forward with the path's mean curvature over the period it acts") {
+  // 1 m straight on, then a quarter circle of 0.5 m turning left (curvature 2).
+  const Route route =
+      Route::from_pieces({qrecover::PathPiece::segment({0.0, 0.0}, {1.0, 0.0}),
+                          qrecover::PathPiece::arc({1.0, 0.0, 0.0}, 0.5, 0.5 * qrecover::pi)},
+                         false);
+  const auto curvature_from = [&route](const Pose2D& pose, double distance_m) {
+    return qrecover::feed_forward_curvature(route, pose, route.project(pose), distance_m);
+  };
+  const double period_m = 0.07;  // 0.35 m/s for 0.2 s
+  CHECK(curvature_from({0.5, 0.0, 0.0}, period_m) == 0.0);
+  // Acting across the arc's start: half the arc's, not none of it (the start's own curvature).
+  CHECK(curvature_from({1.0 - 0.5 * period_m, 0.0, 0.0}, period_m) == Approx(1.0));
+  // 1 cm left of the path and 5 degrees off its heading: the path's points all the same.
+  CHECK(curvature_from({1.0 - 0.5 * period_m, 0.01, 0.09}, period_m) == Approx(1.0));
+  const Pose2D on_arc = route.pose_at(1.3);
+  CHECK(curvature_from(on_arc, period_m) == Approx(2.0));
+  // A straight path gives exactly 0: a line's commands stay as they were, bit for bit.
+  const qrecover::StraightLine line({0.0, 0.0}, 0.3);
+  CHECK(qrecover::feed_forward_curvature(line, Pose2D{1.0, 0.2, 0.0},
+                                         line.project(Pose2D{1.0, 0.2, 0.0}), period_m) == 0.0);
+}
+
 TEST_CASE("a table that never corrects, with the feed-forward, tracks an arc on the ideal robot") {
   for (const double radius : {1.0, -1.0, 0.5}) {
     CAPTURE(radius);

@@ -110,7 +110,9 @@ EpisodeSummary run_pi_episode(Robot& robot, const PathT& path, PiController& pi,
     const PathError at = path.project(*pose);
     const double turn = pi.update(s.angle(at));
     // The same feed-forward as the learner's commands: the PI corrects on top of it.
-    robot.command(with_feed_forward(VelocityCommand{s.speed_m_s, turn}, at.curvature));
+    robot.command(with_feed_forward(
+        VelocityCommand{s.speed_m_s, turn},
+        feed_forward_curvature(path, *pose, at, std::fabs(s.speed_m_s) * s.period_s)));
     if (!robot.wait_for_tick()) {
       summary.end = EpisodeEnd::aborted;
       break;
