@@ -353,3 +353,20 @@ TEST_CASE("load_table names the file when it cannot be read") {
   CHECK_THROWS_WITH(qrecover::io::load_table(dir / "empty.qtable"),
                     Catch::Contains("empty.qtable") && Catch::Contains("empty (0 bytes)"));
 }
+
+TEST_CASE("the lane's damage record is refused unless it is three finite numbers, spread >= 0") {
+  const std::string text =
+      insert_line(valid_text(), "bin_edges_rad:", "lane_damage_rad_s: -0.26 0.27 0.05");
+  const std::size_t at = line_of(text, "lane_damage_rad_s:");
+  const qrecover::io::LoadedTable loaded = qrecover::io::parse_table(text, file_name);
+  REQUIRE(loaded.meta.lane_damage.has_value());
+  CHECK(loaded.meta.lane_damage->rate_rad_s == -0.26);
+  CHECK(loaded.meta.lane_damage->turn_rad_s == 0.27);
+  CHECK(loaded.meta.lane_damage->spread_rad_s == 0.05);
+  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 0.27"), at,
+                  "lane_damage_rad_s needs 3 numbers");
+  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 nan 0.05"), at,
+                  "lane_damage_rad_s turn rate: 'nan' is not a finite number");
+  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 0.27 -0.05"), at,
+                  "its spread (the third) >= 0");
+}

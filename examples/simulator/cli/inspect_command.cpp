@@ -38,6 +38,11 @@ int run_inspect(const std::string& file) {
     fmt::print("  {} = {}\n", name, value);
   }
   fmt::print("learned trim: {:g} deg/s (trim_rad_s {})\n", rad_to_deg(m.trim_rad_s), m.trim_rad_s);
+  if (m.lane_damage) {
+    fmt::print("lane's damage: {:g} deg/s, measured at {:g} deg/s, spread {:g} deg/s\n",
+               rad_to_deg(m.lane_damage->rate_rad_s), rad_to_deg(m.lane_damage->turn_rad_s),
+               rad_to_deg(m.lane_damage->spread_rad_s));
+  }
   std::string header = fmt::format("{:<20}", "state (deg)");
   for (const VelocityCommand& a : m.actions) {
     header += fmt::format(" {:>9}", fmt::format("{:g}", rad_to_deg(a.angular)));

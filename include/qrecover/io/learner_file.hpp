@@ -173,12 +173,27 @@ TableMeta saved_meta(const LearnerConfig& config, const TrainerT& trainer,
   require_describes(config, trainer, file);
   TableMeta meta = learner_meta(config, trainer.training_episodes());
   meta.trim_rad_s = trainer.trim().rate_rad_s();
+  if (trainer.lane().enabled()) {
+    meta.lane_damage = trainer.lane().damage().measured();
+  }
   return meta;
+}
+
+/// What a trainer learnt besides its table, from the file's `meta`: the training-episode count,
+/// the trim, and the lane's damage unless `other_speed` (a damage measured at another speed is
+/// another damage: the 0.9 motor's share of the forward speed).
+template <class TrainerT>
+void restore_learned(const TableMeta& meta, TrainerT& trainer, bool other_speed) {
+  trainer.set_training_episodes(meta.training_episodes);
+  trainer.trim().set_rate_rad_s(meta.trim_rad_s);
+  if (meta.lane_damage && !other_speed) {
+    trainer.lane().recall(*meta.lane_damage);
+  }
 }
 }  // namespace detail
 
-/// Saves the trainer's table atomically, with `config`, the training-episode count and the
-/// learned trim.
+/// Saves the trainer's table atomically, with `config`, the training-episode count, the
+/// learned trim and the damage its lane measured.
 template <class TrainerT>
 void save_learner(const std::filesystem::path& file, const LearnerConfig& config,
                   const TrainerT& trainer) {
@@ -198,11 +213,11 @@ struct RestoredLearner {
   std::vector<std::string> notes;
 };
 
-/// Restores table, training-episode count and trim from `file` into `trainer` (built from
-/// `config`); nullopt, and the trainer untouched, when there is no file. Throws TableFileError
-/// naming the file and every difference when the file is invalid or its table means something else;
-/// the file is never modified.
-/// With OtherSpeed::use a table learnt at another speed is restored too, noted among the notes.
+/// Restores table, training-episode count, trim and the lane's damage from `file` into `trainer`
+/// (built from `config`); nullopt, and the trainer untouched, when there is no file. Throws
+/// TableFileError naming the file and every difference when the file is invalid or its table means
+/// something else; the file is never modified. With OtherSpeed::use a table learnt at another speed
+/// is restored too, noted among the notes.
 template <class TrainerT>
 std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
                                             const LearnerConfig& config, TrainerT& trainer,
@@ -215,13 +230,14 @@ std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
   const TableMeta running = learner_meta(config, trainer.training_episodes());
   require_compatible(loaded.meta, running, file, other_speed);
   copy_table(loaded.table, trainer.table());
-  trainer.set_training_episodes(loaded.meta.training_episodes);
-  trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
+  const std::optional<SpeedChange> speed = speed_change(loaded.meta, running);
+  detail::restore_learned(loaded.meta, trainer, speed.has_value());
   RestoredLearner restored{loaded.meta.training_episodes,
                            compatibility_notes(loaded.meta, running)};
-  if (const std::optional<SpeedChange> speed = speed_change(loaded.meta, running)) {
+  if (speed) {
     restored.notes.push_back(fmt::format(
-        "the table was learnt at {} m/s and is used at {} m/s (its turn rates, its trim)",
+        "the table was learnt at {} m/s and is used at {} m/s (its turn rates, its trim; the "
+        "lane measures the damage again)",
         speed->in_file_m_s, speed->running_m_s));
   }
   return restored;
@@ -349,7 +365,7 @@ inline SavedConfig learner_config_of(const TableMeta& meta, const std::filesyste
 }
 
 /// A learner restored from its file alone: the config it was saved with, and a trainer of the
-/// type the program names holding its table, training-episode count and trim.
+/// type the program names holding its table, training-episode count, trim and lane damage.
 template <class TrainerT>
 struct LoadedLearner {
   LearnerConfig config;
@@ -375,8 +391,7 @@ LoadedLearner<TrainerT> load_learner(const std::filesystem::path& file,
                               }(),
                               std::move(saved.notes)};
   copy_table(loaded.table, out.trainer.table());
-  out.trainer.set_training_episodes(loaded.meta.training_episodes);
-  out.trainer.trim().set_rate_rad_s(loaded.meta.trim_rad_s);
+  detail::restore_learned(loaded.meta, out.trainer, false);
   return out;
 }
 

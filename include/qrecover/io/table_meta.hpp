@@ -6,6 +6,7 @@
 #include "qrecover/action/action_set.hpp"
 #include "qrecover/dimension.hpp"
 #include "qrecover/io/atomic_file.hpp"
+#include "qrecover/robot/lane_estimates.hpp"
 #include "qrecover/table/q_table.hpp"
 
 #include <fmt/format.h>
@@ -97,6 +98,8 @@ struct TableMeta {
   std::size_t training_episodes = 0;
   /// The learned trim (rad/s, CommandTrim) the table was learnt with; written only when not 0.
   double trim_rad_s = 0.0;
+  /// The turn-rate damage the lane measured (LaneShield::recall); written only when there is one.
+  std::optional<MeasuredDamage> lane_damage;
   /// Set by load_table to the version that wrote the file; save_table writes the running one.
   std::string library_version;
 };
@@ -164,7 +167,7 @@ inline bool is_valid_text_value(std::string_view value) {
 }  // namespace detail
 
 /// The part of a TableMeta that broke a rule; the loader turns it into a line of the file.
-enum class MetaField { config_name, counts, actions, bin_edges, hyperparameters };
+enum class MetaField { config_name, counts, actions, bin_edges, hyperparameters, lane_damage };
 
 struct MetaProblem {
   MetaField field;
@@ -231,6 +234,15 @@ inline std::optional<MetaProblem> find_meta_problem(const TableMeta& meta, std::
                        fmt::format("{} bin edges make {} angle bins, but {} states are not a "
                                    "multiple of it",
                                    edges.size(), edges.size() + 1, states)};
+  }
+  if (const std::optional<MeasuredDamage>& d = meta.lane_damage) {
+    if (!std::isfinite(d->rate_rad_s) || !std::isfinite(d->turn_rad_s) ||
+        !std::isfinite(d->spread_rad_s) || d->spread_rad_s < 0.0) {
+      return MetaProblem{MetaField::lane_damage, 0,
+                         fmt::format("lane_damage_rad_s {} {} {} must be finite, its spread (the "
+                                     "third) >= 0",
+                                     d->rate_rad_s, d->turn_rad_s, d->spread_rad_s)};
+    }
   }
   for (std::size_t i = 0; i < meta.hyperparameters.size(); ++i) {
     const auto& [name, value] = meta.hyperparameters[i];

@@ -40,6 +40,8 @@ inline std::size_t line_of(const MetaProblem& problem, const Records& records) {
       return records.actions.at(problem.index).line;
     case MetaField::hyperparameters:
       return records.hyperparameter_order.at(problem.index).second.line;
+    case MetaField::lane_damage:
+      return records.scalars.at("lane_damage_rad_s").line;
     case MetaField::counts:
       break;
   }
@@ -76,6 +78,20 @@ inline TableMeta read_meta(const Records& records, const std::filesystem::path& 
   }
   if (const auto trim = records.scalars.find("trim_rad_s"); trim != records.scalars.end()) {
     meta.trim_rad_s = parse_finite(trim->second.value, file, trim->second.line, "trim_rad_s");
+  }
+  if (const auto lane = records.scalars.find("lane_damage_rad_s"); lane != records.scalars.end()) {
+    const LineRecord& r = lane->second;
+    const auto tokens = split_blanks(r.value);
+    if (tokens.size() != 3) {
+      fail(file, r.line,
+           fmt::format("lane_damage_rad_s needs 3 numbers (the damage, the turn rate it was "
+                       "measured at, its spread), not {}",
+                       tokens.size()));
+    }
+    meta.lane_damage =
+        MeasuredDamage{parse_finite(tokens[0], file, r.line, "lane_damage_rad_s damage"),
+                       parse_finite(tokens[1], file, r.line, "lane_damage_rad_s turn rate"),
+                       parse_finite(tokens[2], file, r.line, "lane_damage_rad_s spread")};
   }
   (void)require_scalar(records, "states", file);  // read, at least 1, with the records
   (void)require_scalar(records, "actions", file);

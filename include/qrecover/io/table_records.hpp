@@ -42,7 +42,7 @@ struct Records {
 
 inline constexpr std::string_view scalar_keys[] = {
     "library_version", "config",        "training_episodes", "states",
-    "actions",         "bin_edges_rad", "trim_rad_s"};
+    "actions",         "bin_edges_rad", "trim_rad_s",        "lane_damage_rad_s"};
 
 inline bool is_scalar_key(std::string_view key) {
   for (const std::string_view k : scalar_keys) {

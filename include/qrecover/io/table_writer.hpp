@@ -50,6 +50,12 @@ std::string format_table(const TableMeta& meta, const Table& table,
   if (meta.trim_rad_s != 0.0) {  // tables without a trim keep the older form
     fmt::format_to(out, "trim_rad_s: {}\n", meta.trim_rad_s);
   }
+  if (const std::optional<MeasuredDamage>& d = meta.lane_damage) {
+    fmt::format_to(out,
+                   "# the lane's turn-rate damage, rad/s: the damage, the turn rate it was "
+                   "measured at, its spread\nlane_damage_rad_s: {} {} {}\n",
+                   d->rate_rad_s, d->turn_rad_s, d->spread_rad_s);
+  }
   for (const auto& [name, value] : meta.hyperparameters) {
     fmt::format_to(out, "hyperparameter {}: {}\n", name, value);
   }

@@ -20,6 +20,14 @@
 
 namespace qrecover {
 
+/// What a TurnDamageEstimate measured, kept with a table so that the next run's lane starts from
+/// it (rad/s): the damage, the nominal turn rate it was measured at, how its samples scattered.
+struct MeasuredDamage {
+  double rate_rad_s = 0.0;
+  double turn_rad_s = 0.0;
+  double spread_rad_s = 0.0;
+};
+
 /// The turn rate the robot adds to every command, measured: each period's observed yaw change
 /// against the nominal turn of the commands that acted in it. The plain mean of the first
 /// samples (an estimate within a second), then a moving average that follows a change.
@@ -45,6 +53,23 @@ public:
     }
     last_yaw_ = yaw;
     has_yaw_ = true;
+  }
+  /// Starts from what an earlier run measured, weighed as one moving average's worth of samples
+  /// (averaged_samples): the first periods' samples move it at once, and the uncertainty the
+  /// lane adds for a young estimate is that of one a second old, not of one measured for hours.
+  /// The damage may have changed since.
+  void recall(const MeasuredDamage& earlier) noexcept {
+    rate_rad_s_ = earlier.rate_rad_s;
+    turn_rad_s_ = earlier.turn_rad_s;
+    spread_sq_ = earlier.spread_rad_s * earlier.spread_rad_s;
+    samples_ = averaged_samples;
+  }
+  /// What it measured, or nothing before its first sample.
+  std::optional<MeasuredDamage> measured() const noexcept {
+    if (samples_ == 0) {
+      return std::nullopt;
+    }
+    return MeasuredDamage{rate_rad_s_, turn_rad_s_, spread_rad_s()};
   }
   /// The next yaw starts a new series (after a gap in the poses).
   void break_series() noexcept { has_yaw_ = false; }
@@ -200,6 +225,13 @@ public:
       bases_[i].reset();
     }
     chosen_ = 0;
+  }
+  /// Every candidate starts from the damage an earlier run measured (TurnDamageEstimate::recall);
+  /// their samples decide the latency again.
+  void recall(const MeasuredDamage& earlier) noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      damage_[i].recall(earlier);
+    }
   }
 
   /// The candidate in use: its model of the base, what it says the last period did, its damage.

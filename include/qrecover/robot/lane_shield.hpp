@@ -149,12 +149,20 @@ public:
     fit_.break_series();
     position_.restart();
   }
-  /// Forgets what it measured (the damage, the latency, the position): another run, perhaps
-  /// another robot. The base is at rest.
-  void forget() noexcept {
+  /// Another run on the same robot, the base at rest: forgets the latency it fitted and the
+  /// position, and keeps the damage measured so far as a young estimate (recall), as the table's
+  /// file keeps it.
+  void begin_run() noexcept {
+    const std::optional<MeasuredDamage> damage = fit_.damage().measured();
     fit_.forget();
     position_ = {};
+    if (damage) {
+      fit_.recall(*damage);
+    }
   }
+  /// Starts from the damage an earlier run on this robot measured (saved with its table:
+  /// io::save_learner) instead of from nothing.
+  void recall(const MeasuredDamage& earlier) noexcept { fit_.recall(earlier); }
   /// An episode starts at `pose`, the base at rest.
   void start(const Pose2D& pose) noexcept {
     fit_.restart(pose.yaw);

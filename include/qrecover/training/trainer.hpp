@@ -185,18 +185,20 @@ public:
     return command;
   }
   /// Forgets what act() carried from the previous call (guard count, previous action, commands
-  /// in flight: the robot is at rest; the lane's measurements: a run acts from the table alone,
-  /// as one loaded from its file does).
+  /// in flight: the robot is at rest; the lane's latency and position: a run acts from the
+  /// table, the trim and the lane's damage, as one loaded from its file does).
   void begin_acting() noexcept {
     guard_.reset();
     acting_previous_ = actions_.neutral();
     sent_.clear();
     base_.reset();
-    shield_.forget();
+    shield_.begin_run();
   }
 
   /// The lane: what it measured (the damage, the latency it fitted: LatencyFit::switches()).
   const LaneShield& lane() const noexcept { return shield_; }
+  /// To start it from what an earlier run measured (LaneShield::recall), as a table's load does.
+  LaneShield& lane() noexcept { return shield_; }
   const Table& table() const noexcept { return table_; }
   Table& table() noexcept { return table_; }
   const Actions& actions() const noexcept { return actions_; }

@@ -1,6 +1,7 @@
 // One call to save a trained learner, one to restore it; what defines it is in the file and a
 // table that means something else is refused naming the difference.
 #include <qrecover/config/presets.hpp>
+#include <qrecover/config/seed_trainers.hpp>
 #include <qrecover/config/with_trainer.hpp>
 #include <qrecover/io/learner_file.hpp>
 
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -187,6 +189,53 @@ TEST_CASE("a table learnt at another speed is refused unless told to use it ther
     return 0;
   });
   CHECK(contents(file) == before);
+}
+
+TEST_CASE("the damage the lane measured is saved with the table and recalled at its speed") {
+  const fs::path file = temp_file("lane.qtable");
+  LearnerConfig c = qrecover::presets::best();  // a 5 cm lane
+  c.predict_state = false;                      // the toy robot acts at once
+  c.delay_reward = false;
+  REQUIRE(c.lane.half_width_m > 0.0);
+  qrecover::presets::BestTrainer trainer = qrecover::presets::best_trainer(c, 11);
+  qrecover_test::ToyRobot robot(
+      qrecover_test::ToyRobotParams{0.2, qrecover::deg_to_rad(-13.0), {}});
+  const qrecover::StraightLine line({0.0, 0.0}, 0.0);
+  trainer.run_episode(robot, line, qrecover::EpisodeMode::train);
+  const std::optional<qrecover::MeasuredDamage> measured = trainer.lane().damage().measured();
+  REQUIRE(measured.has_value());
+  CHECK(measured->rate_rad_s == Approx(qrecover::deg_to_rad(-13.0)).margin(0.02));
+  qrecover::io::save_learner(file, c, trainer);
+  CHECK_THAT(contents(file), Contains("lane_damage_rad_s: "));
+
+  qrecover::presets::BestTrainer fresh = qrecover::presets::best_trainer(c, 11);
+  CHECK_FALSE(fresh.lane().damage().measured().has_value());
+  REQUIRE(qrecover::io::load_learner(file, c, fresh).has_value());
+  const std::optional<qrecover::MeasuredDamage> recalled = fresh.lane().damage().measured();
+  REQUIRE(recalled.has_value());
+  CHECK(recalled->rate_rad_s == measured->rate_rad_s);
+  CHECK(recalled->turn_rad_s == measured->turn_rad_s);
+  CHECK(recalled->spread_rad_s == Approx(measured->spread_rad_s));
+  // Weighed as a young estimate, and kept when an acting run begins.
+  CHECK(fresh.lane().damage().samples() == qrecover::TurnDamageEstimate::averaged_samples);
+  fresh.begin_acting();
+  CHECK(fresh.lane().damage().rate_rad_s() == measured->rate_rad_s);
+
+  // At another speed the damage is another: the lane measures it again.
+  LearnerConfig faster = c;
+  faster.speed_m_s = 0.35;
+  qrecover::presets::BestTrainer other = qrecover::presets::best_trainer(faster, 11);
+  const auto restored =
+      qrecover::io::load_learner(file, faster, other, qrecover::io::OtherSpeed::use);
+  REQUIRE(restored.has_value());
+  CHECK_FALSE(other.lane().damage().measured().has_value());
+  REQUIRE(restored->notes.size() == 1);
+  CHECK_THAT(restored->notes[0], Contains("the lane measures the damage again"));
+
+  // Without a lane nothing is written: such files keep the older form.
+  const fs::path plain = temp_file("no-lane.qtable");
+  train_and_save(qrecover::presets::optimized(), plain);
+  CHECK_THAT(contents(plain), !Contains("lane_damage_rad_s"));
 }
 
 TEST_CASE("other hyperparameters load, with a note naming each difference") {
