@@ -7,6 +7,7 @@ Each case runs the real binary and checks what a user would rely on. Exit 0 = pa
 import csv
 import json
 import math
+import os
 
 from cli_support import check, path, run, run_case
 
@@ -291,6 +292,21 @@ def case_routes():
     j = json.loads(run("experiment", "--config", "best", "--seeds", "2", "--max-episodes", "1",
                        "--route", path("open.csv"), "--json").stdout)
     check(j["unit"] == "episodes", f"an open route's JSON unit: {j['unit']}")
+    # A line's table drives the rounded square's first lap on the realistic Magni, its lane
+    # starting from the damage saved with it (lane_damage_rad_s), not from nothing: without it
+    # the lane's cold start replaced an action in this seed's lap.
+    table = path("line.qtable")
+    if os.path.exists(table):
+        os.remove(table)
+    run("train", "--config", "best", "--seed", "3", "--episodes", "10", "--eval-every", "0",
+        "--quiet", "--qtable", table, *magni)
+    with open(table) as f:
+        check("lane_damage_rad_s: " in f.read(), "the table lacks the lane's damage")
+    out = run("train", "--config", "best", "--seed", "3", "--episodes", "1", "--eval-every", "0",
+              "--eval-untrained", "--route", "rounded-square", "--qtable", table, *magni).stdout
+    first = next(line for line in out.splitlines() if line.startswith("episode    1 evaluate "))
+    check(" pass " in first and "lane kept" not in first,
+          f"the line's table on the rounded square's first lap:\n{out}")
     bad = run("train", "--route", "nowhere", expect=1).stderr
     check("--route" in bad and "line, square, rounded-square, figure-eight" in bad,
           f"a bad --route does not list the names:\n{bad}")

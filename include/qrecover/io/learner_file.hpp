@@ -180,13 +180,13 @@ TableMeta saved_meta(const LearnerConfig& config, const TrainerT& trainer,
 }
 
 /// What a trainer learnt besides its table, from the file's `meta`: the training-episode count,
-/// the trim, and the lane's damage unless `other_speed` (a damage measured at another speed is
-/// another damage: the 0.9 motor's share of the forward speed).
+/// the trim, and the lane's damage (recalled as a young estimate: at another speed it differs by
+/// the damage's share of the speed, which the estimate's first samples take in).
 template <class TrainerT>
-void restore_learned(const TableMeta& meta, TrainerT& trainer, bool other_speed) {
+void restore_learned(const TableMeta& meta, TrainerT& trainer) {
   trainer.set_training_episodes(meta.training_episodes);
   trainer.trim().set_rate_rad_s(meta.trim_rad_s);
-  if (meta.lane_damage && !other_speed) {
+  if (meta.lane_damage) {
     trainer.lane().recall(*meta.lane_damage);
   }
 }
@@ -230,14 +230,13 @@ std::optional<RestoredLearner> load_learner(const std::filesystem::path& file,
   const TableMeta running = learner_meta(config, trainer.training_episodes());
   require_compatible(loaded.meta, running, file, other_speed);
   copy_table(loaded.table, trainer.table());
-  const std::optional<SpeedChange> speed = speed_change(loaded.meta, running);
-  detail::restore_learned(loaded.meta, trainer, speed.has_value());
+  detail::restore_learned(loaded.meta, trainer);
   RestoredLearner restored{loaded.meta.training_episodes,
                            compatibility_notes(loaded.meta, running)};
-  if (speed) {
+  if (const std::optional<SpeedChange> speed = speed_change(loaded.meta, running)) {
     restored.notes.push_back(fmt::format(
-        "the table was learnt at {} m/s and is used at {} m/s (its turn rates, its trim; the "
-        "lane measures the damage again)",
+        "the table was learnt at {} m/s and is used at {} m/s (its turn rates, its trim, the "
+        "lane's damage)",
         speed->in_file_m_s, speed->running_m_s));
   }
   return restored;
@@ -391,7 +390,7 @@ LoadedLearner<TrainerT> load_learner(const std::filesystem::path& file,
                               }(),
                               std::move(saved.notes)};
   copy_table(loaded.table, out.trainer.table());
-  detail::restore_learned(loaded.meta, out.trainer, false);
+  detail::restore_learned(loaded.meta, out.trainer);
   return out;
 }
 

@@ -221,16 +221,17 @@ TEST_CASE("the damage the lane measured is saved with the table and recalled at 
   fresh.begin_acting();
   CHECK(fresh.lane().damage().rate_rad_s() == measured->rate_rad_s);
 
-  // At another speed the damage is another: the lane measures it again.
+  // At another speed too, said in the note: the estimate's first samples take in what differs.
   LearnerConfig faster = c;
   faster.speed_m_s = 0.35;
   qrecover::presets::BestTrainer other = qrecover::presets::best_trainer(faster, 11);
   const auto restored =
       qrecover::io::load_learner(file, faster, other, qrecover::io::OtherSpeed::use);
   REQUIRE(restored.has_value());
-  CHECK_FALSE(other.lane().damage().measured().has_value());
+  REQUIRE(other.lane().damage().measured().has_value());
+  CHECK(other.lane().damage().rate_rad_s() == measured->rate_rad_s);
   REQUIRE(restored->notes.size() == 1);
-  CHECK_THAT(restored->notes[0], Contains("the lane measures the damage again"));
+  CHECK_THAT(restored->notes[0], Contains("its trim, the lane's damage"));
 
   // Without a lane nothing is written: such files keep the older form.
   const fs::path plain = temp_file("no-lane.qtable");
