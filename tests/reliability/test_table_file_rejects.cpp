@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 
 using qrecover::io::TableFileError;
 using qrecover::testing::reseal;
@@ -363,10 +364,14 @@ TEST_CASE("the lane's damage record is refused unless it is three finite numbers
   CHECK(loaded.meta.lane_damage->rate_rad_s == -0.26);
   CHECK(loaded.meta.lane_damage->turn_rad_s == 0.27);
   CHECK(loaded.meta.lane_damage->spread_rad_s == 0.05);
-  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 0.27"), at,
-                  "lane_damage_rad_s needs 3 numbers");
-  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 nan 0.05"), at,
-                  "lane_damage_rad_s turn rate: 'nan' is not a finite number");
-  expect_rejected(edit_line(text, "lane_damage_rad_s:", "lane_damage_rad_s: -0.26 0.27 -0.05"), at,
-                  "its spread (the third) >= 0");
+  const std::pair<const char*, const char*> refused[] = {
+      {"-0.26 0.27", "lane_damage_rad_s needs 3 numbers"},
+      {"-0.26 nan 0.05", "lane_damage_rad_s turn rate: 'nan' is not a finite number"},
+      {"-0.26 0.27 -0.05", "its spread (the third) >= 0"}};
+  for (const auto& [value, cause] : refused) {
+    INFO(value);
+    expect_rejected(
+        edit_line(text, "lane_damage_rad_s:", std::string("lane_damage_rad_s: ") + value), at,
+        cause);
+  }
 }
