@@ -64,9 +64,10 @@ public:
     spread_sq_ = earlier.spread_rad_s * earlier.spread_rad_s;
     samples_ = averaged_samples;
   }
-  /// What it measured, or nothing before its first sample.
+  /// What it measured, once it averages a full window (averaged_samples): recall() weighs what
+  /// it is given as that many samples, and fewer are not worth it.
   std::optional<MeasuredDamage> measured() const noexcept {
-    if (samples_ == 0) {
+    if (samples_ < averaged_samples) {
       return std::nullopt;
     }
     return MeasuredDamage{rate_rad_s_, turn_rad_s_, spread_rad_s()};

@@ -110,6 +110,14 @@ TEST_CASE("the damage estimate measures a constant turn-rate damage from the fir
   }
   CHECK(d.samples() == 3);
   CHECK(d.turn_rad_s() == Approx(commanded));  // where it was measured
+  // Worth keeping with a table once it averages a full window, as recall() weighs it.
+  CHECK_FALSE(d.measured().has_value());
+  for (std::size_t k = 3; k < TurnDamageEstimate::averaged_samples; ++k) {
+    yaw += (commanded + damage) * period;
+    d.observe(yaw, commanded * period, period, /*moved=*/true);
+  }
+  REQUIRE(d.measured().has_value());
+  CHECK(d.measured()->rate_rad_s == Approx(damage));
 }
 
 TEST_CASE("the damage estimate's standard error comes from how its samples scatter") {
